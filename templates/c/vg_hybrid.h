@@ -1,0 +1,102 @@
+/* vg_hybrid.h: a generic hybrid-automaton integrator (modes, flows, guards, resets).
+ *
+ * Hand-written runtime core of vangogh-codegen; the robot-specific kernels and the mode table are
+ * generated. C99, depends on libm only.
+ *
+ * Every kernel has the flat ABI  void k(const double *y, const double *p, double *out).
+ *
+ * Integration: Dormand-Prince 5(4) with adaptive steps (mixed rtol/atol error norm, FSAL), its
+ * 4th-order continuous extension as dense output, guards located on the dense output (sign change
+ * from < 0 to >= 0, bracketed and refined to |dt| <= event_tol; the step is also sampled at interior
+ * points so a guard that crosses and re-crosses within one step is not missed), samples written at a
+ * fixed output interval and at every event (the pre-event and post-event states).
+ */
+#ifndef VG_HYBRID_H
+#define VG_HYBRID_H
+
+#ifdef __cplusplus
+extern "C" {
+#endif
+
+typedef void (*vg_kernel)(const double *y, const double *p, double *out);
+
+/* Size limits of the integrator's stack work arrays (a larger system is rejected with VG_ERR_ARGS). */
+#define VG_MAX_NY 64         /* state dimension (also the size of vg_output.y_end) */
+#define VG_MAX_GUARDS 64     /* guards per mode */
+
+/* One guard of a mode: fires when value crosses from < 0 to >= 0. */
+typedef struct {
+    int target;          /* index of the next mode (>= 0), or a terminal code (< 0, see VG_TERMINAL_*) */
+    vg_kernel reset;     /* optional: y_out = reset(y, p) applied at the transition (NULL = identity) */
+} vg_guard;
+
+typedef struct {
+    const char *name;
+    vg_kernel flow;      /* out[ny] = dy/dt */
+    vg_kernel guards;    /* out[n_guards] = guard values */
+    int n_guards;
+    const vg_guard *guard_table;
+    vg_kernel project;   /* optional: y_out = projection of y onto the mode's manifold, applied after
+                            every accepted step and after entering the mode (NULL = none) */
+    vg_kernel observe;   /* out[n_obs] = observables recorded with every sample */
+} vg_mode;
+
+typedef struct {
+    int ny;              /* state dimension */
+    int n_obs;           /* observables per sample */
+    int n_modes;
+    const vg_mode *modes;
+} vg_system;
+
+/* Terminal codes a guard can target (negative), also reported as the run's outcome. */
+#define VG_TERMINAL_DRY (-1)
+#define VG_TERMINAL_SINGULAR (-2)
+#define VG_TERMINAL_USER (-3)
+
+/* Status of a run. */
+#define VG_OK_TERMINAL 0      /* a terminal guard fired */
+#define VG_OK_TMAX 1          /* t_max reached */
+#define VG_ERR_CAPACITY 2     /* sample or event buffer full (what fits is kept) */
+#define VG_ERR_STEP 3         /* step size underflow or max_steps exceeded */
+#define VG_ERR_NONFINITE 4    /* NaN or Inf in the state or a kernel output */
+#define VG_ERR_ZENO 5         /* too many transitions without time advancing */
+#define VG_ERR_ARGS 6         /* invalid options */
+
+typedef struct {
+    double t_max;        /* end time (s) */
+    double rtol, atol;   /* error tolerances */
+    double h_init;       /* first step (<= 0: automatic) */
+    double h_max;        /* largest step (<= 0: unlimited) */
+    double dt_out;       /* sample interval (> 0) */
+    double event_tol;    /* time tolerance of event location (s), e.g. 1e-12 */
+    long max_steps;
+    int max_zero_time_events;  /* Zeno guard, e.g. 20 */
+} vg_options;
+
+typedef struct {
+    /* caller-allocated buffers and their capacities */
+    int cap_samples;
+    double *t;           /* [cap_samples] */
+    double *y;           /* [cap_samples * ny] row-major */
+    double *obs;         /* [cap_samples * n_obs] */
+    int *mode;           /* [cap_samples] */
+    int cap_events;
+    double *ev_t;        /* [cap_events] */
+    int *ev_from, *ev_to, *ev_guard;   /* [cap_events]: mode before, mode after (or terminal), guard index */
+    /* filled by the run */
+    int n_samples, n_events;
+    int final_mode;      /* mode at the end, or the terminal code */
+    long n_steps, n_rejected, n_flow_evals;
+    double t_end;
+    double y_end[64];    /* state at the end (ny <= 64) */
+} vg_output;
+
+/* Integrate from (t0, y0) in mode0 until a terminal guard fires, t_max is reached, or an error.
+ * Returns the status (VG_OK_* or VG_ERR_*). Whatever was computed before an error stays in out. */
+int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, const double *p,
+                  const vg_options *opt, vg_output *out);
+
+#ifdef __cplusplus
+}
+#endif
+#endif /* VG_HYBRID_H */

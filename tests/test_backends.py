@@ -1,0 +1,98 @@
+"""Cross-backend agreement and an independent rigid-body library (Pinocchio) as an oracle."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vangogh_codegen import load_dynamics, quanser_parameters
+from conftest import ARMS, HAVE_CC, random_states
+
+QUANTITIES = {
+    "M": ("q", "p"), "C": ("q", "dq", "p"), "c": ("q", "dq", "p"), "g": ("q", "p"), "fk": ("q", "p"),
+    "J": ("q", "p"), "Jdot": ("q", "dq", "p"), "A": ("q", "p"), "Adot": ("q", "dq", "p"),
+    "forward_dynamics": ("q", "dq", "tau", "p"), "lagrange_multiplier": ("q", "dq", "tau", "p"),
+    "constrained_forward_dynamics": ("q", "dq", "tau", "p"), "tip_force": ("q", "dq", "tau", "p"),
+    "impact_projection": ("q", "dq", "p"), "energy": ("q", "dq", "p"),
+}  # fmt: skip
+
+
+def close(a, b, rtol=1e-12):
+    scale = max(1.0, np.abs(b).max())
+    return np.abs(a - b).max() <= rtol * scale
+
+
+@pytest.mark.parametrize("model, links", ARMS)
+@pytest.mark.parametrize("other", ["casadi", pytest.param("c", marks=pytest.mark.skipif(not HAVE_CC, reason="no C compiler"))])
+def test_backends_agree_to_1e_12(model, links, other):
+    ref, dyn = load_dynamics(model, "sympy", links), load_dynamics(model, other, links)
+    for q, dq, tau, p in random_states(21, links, 6):
+        vals = {"q": q, "dq": dq, "tau": tau, "p": p}
+        for name, args in QUANTITIES.items():
+            a = getattr(dyn, name)(*(vals[x] for x in args))
+            b = getattr(ref, name)(*(vals[x] for x in args))
+            assert a.shape == b.shape, name
+            assert close(a, b), f"{name}: {other} {a} vs sympy {b}"
+
+
+def pinocchio_model(model: str, p: np.ndarray, links: int):
+    pin = pytest.importorskip("pinocchio")
+    L, m, inertia, g0 = p[:links], p[links : 2 * links], p[2 * links : 3 * links], p[-1]
+    pm = pin.Model()
+    parent, placement = 0, pin.SE3.Identity()
+    for i in range(links):
+        jid = pm.addJoint(parent, pin.JointModelRZ(), placement, f"joint{i + 1}")
+        if model == "point_mass":
+            body = pin.Inertia(m[i], np.array([L[i], 0, 0]), np.zeros((3, 3)))
+        else:
+            body = pin.Inertia(m[i], np.array([L[i] / 2, 0, 0]), np.diag([inertia[i] / 2, inertia[i] / 2, inertia[i]]))
+        pm.appendBodyToJoint(jid, body, pin.SE3.Identity())
+        parent, placement = jid, pin.SE3(np.eye(3), np.array([L[i], 0, 0]))
+    pm.gravity = pin.Motion(np.array([0, -g0, 0]), np.zeros(3))
+    return pin, pm, pm.createData()
+
+
+@pytest.mark.parametrize("model, links", ARMS)
+@pytest.mark.parametrize("backend", ["casadi", pytest.param("c", marks=pytest.mark.skipif(not HAVE_CC, reason="no C compiler"))])
+def test_pinocchio_agrees_on_M_c_g(model, links, backend):
+    dyn = load_dynamics(model, backend, links)
+    for q, dq, _, p in random_states(31, links, 6):
+        pin, pm, data = pinocchio_model(model, p, links)
+        M = pin.crba(pm, data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        g = pin.computeGeneralizedGravity(pm, data, q)
+        c = pin.rnea(pm, data, q, dq, np.zeros(links)) - g
+        assert close(dyn.M(q, p), M), (dyn.M(q, p), M)
+        assert close(dyn.g(q, p), g), (dyn.g(q, p), g)
+        assert close(dyn.c(q, dq, p), c), (dyn.c(q, dq, p), c)
+
+
+def test_quanser_parameters_are_table_4_5():
+    np.testing.assert_array_equal(quanser_parameters(), [0.343, 0.267, 1.51, 0.873, 0.0392, 0.00808, 9.81])
+
+
+@pytest.mark.parametrize("backend", ["sympy", "casadi", pytest.param("c", marks=pytest.mark.skipif(not HAVE_CC, reason="no C compiler"))])
+def test_bad_arguments_name_the_argument(backend):
+    dyn = load_dynamics("centre_of_mass", backend)
+    p = quanser_parameters()
+    with pytest.raises(ValueError, match=r"argument q must have shape \(2,\)"):
+        dyn.M(np.zeros(3), p)
+    with pytest.raises(ValueError, match=r"argument p must have shape \(7,\)"):
+        dyn.g(np.zeros(2), p[:5])
+    with pytest.raises(ValueError, match="argument dq holds a non-finite value"):
+        dyn.c(np.zeros(2), np.array([np.nan, 0.0]), p)
+    with pytest.raises(ValueError, match="argument p holds a non-finite value"):
+        dyn.M(np.zeros(2), np.full(7, np.inf))
+    with pytest.raises(TypeError):
+        dyn.M(np.zeros(2))
+
+
+def test_unknown_names_are_value_errors():
+    with pytest.raises(ValueError, match="model = 'planar'"):
+        load_dynamics("planar", "c")
+    with pytest.raises(ValueError, match="backend = 'julia'"):
+        load_dynamics("point_mass", "julia")
+    with pytest.raises(ValueError, match="links = 4"):
+        load_dynamics("point_mass", "c", links=4)
+    with pytest.raises(AttributeError, match="no kernel 'Q'"):
+        load_dynamics("point_mass", "casadi").Q

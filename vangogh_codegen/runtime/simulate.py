@@ -1,0 +1,147 @@
+"""``simulate(scenario)``: one brushstroke on the compiled painting automaton.
+
+The whole run, every phase and every event, happens in one call into C (the generated kernels plus
+the hybrid integrator of templates/c/vg_hybrid.c); Python only prepares the parameter vector and
+turns the sample buffers into a ``SimulationResult``. Nothing here imports SymPy.
+"""
+
+from __future__ import annotations
+
+import ctypes
+import math
+import time
+from functools import cache
+
+import numpy as np
+
+from ..report.result import Event, SimulationResult, series_from_columns
+from . import hybrid_ctypes as hc
+from .errors import SimulationError
+from .library import c_library, kernel_index
+
+MODEL_PREFIX = {"point_mass": "pm", "centre_of_mass": "com"}
+TERMINAL = {-1: "dry", -2: "singular"}
+
+
+@cache
+def painting_system(model: str) -> dict:
+    """The automaton's metadata (modes, state, parameters, observables) and its C entry point."""
+    unit = f"vangogh_{MODEL_PREFIX[model]}2_painting"
+    meta = dict(kernel_index()["painting"][unit])
+    fn = getattr(c_library(), f"{meta['system']}_run")
+    fn.restype = ctypes.c_int
+    fn.argtypes = [
+        ctypes.c_double,
+        ctypes.c_void_p,
+        ctypes.c_int,
+        ctypes.c_void_p,
+        ctypes.POINTER(hc.VgOptions),
+        ctypes.POINTER(hc.VgOutput),
+    ]
+    meta["run"] = fn
+    return meta
+
+
+def _tip_delta(P: np.ndarray, y0: np.ndarray) -> float:
+    L1, L2 = P[0], P[1]
+    x = L1 * math.cos(y0[0]) + L2 * math.cos(y0[0] + y0[1])
+    L_b, x_c = P[7], P[15]
+    return x + L_b - x_c
+
+
+def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: float, atol: float,
+            dt_out: float, h_max: float = 0.0, event_tol: float = 1e-12, mode0: int = 0,
+            max_steps: int = 2_000_000, cap_events: int = 2000):
+    """The compiled run, as the ctypes layer returns it (no result object)."""
+    sysm = painting_system(model)
+    cap_samples = int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16
+    options = dict(t_max=t_max, rtol=rtol, atol=atol, h_init=0.0, h_max=h_max, dt_out=dt_out,
+                   event_tol=event_tol, max_steps=max_steps, max_zero_time_events=20)
+    return hc.run(sysm["run"], 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
+                  np.ascontiguousarray(P, dtype=float), options, len(sysm["state"]),
+                  len(sysm["observables"]), cap_samples, cap_events)
+
+
+def simulate(scenario, *, check: bool = True, dt_out: float | None = None) -> SimulationResult:
+    """Simulate one stroke of ``scenario`` (a ``vangogh_codegen.Scenario``).
+
+    A run that does not end with a dry brush (the brush never reaches the canvas before t_max, a
+    singular configuration, a numerical failure) raises ``SimulationError`` whose ``result`` holds
+    everything computed until then; with ``check=False`` that result is returned instead.
+    """
+    P = np.asarray(scenario.hybrid_parameters(), dtype=float)
+    y0 = np.asarray(scenario.initial_state(), dtype=float)
+    sim = scenario.sim
+    sysm = painting_system(scenario.model)
+    if _tip_delta(P, y0) >= 0:
+        raise SimulationError(
+            f"the brush starts pressed into the canvas (deformation {1e3 * _tip_delta(P, y0):.1f} mm >= 0): "
+            "move the canvas (canvas.x) or the initial joint angles (robot.q1, robot.q2)"
+        )
+    t0 = time.perf_counter()
+    raw = run_raw(scenario.model, P, y0, t_max=sim.t_max, rtol=sim.rtol, atol=sim.atol,
+                  dt_out=dt_out or sim.dt_out, h_max=getattr(sim, "h_max", 0.0) or 0.0,
+                  event_tol=getattr(sim, "event_tol", 1e-12))
+    wall = time.perf_counter() - t0
+    result = _result(scenario, sysm, P, raw, wall)
+    if check and not result.ok:
+        raise SimulationError(result.message, result)
+    return result
+
+
+def _result(scenario, sysm: dict, P: np.ndarray, raw, wall: float) -> SimulationResult:
+    modes, state, obs_names = sysm["modes"], sysm["state"], sysm["observables"]
+    cols: dict[str, np.ndarray] = {"t": raw.t, "phase": raw.mode.astype(np.int8)}
+    for i, name in enumerate(state):
+        if name in ("q1", "q2", "dq1", "dq2", "V", "s_len", "area", "W_tau", "E_damp", "E_snub", "E_fric", "E_impact"):
+            cols[name] = raw.y[:, i]
+    for i, name in enumerate(obs_names):
+        cols[name] = raw.obs[:, i]
+    series = series_from_columns(cols)
+
+    def name_of(m: int) -> str:
+        return TERMINAL.get(int(m), "?") if m < 0 else modes[int(m)]
+
+    events = [Event.start(0.0, modes[0])]
+    for t, a, b, g in zip(raw.ev_t, raw.ev_from, raw.ev_to, raw.ev_guard):
+        events.append(Event(phase=name_of(b), t=float(t), from_phase=name_of(a), guard=int(g)))
+    status, message = _status(raw, events, scenario)
+    params = dict(zip(sysm["parameters"], map(float, P)))
+    return SimulationResult(
+        series=series, events=events, status=status, message=message, V_max=float(P[9]),
+        scenario_name=getattr(scenario, "name", ""), params=params,
+        stats=dict(steps=int(raw.n_steps), rejected=int(raw.n_rejected), flow_evals=int(raw.n_flow_evals),
+                   wall_time_s=wall, samples=int(len(raw.t))),
+        x_canvas=float(P[15]), brush_length=float(P[7]),
+    )
+
+
+def _status(raw, events: list[Event], scenario) -> tuple[str, str]:
+    touched = any(e.phase == "spring" for e in events)
+    t_end = float(raw.t_end)
+    if raw.status == hc.VG_OK_TERMINAL:
+        if raw.final_mode == hc.VG_TERMINAL_DRY:
+            return "dry", ""
+        if raw.final_mode == hc.VG_TERMINAL_SINGULAR:
+            return "singular", (
+                f"the arm reached a singular configuration (q2 = {math.degrees(raw.y_end[1]):.2f} deg, "
+                f"|sin q2| < sim.sing_eps) at t = {t_end:.4f} s; the stroke is cut there"
+            )
+    if raw.status == hc.VG_OK_TMAX:
+        if not touched:
+            return "t_max", (
+                f"the brush never reached the canvas before sim.t_max = {scenario.sim.t_max:g} s "
+                "(raise the torques robot.tau1/tau2, move canvas.x closer, or raise sim.t_max)"
+            )
+        return "t_max", (
+            f"the brush was not dry at sim.t_max = {scenario.sim.t_max:g} s "
+            f"({1e6 * raw.y_end[4]:.2f} mL of paint left); raise sim.t_max"
+        )
+    reasons = {
+        hc.VG_ERR_CAPACITY: "the sample buffer is full (raise sim.dt_out)",
+        hc.VG_ERR_STEP: "the integrator's step size collapsed (stiff or discontinuous dynamics)",
+        hc.VG_ERR_NONFINITE: "the state became non-finite (NaN/Inf)",
+        hc.VG_ERR_ZENO: "too many mode switches without time advancing (chattering contact)",
+        hc.VG_ERR_ARGS: "invalid simulation settings",
+    }
+    return "error", f"the run stopped at t = {t_end:.4f} s: {reasons.get(raw.status, f'status {raw.status}')}"

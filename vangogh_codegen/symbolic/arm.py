@@ -1,0 +1,215 @@
+"""Planar serial arms with n revolute joints, in the thesis's two link models.
+
+Both models share the parameter vector p = (L1..Ln, m1..mn, I1..In, g0) so a user switches model
+without changing the numeric interface (the point-mass model ignores I):
+
+- ``point_mass``: mass m_i concentrated at the distal end of link i, no rotational inertia
+  (thesis 3.1.2, the Lynch & Park 2R example);
+- ``centre_of_mass``: mass m_i at mid-link and inertia I_i about the link's centre of mass
+  (thesis 3.1.2 "for comparison", with the typos of MODEL_NOTES.md 1 corrected).
+
+Gravity g0 acts along -y (the vertical x-y plane of Fig. 3.3). Joint angles are relative: link i's
+absolute angle is q1 + ... + qi.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import sympy as sp
+
+from .lagrange import LagrangianSystem, euler_lagrange
+
+MODELS = ("point_mass", "centre_of_mass")
+#: short prefixes used in kernel names: ``com2_mass_matrix`` is the 2-link centre-of-mass mass matrix
+MODEL_PREFIX = {"point_mass": "pm", "centre_of_mass": "com"}
+
+
+def parameter_names(n: int) -> list[str]:
+    """Names of the numeric parameter vector p, in order."""
+    return [f"L{i}" for i in range(1, n + 1)] + [f"m{i}" for i in range(1, n + 1)] + [
+        f"I{i}" for i in range(1, n + 1)
+    ] + ["g0"]
+
+
+@dataclass(frozen=True)
+class PlanarArm:
+    """Symbolic model of an n-link planar arm. All quantities are SymPy matrices (column vectors)."""
+
+    n: int
+    model: str
+
+    def __post_init__(self) -> None:
+        if self.model not in MODELS:
+            raise ValueError(f"model = {self.model!r} is not known: choose one of {', '.join(MODELS)}")
+        if not 2 <= self.n <= 3:
+            raise ValueError(f"links = {self.n} is not supported: the task Jacobian (x, y, phi) needs 2 or 3 links")
+
+    # --- symbols ---------------------------------------------------------------------------------
+    @cached_property
+    def q(self) -> sp.Matrix:
+        return sp.Matrix(sp.symbols(f"q1:{self.n + 1}", real=True))
+
+    @cached_property
+    def dq(self) -> sp.Matrix:
+        return sp.Matrix(sp.symbols(f"dq1:{self.n + 1}", real=True))
+
+    @cached_property
+    def tau(self) -> sp.Matrix:
+        return sp.Matrix(sp.symbols(f"tau1:{self.n + 1}", real=True))
+
+    @cached_property
+    def p(self) -> sp.Matrix:
+        return sp.Matrix(sp.symbols(" ".join(parameter_names(self.n)), positive=True))
+
+    @property
+    def L(self) -> list[sp.Symbol]:
+        return list(self.p[0 : self.n])
+
+    @property
+    def m(self) -> list[sp.Symbol]:
+        return list(self.p[self.n : 2 * self.n])
+
+    @property
+    def inertia(self) -> list[sp.Symbol]:
+        return list(self.p[2 * self.n : 3 * self.n])
+
+    @property
+    def g0(self) -> sp.Symbol:
+        return self.p[3 * self.n]
+
+    # --- kinematics ------------------------------------------------------------------------------
+    def _absolute_angles(self) -> list[sp.Expr]:
+        return [sum(self.q[: i + 1]) for i in range(self.n)]
+
+    def _joint_points(self) -> list[tuple[sp.Expr, sp.Expr]]:
+        """Positions of the distal end of every link."""
+        pts, x, y = [], sp.Integer(0), sp.Integer(0)
+        for Li, th in zip(self.L, self._absolute_angles()):
+            x, y = x + Li * sp.cos(th), y + Li * sp.sin(th)
+            pts.append((x, y))
+        return pts
+
+    def _mass_points(self) -> list[tuple[sp.Expr, sp.Expr]]:
+        if self.model == "point_mass":
+            return self._joint_points()
+        pts, prev = [], (sp.Integer(0), sp.Integer(0))
+        for Li, th, end in zip(self.L, self._absolute_angles(), self._joint_points()):
+            pts.append((prev[0] + Li / 2 * sp.cos(th), prev[1] + Li / 2 * sp.sin(th)))
+            prev = end
+        return pts
+
+    @cached_property
+    def fk(self) -> sp.Matrix:
+        """Tip pose (x, y, phi) of the last link."""
+        x, y = self._joint_points()[-1]
+        return sp.Matrix([x, y, self._absolute_angles()[-1]])
+
+    @cached_property
+    def J(self) -> sp.Matrix:
+        """Task Jacobian d(first n of (x, y, phi))/dq, n x n (2 links: (x, y); 3 links: (x, y, phi))."""
+        return self.fk[: self.n, 0].jacobian(self.q)
+
+    def time_derivative(self, expr: sp.Matrix) -> sp.Matrix:
+        """d/dt of an expression of q along dq."""
+        return sum((sp.diff(expr, qi) * dqi for qi, dqi in zip(self.q, self.dq)), sp.zeros(*expr.shape))
+
+    @cached_property
+    def Jdot(self) -> sp.Matrix:
+        """dJ/dt, the thesis's j: ddx = J ddq + Jdot dq."""
+        return self.time_derivative(self.J).applyfunc(sp.expand)
+
+    @cached_property
+    def A(self) -> sp.Matrix:
+        """Canvas constraint row (1 x n): the canvas is the plane x = x_c, so A = J[0, :]."""
+        return self.J[0, :]
+
+    @cached_property
+    def Adot(self) -> sp.Matrix:
+        return self.Jdot[0, :]
+
+    # --- dynamics --------------------------------------------------------------------------------
+    @cached_property
+    def energies(self) -> tuple[sp.Expr, sp.Expr]:
+        """Kinetic and potential energy, written with |v|^2 = sum_kl l_k l_l dth_k dth_l cos(th_k - th_l)
+        (th absolute link angles) so that no trigonometric simplification is needed."""
+        n, th = self.n, self._absolute_angles()
+        dth = [sum(self.dq[: i + 1]) for i in range(n)]
+        r = sp.Integer(1) if self.model == "point_mass" else sp.Rational(1, 2)
+        T, P = sp.Integer(0), sp.Integer(0)
+        for i in range(n):
+            lever = [self.L[k] for k in range(i)] + [r * self.L[i]]
+            v2 = sum(
+                lever[k] * lever[l] * dth[k] * dth[l] * sp.cos(sum(self.q[min(k, l) + 1 : max(k, l) + 1]))
+                for k in range(i + 1)
+                for l in range(i + 1)
+            )
+            T += sp.Rational(1, 2) * self.m[i] * v2
+            if self.model == "centre_of_mass":
+                T += sp.Rational(1, 2) * self.inertia[i] * dth[i] ** 2
+            P += self.m[i] * self.g0 * self._mass_points()[i][1]
+        return sp.expand(T), P
+
+    @cached_property
+    def lagrangian(self) -> LagrangianSystem:
+        T, P = self.energies
+        return euler_lagrange(self.q, self.dq, T, P)
+
+    @property
+    def M(self) -> sp.Matrix:
+        return self.lagrangian.M
+
+    @property
+    def C(self) -> sp.Matrix:
+        return self.lagrangian.C
+
+    @property
+    def c(self) -> sp.Matrix:
+        return self.lagrangian.c
+
+    @property
+    def g(self) -> sp.Matrix:
+        return self.lagrangian.g
+
+    @property
+    def h(self) -> sp.Matrix:
+        """h = c + g, the thesis's (3.12)."""
+        return self.c + self.g
+
+    def solve_M(self, rhs: sp.Matrix) -> sp.Matrix:
+        """M^-1 rhs by symbolic LU (no simplification: the emitters' CSE takes care of size)."""
+        return self.M.LUsolve(rhs)
+
+    @cached_property
+    def forward_dynamics(self) -> sp.Matrix:
+        """ddq = M^-1 (tau - c - g), thesis (3.13); tau is every generalised force but c and g."""
+        return self.solve_M(self.tau - self.h)
+
+    @cached_property
+    def lagrange_multiplier(self) -> sp.Matrix:
+        """lambda of (3.17) for tau = M ddq + h + A^T lambda, A ddq + Adot dq = 0 (1 x 1)."""
+        Minv_At = self.solve_M(self.A.T)
+        Minv_f = self.solve_M(self.tau - self.h)
+        return sp.Matrix([((self.A * Minv_f)[0] + (self.Adot * self.dq)[0]) / (self.A * Minv_At)[0]])
+
+    @cached_property
+    def constrained_forward_dynamics(self) -> sp.Matrix:
+        """ddq of (3.15)-(3.16): M^-1 (tau - h - A^T lambda)."""
+        return self.solve_M(self.tau - self.h - self.A.T * self.lagrange_multiplier)
+
+    @cached_property
+    def tip_force(self) -> sp.Matrix:
+        """F_tip = J^-T A^T lambda (3.19), in the task coordinates of J; singular where J is."""
+        return self.J.T.LUsolve(self.A.T * self.lagrange_multiplier)
+
+    @cached_property
+    def impact_projection(self) -> sp.Matrix:
+        """dq+ = (I - M^-1 A^T (A M^-1 A^T)^-1 A) dq-: the inelastic impact onto A dq = 0."""
+        Minv_At = self.solve_M(self.A.T)
+        return self.dq - Minv_At * ((self.A * self.dq)[0] / (self.A * Minv_At)[0])
+
+    @cached_property
+    def energy(self) -> sp.Matrix:
+        """(kinetic, potential)."""
+        return sp.Matrix(list(self.energies))

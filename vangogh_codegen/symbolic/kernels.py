@@ -1,0 +1,138 @@
+"""The list of kernels: every function the emitters print, with its inputs, output and doc.
+
+Adding an arm kernel is one entry in ``ARM_QUANTITIES``; the painting automaton's kernels come from
+its mode table (``painting_kernels``). Kernel names follow one scheme, ``<model><links>_<quantity>``
+with model ``pm`` (point masses) or ``com`` (centre of mass): ``com2_mass_matrix`` is the 2-link
+centre-of-mass mass matrix, ``com2_painting_flow_hard`` the painting model's flow in the hard mode.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from functools import cache
+
+import sympy as sp
+
+from .arm import MODEL_PREFIX, MODELS, PlanarArm
+from .painting import PaintingModel
+
+
+@dataclass(frozen=True)
+class Arg:
+    """One pointer argument of a kernel: a name and the symbols it carries, in order."""
+
+    name: str
+    symbols: tuple[sp.Symbol, ...]
+    doc: str
+
+
+@dataclass(frozen=True)
+class Kernel:
+    name: str
+    inputs: tuple[Arg, ...]
+    output: sp.Matrix  # printed row-major
+    doc: str
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        return self.output.shape
+
+    @property
+    def size(self) -> int:
+        return self.output.rows * self.output.cols
+
+
+@dataclass(frozen=True)
+class Quantity:
+    name: str
+    inputs: tuple[str, ...]  # among "q", "dq", "tau", "p"
+    expr: Callable[[PlanarArm], sp.Matrix]
+    doc: str
+
+
+#: THE list of arm kernels (one entry = one kernel per model and number of links)
+ARM_QUANTITIES: tuple[Quantity, ...] = (
+    Quantity("mass_matrix", ("q", "p"), lambda a: a.M, "M(q), n x n, symmetric positive definite"),
+    Quantity("coriolis_matrix", ("q", "dq", "p"), lambda a: a.C, "C(q, dq) from Christoffel symbols, n x n"),
+    Quantity("coriolis", ("q", "dq", "p"), lambda a: a.c, "c(q, dq) = C dq, Coriolis and centripetal torques"),
+    Quantity("gravity", ("q", "p"), lambda a: a.g, "g(q), gravity torques (gravity along -y)"),
+    Quantity("forward_kinematics", ("q", "p"), lambda a: a.fk, "tip pose (x, y, phi)"),
+    Quantity("jacobian", ("q", "p"), lambda a: a.J, "J = d(x, y[, phi])/dq, n x n"),
+    Quantity("jacobian_dot", ("q", "dq", "p"), lambda a: a.Jdot, "dJ/dt (the thesis's j), n x n"),
+    Quantity("constraint_jacobian", ("q", "p"), lambda a: a.A, "A = J[0, :], the canvas constraint row, 1 x n"),
+    Quantity("constraint_jacobian_dot", ("q", "dq", "p"), lambda a: a.Adot, "dA/dt = Jdot[0, :], 1 x n"),
+    Quantity("forward_dynamics", ("q", "dq", "tau", "p"), lambda a: a.forward_dynamics, "ddq = M^-1 (tau - c - g)"),
+    Quantity("lagrange_multiplier", ("q", "dq", "tau", "p"), lambda a: a.lagrange_multiplier, "lambda (3.17)"),
+    Quantity(
+        "constrained_forward_dynamics",
+        ("q", "dq", "tau", "p"),
+        lambda a: a.constrained_forward_dynamics,
+        "ddq of (3.15)-(3.16) with the canvas constraint",
+    ),
+    Quantity("tip_force", ("q", "dq", "tau", "p"), lambda a: a.tip_force, "F_tip = J^-T A^T lambda (3.19)"),
+    Quantity("impact_projection", ("q", "dq", "p"), lambda a: a.impact_projection, "dq+ after an inelastic impact"),
+    Quantity("energy", ("q", "dq", "p"), lambda a: a.energy, "(kinetic, potential) energy"),
+)
+
+#: the arms the pipeline emits: both link models, 2 links (the thesis's arm) and 3 (its future work)
+ARMS: tuple[tuple[str, int], ...] = tuple((m, n) for n in (2, 3) for m in MODELS)
+#: the link models the painting automaton is emitted for (2 links)
+PAINTING_MODELS: tuple[str, ...] = MODELS
+
+_ARG_DOCS = {
+    "q": "joint angles (rad)",
+    "dq": "joint rates (rad/s)",
+    "tau": "generalised forces besides c and g (N m)",
+    "p": "parameters (L1..Ln m, m1..mn kg, I1..In kg m^2, g0 m/s^2)",
+    "y": "hybrid state (docs/MODEL.md)",
+}
+
+
+def arm_prefix(model: str, links: int) -> str:
+    return f"{MODEL_PREFIX[model]}{links}"
+
+
+@cache
+def arm(model: str, links: int) -> PlanarArm:
+    return PlanarArm(links, model)
+
+
+@cache
+def painting(model: str) -> PaintingModel:
+    return PaintingModel(model)
+
+
+def arm_kernels(model: str, links: int) -> list[Kernel]:
+    a = arm(model, links)
+    syms = {"q": a.q, "dq": a.dq, "tau": a.tau, "p": a.p}
+    return [
+        Kernel(
+            name=f"{arm_prefix(model, links)}_{qty.name}",
+            inputs=tuple(Arg(i, tuple(syms[i]), _ARG_DOCS[i]) for i in qty.inputs),
+            output=sp.Matrix(qty.expr(a)),
+            doc=qty.doc,
+        )
+        for qty in ARM_QUANTITIES
+    ]
+
+
+def painting_kernels(model: str) -> list[Kernel]:
+    """Per mode: flow, guards, observe (and project); plus the resets."""
+    pm = painting(model)
+    pre = f"{arm_prefix(model, 2)}_painting"
+    args = (
+        Arg("y", tuple(pm.y), _ARG_DOCS["y"]),
+        Arg("p", tuple(pm.P), "painting parameters P (docs/MODEL.md)"),
+    )
+    out: list[Kernel] = []
+    for mode in pm.modes:
+        out.append(Kernel(f"{pre}_flow_{mode.name}", args, mode.flow, f"dy/dt in mode {mode.name}"))
+        gdoc = "; ".join(f"[{i}] {g.doc}" for i, g in enumerate(mode.guards))
+        out.append(Kernel(f"{pre}_guards_{mode.name}", args, sp.Matrix([g.expr for g in mode.guards]), gdoc))
+        out.append(Kernel(f"{pre}_observe_{mode.name}", args, mode.observe, f"observables in mode {mode.name}"))
+        if mode.project is not None:
+            out.append(Kernel(f"{pre}_project_{mode.name}", args, mode.project, f"projection onto mode {mode.name}"))
+    for name, expr in pm.resets.items():
+        out.append(Kernel(f"{pre}_reset_{name}", args, expr, f"reset '{name}' at a transition"))
+    return out

@@ -1,0 +1,264 @@
+"""The painting robot's hybrid model (thesis 3.15-3.31 and chapter 5's controllers) as a hybrid
+automaton: modes with flows, guards, resets, a manifold projection and observables, all symbolic.
+
+docs/MODEL.md is the specification of this module: state vector, parameter vector, modes, guards.
+The emitters print each mode's pieces as kernels; a generic integrator (templates/c/vg_hybrid.c)
+runs the automaton. Nothing here knows about files or numbers.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import sympy as sp
+
+from .arm import PlanarArm
+
+STATE = (
+    "q1", "q2", "dq1", "dq2", "V",
+    "I_def", "I_spd", "I_q", "f_def", "f_spd", "f_q",
+    "W_tau", "E_damp", "E_snub", "E_fric", "E_impact", "s_len", "area",
+)  # fmt: skip
+
+#: hybrid parameters after the arm's 7 (L1, L2, m1, m2, I1, I2, g0), in P order (docs/MODEL.md)
+WORLD_PARAMETERS = (
+    "L_b", "b_w", "V_max", "k1", "k2", "b2", "a", "h", "x_c", "alpha", "mu", "eta",
+    "z_min", "z_max", "beta_min", "beta_max", "tau1", "tau2", "d", "sing_eps",
+    "def_on", "def_rate", "def_kp", "def_ki", "def_kd", "def_umax", "def_kaw",
+    "spd_on", "spd_vy", "spd_kp", "spd_ki", "spd_kd", "spd_umax", "spd_kaw",
+    "q_on", "q_phi", "q_kp", "q_ki", "q_kd", "q_umax", "q_kaw", "q_def_gain",
+    "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f",
+)  # fmt: skip
+
+#: observables recorded with every sample, after the state
+OBSERVABLES = (
+    "x", "y", "dx", "dy", "deformation", "F_spring", "F_snubber", "F_brush", "F_friction",
+    "lambda_", "F_tip_x", "F_tip_y", "Vdot", "sigma", "beta", "z", "stroke_width", "phi",
+    "tau1", "tau2", "rate_d", "vy_d", "E_kin", "E_pot", "E_spring",
+)  # fmt: skip
+
+#: the painting speed below which phi = Vdot / v_y is evaluated at this floor (m/s)
+VY_FLOOR = 1e-3
+
+DRY, SINGULAR = -1, -2  # terminal codes (vg_hybrid.h)
+
+
+@dataclass(frozen=True)
+class ModeFlags:
+    contact: int  # brush touches the canvas: spring, friction, paint, speed and quality loops
+    snubber: int  # snubber spring and damper engaged
+    hard: int  # holonomic constraint x = x_hard
+
+
+@dataclass(frozen=True)
+class Guard:
+    expr: sp.Expr  # fires when it crosses from < 0 to >= 0
+    target: str | int  # mode name, or a terminal code
+    reset: str | None = None  # name of a reset in PaintingModel.resets
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class Mode:
+    name: str
+    flags: ModeFlags
+    flow: sp.Matrix
+    guards: tuple[Guard, ...]
+    observe: sp.Matrix
+    project: sp.Matrix | None = None
+
+
+MODE_FLAGS = {
+    "approach": ModeFlags(0, 0, 0),
+    "spring": ModeFlags(1, 0, 0),
+    "snubber": ModeFlags(1, 1, 0),
+    "hard": ModeFlags(1, 1, 1),
+}
+
+
+def _clip(x: sp.Expr, lo: sp.Expr, hi: sp.Expr) -> sp.Expr:
+    return sp.Min(sp.Max(x, lo), hi)
+
+
+class PaintingModel:
+    """The 2-link painting robot (thesis chapter 3) with its brush, friction, paint and controllers."""
+
+    def __init__(self, model: str):
+        self.arm = PlanarArm(2, model)
+        self.model = model
+        self.y = sp.Matrix([*self.arm.q, *self.arm.dq, *sp.symbols(" ".join(STATE[4:]), real=True)])
+        self.P = sp.Matrix([*self.arm.p, *sp.symbols(" ".join(WORLD_PARAMETERS), real=True)])
+        self.s = dict(zip(STATE, self.y))
+        self.w = dict(zip(WORLD_PARAMETERS, self.P[7:]))
+
+    # --- the shared physics, for given mode flags -------------------------------------------------
+    def _terms(self, f: ModeFlags) -> dict[str, sp.Expr]:
+        arm, s, w = self.arm, self.s, self.w
+        q, dq = arm.q, arm.dq
+        x, y = arm.fk[0], arm.fk[1]
+        v = arm.J * dq
+        dx, vy = v[0], v[1]
+        delta = x + w["L_b"] - w["x_c"]
+        c, sn, hd = f.contact, f.snubber, f.hard
+        F_spring = c * w["k1"] * delta
+        F_snub = sn * (w["k2"] * (delta - w["a"]) + w["b2"] * dx)
+        F_brush = F_spring + F_snub
+        gV = 1 - s["V"] / w["V_max"]
+        sigma = (w["mu"] - w["alpha"]) * gV + w["alpha"]
+        F_fric_y = -c * sigma * vy
+        z = (w["z_max"] - w["z_min"]) * delta / w["L_b"] + w["z_min"]
+        s_w = w["b_w"] * z
+        beta = (w["beta_min"] - w["beta_max"]) * gV + w["beta_max"]
+        Vdot = c * s_w * w["eta"] * beta
+        phi = Vdot / sp.Max(vy, VY_FLOOR)
+
+        def pid(e, I, filt, pre, active):
+            u_raw = w[pre + "_kp"] * e + w[pre + "_ki"] * I + w[pre + "_kd"] * (e - filt) / w["t_f"]
+            u = _clip(u_raw, -w[pre + "_umax"], w[pre + "_umax"])
+            return active * u, active * (e + w[pre + "_kaw"] * (u - u_raw)), active * (e - filt) / w["t_f"]
+
+        # quality loop -> setpoints of the two speed loops
+        qa = c * w["q_on"]
+        e_q = w["q_phi"] - phi
+        u_q, dI_q, df_q = pid(e_q, s["I_q"], s["f_q"], "q", qa)
+        vy_d = w["spd_vy"] + qa * (_clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
+        rate_d = w["def_rate"] + qa * (
+            _clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
+        )
+        # deformation-rate PID: a force along x mapped through J^T, from contact until the hard point
+        e_def = rate_d - dx
+        u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", c * (1 - hd) * w["def_on"])
+        tau_def = arm.A.T * u_def
+        # painting-speed PID: a y acceleration command, tau = M J^-1 (0, a_y) leaves x's acceleration alone
+        e_spd = vy_d - vy
+        u_spd, dI_spd, df_spd = pid(e_spd, s["I_spd"], s["f_spd"], "spd", c * w["spd_on"])
+        tau_spd = arm.M * arm.J.LUsolve(sp.Matrix([0, u_spd]))
+        tau = sp.Matrix([w["tau1"], w["tau2"]]) + tau_def + tau_spd
+        # generalised forces besides inertia, c and g
+        Q = tau - w["d"] * dq + arm.J.T * sp.Matrix([-F_brush, F_fric_y])
+        rhs = Q - arm.h
+        if hd:
+            lam = ((arm.A * arm.solve_M(rhs))[0] + (arm.Adot * dq)[0]) / (arm.A * arm.solve_M(arm.A.T))[0]
+            ddq = arm.solve_M(rhs - arm.A.T * lam)
+        else:
+            lam = sp.Integer(0)
+            ddq = arm.solve_M(rhs)
+        T, Pg = arm.energies
+        E_spring = c * w["k1"] * delta**2 / 2 + sn * w["k2"] * (delta - w["a"]) ** 2 / 2
+        return dict(
+            x=x, y=y, dx=dx, vy=vy, delta=delta, F_spring=F_spring, F_snub=F_snub, F_brush=F_brush,
+            F_friction=c * sigma * sp.Abs(vy), F_fric_y=F_fric_y, sigma=sigma, z=z, s_w=s_w, beta=beta,
+            Vdot=Vdot, phi=phi, vy_d=vy_d, rate_d=rate_d, tau=tau, lam=lam, ddq=ddq,
+            e_def=e_def, e_spd=e_spd, e_q=e_q, dI_def=dI_def, dI_spd=dI_spd, dI_q=dI_q,
+            df_def=df_def, df_spd=df_spd, df_q=df_q, E_kin=T, E_pot=Pg, E_spring=E_spring,
+        )  # fmt: skip
+
+    def _flow(self, t: dict, f: ModeFlags) -> sp.Matrix:
+        w, dq = self.w, self.arm.dq
+        c = f.contact
+        return sp.Matrix(
+            [
+                *dq, *t["ddq"], -t["Vdot"],
+                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"], t["df_spd"], t["df_q"],
+                (t["tau"].T * dq)[0],
+                w["d"] * (dq.T * dq)[0],
+                f.snubber * w["b2"] * t["dx"] ** 2,
+                c * t["sigma"] * t["vy"] ** 2,
+                0,
+                c * sp.Abs(t["vy"]),
+                c * t["s_w"] * sp.Abs(t["vy"]),
+            ]
+        )  # fmt: skip
+
+    def _observe(self, t: dict) -> sp.Matrix:
+        F_tip = self.arm.J.T.LUsolve(self.arm.A.T * t["lam"])  # (3.19)
+        vals = dict(
+            x=t["x"], y=t["y"], dx=t["dx"], dy=t["vy"], deformation=t["delta"], F_spring=t["F_spring"],
+            F_snubber=t["F_snub"], F_brush=t["F_brush"], F_friction=t["F_friction"], lambda_=t["lam"],
+            F_tip_x=F_tip[0], F_tip_y=F_tip[1], Vdot=t["Vdot"], sigma=t["sigma"], beta=t["beta"], z=t["z"],
+            stroke_width=t["s_w"], phi=t["phi"], tau1=t["tau"][0], tau2=t["tau"][1], rate_d=t["rate_d"],
+            vy_d=t["vy_d"], E_kin=t["E_kin"], E_pot=t["E_pot"], E_spring=t["E_spring"],
+        )  # fmt: skip
+        return sp.Matrix([vals[k] for k in OBSERVABLES])
+
+    @cached_property
+    def terms(self) -> dict[str, dict[str, sp.Expr]]:
+        return {name: self._terms(f) for name, f in MODE_FLAGS.items()}
+
+    @property
+    def delta_hard(self) -> sp.Expr:
+        return self.w["L_b"] - self.w["h"]
+
+    # --- resets and projection ---------------------------------------------------------------------
+    @cached_property
+    def resets(self) -> dict[str, sp.Matrix]:
+        arm, y = self.arm, self.y
+        T = arm.energies[0]
+        # inelastic impact onto the hard point: M-weighted velocity projection, the lost energy booked
+        dq_plus = arm.impact_projection
+        T_plus = T.subs(dict(zip(arm.dq, dq_plus)), simultaneous=True)
+        impact = sp.Matrix(y)
+        impact[2], impact[3] = dq_plus[0], dq_plus[1]
+        impact[STATE.index("E_impact")] = self.s["E_impact"] + T - T_plus
+        # first touch: derivative filters start at the current errors (no derivative kick)
+        ts = self.terms["spring"]
+        contact = sp.Matrix(y)
+        for st, e in (("f_def", "e_def"), ("f_spd", "e_spd"), ("f_q", "e_q")):
+            contact[STATE.index(st)] = ts[e]
+        return {"impact": impact, "contact": contact}
+
+    @cached_property
+    def hard_projection(self) -> sp.Matrix:
+        """One Newton step of q onto x(q) = x_hard, then dq onto A dq = 0 (M-weighted)."""
+        arm = self.arm
+        x_hard = self.w["x_c"] - self.w["L_b"] + self.delta_hard
+        r = arm.fk[0] - x_hard
+        q_new = arm.q - arm.A.T * (r / (arm.A * arm.A.T)[0])
+        out = sp.Matrix(self.y)
+        out[0], out[1] = q_new[0], q_new[1]
+        out[2], out[3] = arm.impact_projection[0], arm.impact_projection[1]
+        return out
+
+    # --- the automaton -----------------------------------------------------------------------------
+    @cached_property
+    def modes(self) -> tuple[Mode, ...]:
+        w, s = self.w, self.s
+        sing = Guard(w["sing_eps"] ** 2 - sp.sin(self.arm.q[1]) ** 2, SINGULAR, doc="|sin q2| < sing_eps")
+        dry = Guard(-s["V"], DRY, doc="paint volume reaches 0")
+        t = self.terms
+        d = {name: t[name]["delta"] for name in MODE_FLAGS}
+        guards = {
+            "approach": (Guard(d["approach"], "spring", "contact", "first touch: delta = 0"),),
+            "spring": (
+                Guard(-d["spring"], "approach", doc="contact lost: delta = 0"),
+                Guard(d["spring"] - w["a"], "snubber", doc="snubber engages: delta = a"),
+                dry,
+                sing,
+            ),
+            "snubber": (
+                Guard(w["a"] - d["snubber"], "spring", doc="snubber released: delta = a"),
+                Guard(d["snubber"] - self.delta_hard, "hard", "impact", "hard point: delta = L_b - h"),
+                dry,
+                sing,
+            ),
+            "hard": (
+                Guard(-t["hard"]["lam"], "snubber", doc="lambda < 0: the canvas would have to pull"),
+                dry,
+                sing,
+            ),
+        }
+        return tuple(
+            Mode(
+                name=name,
+                flags=f,
+                flow=self._flow(t[name], f),
+                guards=guards[name],
+                observe=self._observe(t[name]),
+                project=self.hard_projection if f.hard else None,
+            )
+            for name, f in MODE_FLAGS.items()
+        )
+
+    def mode_index(self, name: str) -> int:
+        return list(MODE_FLAGS).index(name)

@@ -10,6 +10,28 @@
  * from < 0 to >= 0, bracketed and refined to |dt| <= event_tol; the step is also sampled at interior
  * points so a guard that crosses and re-crosses within one step is not missed), samples written at a
  * fixed output interval and at every event (the pre-event and post-event states).
+ *
+ * Details of vg_hybrid.c that callers may rely on:
+ * - Samples: t0 (after the mode's projection), every t0 + k dt_out strictly inside the run (dense
+ *   output, projected in a mode with `project`), the pre-event and post-event state of every
+ *   transition, and the final state (t_max exactly for VG_OK_TMAX; the last good state for
+ *   VG_ERR_STEP / VG_ERR_NONFINITE). A sample equal to the one just written is not repeated: in a
+ *   zero-time chain the post-event sample of one transition is the pre-event sample of the next, and
+ *   the t0 sample is the pre-event sample of a transition at t0. Sample times never decrease.
+ * - Terminal transition: the last sample is the pre-event state; y_end is the state after the reset.
+ * - Mode entry (and t0): a guard already >= 0 fires at once, unless it is on zero (|g| <= 1e-12, or
+ *   reached within 1000 event_tol at its current rate): then it must be < 0 once before it can fire
+ *   (at t0 a guard on zero moving into its firing side fires at once; a guard on zero moving back or
+ *   standing still fires again if it grows past 2|g| + 1e-12 first, so chattering ends in VG_ERR_ZENO
+ *   instead of passing through the guard). A transition within 4 event_tol of the previous mode entry
+ *   (t0 counts) is zero-time; more than max_zero_time_events consecutive ones -> VG_ERR_ZENO.
+ * - NaN/Inf in a trial step shrinks the step (x0.2); 10 such in a row, or a step underflow caused by
+ *   them -> VG_ERR_NONFINITE. NaN/Inf at an accepted state, in guards, resets or projections ->
+ *   VG_ERR_NONFINITE at once. max_steps counts attempted steps (accepted + rejected).
+ * - VG_ERR_ARGS also for: event_tol <= 0, t_max < t0, max_steps < 1, max_zero_time_events < 0, a
+ *   mode without flow (or without observe when n_obs > 0), n_guards > VG_MAX_GUARDS, a guard target
+ *   >= n_modes, negative capacities, NULL buffers with a capacity > 0 (obs may be NULL when n_obs == 0).
+ *   event_tol is floored at 1e-13 s.
  */
 #ifndef VG_HYBRID_H
 #define VG_HYBRID_H

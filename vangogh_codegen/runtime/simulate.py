@@ -7,7 +7,6 @@ turns the sample buffers into a ``SimulationResult``. Nothing here imports SymPy
 
 from __future__ import annotations
 
-import ctypes
 import math
 import time
 from functools import cache
@@ -28,17 +27,7 @@ def painting_system(model: str) -> dict:
     """The automaton's metadata (modes, state, parameters, observables) and its C entry point."""
     unit = f"vangogh_{MODEL_PREFIX[model]}2_painting"
     meta = dict(kernel_index()["painting"][unit])
-    fn = getattr(c_library(), f"{meta['system']}_run")
-    fn.restype = ctypes.c_int
-    fn.argtypes = [
-        ctypes.c_double,
-        ctypes.c_void_p,
-        ctypes.c_int,
-        ctypes.c_void_p,
-        ctypes.POINTER(hc.VgOptions),
-        ctypes.POINTER(hc.VgOutput),
-    ]
-    meta["run"] = fn
+    meta["run"] = hc.bind(c_library(), f"{meta['system']}_run")
     return meta
 
 
@@ -119,15 +108,15 @@ def _result(scenario, sysm: dict, P: np.ndarray, raw, wall: float) -> Simulation
 def _status(raw, events: list[Event], scenario) -> tuple[str, str]:
     touched = any(e.phase == "spring" for e in events)
     t_end = float(raw.t_end)
-    if raw.status == hc.VG_OK_TERMINAL:
-        if raw.final_mode == hc.VG_TERMINAL_DRY:
+    if raw.status == hc.OK_TERMINAL:
+        if raw.final_mode == hc.TERMINAL_DRY:
             return "dry", ""
-        if raw.final_mode == hc.VG_TERMINAL_SINGULAR:
+        if raw.final_mode == hc.TERMINAL_SINGULAR:
             return "singular", (
                 f"the arm reached a singular configuration (q2 = {math.degrees(raw.y_end[1]):.2f} deg, "
                 f"|sin q2| < sim.sing_eps) at t = {t_end:.4f} s; the stroke is cut there"
             )
-    if raw.status == hc.VG_OK_TMAX:
+    if raw.status == hc.OK_TMAX:
         if not touched:
             return "t_max", (
                 f"the brush never reached the canvas before sim.t_max = {scenario.sim.t_max:g} s "
@@ -138,10 +127,10 @@ def _status(raw, events: list[Event], scenario) -> tuple[str, str]:
             f"({1e6 * raw.y_end[4]:.2f} mL of paint left); raise sim.t_max"
         )
     reasons = {
-        hc.VG_ERR_CAPACITY: "the sample buffer is full (raise sim.dt_out)",
-        hc.VG_ERR_STEP: "the integrator's step size collapsed (stiff or discontinuous dynamics)",
-        hc.VG_ERR_NONFINITE: "the state became non-finite (NaN/Inf)",
-        hc.VG_ERR_ZENO: "too many mode switches without time advancing (chattering contact)",
-        hc.VG_ERR_ARGS: "invalid simulation settings",
+        hc.ERR_CAPACITY: "the sample buffer is full (raise sim.dt_out)",
+        hc.ERR_STEP: "the integrator's step size collapsed (stiff or discontinuous dynamics)",
+        hc.ERR_NONFINITE: "the state became non-finite (NaN/Inf)",
+        hc.ERR_ZENO: "too many mode switches without time advancing (chattering contact)",
+        hc.ERR_ARGS: "invalid simulation settings",
     }
     return "error", f"the run stopped at t = {t_end:.4f} s: {reasons.get(raw.status, f'status {raw.status}')}"

@@ -1,0 +1,637 @@
+/* vg_hybrid.c: the generic hybrid-automaton integrator declared in vg_hybrid.h.
+ *
+ * Dormand-Prince 5(4) (FSAL, adaptive step, mixed rtol/atol RMS error norm), Hairer's 4th-order
+ * continuous extension as dense output (samples and event location), guards checked at the step end
+ * and at N_INTERIOR evenly spaced interior points, crossings refined with the Illinois method.
+ * C99, libm only, no allocation: every work array is on the stack (ny <= VG_MAX_NY,
+ * n_guards <= VG_MAX_GUARDS).
+ */
+#include "vg_hybrid.h"
+
+#include <float.h>
+#include <math.h>
+#include <stddef.h>
+#include <string.h>
+
+#define N_INTERIOR 4                /* interior guard checks per step (theta = 1/5 .. 4/5) */
+#define GUARD_ZERO_ABS 1e-12        /* |g| at or below this counts as "on the guard" at mode entry */
+#define GUARD_ZERO_TIME 1000.0      /* ... and so does g <= |dg/dt| * GUARD_ZERO_TIME * event_tol */
+#define EVENT_TOL_FLOOR 1e-13       /* absolute floor of the event time tolerance (s) */
+#define MAX_NONFINITE_REJECTS 10    /* consecutive trial steps with NaN/Inf before giving up */
+#define SAFETY 0.9
+#define FAC_MIN 0.2
+#define FAC_MAX 5.0
+
+/* Dormand-Prince 5(4) tableau */
+static const double C_A21 = 1.0 / 5.0;
+static const double C_A31 = 3.0 / 40.0, C_A32 = 9.0 / 40.0;
+static const double C_A41 = 44.0 / 45.0, C_A42 = -56.0 / 15.0, C_A43 = 32.0 / 9.0;
+static const double C_A51 = 19372.0 / 6561.0, C_A52 = -25360.0 / 2187.0, C_A53 = 64448.0 / 6561.0,
+                    C_A54 = -212.0 / 729.0;
+static const double C_A61 = 9017.0 / 3168.0, C_A62 = -355.0 / 33.0, C_A63 = 46732.0 / 5247.0,
+                    C_A64 = 49.0 / 176.0, C_A65 = -5103.0 / 18656.0;
+static const double C_A71 = 35.0 / 384.0, C_A73 = 500.0 / 1113.0, C_A74 = 125.0 / 192.0,
+                    C_A75 = -2187.0 / 6784.0, C_A76 = 11.0 / 84.0;
+/* error estimate: b5 - b4 */
+static const double C_E1 = 71.0 / 57600.0, C_E3 = -71.0 / 16695.0, C_E4 = 71.0 / 1920.0,
+                    C_E5 = -17253.0 / 339200.0, C_E6 = 22.0 / 525.0, C_E7 = -1.0 / 40.0;
+/* dense output (Hairer, Norsett & Wanner; dopri5 CONTD5) */
+static const double C_D1 = -12715105075.0 / 11282082432.0, C_D3 = 87487479700.0 / 32700410799.0,
+                    C_D4 = -10690763975.0 / 1880347072.0, C_D5 = 701980252875.0 / 199316789632.0,
+                    C_D6 = -1453857185.0 / 822651844.0, C_D7 = 69997945.0 / 29380423.0;
+
+typedef struct {
+    const vg_system *sys;
+    const double *p;
+    const vg_options *opt;
+    vg_output *out;
+    int ny;
+    double t0;
+    long grid_k;      /* index of the next output grid time t0 + grid_k * dt_out */
+    int cur_sampled;  /* the last sample written is exactly the current (t, y, mode) */
+    double ev_tol;    /* effective event time tolerance */
+} vg_ctx;
+
+typedef struct {
+    double t, h;
+    double r1[VG_MAX_NY], r2[VG_MAX_NY], r3[VG_MAX_NY], r4[VG_MAX_NY], r5[VG_MAX_NY];
+} vg_dense;
+
+static int finite_vec(const double *v, int n)
+{
+    int i;
+    for (i = 0; i < n; ++i)
+        if (!isfinite(v[i])) return 0;
+    return 1;
+}
+
+static int call_flow(vg_ctx *c, const vg_mode *m, const double *y, double *f)
+{
+    c->out->n_flow_evals++;
+    m->flow(y, c->p, f);
+    return finite_vec(f, c->ny);
+}
+
+static int call_guards(vg_ctx *c, const vg_mode *m, const double *y, double *g)
+{
+    if (m->n_guards <= 0) return 1;
+    m->guards(y, c->p, g);
+    return finite_vec(g, m->n_guards);
+}
+
+/* yout = project(yin) (or a copy without a projection); returns 0 on a nonfinite result. */
+static int call_project(vg_ctx *c, const vg_mode *m, const double *yin, double *yout)
+{
+    double tmp[VG_MAX_NY];
+    if (!m->project) {
+        if (yout != yin) memcpy(yout, yin, (size_t)c->ny * sizeof(double));
+        return 1;
+    }
+    m->project(yin, c->p, tmp);
+    if (!finite_vec(tmp, c->ny)) return 0;
+    memcpy(yout, tmp, (size_t)c->ny * sizeof(double));
+    return 1;
+}
+
+static void dense_eval(const vg_dense *d, int ny, double tau, double *y)
+{
+    const double th = (tau - d->t) / d->h, th1 = 1.0 - th;
+    int i;
+    for (i = 0; i < ny; ++i)
+        y[i] = d->r1[i] + th * (d->r2[i] + th1 * (d->r3[i] + th * (d->r4[i] + th1 * d->r5[i])));
+}
+
+static int record_sample(vg_ctx *c, double t, const double *y, int mode)
+{
+    vg_output *o = c->out;
+    const int ny = c->ny, nobs = c->sys->n_obs;
+    size_t k;
+    if (o->n_samples >= o->cap_samples) return VG_ERR_CAPACITY;
+    k = (size_t)o->n_samples;
+    o->t[k] = t;
+    memcpy(o->y + k * (size_t)ny, y, (size_t)ny * sizeof(double));
+    if (nobs > 0) c->sys->modes[mode].observe(y, c->p, o->obs + k * (size_t)nobs);
+    o->mode[k] = mode;
+    o->n_samples++;
+    return 0;
+}
+
+static int record_event(vg_ctx *c, double t, int from, int to, int guard)
+{
+    vg_output *o = c->out;
+    int k;
+    if (o->n_events >= o->cap_events) return VG_ERR_CAPACITY;
+    k = o->n_events;
+    o->ev_t[k] = t;
+    o->ev_from[k] = from;
+    o->ev_to[k] = to;
+    o->ev_guard[k] = guard;
+    o->n_events++;
+    return 0;
+}
+
+static void set_end(vg_ctx *c, double t, const double *y, int mode)
+{
+    c->out->t_end = t;
+    memcpy(c->out->y_end, y, (size_t)c->ny * sizeof(double));
+    c->out->final_mode = mode;
+}
+
+/* End the run with status `status` in state (t, y, mode), first writing it as the last sample when it
+ * is finite and not yet written (a full buffer then turns VG_OK_TMAX into VG_ERR_CAPACITY). */
+static int finish(vg_ctx *c, int status, double t, const double *y, int mode)
+{
+    set_end(c, t, y, mode);
+    if (!c->cur_sampled && finite_vec(y, c->ny)) {
+        if (record_sample(c, t, y, mode) != 0) {
+            if (status == VG_OK_TMAX) status = VG_ERR_CAPACITY;
+        } else {
+            c->cur_sampled = 1;
+        }
+    }
+    return status;
+}
+
+static double hmin_at(const vg_ctx *c, double t)
+{
+    double s = fmax(fabs(t), fmax(fabs(c->t0), fabs(c->opt->t_max)));
+    return 16.0 * DBL_EPSILON * (s > 0.0 ? s : 1.0);
+}
+
+/* Starting step (Hairer's HINIT for order 5); one flow evaluation. */
+static double initial_step(vg_ctx *c, const vg_mode *m, double t, const double *y, const double *f)
+{
+    const vg_options *o = c->opt;
+    const int ny = c->ny;
+    double hmax = o->t_max - t, dnf = 0.0, dny = 0.0, der2 = 0.0, der12, h, h1;
+    double y1[VG_MAX_NY], f1[VG_MAX_NY];
+    int i;
+    if (o->h_max > 0.0 && o->h_max < hmax) hmax = o->h_max;
+    if (!(hmax > 0.0)) hmax = hmin_at(c, t);
+    for (i = 0; i < ny; ++i) {
+        double sk = o->atol + o->rtol * fabs(y[i]);
+        dnf += (f[i] / sk) * (f[i] / sk);
+        dny += (y[i] / sk) * (y[i] / sk);
+    }
+    h = (dnf <= 1e-10 || dny <= 1e-10) ? 1e-6 : 0.01 * sqrt(dny / dnf);
+    if (h > hmax) h = hmax;
+    for (i = 0; i < ny; ++i) y1[i] = y[i] + h * f[i];
+    if (!call_flow(c, m, y1, f1)) return fmax(h * 1e-3, hmin_at(c, t) * 16.0);
+    for (i = 0; i < ny; ++i) {
+        double sk = o->atol + o->rtol * fabs(y[i]);
+        der2 += ((f1[i] - f[i]) / sk) * ((f1[i] - f[i]) / sk);
+    }
+    der2 = sqrt(der2) / h;
+    der12 = fmax(der2, sqrt(dnf));
+    h1 = (der12 <= 1e-15) ? fmax(1e-6, h * 1e-3) : pow(0.01 / der12, 0.2);
+    h = fmin(100.0 * h, h1);
+    if (h > hmax) h = hmax;
+    return h;
+}
+
+/* Guards at mode entry. Returns the index of the first guard that fires at once, or -1, and sets the
+ * firing thresholds thr[] (a guard fires when g - thr goes from < 0 to >= 0; thr drops to 0 as soon
+ * as g has been < 0).
+ *
+ * A guard with g >= 0 fires at once unless it is "on zero": g <= GUARD_ZERO_ABS, or g small enough to
+ * be left within GUARD_ZERO_TIME event tolerances at its current rate dg/dt (the overshoot of a located
+ * event). A guard on zero
+ *  - fires at once at t0 (`initial`) if it is moving into the firing side (nothing was just crossed);
+ *  - otherwise, if it is clearly moving into the firing side (the crossing that just happened), is
+ *    disarmed until it has been < 0 (thr = 0: the crossing test needs a negative value first);
+ *  - otherwise (moving back, as after a bounce, or standing still) is disarmed with a small hysteresis
+ *    thr = 2 g + GUARD_ZERO_ABS: if it turns round and grows before having been < 0, it fires again
+ *    instead of being passed through silently (chattering then ends as VG_ERR_ZENO). */
+static int entry_guards(vg_ctx *c, const vg_mode *m, const double *y, const double *f, const double *g,
+                        int initial, double *thr)
+{
+    const int ng = m->n_guards, ny = c->ny;
+    double gdot[VG_MAX_GUARDS];
+    int i, any = 0, fire = -1;
+    for (i = 0; i < ng; ++i) {
+        gdot[i] = 0.0;
+        thr[i] = 0.0;
+        if (g[i] >= 0.0) any = 1;
+    }
+    if (!any) return -1;
+    {
+        /* directional derivative of the guards along the flow (one extra guard evaluation) */
+        double fn = 0.0, yn = 0.0;
+        for (i = 0; i < ny; ++i) {
+            fn = fmax(fn, fabs(f[i]));
+            yn = fmax(yn, fabs(y[i]));
+        }
+        if (fn > 0.0) {
+            double yp[VG_MAX_NY], gp[VG_MAX_GUARDS];
+            const double dl = sqrt(DBL_EPSILON) * (1.0 + yn) / fn;
+            for (i = 0; i < ny; ++i) yp[i] = y[i] + dl * f[i];
+            m->guards(yp, c->p, gp);
+            for (i = 0; i < ng; ++i) {
+                gdot[i] = (gp[i] - g[i]) / dl;
+                if (!isfinite(gdot[i])) gdot[i] = 0.0;
+            }
+        }
+    }
+    for (i = 0; i < ng; ++i) {
+        const double tz = GUARD_ZERO_TIME * c->ev_tol;
+        int on_zero;
+        if (g[i] < 0.0) continue;
+        on_zero = g[i] <= GUARD_ZERO_ABS || g[i] <= fabs(gdot[i]) * tz;
+        if (!on_zero || (initial && gdot[i] > 0.0)) {
+            if (fire < 0) fire = i;
+        } else if (!(gdot[i] * tz > GUARD_ZERO_ABS)) {
+            thr[i] = 2.0 * g[i] + GUARD_ZERO_ABS;
+        }
+    }
+    return fire;
+}
+
+/* Illinois on the dense output (projected onto the mode's manifold when it has one) for g[gi] - thr:
+ * < 0 at a (fa), >= 0 at b (fb); returns the located b (>= 0 there, b - a <= event tolerance) in
+ * *t_out. Returns 0, or VG_ERR_NONFINITE. */
+static int locate(vg_ctx *c, const vg_mode *m, const vg_dense *d, int gi, double thr, double a, double fa,
+                  double b, double fb, double *t_out)
+{
+    double y[VG_MAX_NY], g[VG_MAX_GUARDS];
+    const double tol = fmax(c->ev_tol, 8.0 * DBL_EPSILON * fmax(fabs(a), fabs(b)));
+    int side = 0, it;
+    for (it = 0; it < 300 && b - a > tol; ++it) {
+        const double w = b - a;
+        double x = b - fb * w / (fb - fa), fx;
+        if (!(x > a && x < b)) x = a + 0.5 * w;
+        if (x - a < 0.5 * tol) x = a + 0.5 * tol;
+        if (b - x < 0.5 * tol) x = b - 0.5 * tol;
+        if (it % 8 == 7) x = a + 0.5 * w;  /* an occasional bisection bounds the worst case */
+        dense_eval(d, c->ny, x, y);
+        if (!call_project(c, m, y, y) || !call_guards(c, m, y, g)) return VG_ERR_NONFINITE;
+        fx = g[gi] - thr;
+        if (fx >= 0.0) {
+            b = x;
+            fb = fx;
+            if (side == 1) fa *= 0.5;
+            side = 1;
+            if (fx == 0.0) break;
+        } else {
+            a = x;
+            fa = fx;
+            if (side == -1) fb *= 0.5;
+            side = -1;
+        }
+    }
+    *t_out = b;
+    return 0;
+}
+
+/* Write the grid samples t0 + k dt_out that lie in (d->t, limit) (limit included when `inclusive`)
+ * and below t_max (t_max itself gets the final sample). *at_end is set when a sample fell exactly on
+ * tend, the step end, whose state yend is used as is. Returns 0, VG_ERR_CAPACITY or VG_ERR_NONFINITE. */
+static int emit_grid(vg_ctx *c, const vg_mode *m, int mode, const vg_dense *d, double tend,
+                     const double *yend, double limit, int inclusive, int *at_end)
+{
+    const double stop = c->opt->t_max - 1e-9 * c->opt->dt_out;
+    double ys[VG_MAX_NY];
+    *at_end = 0;
+    for (;;) {
+        const double tk = c->t0 + (double)c->grid_k * c->opt->dt_out;
+        int rc;
+        if (tk >= stop) break;
+        if (inclusive ? tk > limit : tk >= limit) break;
+        if (tk == tend) {
+            rc = record_sample(c, tk, yend, mode);
+            if (rc == 0) *at_end = 1;
+        } else {
+            dense_eval(d, c->ny, tk, ys);
+            if (!call_project(c, m, ys, ys)) return VG_ERR_NONFINITE;
+            rc = record_sample(c, tk, ys, mode);
+        }
+        if (rc != 0) return rc;
+        c->grid_k++;
+    }
+    return 0;
+}
+
+static int check_args(const vg_system *sys, double t0, const double *y0, int mode0, const vg_options *opt,
+                      const vg_output *out)
+{
+    int i, j;
+    if (!sys || !y0 || !opt || !out) return 0;
+    if (sys->ny < 1 || sys->ny > VG_MAX_NY || sys->n_obs < 0 || sys->n_modes < 1 || !sys->modes) return 0;
+    if (mode0 < 0 || mode0 >= sys->n_modes) return 0;
+    for (i = 0; i < sys->n_modes; ++i) {
+        const vg_mode *m = &sys->modes[i];
+        if (!m->flow) return 0;
+        if (m->n_guards < 0 || m->n_guards > VG_MAX_GUARDS) return 0;
+        if (m->n_guards > 0 && (!m->guards || !m->guard_table)) return 0;
+        if (sys->n_obs > 0 && !m->observe) return 0;
+        for (j = 0; j < m->n_guards; ++j)
+            if (m->guard_table[j].target >= sys->n_modes) return 0;
+    }
+    if (!isfinite(t0) || !isfinite(opt->t_max) || opt->t_max < t0) return 0;
+    if (!(opt->rtol > 0.0) || !(opt->atol > 0.0) || !isfinite(opt->rtol) || !isfinite(opt->atol)) return 0;
+    if (!(opt->dt_out > 0.0) || !isfinite(opt->dt_out)) return 0;
+    if (!(opt->event_tol > 0.0) || !isfinite(opt->event_tol)) return 0;
+    if (isnan(opt->h_init) || isnan(opt->h_max)) return 0;
+    if (opt->max_steps < 1 || opt->max_zero_time_events < 0) return 0;
+    if (out->cap_samples < 0 || out->cap_events < 0) return 0;
+    if (out->cap_samples > 0 && (!out->t || !out->y || !out->mode || (sys->n_obs > 0 && !out->obs))) return 0;
+    if (out->cap_events > 0 && (!out->ev_t || !out->ev_from || !out->ev_to || !out->ev_guard)) return 0;
+    return 1;
+}
+
+/* A transition at te through guard gi of *mode, from the pre-event state y (reset in place).
+ * Returns -1 to go on in the new mode, else the final status. */
+static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double *t_entry, int *n_zero)
+{
+    const vg_guard *gd = &c->sys->modes[*mode].guard_table[gi];
+    double yr[VG_MAX_NY];
+    if (te - *t_entry <= 4.0 * c->ev_tol) {
+        if (++*n_zero > c->opt->max_zero_time_events) {
+            set_end(c, te, y, *mode);
+            return VG_ERR_ZENO;
+        }
+    } else {
+        *n_zero = 0;
+    }
+    if (!c->cur_sampled && record_sample(c, te, y, *mode) != 0) {
+        set_end(c, te, y, *mode);
+        return VG_ERR_CAPACITY;
+    }
+    c->cur_sampled = 1;
+    if (record_event(c, te, *mode, gd->target, gi) != 0) {
+        set_end(c, te, y, *mode);
+        return VG_ERR_CAPACITY;
+    }
+    if (gd->reset) {
+        gd->reset(y, c->p, yr);
+        if (!finite_vec(yr, c->ny)) {
+            set_end(c, te, y, *mode);
+            return VG_ERR_NONFINITE;
+        }
+        memcpy(y, yr, (size_t)c->ny * sizeof(double));
+    }
+    c->cur_sampled = 0;
+    if (gd->target < 0) {
+        set_end(c, te, y, gd->target);
+        return VG_OK_TERMINAL;
+    }
+    *mode = gd->target;
+    *t_entry = te;
+    return -1;
+}
+
+int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, const double *p,
+                  const vg_options *opt, vg_output *out)
+{
+    vg_ctx c;
+    vg_dense d;
+    double y[VG_MAX_NY], f[VG_MAX_NY], ynew[VG_MAX_NY], yt[VG_MAX_NY];
+    double k2[VG_MAX_NY], k3[VG_MAX_NY], k4[VG_MAX_NY], k5[VG_MAX_NY], k6[VG_MAX_NY], k7[VG_MAX_NY];
+    double gs[N_INTERIOR + 2][VG_MAX_GUARDS];  /* guards at the step start, interior points, step end */
+    double thr[VG_MAX_GUARDS], thr_next[VG_MAX_GUARDS], cth[VG_MAX_GUARDS];
+    int cj[VG_MAX_GUARDS];
+    double t, h = 0.0, t_entry;
+    int ny, mode, i, j, rc, entering = 1, initial = 1, rejected_last = 0, nf_rejects = 0, n_zero = 0;
+
+    if (out) {
+        out->n_samples = 0;
+        out->n_events = 0;
+        out->n_steps = 0;
+        out->n_rejected = 0;
+        out->n_flow_evals = 0;
+        out->t_end = t0;
+        out->final_mode = mode0;
+    }
+    if (!check_args(sys, t0, y0, mode0, opt, out)) return VG_ERR_ARGS;
+
+    ny = sys->ny;
+    c.sys = sys;
+    c.p = p;
+    c.opt = opt;
+    c.out = out;
+    c.ny = ny;
+    c.t0 = t0;
+    c.grid_k = 1;
+    c.cur_sampled = 0;
+    c.ev_tol = fmax(opt->event_tol, EVENT_TOL_FLOOR);
+    memcpy(y, y0, (size_t)ny * sizeof(double));
+    memset(out->y_end, 0, sizeof(out->y_end));
+    set_end(&c, t0, y, mode0);
+    t = t0;
+    t_entry = t0;
+    mode = mode0;
+
+    for (;;) {
+        const vg_mode *m = &sys->modes[mode];
+        const int ng = m->n_guards;
+        double hh, err, fac, hnext, tnew, tj[N_INTERIOR + 2];
+        int last = 0, ok, best_j, best_i;
+        double best_t;
+
+        if (entering) {
+            int fire;
+            if (!finite_vec(y, ny) || !call_project(&c, m, y, y)) {
+                set_end(&c, t, y, mode);
+                return VG_ERR_NONFINITE;
+            }
+            if (record_sample(&c, t, y, mode) != 0) {
+                set_end(&c, t, y, mode);
+                return VG_ERR_CAPACITY;
+            }
+            c.cur_sampled = 1;
+            if (!call_flow(&c, m, y, f) || !call_guards(&c, m, y, gs[0])) {
+                set_end(&c, t, y, mode);
+                return VG_ERR_NONFINITE;
+            }
+            fire = entry_guards(&c, m, y, f, gs[0], initial, thr);
+            initial = 0;
+            if (fire >= 0) {
+                rc = transition(&c, t, y, &mode, fire, &t_entry, &n_zero);
+                if (rc >= 0) return rc;
+                continue;
+            }
+            h = (opt->h_init > 0.0) ? opt->h_init : initial_step(&c, m, t, y, f);
+            rejected_last = 0;
+            nf_rejects = 0;
+            entering = 0;
+        }
+
+        if (t >= opt->t_max) return finish(&c, VG_OK_TMAX, opt->t_max, y, mode);
+        if (out->n_steps + out->n_rejected >= opt->max_steps) return finish(&c, VG_ERR_STEP, t, y, mode);
+
+        /* one Dormand-Prince trial step of size hh */
+        hh = h;
+        if (opt->h_max > 0.0 && hh > opt->h_max) hh = opt->h_max;
+        if (hh >= opt->t_max - t) {
+            hh = opt->t_max - t;
+            last = 1;
+        }
+        for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * C_A21 * f[i];
+        ok = call_flow(&c, m, yt, k2);
+        if (ok) {
+            for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A31 * f[i] + C_A32 * k2[i]);
+            ok = call_flow(&c, m, yt, k3);
+        }
+        if (ok) {
+            for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A41 * f[i] + C_A42 * k2[i] + C_A43 * k3[i]);
+            ok = call_flow(&c, m, yt, k4);
+        }
+        if (ok) {
+            for (i = 0; i < ny; ++i)
+                yt[i] = y[i] + hh * (C_A51 * f[i] + C_A52 * k2[i] + C_A53 * k3[i] + C_A54 * k4[i]);
+            ok = call_flow(&c, m, yt, k5);
+        }
+        if (ok) {
+            for (i = 0; i < ny; ++i)
+                yt[i] = y[i] + hh * (C_A61 * f[i] + C_A62 * k2[i] + C_A63 * k3[i] + C_A64 * k4[i] + C_A65 * k5[i]);
+            ok = call_flow(&c, m, yt, k6);
+        }
+        if (ok) {
+            for (i = 0; i < ny; ++i)
+                ynew[i] = y[i] + hh * (C_A71 * f[i] + C_A73 * k3[i] + C_A74 * k4[i] + C_A75 * k5[i] + C_A76 * k6[i]);
+            ok = finite_vec(ynew, ny) && call_flow(&c, m, ynew, k7);
+        }
+        if (!ok) {
+            /* NaN/Inf somewhere in the trial step: shrink it; persistent -> nonfinite */
+            out->n_rejected++;
+            rejected_last = 1;
+            h = FAC_MIN * hh;
+            if (++nf_rejects > MAX_NONFINITE_REJECTS || h < hmin_at(&c, t))
+                return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            continue;
+        }
+        err = 0.0;
+        for (i = 0; i < ny; ++i) {
+            const double sk = opt->atol + opt->rtol * fmax(fabs(y[i]), fabs(ynew[i]));
+            const double e =
+                hh * (C_E1 * f[i] + C_E3 * k3[i] + C_E4 * k4[i] + C_E5 * k5[i] + C_E6 * k6[i] + C_E7 * k7[i]);
+            err += (e / sk) * (e / sk);
+        }
+        err = sqrt(err / ny);
+        nf_rejects = 0;
+        if (!(err <= 1.0)) {
+            out->n_rejected++;
+            rejected_last = 1;
+            fac = isfinite(err) ? SAFETY * pow(err, -0.2) : FAC_MIN;
+            if (fac < FAC_MIN) fac = FAC_MIN;
+            if (fac > 1.0) fac = 1.0;
+            h = hh * fac;
+            if (h < hmin_at(&c, t)) return finish(&c, VG_ERR_STEP, t, y, mode);
+            continue;
+        }
+
+        /* accepted */
+        out->n_steps++;
+        tnew = last ? opt->t_max : t + hh;
+        fac = (err > 0.0) ? SAFETY * pow(err, -0.2) : FAC_MAX;
+        if (fac < FAC_MIN) fac = FAC_MIN;
+        if (fac > (rejected_last ? 1.0 : FAC_MAX)) fac = rejected_last ? 1.0 : FAC_MAX;
+        hnext = hh * fac;
+        if (last && hnext < h) hnext = h;  /* a step cut short by t_max says nothing about h */
+        rejected_last = 0;
+
+        d.t = t;
+        d.h = hh;
+        for (i = 0; i < ny; ++i) {
+            d.r1[i] = y[i];
+            d.r2[i] = ynew[i] - y[i];
+            d.r3[i] = hh * f[i] - d.r2[i];
+            d.r4[i] = d.r2[i] - hh * k7[i] - d.r3[i];
+            d.r5[i] = hh * (C_D1 * f[i] + C_D3 * k3[i] + C_D4 * k4[i] + C_D5 * k5[i] + C_D6 * k6[i] + C_D7 * k7[i]);
+        }
+        if (m->project) {
+            if (!call_project(&c, m, ynew, ynew)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            if (!call_flow(&c, m, ynew, k7)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+        }
+
+        /* guards: step end and interior points of the (unprojected) dense output */
+        best_j = N_INTERIOR + 2;
+        best_i = -1;
+        best_t = tnew;
+        if (ng > 0) {
+            if (!call_guards(&c, m, ynew, gs[N_INTERIOR + 1])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            tj[0] = t;
+            tj[N_INTERIOR + 1] = tnew;
+            for (j = 1; j <= N_INTERIOR; ++j) {
+                tj[j] = t + hh * (double)j / (double)(N_INTERIOR + 1);
+                dense_eval(&d, ny, tj[j], yt);
+                if (!call_guards(&c, m, yt, gs[j])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            }
+            /* per guard, the first sub-interval where g - thr goes from < 0 to >= 0 (thr drops to 0
+             * once g has been < 0); the earliest such sub-interval holds the earliest event */
+            for (i = 0; i < ng; ++i) {
+                double th = thr[i];
+                cj[i] = 0;
+                for (j = 1; j <= N_INTERIOR + 1; ++j) {
+                    if (th > 0.0 && gs[j - 1][i] < 0.0) th = 0.0;
+                    if (gs[j - 1][i] - th < 0.0 && gs[j][i] - th >= 0.0) {
+                        cj[i] = j;
+                        break;
+                    }
+                }
+                if (!cj[i] && gs[N_INTERIOR + 1][i] < 0.0) th = 0.0;
+                cth[i] = th;
+                thr_next[i] = th;
+                if (cj[i] && cj[i] < best_j) best_j = cj[i];
+            }
+            if (best_j <= N_INTERIOR + 1) {
+                for (i = 0; i < ng; ++i) {
+                    const int jj = best_j;
+                    double ti;
+                    if (cj[i] != jj) continue;
+                    if (locate(&c, m, &d, i, cth[i], tj[jj - 1], gs[jj - 1][i] - cth[i], tj[jj],
+                               gs[jj][i] - cth[i], &ti) != 0)
+                        return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+                    if (best_i < 0 || ti < best_t) {
+                        best_i = i;
+                        best_t = ti;
+                    }
+                }
+            }
+        }
+
+        if (best_i >= 0) {
+            int at_end;
+            const double te = best_t;
+            double ye[VG_MAX_NY];
+            rc = emit_grid(&c, m, mode, &d, tnew, ynew, te, 0, &at_end);
+            if (rc != 0) {
+                set_end(&c, t, y, mode);
+                return rc;
+            }
+            while (c.t0 + (double)c.grid_k * opt->dt_out <= te) c.grid_k++;  /* te itself: event samples */
+            if (te >= tnew) {
+                memcpy(ye, ynew, (size_t)ny * sizeof(double));
+            } else {
+                dense_eval(&d, ny, te, ye);
+                if (!call_project(&c, m, ye, ye)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            }
+            c.cur_sampled = 0;
+            t = te;
+            memcpy(y, ye, (size_t)ny * sizeof(double));
+            set_end(&c, t, y, mode);
+            rc = transition(&c, te, y, &mode, best_i, &t_entry, &n_zero);
+            if (rc >= 0) return rc;
+            entering = 1;
+            continue;
+        }
+
+        {
+            int at_end;
+            rc = emit_grid(&c, m, mode, &d, tnew, ynew, tnew, 1, &at_end);
+            if (rc != 0) {
+                set_end(&c, t, y, mode);
+                return rc;
+            }
+            c.cur_sampled = at_end;
+        }
+        t = tnew;
+        memcpy(y, ynew, (size_t)ny * sizeof(double));
+        memcpy(f, k7, (size_t)ny * sizeof(double));
+        if (ng > 0) {
+            memcpy(gs[0], gs[N_INTERIOR + 1], (size_t)ng * sizeof(double));
+            memcpy(thr, thr_next, (size_t)ng * sizeof(double));
+        }
+        h = hnext;
+        set_end(&c, t, y, mode);
+    }
+}

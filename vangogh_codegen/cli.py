@@ -1,0 +1,366 @@
+"""The ``vangogh`` command.
+
+    vangogh generate [--out DIR] [--check]        regenerate generated/ (or only compare: exit 1 if stale)
+    vangogh presets [NAME] [--keys]               list presets, print one as TOML, or list every key
+    vangogh simulate [SCENARIO.toml] [--preset NAME] [--set key=value]... [--out DIR] [--plot] [--json]
+    vangogh sweep | reproduce | bench             (not implemented yet)
+
+Exit codes: 0 success; 1 a run or build that could not finish (a partial result is still written to
+``--out``); 2 bad input (unknown preset or key, impossible value, malformed TOML, bad options).
+Errors are one line ``vangogh: error: ...`` on stderr, warnings one line ``vangogh: warning: ...``
+each; never a traceback (set VANGOGH_DEBUG=1 to see one for an internal error).
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import importlib
+import json
+import math
+import os
+import sys
+import tempfile
+import warnings
+from pathlib import Path
+from typing import Any, Iterator, Sequence
+
+from vangogh_codegen.scenario import KEYS, Scenario, ScenarioError, key_rows
+
+PROG = "vangogh"
+
+EXIT_OK = 0
+EXIT_FAILED = 1
+EXIT_BAD_INPUT = 2
+
+
+class _UsageError(Exception):
+    """Bad command-line usage (exit 2)."""
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse that reports errors as one line instead of usage + message + exit."""
+
+    def error(self, message: str) -> None:  # type: ignore[override]
+        raise _UsageError(f"{message} (see '{self.prog} --help')")
+
+
+def _one_line(text: str) -> str:
+    return " ".join(str(text).split())
+
+
+def _error(message: str) -> None:
+    print(f"{PROG}: error: {_one_line(message)}", file=sys.stderr)
+
+
+@contextlib.contextmanager
+def _warnings_to_stderr() -> Iterator[None]:
+    """Every warning raised inside becomes one ``vangogh: warning: ...`` line (each message once)."""
+    seen: set[str] = set()
+
+    def show(message: Any, category: type, filename: str, lineno: int, file: Any = None,
+             line: Any = None) -> None:
+        text = _one_line(str(message))
+        if text not in seen:
+            seen.add(text)
+            print(f"{PROG}: warning: {text}", file=sys.stderr)
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("always")
+        warnings.showwarning = show
+        yield
+
+
+# ----------------------------------------------------------------------------------------------
+# generate
+# ----------------------------------------------------------------------------------------------
+
+
+def _default_generated_dir() -> Path:
+    from vangogh_codegen import paths
+
+    return paths.REPO_DIR / "generated"
+
+
+def _load_pipeline() -> Any:
+    try:
+        return importlib.import_module("vangogh_codegen.codegen.pipeline")
+    except ImportError as exc:
+        raise _Unavailable(f"the code generator is not available ({exc})") from None
+
+
+class _Unavailable(Exception):
+    """A part of the package could not be imported (exit 1)."""
+
+
+def _cmd_generate(args: argparse.Namespace) -> int:
+    pipeline = _load_pipeline()
+    out = Path(args.out) if args.out else _default_generated_dir()
+    if args.check:
+        if hasattr(pipeline, "check"):
+            diff = pipeline.check(out)
+        else:  # pragma: no cover - older pipelines without check()
+            diff = _diff_by_regenerating(pipeline, out)
+        if diff:
+            sys.stdout.write(diff if diff.endswith("\n") else diff + "\n")
+            _error(f"{out} is out of date; run '{PROG} generate"
+                   f"{'' if args.out is None else ' --out ' + str(out)}' (make generate) to update it")
+            return EXIT_FAILED
+        print(f"{out} is up to date")
+        return EXIT_OK
+    written = pipeline.generate(out)
+    count = f"{len(written)} files" if isinstance(written, (list, tuple)) else "the generated tree"
+    print(f"wrote {count} to {out}")
+    return EXIT_OK
+
+
+def _diff_by_regenerating(pipeline: Any, out: Path) -> str:  # pragma: no cover - fallback
+    import difflib
+
+    def tree(root: Path) -> dict[str, Path]:
+        return {str(p.relative_to(root)): p for p in sorted(root.rglob("*")) if p.is_file()} \
+            if root.is_dir() else {}
+
+    def lines(p: Path | None) -> list[str]:
+        if p is None:
+            return []
+        try:
+            return p.read_text().splitlines(keepends=True)
+        except UnicodeDecodeError:
+            return [f"<binary {p.stat().st_size} bytes>\n"]
+
+    with tempfile.TemporaryDirectory(prefix="vangogh-check-") as tmp:
+        pipeline.generate(Path(tmp))
+        a, b = tree(out), tree(Path(tmp))
+        chunks: list[str] = []
+        for rel in sorted(set(a) | set(b)):
+            chunks += difflib.unified_diff(lines(a.get(rel)), lines(b.get(rel)),
+                                           f"generated/{rel}", f"regenerated/{rel}")
+        return "".join(chunks)
+
+
+# ----------------------------------------------------------------------------------------------
+# presets
+# ----------------------------------------------------------------------------------------------
+
+
+def _table(rows: list[list[str]], header: list[str]) -> str:
+    widths = [max(len(r[i]) for r in [header, *rows]) for i in range(len(header))]
+    out = []
+    for r in [header, ["-" * w for w in widths], *rows]:
+        out.append("  ".join(c.ljust(w) for c, w in zip(r, widths)).rstrip())
+    return "\n".join(out)
+
+
+def _cmd_presets(args: argparse.Namespace) -> int:
+    if args.keys:
+        rows = [[r["key"], r["unit"], r["default"], r["allowed"], r["studied"] or "-", r["doc"]]
+                for r in key_rows()]
+        print(_table(rows, ["key", "unit", "default", "allowed", "studied", "doc"]))
+        print(f"\n{len(KEYS)} keys. Values are in the thesis's units; 'studied' is the range the thesis "
+              "studied (outside it: a warning).")
+        return EXIT_OK
+    if args.name:
+        sys.stdout.write(Scenario.preset(args.name).to_toml())
+        return EXIT_OK
+    presets = Scenario.presets()
+    print(_table([[n, d] for n, d in presets.items()], ["preset", "description"]))
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------
+# simulate
+# ----------------------------------------------------------------------------------------------
+
+
+def _parse_sets(items: Sequence[str]) -> dict[str, str]:
+    out: dict[str, str] = {}
+    for item in items:
+        name, sep, value = item.partition("=")
+        if not sep or not name.strip():
+            raise _UsageError(f"--set expects key=value, got {item!r} (see '{PROG} presets --keys')")
+        out[name.strip()] = value.strip()
+    return out
+
+
+def _scenario_from_args(args: argparse.Namespace) -> Scenario:
+    overrides = _parse_sets(args.set or [])
+    if args.scenario and args.preset:
+        raise _UsageError("give either a scenario file or --preset NAME, not both")
+    if args.scenario:
+        scenario = Scenario.from_toml(args.scenario)
+    elif args.preset:
+        scenario = Scenario.preset(args.preset)
+    else:
+        raise _UsageError(f"simulate needs a scenario: give SCENARIO.toml or --preset NAME "
+                          f"(see '{PROG} presets')")
+    return scenario.with_overrides(overrides) if overrides else scenario
+
+
+def _fmt(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.6g}" if math.isfinite(value) else str(value)
+    return str(value)
+
+
+def _human(scenario: Scenario, result: Any) -> str:
+    rows = [["scenario", scenario.name], ["status", str(getattr(result, "status", "?"))]]
+    message = getattr(result, "report_message", None) or getattr(result, "message", "")
+    if message:
+        rows.append(["message", _one_line(message)])
+    outputs = getattr(result, "outputs", {}) or {}
+    rows += [[str(k), _fmt(v)] for k, v in outputs.items()]
+    width = max(len(r[0]) for r in rows)
+    return "\n".join(f"{k.ljust(width)}  {v}" for k, v in rows)
+
+
+def _json_default(value: Any) -> Any:
+    if hasattr(value, "tolist"):
+        return value.tolist()
+    return str(value)
+
+
+def _print_result(args: argparse.Namespace, scenario: Scenario, result: Any) -> None:
+    if args.json:
+        print(json.dumps(result.to_json_dict(), default=_json_default))
+    else:
+        print(_human(scenario, result))
+
+
+def _plot(result: Any, out: Path) -> None:
+    try:
+        from vangogh_codegen.report import plot_run
+    except ImportError as exc:
+        warnings.warn(f"--plot: plotting is not available ({exc})", stacklevel=2)
+        return
+    plot_run(result, out)
+
+
+def _cmd_simulate(args: argparse.Namespace) -> int:
+    scenario = _scenario_from_args(args)
+    if args.plot and not args.out:
+        raise _UsageError("--plot needs --out DIR (the figures are written there)")
+    try:
+        import vangogh_codegen
+
+        simulate = vangogh_codegen.simulate
+    except (ImportError, AttributeError) as exc:
+        raise _Unavailable(f"the simulator is not available ({exc})") from None
+    from vangogh_codegen.runtime.errors import SimulationError
+
+    out = Path(args.out) if args.out else None
+    try:
+        result = simulate(scenario)
+    except SimulationError as exc:
+        partial = getattr(exc, "result", None)
+        where = ""
+        if partial is not None:
+            if out is not None:
+                partial.write(out)
+                where = f"; the partial result is in {out}"
+            _print_result(args, scenario, partial)
+        _error(f"{scenario.name}: the run could not finish: {exc}{where}")
+        return EXIT_FAILED
+    if out is not None:
+        result.write(out)
+        if args.plot:
+            _plot(result, out)
+    _print_result(args, scenario, result)
+    if not getattr(result, "ok", True):
+        where = f"; the result is in {out}" if out is not None else ""
+        _error(f"{scenario.name}: the run did not finish (status {result.status}): "
+               f"{getattr(result, 'message', '')}{where}")
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------
+# stubs
+# ----------------------------------------------------------------------------------------------
+
+
+def _cmd_stub(args: argparse.Namespace) -> int:
+    _error(f"'{args.command}' is not implemented yet")
+    return EXIT_BAD_INPUT
+
+
+# ----------------------------------------------------------------------------------------------
+# parser and main
+# ----------------------------------------------------------------------------------------------
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog=PROG, description="Code generation and hybrid contact simulation for the "
+                     "Van Gogh 2-DOF painting robot.")
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+
+    p = sub.add_parser("generate", help="regenerate the generated/ tree (or check it is fresh)")
+    p.add_argument("--out", metavar="DIR", help="output folder (default: the repository's generated/)")
+    p.add_argument("--check", action="store_true",
+                   help="only compare: print the unified diff and exit 1 when the tree is stale")
+    p.set_defaults(func=_cmd_generate)
+
+    p = sub.add_parser("presets", help="list the presets, print one, or list every scenario key")
+    p.add_argument("name", nargs="?", metavar="NAME", help="print this preset as TOML")
+    p.add_argument("--keys", action="store_true",
+                   help="list every scenario key with its unit, default, allowed range and doc")
+    p.set_defaults(func=_cmd_presets)
+
+    p = sub.add_parser("simulate", help="simulate one brushstroke")
+    p.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario file")
+    p.add_argument("--preset", metavar="NAME", help="a bundled preset (see 'vangogh presets')")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a key, in the thesis's units (repeatable), e.g. --set canvas.eta=0.3")
+    p.add_argument("--out", metavar="DIR", help="write timeseries.csv, outputs.json, events.csv here")
+    p.add_argument("--plot", action="store_true", help="also write the figures into --out")
+    p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
+    p.set_defaults(func=_cmd_simulate)
+
+    for name, help_text in (("sweep", "parameter sweeps"), ("reproduce", "reproduce the thesis's runs"),
+                            ("bench", "benchmarks")):
+        p = sub.add_parser(name, help=f"{help_text} (not implemented yet)")
+        p.set_defaults(func=_cmd_stub)  # accepts any arguments for now (see main)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the ``vangogh`` command; returns the exit code."""
+    parser = build_parser()
+    try:
+        args, extra = parser.parse_known_args(argv)
+        if extra and args.func is not _cmd_stub:
+            parser.error(f"unrecognized arguments: {' '.join(extra)}")
+    except _UsageError as exc:
+        _error(str(exc))
+        return EXIT_BAD_INPUT
+    except SystemExit as exc:  # --help, --version
+        return int(exc.code or 0) if not isinstance(exc.code, str) else EXIT_BAD_INPUT
+    from vangogh_codegen.runtime.errors import BuildError, SimulationError, VangoghError
+
+    with _warnings_to_stderr():
+        try:
+            return int(args.func(args))
+        except (ScenarioError, _UsageError) as exc:
+            _error(str(exc))
+            return EXIT_BAD_INPUT
+        except (BuildError, SimulationError, VangoghError, _Unavailable) as exc:
+            _error(str(exc))
+            return EXIT_FAILED
+        except KeyboardInterrupt:
+            _error("interrupted")
+            return 130
+        except BrokenPipeError:  # e.g. `vangogh presets --keys | head`
+            return EXIT_OK
+        except Exception as exc:  # never a traceback for the user
+            if os.environ.get("VANGOGH_DEBUG"):
+                raise
+            _error(f"internal error: {type(exc).__name__}: {exc} (set VANGOGH_DEBUG=1 for the traceback)")
+            return EXIT_FAILED
+
+
+if __name__ == "__main__":  # pragma: no cover
+    sys.exit(main())

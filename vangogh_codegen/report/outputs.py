@@ -1,0 +1,198 @@
+"""The outputs of one run (thesis Table 4.6, MODEL.md section 3), from the SI sample table.
+
+Definitions (SI inside, Table 4.6 units in the returned dict):
+
+- ``total_time_s``: ``t_end - t_0``, start to the end of the run (dry brush, or t_max / singular).
+- ``stroke_length_cm``: ``s_len_end - s_len_0`` (``s_len`` integrates ``abs(v_y)`` over the contact
+  modes; it starts at 0, so this is "s_len at the end").
+- ``average_painting_speed_cm_s``: stroke length / total time (Table 5.1: 25.00 / 5.98 = 4.18).
+  None when nothing was painted (no contact, zero stroke length) or the run has zero duration.
+- ``paint_area_cm2``: ``area_end - area_0`` (integral of ``s_w * abs(v_y)`` over contact).
+- ``paint_consumption_cm2_per_mL``: paint area / V_max. None when V_max is unknown or not positive.
+- ``paint_quality_mL_per_cm``: ``(V_max - V_end) / stroke length``, the mean over the stroke.
+  None without a stroke.
+- ``paint_quality_cv``: coefficient of variation (std / mean) of ``abs(phi)`` along the stroke,
+  weighted by stroke length: over every sample interval spent in contact (``contact_intervals``),
+  the value is the mean of the two ``abs(phi)`` and the weight the trapezoid of ``abs(dy) dt``.
+  0 for a uniform stroke. None without a stroke or when no paint was deposited.
+- ``reached_hard_point``: an event entered ``hard`` (or a sample is in ``hard``).
+- ``t_contact_s``, ``t_hard_point_s``, ``t_dry_s``: the first time the run entered a contact mode,
+  the hard mode, the dry outcome (from the events; the start event counts when a run starts in
+  contact); None if not reached.
+
+Unit constants come from ``vangogh_codegen.units``.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Sequence
+
+import numpy as np
+
+from vangogh_codegen.units import (
+    M2_PER_CM2,
+    M3_PER_M_PER_ML_PER_CM,
+    M3_PER_ML,
+    M_PER_CM,
+    NS_PER_M_PER_NS_PER_CM,
+)
+
+#: m^3/m -> mL/cm (paint quality phi): 1 m^3/m = 1e6 mL / 100 cm = 1e4 mL/cm.
+ML_PER_CM_PER_M3_PER_M = 1.0 / M3_PER_M_PER_ML_PER_CM
+#: N s/m -> N s/cm (viscous coefficients sigma, alpha, mu, b2).
+NS_PER_CM_PER_NS_PER_M = 1.0 / NS_PER_M_PER_NS_PER_CM
+#: m^3/m^2 -> mL/cm^2 (paint deposited per unit area).
+ML_PER_CM2_PER_M = M2_PER_CM2 / M3_PER_ML
+
+#: The keys of ``compute_outputs``, in report order.
+OUTPUT_KEYS: tuple[str, ...] = (
+    "total_time_s",
+    "stroke_length_cm",
+    "average_painting_speed_cm_s",
+    "paint_area_cm2",
+    "paint_consumption_cm2_per_mL",
+    "paint_quality_mL_per_cm",
+    "paint_quality_cv",
+    "reached_hard_point",
+    "t_contact_s",
+    "t_hard_point_s",
+    "t_dry_s",
+)
+
+_CONTACT_NAMES = ("spring", "snubber", "hard")
+_CONTACT_INDICES = (1, 2, 3)
+_HARD_INDEX = 3
+
+
+def _finite(v: Any) -> float | None:
+    try:
+        f = float(v)
+    except (TypeError, ValueError):
+        return None
+    return f if math.isfinite(f) else None
+
+
+def _entered_phases(events: Sequence[Any]) -> list[tuple[str, float]]:
+    """(phase entered, t) for every event; a start event counts as entering the initial phase."""
+    out = []
+    for e in events:
+        phase = e.phase
+        if phase == "start":  # tolerate Event("start", t0, <initial phase>, ...)
+            phase = e.from_phase
+        out.append((phase, float(e.t)))
+    return out
+
+
+def event_time(events: Sequence[Any], phases: Sequence[str]) -> float | None:
+    """First time an event entered one of ``phases`` (None if never)."""
+    for phase, t in _entered_phases(events):
+        if phase in phases:
+            return _finite(t)
+    return None
+
+
+def contact_intervals(series: np.ndarray) -> np.ndarray:
+    """Mask over the ``len(series) - 1`` sample intervals spent in contact.
+
+    An interval counts when it starts in a contact mode and ends in a contact mode or in a terminal
+    outcome (a last sample recorded as dry/singular closes the stroke).
+    """
+    ph = np.asarray(series["phase"])
+    c = np.isin(ph, _CONTACT_INDICES)
+    return c[:-1] & (c[1:] | (ph[1:] < 0))
+
+
+def quality_cv(series: np.ndarray) -> tuple[float | None, str]:
+    """Stroke-length-weighted CV of ``abs(phi)`` over contact (see module docstring), and a note."""
+    if len(series) < 2:
+        return None, "paint quality CV undefined: fewer than two samples"
+    t = np.asarray(series["t"], dtype=float)
+    phi = np.abs(np.asarray(series["phi"], dtype=float))
+    vy = np.abs(np.asarray(series["dy"], dtype=float))
+    mask = contact_intervals(series)
+    dt = np.diff(t)
+    w = 0.5 * (vy[:-1] + vy[1:]) * dt
+    v = 0.5 * (phi[:-1] + phi[1:])
+    ok = mask & np.isfinite(w) & np.isfinite(v) & (w > 0)
+    if not np.any(ok):
+        return None, "paint quality CV undefined: no stroke (no contact samples with v_y != 0)"
+    w, v = w[ok], v[ok]
+    mean = float(np.sum(w * v) / np.sum(w))
+    if not mean > 0:
+        return None, "paint quality CV undefined: no paint deposited along the stroke"
+    var = float(np.sum(w * (v - mean) ** 2) / np.sum(w))
+    return math.sqrt(max(var, 0.0)) / mean, ""
+
+
+def compute_outputs_with_notes(
+    series: np.ndarray, events: Sequence[Any], V_max: float
+) -> tuple[dict[str, Any], list[str]]:
+    """:func:`compute_outputs` plus one short note per reason an output is None."""
+    notes: list[str] = []
+    out: dict[str, Any] = {k: None for k in OUTPUT_KEYS}
+    out["reached_hard_point"] = False
+
+    t_contact = event_time(events, _CONTACT_NAMES)
+    t_hard = event_time(events, ("hard",))
+    out["t_contact_s"] = t_contact
+    out["t_hard_point_s"] = t_hard
+    out["t_dry_s"] = event_time(events, ("dry",))
+    n = len(series)
+    out["reached_hard_point"] = bool(
+        t_hard is not None or (n and np.any(np.asarray(series["phase"]) == _HARD_INDEX))
+    )
+    if n == 0:
+        notes.append("no samples recorded: outputs undefined")
+        return out, notes
+
+    t0, t1 = _finite(series["t"][0]), _finite(series["t"][-1])
+    total = None if t0 is None or t1 is None else t1 - t0
+    out["total_time_s"] = total
+
+    s0, s1 = _finite(series["s_len"][0]), _finite(series["s_len"][-1])
+    length_m = None if s1 is None else s1 - (s0 or 0.0)
+    a0, a1 = _finite(series["area"][0]), _finite(series["area"][-1])
+    area_m2 = None if a1 is None else a1 - (a0 or 0.0)
+    if length_m is None:
+        notes.append("stroke length undefined: s_len not recorded")
+    if area_m2 is None:
+        notes.append("paint area undefined: area not recorded")
+    out["stroke_length_cm"] = None if length_m is None else length_m / M_PER_CM
+    out["paint_area_cm2"] = None if area_m2 is None else area_m2 / M2_PER_CM2
+
+    painted = length_m is not None and length_m > 0
+    if length_m is not None and not painted:
+        why = "no contact" if t_contact is None else "zero stroke length"
+        notes.append(f"{why}: nothing painted, so average painting speed, paint quality and its CV are undefined")
+
+    if painted:
+        if total is not None and total > 0:
+            out["average_painting_speed_cm_s"] = (length_m / total) / M_PER_CM
+        else:
+            notes.append("average painting speed undefined: zero total time")
+
+    vmax = _finite(V_max)
+    if vmax is None or vmax <= 0:
+        notes.append(f"V_max = {V_max!r} is not a positive volume: paint consumption and quality undefined")
+    else:
+        if area_m2 is not None:
+            out["paint_consumption_cm2_per_mL"] = (area_m2 / M2_PER_CM2) / (vmax / M3_PER_ML)
+        v_end = _finite(series["V"][-1])
+        if painted:
+            if v_end is None:
+                notes.append("paint quality undefined: final paint volume V not recorded")
+            else:
+                out["paint_quality_mL_per_cm"] = (vmax - v_end) / length_m * ML_PER_CM_PER_M3_PER_M
+
+    if painted:
+        cv, note = quality_cv(series)
+        out["paint_quality_cv"] = cv
+        if note:
+            notes.append(note)
+    return out, notes
+
+
+def compute_outputs(series: np.ndarray, events: Sequence[Any], V_max: float) -> dict[str, Any]:
+    """Table 4.6 outputs of one run (keys ``OUTPUT_KEYS``); undefined quantities are None."""
+    return compute_outputs_with_notes(series, events, V_max)[0]

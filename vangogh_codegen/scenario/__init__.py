@@ -1,0 +1,84 @@
+"""Scenario layer: the thesis's runs as TOML presets, validated and converted to SI.
+
+    from vangogh_codegen.scenario import Scenario
+    s = Scenario.preset("s2").with_overrides({"canvas.eta": 0.3})
+    P = s.hybrid_parameters()      # 54 SI entries, docs/MODEL.md order
+    y0 = s.initial_state()         # 18 entries
+
+Values in files and overrides are in the thesis's units (N/cm, mm, mL, deg, ...); the dataclasses in
+``params`` hold SI. ``KEYS`` is the one table of keys (unit, range, studied range, doc).
+"""
+
+from __future__ import annotations
+
+from .params import (
+    ARMS,
+    BRUSH_SIZES,
+    BRUSH_TYPES,
+    HYBRID_PARAMETER_INDEX,
+    HYBRID_PARAMETER_NAMES,
+    LINK_MODELS,
+    N_HYBRID_PARAMETERS,
+    N_STATES,
+    STATE_NAMES,
+    ArmParameters,
+    BrushSize,
+    BrushType,
+    CanvasPaint,
+    ControlConfig,
+    DeformationRateControl,
+    PaintingSpeedControl,
+    PaintTransfer,
+    QualityControl,
+    RobotInput,
+    SimSettings,
+)
+from .scenario import (
+    KEY_INDEX,
+    KEYS,
+    PRESET_DIR,
+    SECTIONS,
+    Key,
+    Scenario,
+    ScenarioError,
+    ScenarioWarning,
+    key,
+    key_rows,
+    keys_markdown,
+    preset_names,
+)
+
+__all__ = [
+    "ARMS",
+    "ArmParameters",
+    "BRUSH_SIZES",
+    "BRUSH_TYPES",
+    "BrushSize",
+    "BrushType",
+    "CanvasPaint",
+    "ControlConfig",
+    "DeformationRateControl",
+    "HYBRID_PARAMETER_INDEX",
+    "HYBRID_PARAMETER_NAMES",
+    "KEYS",
+    "KEY_INDEX",
+    "Key",
+    "LINK_MODELS",
+    "N_HYBRID_PARAMETERS",
+    "N_STATES",
+    "PRESET_DIR",
+    "PaintTransfer",
+    "PaintingSpeedControl",
+    "QualityControl",
+    "RobotInput",
+    "SECTIONS",
+    "STATE_NAMES",
+    "Scenario",
+    "ScenarioError",
+    "ScenarioWarning",
+    "SimSettings",
+    "key",
+    "key_rows",
+    "keys_markdown",
+    "preset_names",
+]

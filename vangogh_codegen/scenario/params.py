@@ -1,0 +1,420 @@
+"""Typed parameter sets, one per thesis table, all in SI (docs/MODEL.md).
+
+The dataclasses hold SI values; the thesis's units (N/cm, mm, mL, ...) exist only in scenario files
+and overrides (``scenario.py``), converted by ``vangogh_codegen.units``. Defaults are the values of the
+thesis's chapter 5 base run (S1, thesis 5.1.1): Quanser arm, centre-of-mass links, large hard brush,
+alpha = 0.05, mu = 0.2, eta = 0.2, tau = (3.0, 2.6) N m, damping 0.9, all controllers off.
+
+:func:`hybrid_parameter_vector` packs them into the 54-entry vector P of MODEL.md, in its order.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Literal
+
+import numpy as np
+
+
+LinkModel = Literal["point_mass", "centre_of_mass"]
+
+#: The link models of MODEL.md section 1.
+LINK_MODELS: tuple[str, ...] = ("point_mass", "centre_of_mass")
+
+# ----------------------------------------------------------------------------------------------
+# Table 4.5: arm
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ArmParameters:
+    """Planar 2R arm (thesis Table 4.5), SI."""
+
+    robot: str = "quanser"
+    """Which Table 4.5 row the values came from: ``"quanser"``, ``"generic"`` (or ``"custom"``)."""
+    model: str = "centre_of_mass"
+    """Link model: ``"point_mass"`` (mass at the link end) or ``"centre_of_mass"`` (MODEL.md 1)."""
+    L1: float = 0.343
+    """Length of link 1 (m)."""
+    L2: float = 0.267
+    """Length of link 2 (m)."""
+    m1: float = 1.51
+    """Mass of link 1 (kg)."""
+    m2: float = 0.873
+    """Mass of link 2 (kg)."""
+    I1: float = 0.0392
+    """Inertia of link 1 about its centre of mass (kg m^2); ignored by the point-mass model."""
+    I2: float = 0.00808
+    """Inertia of link 2 about its centre of mass (kg m^2); ignored by the point-mass model."""
+    g0: float = 9.81
+    """Gravity along -y (m/s^2)."""
+
+    @classmethod
+    def from_table(cls, robot: str, model: str = "centre_of_mass") -> "ArmParameters":
+        """The Table 4.5 row ``robot`` (``"quanser"`` or ``"generic"``) with link model ``model``."""
+        return ARMS[robot].with_model(model)
+
+    def with_model(self, model: str) -> "ArmParameters":
+        return replace(self, model=model)
+
+    def vector(self) -> np.ndarray:
+        """``p = (L1, L2, m1, m2, I1, I2, g0)`` (MODEL.md section 1)."""
+        return np.array([self.L1, self.L2, self.m1, self.m2, self.I1, self.I2, self.g0], dtype=float)
+
+
+#: Table 4.5, SI.
+ARMS: dict[str, ArmParameters] = {
+    "quanser": ArmParameters("quanser", "centre_of_mass", 0.343, 0.267, 1.51, 0.873, 0.0392, 0.00808),
+    "generic": ArmParameters("generic", "centre_of_mass", 1.0, 1.0, 1.0, 1.0, 0.0, 0.0),
+}
+
+# ----------------------------------------------------------------------------------------------
+# Table 4.1: brush size; Table 4.2: brush type
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class BrushSize:
+    """Brush hair dimensions and paint capacity (thesis Table 4.1), SI."""
+
+    name: str = "long"
+    """Table 4.1 row: ``"long"``, ``"medium"``, ``"short"`` (or ``"custom"``)."""
+    length: float = 0.050
+    """Brush length L_b (m); thesis mm."""
+    width: float = 0.016
+    """Brush width b_w (m); thesis mm."""
+    thickness: float = 0.016
+    """Brush thickness (m); thesis mm. Not used by the planar model."""
+    capacity: float = 1.28e-5
+    """Paint capacity V_max (m^3); thesis mL."""
+
+    @classmethod
+    def from_table(cls, name: str) -> "BrushSize":
+        return BRUSH_SIZES[name]
+
+
+#: Table 4.1, SI.
+BRUSH_SIZES: dict[str, BrushSize] = {
+    "long": BrushSize("long", 0.050, 0.016, 0.016, 1.28e-5),
+    "medium": BrushSize("medium", 0.042, 0.013, 0.013, 7.1e-6),
+    "short": BrushSize("short", 0.030, 0.008, 0.008, 1.9e-6),
+}
+
+#: Table 4.2: hard part h and snubber start a as fractions of the brush length.
+H_FRACTION: float = 1 / 5
+A_FRACTION: float = 1 / 2
+
+
+@dataclass(frozen=True)
+class BrushType:
+    """Brush stiffness (thesis Table 4.2), SI. ``h`` and ``a`` are resolved for the brush length."""
+
+    name: str = "hard"
+    """Table 4.2 row: ``"hard"``, ``"medium"``, ``"soft"``."""
+    k1: float = 40.0
+    """Spring constant (N/m); thesis N/cm (hard 0.4 -> 40 N/m)."""
+    k2: float = 50.0
+    """Snubber spring constant (N/m); thesis N/cm."""
+    b2: float = 100.0
+    """Snubber damper constant (N s/m); thesis N s/cm."""
+    h: float = 0.010
+    """Hard part of the brush (m), L_b/5; the hard point is at deformation L_b - h."""
+    a: float = 0.025
+    """Deformation at which the snubber engages (m), L_b/2."""
+
+    @classmethod
+    def from_table(cls, name: str, length: float) -> "BrushType":
+        """Table 4.2 row ``name`` for a brush of ``length`` (m): h = L/5, a = L/2."""
+        k1, k2, b2 = BRUSH_TYPES[name]
+        return cls(name, k1, k2, b2, length * H_FRACTION, length * A_FRACTION)
+
+
+#: Table 4.2 (k1, k2 in N/m; b2 in N s/m).
+BRUSH_TYPES: dict[str, tuple[float, float, float]] = {
+    "hard": (40.0, 50.0, 100.0),
+    "medium": (30.0, 40.0, 100.0),
+    "soft": (20.0, 30.0, 100.0),
+}
+
+# ----------------------------------------------------------------------------------------------
+# Table 4.3: canvas and paint; paint transfer (3.27-3.31)
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class CanvasPaint:
+    """Canvas position and canvas-paint coefficients (thesis Table 4.3), SI."""
+
+    x: float = 0.408
+    """Canvas plane x = x_c (m); MODEL_NOTES.md 4 (29 cm / 8 cm from the brush tip in S1 / S2)."""
+    alpha: float = 5.0
+    """Minimum (wet) viscous friction coefficient (N s/m); thesis N s/cm."""
+    mu: float = 20.0
+    """Dry viscous friction coefficient (N s/m); thesis N s/cm."""
+    eta: float = 2e-4
+    """Absorption coefficient (m^2/s); thesis mL/(mm s) (0.2 -> 2e-4)."""
+
+
+@dataclass(frozen=True)
+class PaintTransfer:
+    """Stroke-width and deposition factors (thesis 3.27-3.31, 5.1.4, 5.1.5), dimensionless."""
+
+    z_min: float = 1.0
+    """Stroke width / brush width with no deformation (1)."""
+    z_max: float = 1.5
+    """Stroke width / brush width at full deformation (1)."""
+    beta_min: float = 0.3
+    """Deposition factor of a dry brush (1)."""
+    beta_max: float = 1.0
+    """Deposition factor of a wet brush (1)."""
+
+
+# ----------------------------------------------------------------------------------------------
+# Table 4.4: robot input and initial state
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class RobotInput:
+    """Constant joint torques, joint damping (thesis Table 4.4) and the initial joint state, SI."""
+
+    tau1: float = 3.0
+    """Constant torque on joint 1 (N m)."""
+    tau2: float = 2.6
+    """Constant torque on joint 2 (N m)."""
+    damping: float = 0.9
+    """Joint viscous damping d, both joints (N m s/rad)."""
+    q1: float = -math.pi / 2
+    """Initial angle of joint 1 (rad); thesis deg."""
+    q2: float = math.pi / 12
+    """Initial angle of joint 2 (rad); thesis deg."""
+    dq1: float = 0.0
+    """Initial rate of joint 1 (rad/s); thesis deg/s."""
+    dq2: float = 0.0
+    """Initial rate of joint 2 (rad/s); thesis deg/s."""
+
+
+# ----------------------------------------------------------------------------------------------
+# Controllers (thesis 5.1.4, 5.2, 5.3; MODEL.md "Controllers", P entries 27-53)
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class DeformationRateControl:
+    """PID on the deformation rate d(delta)/dt = dx (thesis 5.1.4), force output along +x, SI."""
+
+    enabled: bool = False
+    """Switch (P 27, def_on)."""
+    rate: float = 0.010
+    """Desired deformation rate (m/s) (P 28)."""
+    kp: float = 200.0
+    """Proportional gain (N s/m) (P 29)."""
+    ki: float = 0.0
+    """Integral gain (N/m) (P 30)."""
+    kd: float = 0.0
+    """Derivative gain (N s^2/m) (P 31)."""
+    umax: float = 20.0
+    """Force saturation (N) (P 32)."""
+    kaw: float = 0.0
+    """Back-calculation anti-windup gain (m/(N s)) (P 33)."""
+
+
+@dataclass(frozen=True)
+class PaintingSpeedControl:
+    """PID on the painting speed v_y (thesis 5.2), task-space y-acceleration output, SI."""
+
+    enabled: bool = False
+    """Switch (P 34, spd_on)."""
+    vy: float = 0.06
+    """Desired painting speed (m/s) (P 35); thesis 5.3: 6 cm/s without the quality loop."""
+    kp: float = 50.0
+    """Proportional gain (1/s) (P 36); thesis 5.2: Kp = 50."""
+    ki: float = 0.0
+    """Integral gain (1/s^2) (P 37)."""
+    kd: float = 0.0
+    """Derivative gain (1) (P 38)."""
+    umax: float = 10.0
+    """Acceleration saturation (m/s^2) (P 39)."""
+    kaw: float = 0.0
+    """Back-calculation anti-windup gain (s) (P 40)."""
+
+
+@dataclass(frozen=True)
+class QualityControl:
+    """Higher-level PID on stroke quality phi = Vdot / v_y (thesis 5.3), SI.
+
+    Its output u_q (m/s) lowers the painting-speed setpoint and raises the deformation-rate setpoint.
+    """
+
+    enabled: bool = False
+    """Switch (P 41, q_on)."""
+    phi: float = 5e-5
+    """Desired quality (m^3/m) (P 42); thesis mL/cm."""
+    kp: float = 1e4
+    """Proportional gain ((m/s)/(m^3/m)) (P 43); thesis 5.3: Kp = 100 (cm/s)/(mL/cm) -> 1e4."""
+    ki: float = 0.0
+    """Integral gain ((m/s)/(m^3/m s)) (P 44)."""
+    kd: float = 0.0
+    """Derivative gain ((m/s) s/(m^3/m)) (P 45)."""
+    umax: float = 0.05
+    """Output saturation (m/s) (P 46)."""
+    kaw: float = 0.0
+    """Back-calculation anti-windup gain ((m^3/m)/(m/s)) (P 47)."""
+    def_gain: float = 0.1
+    """Share of u_q added to the deformation-rate setpoint (1) (P 48)."""
+    vy_min: float = 0.01
+    """Lowest painting-speed setpoint (m/s) (P 49)."""
+    vy_max: float = 0.10
+    """Highest painting-speed setpoint (m/s) (P 50)."""
+    rate_min: float = 0.0
+    """Lowest deformation-rate setpoint (m/s) (P 51)."""
+    rate_max: float = 0.020
+    """Highest deformation-rate setpoint (m/s) (P 52)."""
+
+
+@dataclass(frozen=True)
+class ControlConfig:
+    """The three controllers (each off by default) and their common derivative filter."""
+
+    deformation: DeformationRateControl = field(default_factory=DeformationRateControl)
+    """Deformation-rate PID (thesis 5.1.4)."""
+    speed: PaintingSpeedControl = field(default_factory=PaintingSpeedControl)
+    """Painting-speed PID (thesis 5.2)."""
+    quality: QualityControl = field(default_factory=QualityControl)
+    """Quality loop (thesis 5.3)."""
+    t_f: float = 0.01
+    """Derivative filter time constant of all PIDs (s) (P 53)."""
+
+
+# ----------------------------------------------------------------------------------------------
+# Solver settings
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class SimSettings:
+    """Integrator and event settings of the hybrid simulation, SI."""
+
+    t_max: float = 20.0
+    """End time (s); the run ends earlier when the brush is dry."""
+    rtol: float = 1e-9
+    """Relative tolerance of the integrator (1)."""
+    atol: float = 1e-12
+    """Absolute tolerance of the integrator (state units)."""
+    dt_out: float = 1e-3
+    """Sample interval of the recorded series (s)."""
+    h_max: float = 0.0
+    """Largest integrator step (s); 0 = unlimited (the C integrator's convention)."""
+    event_tol: float = 1e-12
+    """Time tolerance of guard (event) location (s)."""
+    sing_eps: float = 0.05
+    """Singularity guard threshold on |sin q2| (1); also P entry 26."""
+
+
+# ----------------------------------------------------------------------------------------------
+# The hybrid parameter vector P (MODEL.md) and the state vector
+# ----------------------------------------------------------------------------------------------
+
+#: Names of the 54 entries of P, in MODEL.md order.
+HYBRID_PARAMETER_NAMES: tuple[str, ...] = (
+    "L1", "L2", "m1", "m2", "I1", "I2", "g0",
+    "L_b", "b_w", "V_max", "k1", "k2", "b2", "a", "h", "x_c",
+    "alpha", "mu", "eta", "z_min", "z_max", "beta_min", "beta_max",
+    "tau1", "tau2", "d", "sing_eps",
+    "def_on", "def_rate", "def_kp", "def_ki", "def_kd", "def_umax", "def_kaw",
+    "spd_on", "spd_vy", "spd_kp", "spd_ki", "spd_kd", "spd_umax", "spd_kaw",
+    "q_on", "q_phi", "q_kp", "q_ki", "q_kd", "q_umax", "q_kaw",
+    "q_def_gain", "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f",
+)  # fmt: skip
+#: Name -> index in P.
+HYBRID_PARAMETER_INDEX: dict[str, int] = {n: i for i, n in enumerate(HYBRID_PARAMETER_NAMES)}
+N_HYBRID_PARAMETERS = 54
+N_ARM_PARAMETERS = 7
+
+#: Names of the 18 state entries of the hybrid kernels (MODEL.md "State vector").
+STATE_NAMES: tuple[str, ...] = (
+    "q1", "q2", "dq1", "dq2", "V", "I_def", "I_spd", "I_q", "f_def", "f_spd", "f_q",
+    "W_tau", "E_damp", "E_snub", "E_fric", "E_impact", "s_len", "area",
+)  # fmt: skip
+N_STATES = 18
+
+assert len(HYBRID_PARAMETER_NAMES) == N_HYBRID_PARAMETERS
+assert len(STATE_NAMES) == N_STATES
+
+
+def hybrid_parameter_dict(
+    arm: ArmParameters,
+    brush_size: BrushSize,
+    brush_type: BrushType,
+    canvas: CanvasPaint,
+    paint: PaintTransfer,
+    robot: RobotInput,
+    control: ControlConfig,
+    sim: SimSettings,
+) -> dict[str, float]:
+    """P as a name -> SI value mapping (MODEL.md names), in MODEL.md order."""
+    d, s, q = control.deformation, control.speed, control.quality
+    values = {
+        "L1": arm.L1, "L2": arm.L2, "m1": arm.m1, "m2": arm.m2, "I1": arm.I1, "I2": arm.I2,
+        "g0": arm.g0,
+        "L_b": brush_size.length, "b_w": brush_size.width, "V_max": brush_size.capacity,
+        "k1": brush_type.k1, "k2": brush_type.k2, "b2": brush_type.b2,
+        "a": brush_type.a, "h": brush_type.h, "x_c": canvas.x,
+        "alpha": canvas.alpha, "mu": canvas.mu, "eta": canvas.eta,
+        "z_min": paint.z_min, "z_max": paint.z_max,
+        "beta_min": paint.beta_min, "beta_max": paint.beta_max,
+        "tau1": robot.tau1, "tau2": robot.tau2, "d": robot.damping, "sing_eps": sim.sing_eps,
+        "def_on": float(d.enabled), "def_rate": d.rate, "def_kp": d.kp, "def_ki": d.ki,
+        "def_kd": d.kd, "def_umax": d.umax, "def_kaw": d.kaw,
+        "spd_on": float(s.enabled), "spd_vy": s.vy, "spd_kp": s.kp, "spd_ki": s.ki,
+        "spd_kd": s.kd, "spd_umax": s.umax, "spd_kaw": s.kaw,
+        "q_on": float(q.enabled), "q_phi": q.phi, "q_kp": q.kp, "q_ki": q.ki, "q_kd": q.kd,
+        "q_umax": q.umax, "q_kaw": q.kaw,
+        "q_def_gain": q.def_gain, "vy_min": q.vy_min, "vy_max": q.vy_max,
+        "def_rate_min": q.rate_min, "def_rate_max": q.rate_max, "t_f": control.t_f,
+    }  # fmt: skip
+    return {name: float(values[name]) for name in HYBRID_PARAMETER_NAMES}
+
+
+def hybrid_parameter_vector(*parts: object) -> np.ndarray:
+    """P (54 SI entries, MODEL.md order); same arguments as :func:`hybrid_parameter_dict`."""
+    return np.array(list(hybrid_parameter_dict(*parts).values()), dtype=float)  # type: ignore[arg-type]
+
+
+def initial_state_vector(robot: RobotInput, brush_size: BrushSize) -> np.ndarray:
+    """The 18-entry initial state: q0, dq0 (rad, rad/s), V = V_max, every integral 0."""
+    y = np.zeros(N_STATES)
+    y[0:4] = (robot.q1, robot.q2, robot.dq1, robot.dq2)
+    y[4] = brush_size.capacity
+    return y
+
+
+__all__ = [
+    "ARMS",
+    "A_FRACTION",
+    "ArmParameters",
+    "BRUSH_SIZES",
+    "BRUSH_TYPES",
+    "BrushSize",
+    "BrushType",
+    "CanvasPaint",
+    "ControlConfig",
+    "DeformationRateControl",
+    "HYBRID_PARAMETER_INDEX",
+    "HYBRID_PARAMETER_NAMES",
+    "H_FRACTION",
+    "LINK_MODELS",
+    "N_ARM_PARAMETERS",
+    "N_HYBRID_PARAMETERS",
+    "N_STATES",
+    "PaintTransfer",
+    "PaintingSpeedControl",
+    "QualityControl",
+    "RobotInput",
+    "STATE_NAMES",
+    "SimSettings",
+    "hybrid_parameter_dict",
+    "hybrid_parameter_vector",
+    "initial_state_vector",
+]

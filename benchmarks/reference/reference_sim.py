@@ -183,6 +183,8 @@ class Model:
         self.delta_hard = p["L_b"] - p["h"]
         self.x_hard = p["x_c"] - p["L_b"] + self.delta_hard
         self.nfev = 0
+        self.one_sided = True
+        self.def_in_hard = False  # MODEL.md: the deformation PID acts in spring and snubber only
 
     # -- arm -------------------------------------------------------------------------------
     def arm_eval(self, q1, q2, dq1, dq2):
@@ -252,7 +254,7 @@ class Model:
             else:
                 vy_d, rate_d = p["spd_vy"], p["def_rate"]
             out.update(u_q=u_q)
-            if p["def_on"] > 0.5 and mode in (SPRING, SNUBBER):
+            if p["def_on"] > 0.5 and (mode in (SPRING, SNUBBER) or (mode == HARD and self.def_in_hard)):
                 e = rate_d - dx
                 u, dy[5], dy[8] = _pid(e, y[5], y[8], p["def_kp"], p["def_ki"], p["def_kd"],
                                        p["def_umax"], p["def_kaw"], t_f)
@@ -335,21 +337,23 @@ class Model:
             o = arm(y[0], y[1], y[2], y[3], *parm)
             return o[7] + L_b - x_c
 
+        # (event function, target, sign): sign = +1/-1 marks guards that are +-(delta - const), used
+        # by simulate_reference to detect a guard that is already crossed at a segment's start.
         gl = []
         if mode == APPROACH:
-            gl.append((lambda t, y: delta_of(y), SPRING))
+            gl.append((lambda t, y: delta_of(y), SPRING, 1))
         if mode == SPRING:
-            gl.append((lambda t, y: -delta_of(y), APPROACH))
-            gl.append((lambda t, y: delta_of(y) - a, SNUBBER))
+            gl.append((lambda t, y: -delta_of(y), APPROACH, -1))
+            gl.append((lambda t, y: delta_of(y) - a, SNUBBER, 1))
         if mode == SNUBBER:
-            gl.append((lambda t, y: a - delta_of(y), SPRING))
-            gl.append((lambda t, y: delta_of(y) - dh, HARD))
+            gl.append((lambda t, y: a - delta_of(y), SPRING, -1))
+            gl.append((lambda t, y: delta_of(y) - dh, HARD, 1))
         if mode == HARD and getattr(self, "one_sided", True):
-            gl.append((lambda t, y: -self.evaluate(y, HARD)["lam"], SNUBBER))
+            gl.append((lambda t, y: -self.evaluate(y, HARD)["lam"], SNUBBER, 0))
         if mode != APPROACH:
-            gl.append((lambda t, y: -y[4], "dry"))
-            gl.append((lambda t, y: eps * eps - math.sin(y[1]) ** 2, "singular"))
-        for fn, _ in gl:
+            gl.append((lambda t, y: -y[4], "dry", 0))
+            gl.append((lambda t, y: eps * eps - math.sin(y[1]) ** 2, "singular", 0))
+        for fn, _, _ in gl:
             fn.terminal = True
             fn.direction = 1.0
         return gl
@@ -361,8 +365,13 @@ class Model:
 
 def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_model="centre_of_mass",
                        sample_dt=1e-3, method="DOP853", max_events=500, max_step=np.inf,
-                       one_sided=True):
+                       one_sided=True, zeno_count=20, def_in_hard=False):
     """Simulate the hybrid model of docs/MODEL.md; returns a dict (see module docstring).
+
+    ``def_in_hard=True`` is NOT the spec either: the proposed fix of docs/CALIBRATION.md, the
+    deformation-rate PID also acts in the hard mode (there dx = 0, so it keeps pressing, bounded by
+    def_umax; its force enters tau and hence lambda).  Without it a run whose hard-point lambda crosses
+    zero while def_on = 1 switches hard <-> snubber infinitely often at one instant (status 'zeno').
 
     ``one_sided=False`` is NOT the spec: it drops the hard -> snubber guard (lambda < 0), i.e. a
     bilateral hard-point constraint as the thesis's Simulink model appears to have had; it exists
@@ -370,6 +379,7 @@ def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_
     """
     model = Model(P, link_model)
     model.one_sided = one_sided
+    model.def_in_hard = def_in_hard
     p = model.p
     y = np.asarray(y0, dtype=float).copy()
     if y.shape != (18,):
@@ -390,15 +400,47 @@ def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_
     t_wall = time.perf_counter()
     while status is None:
         guards = model.guards(mode)
-        if mode == HARD and one_sided:
-            lam0 = model.evaluate(y, HARD)["lam"]
-            if lam0 < 0.0:  # the canvas would have to pull at once: leave without integrating
-                events.append((t, HARD, SNUBBER))
-                mode = SNUBBER
+        # a guard already at/over zero and still rising at the segment's start fires at once
+        # (solve_ivp only sees sign changes after its first step)
+        now = None
+        ev = model.evaluate(y, mode)
+        ddx = ev["J"][0] @ ev["dyn"][2:4] + model.arm_eval(*y[:4])[3][0] @ y[2:4]
+        for k, (fn, target, sign) in enumerate(guards):
+            g = fn(t, y)
+            if sign == 0:
+                if g > 0.0:
+                    now = k
+                    break
                 continue
+            if g < -1e-12:
+                continue
+            rate, acc = sign * ev["dx"], sign * ddx
+            if g > 1e-12 or rate > 1e-9 or (abs(rate) <= 1e-9 and acc > 1e-6):
+                now = k
+                break
+        if now is not None:
+            target = guards[now][1]
+            events.append((t, mode, target))
+            if isinstance(target, str):
+                status = target
+                break
+            zeno = sum(1 for e in events[-zeno_count:] if t - e[0] < 1e-9)
+            if len(events) >= zeno_count and zeno >= zeno_count:
+                status = "zeno"
+                break
+            if target == HARD:
+                reached_hard = True
+                dq_p, dE = model.impact(y)
+                y[2:4] = dq_p
+                y[YI["E_impact"]] += dE
+                y = model.project_hard(y)
+            if target == SPRING and first_contact is None:
+                first_contact = t
+            mode = target
+            continue
         sol = solve_ivp(lambda tt, yy, m=mode: model.rhs(tt, yy, m), (t, t_max), y, method=method,
                         rtol=rtol, atol=atol,
-                        events=[g for g, _ in guards], dense_output=True, max_step=max_step)
+                        events=[g for g, _, _ in guards], dense_output=True, max_step=max_step)
         if sol.status < 0:
             raise RuntimeError(f"solve_ivp failed in mode {MODE_NAMES[mode]} at t={sol.t[-1]}: {sol.message}")
         # which event (earliest) fired?
@@ -429,6 +471,9 @@ def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_
             events.append((t, mode, target))
             break
         events.append((t, mode, target))
+        if len(events) >= zeno_count and all(t - e[0] < 1e-9 for e in events[-zeno_count:]):
+            status = "zeno"
+            break
         if len(events) > max_events:
             raise RuntimeError(f"more than {max_events} mode switches by t={t}: chattering contact?")
         if target == SPRING and mode == APPROACH and first_contact is None:

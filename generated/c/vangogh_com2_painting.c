@@ -970,6 +970,40 @@ int com2_painting_reset_contact_checked(const double *y, const double *p, double
     return 0;
 }
 
+/* com2_painting_reset_dry: reset 'dry' at a transition
+ * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ */
+void com2_painting_reset_dry(const double *y, const double *p, double *out) {
+    out[0] = y[0];
+    out[1] = y[1];
+    out[2] = y[2];
+    out[3] = y[3];
+    out[4] = 0;
+    out[5] = y[5];
+    out[6] = y[6];
+    out[7] = y[7];
+    out[8] = y[8];
+    out[9] = y[9];
+    out[10] = y[10];
+    out[11] = y[11];
+    out[12] = y[12];
+    out[13] = y[13];
+    out[14] = y[14];
+    out[15] = y[15];
+    out[16] = y[16];
+    out[17] = y[17];
+    (void)y;
+    (void)p;
+}
+
+int com2_painting_reset_dry_checked(const double *y, const double *p, double *out) {
+    if (!vg_all_finite(y, 18)) return 1;
+    if (!vg_all_finite(p, 54)) return 2;
+    com2_painting_reset_dry(y, p, out);
+    return 0;
+}
+
 /* ---- the automaton's mode table -------------------------------------------------------------- */
 static const vg_guard vg_com2_painting_guards_approach[1] = {
     { 1, com2_painting_reset_contact }, /* [0] first touch: delta = 0 */
@@ -977,18 +1011,18 @@ static const vg_guard vg_com2_painting_guards_approach[1] = {
 static const vg_guard vg_com2_painting_guards_spring[4] = {
     { 0, NULL }, /* [0] contact lost: delta = 0 */
     { 2, NULL }, /* [1] snubber engages: delta = a */
-    { VG_TERMINAL_DRY, NULL }, /* [2] paint volume reaches 0 */
+    { VG_TERMINAL_DRY, com2_painting_reset_dry }, /* [2] paint volume reaches 0 */
     { VG_TERMINAL_SINGULAR, NULL }, /* [3] |sin q2| < sing_eps */
 };
 static const vg_guard vg_com2_painting_guards_snubber[4] = {
     { 1, NULL }, /* [0] snubber released: delta = a */
     { 3, com2_painting_reset_impact }, /* [1] hard point: delta = L_b - h */
-    { VG_TERMINAL_DRY, NULL }, /* [2] paint volume reaches 0 */
+    { VG_TERMINAL_DRY, com2_painting_reset_dry }, /* [2] paint volume reaches 0 */
     { VG_TERMINAL_SINGULAR, NULL }, /* [3] |sin q2| < sing_eps */
 };
 static const vg_guard vg_com2_painting_guards_hard[3] = {
     { 2, NULL }, /* [0] lambda < 0: the canvas would have to pull */
-    { VG_TERMINAL_DRY, NULL }, /* [1] paint volume reaches 0 */
+    { VG_TERMINAL_DRY, com2_painting_reset_dry }, /* [1] paint volume reaches 0 */
     { VG_TERMINAL_SINGULAR, NULL }, /* [2] |sin q2| < sing_eps */
 };
 

@@ -145,6 +145,15 @@ void com2_painting_reset_contact(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int com2_painting_reset_contact_checked(const double *y, const double *p, double *out);
 
+/* com2_painting_reset_dry: reset 'dry' at a transition
+ * out: 18 x 1, row-major (18 doubles)
+ * y[18]: hybrid state (docs/MODEL.md)
+ * p[54]: painting parameters P (docs/MODEL.md)
+ */
+void com2_painting_reset_dry(const double *y, const double *p, double *out);
+/* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
+int com2_painting_reset_dry_checked(const double *y, const double *p, double *out);
+
 #include "vg_hybrid.h"
 
 /* The painting automaton: 4 modes (approach, spring, snubber, hard),

@@ -354,9 +354,13 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
     } else {
         *n_zero = 0;
     }
-    if (!c->cur_sampled && record_sample(c, te, y, *mode) != 0) {
-        set_end(c, te, y, *mode);
-        return VG_ERR_CAPACITY;
+    int recorded_here = 0;
+    if (!c->cur_sampled) {
+        if (record_sample(c, te, y, *mode) != 0) {
+            set_end(c, te, y, *mode);
+            return VG_ERR_CAPACITY;
+        }
+        recorded_here = 1;
     }
     c->cur_sampled = 1;
     if (record_event(c, te, *mode, gd->target, gi) != 0) {
@@ -373,6 +377,15 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
     }
     c->cur_sampled = 0;
     if (gd->target < 0) {
+        /* a terminal reset (e.g. the dry brush's V = 0) replaces the final sample: the run's last
+           recorded state is the one it ends in */
+        if (gd->reset && recorded_here) {
+            c->out->n_samples--;
+            if (record_sample(c, te, y, *mode) != 0) {
+                set_end(c, te, y, *mode);
+                return VG_ERR_CAPACITY;
+            }
+        }
         set_end(c, te, y, gd->target);
         return VG_OK_TERMINAL;
     }

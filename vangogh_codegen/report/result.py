@@ -125,7 +125,9 @@ SERIES_COLUMNS: tuple[tuple[str, str | None], ...] = (
 )
 SERIES_FIELDS: tuple[str, ...] = tuple(name for name, _ in SERIES_COLUMNS)
 SERIES_UNITS: dict[str, str | None] = dict(SERIES_COLUMNS)
-SERIES_DTYPE = np.dtype([(name, np.int8 if name == "phase" else np.float64) for name in SERIES_FIELDS])
+SERIES_DTYPE = np.dtype(
+    [(name, np.int8 if name == "phase" else np.float64) for name in SERIES_FIELDS], align=True
+)  # aligned: unaligned float fields make column writes several times slower
 
 
 def csv_column_name(name: str) -> str:

@@ -113,7 +113,7 @@ def _status(raw, events: list[Event], scenario) -> tuple[str, str]:
             return "dry", ""
         if raw.final_mode == hc.TERMINAL_SINGULAR:
             return "singular", (
-                f"the arm reached a singular configuration (q2 = {math.degrees(raw.y_end[1]):.2f} deg, "
+                f"the arm reached a singular configuration (q2 = {math.degrees(math.remainder(raw.y_end[1], 2 * math.pi)):.2f} deg, "
                 f"|sin q2| < sim.sing_eps) at t = {t_end:.4f} s; the stroke is cut there"
             )
     if raw.status == hc.OK_TMAX:

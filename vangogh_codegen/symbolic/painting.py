@@ -206,7 +206,10 @@ class PaintingModel:
         contact = sp.Matrix(y)
         for st, e in (("f_def", "e_def"), ("f_spd", "e_spd"), ("f_q", "e_q")):
             contact[STATE.index(st)] = ts[e]
-        return {"impact": impact, "contact": contact}
+        # dry brush: the event is located just past V = 0; the brush is dry, so V is exactly 0
+        dry = sp.Matrix(y)
+        dry[STATE.index("V")] = 0
+        return {"impact": impact, "contact": contact, "dry": dry}
 
     @cached_property
     def hard_projection(self) -> sp.Matrix:
@@ -225,7 +228,7 @@ class PaintingModel:
     def modes(self) -> tuple[Mode, ...]:
         w, s = self.w, self.s
         sing = Guard(w["sing_eps"] ** 2 - sp.sin(self.arm.q[1]) ** 2, SINGULAR, doc="|sin q2| < sing_eps")
-        dry = Guard(-s["V"], DRY, doc="paint volume reaches 0")
+        dry = Guard(-s["V"], DRY, "dry", doc="paint volume reaches 0")
         t = self.terms
         d = {name: t[name]["delta"] for name in MODE_FLAGS}
         guards = {

@@ -1,0 +1,157 @@
+"""The hybrid painting simulation on the generated kernels: invariants, events, energy, presets.
+
+The integrator itself is checked against closed-form hybrid systems in test_hybrid_core.py (one-sided
+spring-damper pressed by a constant force, viscous sliding decay, bouncing, event localisation).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from vangogh_codegen import Scenario, simulate
+from vangogh_codegen.runtime.errors import SimulationError
+from conftest import needs_cc
+
+pytestmark = needs_cc
+
+PRESETS = ["s1", "s2", "s2-k2-0.6", "s3-eta-0.3", "s3-eta-0.4", "s4-deformation-control", "s5-speed-control",
+           "s6-quality-control"]
+#: overrides no preset uses, to keep the invariants honest off the calibrated points
+VARIANTS = [
+    ("s2", {"arm.model": "point_mass"}),
+    ("s2", {"brush.type": "soft", "canvas.eta": 0.5}),
+    ("s1", {"robot.tau1": 4.0, "robot.damping": 0.6}),
+    ("s5-speed-control", {"brush.size": "medium", "canvas.mu": 0.4}),
+    ("s6-quality-control", {"brush.type": "medium"}),
+]
+
+
+def run(name: str, overrides: dict | None = None):
+    scenario = Scenario.preset(name)
+    if overrides:
+        scenario = scenario.with_overrides(overrides)
+    return simulate(scenario, check=False)
+
+
+def cases():
+    return [pytest.param(n, None, id=n) for n in PRESETS] + [
+        pytest.param(n, o, id=f"{n}+{','.join(f'{k}={v}' for k, v in o.items())}") for n, o in VARIANTS
+    ]
+
+
+@pytest.fixture(scope="module")
+def results():
+    cache: dict = {}
+
+    def get(name, overrides=None):
+        key = (name, tuple(sorted((overrides or {}).items())))
+        if key not in cache:
+            cache[key] = run(name, overrides)
+        return cache[key]
+
+    return get
+
+
+@pytest.mark.parametrize("name, overrides", cases())
+def test_invariants(results, name, overrides):
+    r = results(name, overrides)
+    assert r.status in ("dry", "t_max"), r.message
+    s, P = r.series, r.params
+    assert np.all(s["V"] >= 0.0)
+    assert np.all(np.diff(s["V"]) <= 1e-18), "paint volume increased"
+    delta_hard = P["L_b"] - P["h"]
+    assert s["deformation"].max() <= delta_hard + 1e-9
+    hard = s["phase"] == 3
+    if hard.any():
+        x_hard = P["x_c"] - P["L_b"] + delta_hard
+        assert np.abs(s["x"][hard] - x_hard).max() < 1e-9
+        assert np.all(s["lambda_"][hard] >= -1e-9)
+    # outputs are finite numbers (no NaN in the table)
+    for k, v in r.outputs.items():
+        assert v is None or isinstance(v, bool) or np.isfinite(v), k
+
+
+@pytest.mark.parametrize("name, overrides", cases())
+def test_events_are_located_and_ordered(results, name, overrides):
+    r = results(name, overrides)
+    s, P = r.series, r.params
+    delta_hard = P["L_b"] - P["h"]
+    times = [e.t for e in r.events]
+    assert times == sorted(times)
+    for prev, ev in zip(r.events, r.events[1:]):
+        assert ev.from_phase == prev.phase, (prev, ev)
+        # the sample at the event time in the new phase sits on the guard surface
+        at = np.flatnonzero(np.isclose(s["t"], ev.t, rtol=0, atol=1e-15))
+        assert at.size, f"no sample at event {ev}"
+        i = at[-1]
+        d = s["deformation"][i]
+        if (prev.phase, ev.phase) in (("approach", "spring"), ("spring", "approach")):
+            assert abs(d) < 1e-9, (ev, d)
+        elif {prev.phase, ev.phase} == {"spring", "snubber"}:
+            assert abs(d - P["a"]) < 1e-9, (ev, d)
+        elif ev.phase == "hard":
+            assert abs(d - delta_hard) < 1e-9, (ev, d)
+        elif ev.phase == "dry":
+            assert abs(s["V"][i]) < 1e-9 * P["V_max"], (ev, s["V"][i])
+
+
+@pytest.mark.parametrize("name, overrides", cases())
+def test_energy_balance(results, name, overrides):
+    """Work of the joint torques = change of kinetic, gravity and spring energy + energy dissipated by
+    joint damping, the snubber's damper, friction and the impact, to 1e-6 relative."""
+    s = results(name, overrides).series
+    stored = (s["E_kin"] + s["E_pot"] + s["E_spring"]) - (s["E_kin"][0] + s["E_pot"][0] + s["E_spring"][0])
+    dissipated = s["E_damp"] + s["E_snub"] + s["E_fric"] + s["E_impact"]
+    residual = s["W_tau"] - stored - dissipated
+    scale = np.abs(s["W_tau"]).max() + np.abs(dissipated).max()
+    assert np.abs(residual).max() < 1e-6 * scale
+
+
+def _peak_approach_speed(r) -> float:
+    s = r.series
+    before = s["phase"] == 0
+    first_contact = next(e.t for e in r.events if e.phase == "spring")
+    mask = before & (s["t"] <= first_contact)
+    return float(np.hypot(s["dx"][mask], s["dy"][mask]).max())
+
+
+def test_s1_approaches_faster_than_s2(results):
+    assert _peak_approach_speed(results("s1")) > 1.2 * _peak_approach_speed(results("s2"))
+
+
+def test_s2_reaches_the_hard_point_and_paints_tens_of_centimetres(results):
+    r = results("s2")
+    assert r.ok and r.reached_hard_point
+    assert 10.0 < r.outputs["stroke_length_cm"] < 100.0
+
+
+def test_stiffer_snubber_k2_0_6_does_not_reach_the_hard_point(results):
+    r = results("s2-k2-0.6")
+    assert not r.reached_hard_point
+
+
+def test_stroke_length_falls_as_eta_rises(results):
+    lengths = [results(n).outputs["stroke_length_cm"] for n in ("s2", "s3-eta-0.3", "s3-eta-0.4")]
+    assert lengths[0] > lengths[1] > lengths[2]
+
+
+def test_unreachable_canvas_raises_with_the_partial_result():
+    scenario = Scenario.preset("s2").with_overrides({"robot.tau1": 1.0, "robot.tau2": 1.0, "sim.t_max": 1.0})
+    with pytest.raises(SimulationError, match="never reached the canvas") as info:
+        simulate(scenario)
+    partial = info.value.result
+    assert partial is not None and partial.status == "t_max"
+    assert partial.series["t"][-1] == pytest.approx(1.0)
+    assert partial.outputs["stroke_length_cm"] == 0.0
+
+
+def test_phase_times_are_reported(results):
+    r = results("s2")
+    j = r.to_json_dict()
+    phases = [e["phase"] for e in j["events"]]
+    assert phases[0] == "approach" and "spring" in phases and phases[-1] == "dry"
+    assert j["reached_hard_point"] is True
+    for key in ("total_time_s", "stroke_length_cm", "average_painting_speed_cm_s", "paint_area_cm2",
+                "paint_consumption_cm2_per_mL", "paint_quality_mL_per_cm", "paint_quality_cv"):
+        assert isinstance(j[key], float), key

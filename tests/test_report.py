@@ -160,8 +160,7 @@ def test_phase_names():
 
 def test_series_dtype_and_validation():
     r = uniform_run()
-    assert r.series.dtype["phase"] == np.int8
-    assert all(r.series.dtype[f] == np.float64 for f in SERIES_FIELDS if f != "phase")
+    assert all(r.series.dtype[f] == np.float64 for f in SERIES_FIELDS)
     with pytest.raises(ValueError, match="status"):
         SimulationResult(series=r.series, events=r.events, status="finished")
     with pytest.raises(ValueError, match="lacks the fields"):

@@ -279,6 +279,72 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
 
 
 # ----------------------------------------------------------------------------------------------
+# sweep
+# ----------------------------------------------------------------------------------------------
+
+SWEEP_TABLE_ROWS = 30  # longer sweeps print a summary instead of the table
+
+
+def _cmd_sweep(args: argparse.Namespace) -> int:
+    from vangogh_codegen import sweep
+
+    if not args.scenario and not args.preset:
+        raise _UsageError(f"sweep needs a scenario: give SCENARIO.toml or --preset NAME (see '{PROG} presets')")
+    if args.workers is not None and args.workers < 1:
+        raise _UsageError(f"--workers {args.workers}: give a whole number >= 1")
+    if args.workers is not None and args.scheduler:
+        raise _UsageError("give --workers or --scheduler, not both (on Dask the cluster sets the workers)")
+    vary = sweep.parse_varies(args.vary)  # ScenarioError (unknown key, bad value): exit 2
+    scenario = _scenario_from_args(args)
+    try:
+        result = sweep.run_sweep(scenario, sweep.grid(vary), workers=args.workers, scheduler=args.scheduler,
+                                 progress=not args.no_progress)
+    except sweep.SchedulerAddressError as exc:
+        raise _UsageError(f"--scheduler: {exc}") from None
+    out = Path(args.out)
+    csv_path = result.to_csv(out / "sweep.csv")
+    md_path = result.to_markdown(out / "sweep.md")
+    if len(result.rows) <= SWEEP_TABLE_ROWS:
+        sys.stdout.write(result.markdown())
+    else:
+        print(result.summary())
+    where = f"on {result.scheduler}" if result.scheduler else f"{result.workers} worker(s)"
+    print(f"{result.n_failed} of {len(result.rows)} runs failed ({where}, {result.wall_time_s:.2f} s); "
+          f"wrote {csv_path} and {md_path}")
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------
+# reproduce
+# ----------------------------------------------------------------------------------------------
+
+
+def _cmd_reproduce(args: argparse.Namespace) -> int:
+    try:
+        from vangogh_codegen.report import reproduce as reproduce_mod
+    except ImportError as exc:
+        raise _Unavailable(f"the report is not available ({exc})") from None
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise _UsageError(f"--out {out} exists and is not a folder")
+    command = f"{PROG} reproduce --out {args.out}" + (" --no-progress" if args.no_progress else "")
+    try:
+        summary = reproduce_mod._reproduce(out, progress=not args.no_progress, command=command)
+    except OSError as exc:  # the folder cannot be written (permissions, disk full, ...)
+        _error(f"cannot write the report into {out}: {exc.strerror or exc}"
+               + (f" ({exc.filename})" if getattr(exc, "filename", None) else ""))
+        return EXIT_FAILED
+    print(f"report: {summary.report}")
+    print(summary.line())
+    if summary.failed:
+        names = ", ".join(summary.failed[:3]) + (", ..." if len(summary.failed) > 3 else "")
+        _error(f"{len(summary.failed)} of {summary.runs} runs could not run ({names}; first: "
+               f"{summary.first_failure}); the report notes each one: {summary.report}")
+        return EXIT_FAILED
+    return EXIT_OK
+
+
+# ----------------------------------------------------------------------------------------------
 # stubs
 # ----------------------------------------------------------------------------------------------
 
@@ -320,8 +386,31 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.set_defaults(func=_cmd_simulate)
 
-    for name, help_text in (("sweep", "parameter sweeps"), ("reproduce", "reproduce the thesis's runs"),
-                            ("bench", "benchmarks")):
+    p = sub.add_parser("sweep", help="run a scenario over a list or grid of overrides, on all cores or on Dask")
+    p.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario file")
+    p.add_argument("--preset", metavar="NAME", help="a bundled preset (see 'vangogh presets')")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE",
+                   help="override a key of the base scenario, in the thesis's units (repeatable)")
+    p.add_argument("--vary", action="append", required=True, metavar="KEY=V1,V2,...",
+                   help="values of a key, thesis units: a list (canvas.eta=0.2,0.3,0.4) or a range "
+                        "start:stop:count (canvas.eta=0.2:0.4:5, numpy.linspace, both ends included); "
+                        "several --vary make a grid (the first varies slowest)")
+    p.add_argument("--workers", type=int, metavar="N",
+                   help="worker processes (default: all cores; 1 runs in this process)")
+    p.add_argument("--scheduler", metavar="ADDR",
+                   help="run on a Dask cluster, e.g. tcp://host:8786 (pip install 'vangogh-codegen[distributed]')")
+    p.add_argument("--out", default="out/sweep", metavar="DIR",
+                   help="write sweep.csv and sweep.md here (default: out/sweep)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.set_defaults(func=_cmd_sweep)
+
+    p = sub.add_parser("reproduce", help="simulate the thesis's chapter-5 runs and write the report "
+                       "(REPORT.md, figures, outputs.csv, runs/)")
+    p.add_argument("--out", metavar="DIR", default="out/report", help="output folder (default: out/report)")
+    p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
+    p.set_defaults(func=_cmd_reproduce)
+
+    for name, help_text in (("bench", "benchmarks"),):
         p = sub.add_parser(name, help=f"{help_text} (not implemented yet)")
         p.set_defaults(func=_cmd_stub)  # accepts any arguments for now (see main)
     return parser

@@ -68,12 +68,12 @@ BASELINE = dict(
     k1=40.0, k2=50.0, b2=100.0, a=0.025, h=0.010, x_c=0.408,
     alpha=5.0, mu=20.0, eta=0.2e-3, z_min=1.0, z_max=1.5, beta_min=0.3, beta_max=1.0,
     tau1=4.33, tau2=1.50, d=0.9, sing_eps=0.05,
-    def_on=0.0, def_rate=0.010, def_kp=4000.0, def_ki=4.0e5, def_kd=0.0, def_umax=30.0,
+    def_on=0.0, def_rate=0.020, def_kp=4000.0, def_ki=4.0e5, def_kd=0.0, def_umax=20.0,
     def_kaw=2.5e-4,
-    spd_on=0.0, spd_vy=0.06, spd_kp=50.0, spd_ki=1000.0, spd_kd=0.0, spd_umax=30.0,
+    spd_on=0.0, spd_vy=0.06, spd_kp=50.0, spd_ki=2500.0, spd_kd=0.0, spd_umax=30.0,
     spd_kaw=0.02,
-    q_on=0.0, q_phi=5.0e-5, q_kp=1.0e4, q_ki=1.0e5, q_kd=0.0, q_umax=0.04, q_kaw=1.0e-4,
-    q_def_gain=0.25,
+    q_on=0.0, q_phi=5.0e-5, q_kp=1.0e4, q_ki=5.0e4, q_kd=0.0, q_umax=0.04, q_kaw=1.0e-4,
+    q_def_gain=0.1,
     vy_min=0.02, vy_max=0.10, def_rate_min=0.0, def_rate_max=0.030, t_f=0.01,
 )
 
@@ -328,7 +328,9 @@ class Model:
 
     # -- guards ------------------------------------------------------------------------------
     def guards(self, mode):
-        """[(event function, target)] for the mode; target is a mode index or a terminal status."""
+        """[(event function, target, sign)] for the mode; target is a mode index or a terminal status.
+
+        MODEL.md guard table: a guard fires when its value crosses from negative to non-negative."""
         p = self.p
         L_b, x_c, a, dh, eps = p["L_b"], p["x_c"], p["a"], self.delta_hard, p["sing_eps"]
         arm, parm = self.arm, self.parm
@@ -366,7 +368,17 @@ class Model:
 def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_model="centre_of_mass",
                        sample_dt=1e-3, method="DOP853", max_events=500, max_step=np.inf,
                        one_sided=True, zeno_count=20, def_in_hard=False):
-    """Simulate the hybrid model of docs/MODEL.md; returns a dict (see module docstring).
+    """Simulate the hybrid model of docs/MODEL.md.
+
+    P: 54 SI entries (``build_P``); y0: 18-entry state (``make_y0``); mode0: 0..3.
+    Returns a dict with the MODEL.md section 3 outputs (``total_time_s``, ``stroke_length_cm``,
+    ``average_painting_speed_cm_s``, ``paint_area_cm2``, ``paint_consumption_cm2_per_mL``,
+    ``paint_quality_mL_per_cm``, ``phi_cv``), ``reached_hard_point``, ``status`` ('dry', 't_max',
+    'singular'; and 'zeno', which MODEL.md does not have: 20 mode switches within 1e-9 s, the run is
+    stopped there), ``events`` [(t, from_mode, to_mode_or_status)], the dense series ``t``, ``y``
+    (len(t) x 18), ``mode`` sampled every ``sample_dt`` plus the final state, ``obs`` (observables at
+    those samples), ``energy`` (the balance W_tau = dKE + dPE_gravity + dPE_springs + E_damp + E_snub
+    + E_fric + E_impact and its residual), ``first_contact_s``, ``max_hard_drift_m``, ``wall_s``.
 
     ``def_in_hard=True`` is NOT the spec either: the proposed fix of docs/CALIBRATION.md, the
     deformation-rate PID also acts in the hard mode (there dx = 0, so it keeps pressing, bounded by
@@ -564,19 +576,109 @@ def observables(model, T, Y, Mo):
 Q_S1 = (-90.0, 15.0)
 Q_S2 = (-75.0, 30.0)
 
+# Controller settings of the controlled presets (SI).  Thesis units: def_rate 20 mm/s, spd_vy 6 cm/s,
+# spd_kp 50 1/s, q_phi 0.5 mL/cm, q_kp 100 (cm/s)/(mL/cm) = 1e4 (m/s)/(m^3/m).
+DEF_ON = dict(def_on=1.0, def_rate=0.020)
+SPD_ON = dict(spd_on=1.0, spd_vy=0.06)
+Q_ON = dict(q_on=1.0, q_phi=5.0e-5)
+
+# name: (initial joint angles in degrees, SI overrides of BASELINE, simulate_reference options)
+# FIX = the proposed MODEL.md fix (deformation PID also active in the hard mode), see CALIBRATION.md.
+FIX = dict(def_in_hard=True)
 PRESETS = {
-    "s1": dict(q0=Q_S1, over=dict()),
-    "s2": dict(q0=Q_S2, over=dict()),
+    "s1": (Q_S1, {}, {}),
+    "s2": (Q_S2, {}, {}),
+    # the thesis's own robot input (5.1.1), for the diagnosis in CALIBRATION.md
+    "s1-thesis-torques": (Q_S1, dict(tau1=3.0, tau2=2.6), {}),
+    "s2-thesis-torques": (Q_S2, dict(tau1=3.0, tau2=2.6), {}),
+    "s2-k2-0.6": (Q_S2, dict(k2=60.0), {}),
+    "s2-k1-0.5": (Q_S2, dict(k1=50.0), {}),
+    "s3-eta-0.3": (Q_S2, dict(eta=0.3e-3), {}),
+    "s3-eta-0.4": (Q_S2, dict(eta=0.4e-3), {}),
+    "s4-deformation-control": (Q_S2, dict(DEF_ON), FIX),
+    "s5-speed-control": (Q_S2, dict(DEF_ON, **SPD_ON), FIX),
+    "s5-eta-0.3": (Q_S2, dict(DEF_ON, **SPD_ON, eta=0.3e-3), FIX),
+    "s5-eta-0.4": (Q_S2, dict(DEF_ON, **SPD_ON, eta=0.4e-3), FIX),
+    "s6-quality-control": (Q_S2, dict(DEF_ON, **SPD_ON, **Q_ON), FIX),
+    # the controlled presets exactly as MODEL.md says (deformation PID off in the hard mode)
+    "s4-spec": (Q_S2, dict(DEF_ON), {}),
+    "s5-spec": (Q_S2, dict(DEF_ON, **SPD_ON), {}),
+    "s6-spec": (Q_S2, dict(DEF_ON, **SPD_ON, **Q_ON), {}),
 }
 
 
-def run_preset(name, t_max=20.0, **extra):
-    pr = PRESETS[name]
-    over = dict(pr["over"])
+def preset_P(name, **extra):
+    q0, over, opts = PRESETS[name]
+    over = dict(over)
     over.update(extra)
     P = build_P(**over)
-    y0 = make_y0(pr["q0"], P=P)
-    return simulate_reference(P, y0, t_max=t_max)
+    return P, make_y0(q0, P=P), dict(opts)
+
+
+def run_preset(name, t_max=20.0, sample_dt=1e-3, **extra):
+    P, y0, opts = preset_P(name, **extra)
+    return simulate_reference(P, y0, t_max=t_max, sample_dt=sample_dt, **opts)
+
+
+def metrics(res) -> dict:
+    """Checks of docs/CALIBRATION.md on one result (time windows and tolerances named in the keys)."""
+    p = res["model"].p
+    T, M, o = res["t"], res["mode"], res["obs"]
+    out = {}
+    tc = res["first_contact_s"]
+    hard = [t for t, a, b in res["events"] if b == HARD]
+    th = hard[0] if hard else None
+    out["t_contact_s"] = tc
+    out["t_hard_s"] = th
+    pre = T <= (tc if tc is not None else T[-1])
+    out["peak_approach_speed_m_s"] = float(np.max(np.hypot(o["dx"][pre], o["dy"][pre])))
+    contact = M != APPROACH
+    if tc is None:
+        return out
+    # deformation rate: from the first time after contact it is within 5 % until the hard point
+    if p["def_on"] > 0.5 and th is not None:
+        w = (T > tc) & (T < th) & np.isin(M, (SPRING, SNUBBER))
+        rel = np.abs(o["dx"][w] - o["rate_d"][w]) / np.abs(o["rate_d"][w])
+        bad = T[w][rel > 0.05]
+        t_in = float(bad.max()) if len(bad) else tc
+        out["def_settle_after_contact_s"] = t_in - tc  # |err| <= 5 % from here until the hard point
+        ww = T[w] >= tc + 0.1
+        out["def_rate_max_rel_err_contact+0.1s_to_hard"] = float(rel[ww].max()) if ww.any() else float("nan")
+    if p["spd_on"] > 0.5:
+        if th is not None:
+            w = contact & (T >= th + 0.5)
+            rel = np.abs(o["dy"][w] - o["vy_d"][w]) / o["vy_d"][w]
+            out["vy_max_rel_err_hard+0.5s_to_dry"] = float(rel.max())
+            w = contact & (T >= tc + 0.5) & (T < th)
+            if w.any():
+                rel = np.abs(o["dy"][w] - o["vy_d"][w]) / o["vy_d"][w]
+                out["vy_max_rel_err_contact+0.5s_to_hard"] = float(rel.max())
+        w = contact & (T >= tc + 0.5)
+        rel = np.abs(o["dy"][w] - o["vy_d"][w]) / o["vy_d"][w]
+        out["vy_max_rel_err_contact+0.5s_to_dry"] = float(rel.max())
+    # quality along the stroke (weights = stroke length of each sample)
+    dt = np.gradient(T)
+    wts = np.where(contact, np.abs(o["dy"]) * dt, 0.0)
+    i0 = np.searchsorted(T, tc + 0.3)
+    if i0 < len(T):
+        out["phi_initial_mL_cm(contact+0.3s)"] = 1e4 * float(o["phi"][i0])
+        out["phi_final_mL_cm"] = 1e4 * float(o["phi"][-1])
+        out["phi_loss"] = 1.0 - float(o["phi"][-1] / o["phi"][i0])
+    if p["q_on"] > 0.5:
+        inside = np.abs(o["phi"] / p["q_phi"] - 1.0) <= 0.05
+        out["phi_within_5pct_stroke_fraction"] = float(np.sum(wts[inside]) / np.sum(wts))
+    if th is not None:
+        ia = np.searchsorted(T, th + 0.1)
+        out["vy_at_hard+0.1s_cm_s"] = 100 * float(o["dy"][min(ia, len(T) - 1)])
+    out["vy_at_dry_cm_s"] = 100 * float(o["dy"][-1])
+    if "phi_cv" in res:
+        out["phi_cv"] = res["phi_cv"]
+        w = np.where(T >= tc + 0.3, wts, 0.0)
+        if w.sum() > 0:
+            m = np.sum(w * o["phi"]) / w.sum()
+            out["phi_cv_from_contact+0.3s"] = math.sqrt(np.sum(w * (o["phi"] - m) ** 2) / w.sum()) / m
+    out["max_hard_drift_m"] = res["max_hard_drift_m"]
+    return out
 
 
 def summary(res):
@@ -589,14 +691,116 @@ def summary(res):
     return s
 
 
+def _fmt(v):
+    if isinstance(v, float):
+        return f"{v:.4g}"
+    return str(v)
+
+
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("presets", nargs="*", default=list(PRESETS))
+    ap.add_argument("presets", nargs="*", default=[n for n in PRESETS])
+    ap.add_argument("--link-model", default="centre_of_mass", choices=("centre_of_mass", "point_mass"))
+    ap.add_argument("--set", action="append", default=[], metavar="NAME=VALUE",
+                    help="SI override of a P entry, e.g. --set k2=60")
     args = ap.parse_args(argv)
+    extra = {}
+    for kv in args.set:
+        k, v = kv.split("=", 1)
+        extra[k] = float(v)
+    results = {}
     for name in args.presets:
-        res = run_preset(name)
-        print(name, summary(res))
-        print("   events:", [(round(t, 4), a, b) for t, a, b in res["events"]])
+        P, y0, opts = preset_P(name, **extra)
+        res = simulate_reference(P, y0, t_max=20.0, sample_dt=1e-3, link_model=args.link_model, **opts)
+        results[name] = res
+        print(f"== {name}")
+        print("   outputs:", summary(res))
+        ev = res["events"]
+        evs = [(round(t, 4), a, b) for t, a, b in ev[:8]]
+        print(f"   events ({len(ev)}):", evs, "..." if len(ev) > 8 else "")
+        print("   checks:", {k: _fmt(v) for k, v in metrics(res).items()})
+        e = res["energy"]
+        print("   energy [J]:", {k: f"{v:.6g}" for k, v in e.items()})
+    sweeps = [("s2", "s3-eta-0.3", "s3-eta-0.4"), ("s5-speed-control", "s5-eta-0.3", "s5-eta-0.4")]
+    for trio in sweeps:
+        if all(n in results for n in trio):
+            etas = [results[n]["model"].p["eta"] * 1e3 for n in trio]
+            sl = [results[n]["stroke_length_cm"] for n in trio]
+            prod = [a * b for a, b in zip(etas, sl)]
+            print(f"== eta sweep {trio}: eta [mL/(mm s)] {etas}, stroke [cm] {[round(float(x), 2) for x in sl]}, "
+                  f"stroke*eta {[round(float(x), 3) for x in prod]}, max/min {max(prod) / min(prod):.4f}")
+    for line in targets(results):
+        print(line)
+
+
+def targets(R) -> list:
+    """The calibration targets of docs/CALIBRATION.md, evaluated on the results that are present."""
+    out = ["== targets"]
+
+    def chk(name, ok, detail):
+        out.append(f"   [{'PASS' if ok else 'FAIL'}] {name}: {detail}")
+
+    m = {n: metrics(r) for n, r in R.items()}
+    if "s1" in R and "s2" in R:
+        a, b = m["s1"]["peak_approach_speed_m_s"], m["s2"]["peak_approach_speed_m_s"]
+        chk("S1 approach faster than S2", a > b, f"peak tip speed before contact {a:.3f} vs {b:.3f} m/s")
+    if "s2" in R:
+        r = R["s2"]
+        ok = r["reached_hard_point"] and r["status"] == "dry" and 10 <= r["stroke_length_cm"] < 100 \
+            and r["total_time_s"] < 10
+        chk("s2 reaches the hard point, paints tens of cm until dry in a few s", ok,
+            f"hard={r['reached_hard_point']} status={r['status']} stroke={r['stroke_length_cm']:.2f} cm "
+            f"time={r['total_time_s']:.3f} s")
+    if "s2-k2-0.6" in R:
+        r = R["s2-k2-0.6"]
+        chk("k2 = 0.6 N/cm does not reach the hard point", not r["reached_hard_point"],
+            f"hard={r['reached_hard_point']}")
+    if all(n in R for n in ("s2", "s3-eta-0.3", "s3-eta-0.4")):
+        sl = [R[n]["stroke_length_cm"] for n in ("s2", "s3-eta-0.3", "s3-eta-0.4")]
+        chk("open loop: stroke falls as eta rises", sl[0] > sl[1] > sl[2], f"{[round(float(x), 2) for x in sl]} cm")
+    if "s4-deformation-control" in R:
+        mm = m["s4-deformation-control"]
+        e = mm.get("def_rate_max_rel_err_contact+0.1s_to_hard", float("nan"))
+        chk("s4: deformation rate within 5 % from contact + 0.1 s to the hard point",
+            e <= 0.05 and R["s4-deformation-control"]["status"] == "dry",
+            f"max rel err {100 * e:.2f} %, within 5 % from {1e3 * mm.get('def_settle_after_contact_s', float('nan')):.0f} ms "
+            f"after contact; status {R['s4-deformation-control']['status']}")
+    if "s5-speed-control" in R:
+        mm = m["s5-speed-control"]
+        e = mm.get("vy_max_rel_err_hard+0.5s_to_dry", float("nan"))
+        chk("s5: v_y within 2 % of 6 cm/s from 0.5 s after the start of sliding (hard point) until dry",
+            e <= 0.02, f"max rel err {100 * e:.2f} % (from contact + 0.5 s, impact at the hard point included: "
+            f"{100 * mm.get('vy_max_rel_err_contact+0.5s_to_dry', float('nan')):.1f} %)")
+    if "s6-quality-control" in R:
+        mm = m["s6-quality-control"]
+        f = mm.get("phi_within_5pct_stroke_fraction", 0.0)
+        chk("s6: phi within 5 % of 0.5 mL/cm over >= 90 % of the stroke", f >= 0.9, f"{100 * f:.1f} % of the stroke")
+        if "s5-speed-control" in R:
+            loss = m["s5-speed-control"]["phi_loss"]
+            chk("s5 (no quality control) loses >= 40 % of its initial quality", loss >= 0.4,
+                f"phi {m['s5-speed-control']['phi_initial_mL_cm(contact+0.3s)']:.3f} -> "
+                f"{m['s5-speed-control']['phi_final_mL_cm']:.3f} mL/cm, loss {100 * loss:.1f} %")
+            a, b = R["s5-speed-control"], R["s6-quality-control"]
+            chk("quality control shortens the stroke and lowers the average painting speed",
+                b["stroke_length_cm"] < a["stroke_length_cm"] and
+                b["average_painting_speed_cm_s"] < a["average_painting_speed_cm_s"],
+                f"stroke {a['stroke_length_cm']:.2f} -> {b['stroke_length_cm']:.2f} cm, "
+                f"speed {a['average_painting_speed_cm_s']:.2f} -> {b['average_painting_speed_cm_s']:.2f} cm/s")
+        v0, v1 = mm.get("vy_at_hard+0.1s_cm_s", float("nan")), mm["vy_at_dry_cm_s"]
+        chk("s6: painting speed falls from about 6 to about 3 cm/s", 5 <= v0 <= 7 and 2.3 <= v1 <= 3.5,
+            f"{v0:.2f} -> {v1:.2f} cm/s")
+    trio = ("s5-speed-control", "s5-eta-0.3", "s5-eta-0.4")
+    if all(n in R for n in trio):
+        prod = [R[n]["stroke_length_cm"] * R[n]["model"].p["eta"] * 1e3 for n in trio]
+        chk("speed controlled: stroke * eta constant within 10 %", max(prod) / min(prod) <= 1.10,
+            f"{[round(float(x), 3) for x in prod]} cm mL/(mm s), max/min {max(prod) / min(prod):.4f}")
+    worst = max(abs(r["energy"]["relative_residual"]) for r in R.values())
+    chk("energy balance, all runs", worst < 1e-6, f"max |relative residual| {worst:.2e}")
+    for n in ("s4-spec", "s5-spec", "s6-spec"):
+        if n in R:
+            out.append(f"   [info] {n} (MODEL.md as written): status {R[n]['status']} at t = "
+                       f"{R[n]['total_time_s']:.4f} s, {len(R[n]['events'])} events")
+    return out
 
 
 if __name__ == "__main__":

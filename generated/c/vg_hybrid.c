@@ -110,10 +110,18 @@ static int record_sample(vg_ctx *c, double t, const double *y, int mode)
     size_t k;
     if (o->n_samples >= o->cap_samples) return VG_ERR_CAPACITY;
     k = (size_t)o->n_samples;
-    o->t[k] = t;
-    memcpy(o->y + k * (size_t)ny, y, (size_t)ny * sizeof(double));
-    if (nobs > 0) c->sys->modes[mode].observe(y, c->p, o->obs + k * (size_t)nobs);
-    o->mode[k] = mode;
+    if (o->rows) { /* one row per sample: t, mode, y, observables */
+        double *row = o->rows + k * (size_t)(2 + ny + nobs);
+        row[0] = t;
+        row[1] = (double)mode;
+        memcpy(row + 2, y, (size_t)ny * sizeof(double));
+        if (nobs > 0) c->sys->modes[mode].observe(y, c->p, row + 2 + ny);
+    } else {
+        o->t[k] = t;
+        memcpy(o->y + k * (size_t)ny, y, (size_t)ny * sizeof(double));
+        if (nobs > 0) c->sys->modes[mode].observe(y, c->p, o->obs + k * (size_t)nobs);
+        o->mode[k] = mode;
+    }
     o->n_samples++;
     return 0;
 }
@@ -335,7 +343,8 @@ static int check_args(const vg_system *sys, double t0, const double *y0, int mod
     if (isnan(opt->h_init) || isnan(opt->h_max)) return 0;
     if (opt->max_steps < 1 || opt->max_zero_time_events < 0) return 0;
     if (out->cap_samples < 0 || out->cap_events < 0) return 0;
-    if (out->cap_samples > 0 && (!out->t || !out->y || !out->mode || (sys->n_obs > 0 && !out->obs))) return 0;
+    if (out->cap_samples > 0 && !out->rows && (!out->t || !out->y || !out->mode || (sys->n_obs > 0 && !out->obs)))
+        return 0;
     if (out->cap_events > 0 && (!out->ev_t || !out->ev_from || !out->ev_to || !out->ev_guard)) return 0;
     return 1;
 }

@@ -111,6 +111,9 @@ typedef struct {
     long n_steps, n_rejected, n_flow_evals;
     double t_end;
     double y_end[64];    /* state at the end (ny <= 64) */
+    /* optional [cap_samples * (2 + ny + n_obs)]: when not NULL, each sample is written here as one
+       row (t, mode, y[ny], obs[n_obs]) and t, y, obs, mode are not used (they may be NULL) */
+    double *rows;
 } vg_output;
 
 /* Integrate from (t0, y0) in mode0 until a terminal guard fires, t_max is reached, or an error.

@@ -144,7 +144,7 @@ int toy_abi_layout(long *o, int n)
         (long)offsetof(vg_output, n_events), (long)offsetof(vg_output, final_mode),
         (long)offsetof(vg_output, n_steps), (long)offsetof(vg_output, n_rejected),
         (long)offsetof(vg_output, n_flow_evals), (long)offsetof(vg_output, t_end),
-        (long)offsetof(vg_output, y_end),
+        (long)offsetof(vg_output, y_end), (long)offsetof(vg_output, rows),
     };
     const int nv = (int)(sizeof(v) / sizeof(v[0]));
     int i;

@@ -70,3 +70,29 @@ def render_unit(unit: str, title: str, kernels: list[Kernel], out_dir: Path, sys
         path.write_text(env.get_template(f"c/{template}").render(template=f"c/{template}", **ctx))
         paths.append(path)
     return paths
+
+
+def render_python_extension(units: list[tuple[str, list[Kernel]]], out_dir: Path) -> Path:
+    """Render the CPython extension module over the arm kernels (``_vangogh_pyext.c``)."""
+    env = environment()
+    kernels = [view_signature(k) for _, ks in units for k in ks]
+    template = "pyext/vangogh_pyext.c.jinja"
+    out_dir.mkdir(parents=True, exist_ok=True)
+    path = out_dir / "_vangogh_pyext.c"
+    path.write_text(env.get_template(template).render(
+        template=template, title="CPython extension over the arm kernels", units=[u for u, _ in units],
+        kernels=kernels))
+    return path
+
+
+def view_signature(kernel: Kernel) -> CKernelView:
+    """A kernel's view without its body (no CSE): what a wrapper needs."""
+    return CKernelView(
+        name=kernel.name,
+        doc=kernel.doc,
+        args=tuple((a.name, len(a.symbols), a.doc, ()) for a in kernel.inputs),
+        out_len=kernel.size,
+        out_shape=kernel.shape,
+        temporaries=(),
+        outputs=(),
+    )

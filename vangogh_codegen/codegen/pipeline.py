@@ -74,8 +74,8 @@ def _preamble_copy(src: Path, dst: Path) -> None:
 def generate(out_dir: Path | str | None = None, *, casadi: bool = True) -> list[Path]:
     """Write the generated tree into ``out_dir`` (default: the repository's generated/)."""
     out = Path(out_dir) if out_dir is not None else generated_dir()
-    c_dir, cas_dir = out / "c", out / "casadi"
-    for d in (c_dir, cas_dir):
+    c_dir, cas_dir, ext_dir = out / "c", out / "casadi", out / "pyext"
+    for d in (c_dir, cas_dir, ext_dir):
         if d.exists():
             shutil.rmtree(d)
         d.mkdir(parents=True)
@@ -83,8 +83,12 @@ def generate(out_dir: Path | str | None = None, *, casadi: bool = True) -> list[
     for name in RUNTIME_C:
         _preamble_copy(templates_dir() / "c" / name, c_dir / name)
         written.append(c_dir / name)
+    arm_units = []
     for unit, title, kernels, system in units():
         written += c_backend.render_unit(unit, title, kernels, c_dir, system)
+        if system is None:
+            arm_units.append((unit, kernels))
+    written.append(c_backend.render_python_extension(arm_units, ext_dir))
     written.append(_write_kernel_index(out))
     if casadi:
         from . import casadi_backend  # CasADi is only needed here

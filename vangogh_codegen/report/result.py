@@ -4,7 +4,7 @@ Everything stored here is SI (MODEL.md); display units (cm, mL, ...) appear only
 ``outputs`` (Table 4.6 units), in the plots and on the canvas rendering.
 
 The sample table ``series`` is a NumPy structured array with one row per recorded sample and the
-fields of ``SERIES_FIELDS`` (all float64 except ``phase``, the int8 mode index). At a mode switch the
+fields of ``SERIES_FIELDS`` (all float64; ``phase`` holds the mode index). At a mode switch the
 simulator may record two rows with the same ``t`` (before and after the reset); nothing here assumes
 strictly increasing time.
 
@@ -82,13 +82,31 @@ def is_contact(phase: np.ndarray) -> np.ndarray:
 # ----------------------------------------------------------------------------------------------
 
 #: (field, SI unit suffix used in ``timeseries.csv``; "" for dimensionless, None for ``phase``).
+#: The order is the compiled run's sample layout: t, phase, the 18 states, then the observables
+#: (MODEL.md), so a whole run's samples are one contiguous float64 block viewed as this dtype.
 SERIES_COLUMNS: tuple[tuple[str, str | None], ...] = (
     ("t", "s"),
     ("phase", None),
+    # the hybrid state (MODEL.md "State vector y")
     ("q1", "rad"),
     ("q2", "rad"),
     ("dq1", "rad_s"),
     ("dq2", "rad_s"),
+    ("V", "m3"),
+    ("I_def", "m"),
+    ("I_spd", "m"),
+    ("I_q", "m2_s"),
+    ("f_def", "m_s"),
+    ("f_spd", "m_s"),
+    ("f_q", "m3_m"),
+    ("W_tau", "J"),
+    ("E_damp", "J"),
+    ("E_snub", "J"),
+    ("E_fric", "J"),
+    ("E_impact", "J"),
+    ("s_len", "m"),
+    ("area", "m2"),
+    # the observables (MODEL.md "Observables")
     ("x", "m"),
     ("y", "m"),
     ("dx", "m_s"),
@@ -101,7 +119,6 @@ SERIES_COLUMNS: tuple[tuple[str, str | None], ...] = (
     ("lambda_", "N"),
     ("F_tip_x", "N"),
     ("F_tip_y", "N"),
-    ("V", "m3"),
     ("Vdot", "m3_s"),
     ("sigma", "N_s_m"),
     ("beta", ""),
@@ -112,22 +129,23 @@ SERIES_COLUMNS: tuple[tuple[str, str | None], ...] = (
     ("tau2", "N_m"),
     ("rate_d", "m_s"),
     ("vy_d", "m_s"),
-    ("s_len", "m"),
-    ("area", "m2"),
-    ("W_tau", "J"),
-    ("E_damp", "J"),
-    ("E_snub", "J"),
-    ("E_fric", "J"),
-    ("E_impact", "J"),
     ("E_kin", "J"),
     ("E_pot", "J"),
     ("E_spring", "J"),
 )
 SERIES_FIELDS: tuple[str, ...] = tuple(name for name, _ in SERIES_COLUMNS)
 SERIES_UNITS: dict[str, str | None] = dict(SERIES_COLUMNS)
-SERIES_DTYPE = np.dtype(
-    [(name, np.int8 if name == "phase" else np.float64) for name in SERIES_FIELDS], align=True
-)  # aligned: unaligned float fields make column writes several times slower
+#: every field float64 (``phase`` holds the mode index as a float), so the compiled run's buffers are
+#: turned into a series with one copy and no per-field work
+SERIES_DTYPE = np.dtype([(name, np.float64) for name in SERIES_FIELDS])
+
+
+def series_from_block(block: np.ndarray) -> np.ndarray:
+    """View a C-contiguous (n, len(SERIES_FIELDS)) float64 array as a series (no copy)."""
+    block = np.ascontiguousarray(block, dtype=np.float64)
+    if block.ndim != 2 or block.shape[1] != len(SERIES_FIELDS):
+        raise ValueError(f"a series block has shape (n, {len(SERIES_FIELDS)}), got {block.shape}")
+    return block.view(SERIES_DTYPE).reshape(-1)
 
 
 def csv_column_name(name: str) -> str:

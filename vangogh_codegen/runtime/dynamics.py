@@ -17,7 +17,7 @@ from functools import cache
 
 import numpy as np
 
-from .library import c_kernels_ffi, casadi_function, kernel_index
+from .library import c_kernels_ffi, casadi_function, kernel_index, python_extension
 
 BACKENDS = ("sympy", "casadi", "c")
 MODELS = ("point_mass", "centre_of_mass")
@@ -105,27 +105,12 @@ class Dynamics:
         return raw(name, quantity, args, shape)
 
     def _c_kernel(self, name, quantity, args, shape):
-        ffi, lib = c_kernels_ffi()
-        cfn = getattr(lib, f"{name}_checked")
-        from_buffer, empty, asarray, f8 = ffi.from_buffer, np.empty, np.ascontiguousarray, np.float64
-        size = int(np.prod(shape))
-        names = [a for a, _ in args]
-        shapes = [(n,) for _, n in args]
-
-        def call(*values):
-            # the hot path of the 'c' backend: shape checks here, finiteness checks inside C
-            if len(values) != len(shapes):
-                raise TypeError(f"{quantity}({', '.join(names)}) takes {len(names)} arguments, got {len(values)}")
-            arrs = [asarray(v, dtype=f8) for v in values]
-            for a, s, n in zip(arrs, shapes, names):
-                if a.shape != s:
-                    raise ValueError(f"{quantity}: argument {n} must have shape {s}, got {a.shape}")
-            out = empty(size)
-            bad = cfn(*[from_buffer(a) for a in arrs], from_buffer(out))
-            if bad:
-                raise ValueError(f"{quantity}: argument {names[bad - 1]} holds a non-finite value: {arrs[bad - 1]}")
-            return out.reshape(shape)
-
+        ext = python_extension()
+        if ext is not None:
+            call = _extension_call(getattr(ext, name), quantity, args, shape)
+        else:
+            ffi, lib = c_kernels_ffi()
+            call = _fast_c_call(ffi, getattr(lib, f"{name}_checked"), quantity, args, shape)
         call.__doc__ = self.kernels[name]["doc"]
         return call
 
@@ -151,6 +136,105 @@ class Dynamics:
     def _sympy_kernel(self, name, quantity, args, shape):
         f = _lambdified(self.model, self.links, quantity)
         return self._checked_numpy(name, quantity, args, shape, lambda arrs: f(*arrs))
+
+
+def _extension_call(fn, quantity: str, args, shape):
+    """The 'c' backend through the generated CPython extension: the C function returns the output
+    array for float64 C-contiguous arrays of the right shapes, None for anything else (then the
+    arguments are converted, checked and passed again), or the 1-based index of a non-finite one."""
+    names = [a for a, _ in args]
+    shapes = [(n,) for _, n in args]
+    nd = np.ndarray
+
+    def slow(values):
+        if len(values) != len(shapes):
+            raise TypeError(f"{quantity}({', '.join(names)}) takes {len(names)} arguments, got {len(values)}")
+        arrs = []
+        for v, s, n in zip(values, shapes, names):
+            a = np.ascontiguousarray(v, dtype=np.float64)
+            if a.shape != s:
+                raise ValueError(f"{quantity}: argument {n} must have shape {s}, got {a.shape}")
+            arrs.append(a)
+        r = fn(*arrs)
+        if r.__class__ is nd:
+            return r
+        raise ValueError(f"{quantity}: argument {names[r - 1]} holds a non-finite value: {arrs[r - 1]}")
+
+    def call(*values):
+        r = fn(*values)
+        if r.__class__ is nd:
+            return r
+        return slow(values)
+
+    return call
+
+
+def _fast_c_call(ffi, cfn, quantity: str, args, shape):
+    """The 'c' backend's hot path: one specialised closure per arity, so that a call with float64
+    arrays of the right shape costs little more than the cffi call itself. Anything else (lists,
+    other dtypes, non-contiguous views) takes the slow path, which converts and checks; finiteness is
+    checked inside C (the ``_checked`` entry points)."""
+    names = [a for a, _ in args]
+    shapes = [(n,) for _, n in args]
+    fb, empty, nd, f8 = ffi.from_buffer, np.empty, np.ndarray, np.dtype(np.float64)
+
+    def prep(values):
+        if len(values) != len(shapes):
+            raise TypeError(f"{quantity}({', '.join(names)}) takes {len(names)} arguments, got {len(values)}")
+        arrs = []
+        for v, s, n in zip(values, shapes, names):
+            a = np.ascontiguousarray(v, dtype=np.float64)
+            if a.shape != s:
+                raise ValueError(f"{quantity}: argument {n} must have shape {s}, got {a.shape}")
+            arrs.append(a)
+        return arrs
+
+    def run(arrs):
+        out = empty(shape)
+        bad = cfn(*[fb(a) for a in arrs], fb(out))
+        if bad:
+            raise ValueError(f"{quantity}: argument {names[bad - 1]} holds a non-finite value: {arrs[bad - 1]}")
+        return out
+
+    def ok(a, s):
+        return a.__class__ is nd and a.dtype is f8 and a.shape == s and a.flags.c_contiguous
+
+    if len(shapes) == 2:
+        s0, s1 = shapes
+
+        def call(a0, a1):
+            if a0.__class__ is nd and a1.__class__ is nd and a0.dtype is f8 and a1.dtype is f8 \
+                    and a0.shape == s0 and a1.shape == s1:
+                out = empty(shape)
+                try:
+                    if not cfn(fb(a0), fb(a1), fb(out)):
+                        return out
+                except (TypeError, ValueError):  # non-contiguous views
+                    pass
+            return run(prep((a0, a1)))
+
+    elif len(shapes) == 3:
+        s0, s1, s2 = shapes
+
+        def call(a0, a1, a2):
+            if a0.__class__ is nd and a1.__class__ is nd and a2.__class__ is nd and a0.dtype is f8 \
+                    and a1.dtype is f8 and a2.dtype is f8 and a0.shape == s0 and a1.shape == s1 and a2.shape == s2:
+                out = empty(shape)
+                try:
+                    if not cfn(fb(a0), fb(a1), fb(a2), fb(out)):
+                        return out
+                except (TypeError, ValueError):
+                    pass
+            return run(prep((a0, a1, a2)))
+
+    else:
+
+        def call(*values):
+            if len(values) == len(shapes) and all(ok(v, s) for v, s in zip(values, shapes)):
+                return run(list(values))
+            return run(prep(values))
+
+    return call
 
 
 @cache

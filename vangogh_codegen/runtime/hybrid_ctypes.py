@@ -82,6 +82,7 @@ class VgOutput(ctypes.Structure):
         ("n_flow_evals", ctypes.c_long),
         ("t_end", ctypes.c_double),
         ("y_end", ctypes.c_double * MAX_NY),
+        ("rows", _dp),
     ]
 
 
@@ -127,17 +128,25 @@ def make_options(options: dict) -> VgOptions:
 class OutputBuffers:
     """A ``VgOutput`` (``.out``) and the NumPy arrays behind its pointers, kept alive together."""
 
-    def __init__(self, ny: int, n_obs: int, cap_samples: int, cap_events: int):
+    def __init__(self, ny: int, n_obs: int, cap_samples: int, cap_events: int, rows: bool = False):
         if not 1 <= ny <= MAX_NY:
             raise ValueError(f"ny must be in 1..{MAX_NY}, got {ny}")
         if n_obs < 0 or cap_samples < 0 or cap_events < 0:
             raise ValueError("n_obs, cap_samples and cap_events must be >= 0")
         self.ny, self.n_obs = ny, n_obs
         # at least one element each, so that no pointer is NULL
-        self.t = np.zeros(max(cap_samples, 1))
-        self.y = np.zeros((max(cap_samples, 1), ny))
-        self.obs = np.zeros((max(cap_samples, 1), max(n_obs, 1)))
-        self.mode = np.zeros(max(cap_samples, 1), dtype=np.intc)
+        # np.empty: the run writes every sample it reports, and zeroing megabytes costs more than a stroke
+        cap = max(cap_samples, 1)
+        if rows:  # one contiguous row per sample (t, mode, y, obs); t/y/obs/mode are views of it
+            self.rows = np.empty((cap, 2 + ny + n_obs))
+            self.t, self.y, self.obs = self.rows[:, 0], self.rows[:, 2 : 2 + ny], self.rows[:, 2 + ny :]
+            self.mode = self.rows[:, 1]
+        else:
+            self.rows = None
+            self.t = np.empty(cap)
+            self.y = np.empty((cap, ny))
+            self.obs = np.empty((cap, max(n_obs, 1)))
+            self.mode = np.empty(cap, dtype=np.intc)
         self.ev_t = np.zeros(max(cap_events, 1))
         self.ev_from = np.zeros(max(cap_events, 1), dtype=np.intc)
         self.ev_to = np.zeros(max(cap_events, 1), dtype=np.intc)
@@ -145,10 +154,13 @@ class OutputBuffers:
         out = VgOutput()
         out.cap_samples = cap_samples
         out.cap_events = cap_events
-        out.t = self.t.ctypes.data_as(_dp)
-        out.y = self.y.ctypes.data_as(_dp)
-        out.obs = self.obs.ctypes.data_as(_dp)
-        out.mode = self.mode.ctypes.data_as(_ip)
+        if rows:
+            out.rows = self.rows.ctypes.data_as(_dp)
+        else:
+            out.t = self.t.ctypes.data_as(_dp)
+            out.y = self.y.ctypes.data_as(_dp)
+            out.obs = self.obs.ctypes.data_as(_dp)
+            out.mode = self.mode.ctypes.data_as(_ip)
         out.ev_t = self.ev_t.ctypes.data_as(_dp)
         out.ev_from = self.ev_from.ctypes.data_as(_ip)
         out.ev_to = self.ev_to.ctypes.data_as(_ip)
@@ -156,8 +168,8 @@ class OutputBuffers:
         self.out = out
 
 
-def allocate_output(ny: int, n_obs: int, cap_samples: int, cap_events: int) -> OutputBuffers:
-    return OutputBuffers(ny, n_obs, cap_samples, cap_events)
+def allocate_output(ny: int, n_obs: int, cap_samples: int, cap_events: int, rows: bool = False) -> OutputBuffers:
+    return OutputBuffers(ny, n_obs, cap_samples, cap_events, rows)
 
 
 @dataclass
@@ -187,6 +199,7 @@ class HybridRun:
     n_flow_evals: int
     n_samples: int = field(default=0)
     n_events: int = field(default=0)
+    rows: np.ndarray | None = None  # (n, 2 + ny + n_obs) when the run wrote rows (t, mode, y, obs)
 
     @property
     def status_name(self) -> str:
@@ -222,15 +235,21 @@ def bind(lib: ctypes.CDLL, name: str):
     return fn
 
 
-def collect(status: int, buf: OutputBuffers) -> HybridRun:
-    """Copy what the run wrote into ``buf`` into a ``HybridRun`` (trimmed to the filled lengths)."""
+def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
+    """What the run wrote into ``buf`` as a ``HybridRun`` (trimmed to the filled lengths): copies, or
+    with ``copy=False`` views into the buffers (for a caller that copies them once itself)."""
     out = buf.out
     n, ne = max(int(out.n_samples), 0), max(int(out.n_events), 0)
+
+    def cp(a):
+        return a.copy() if copy else a
+
     return HybridRun(
         status=int(status),
-        t=buf.t[:n].copy(),
-        y=buf.y[:n].copy(),
-        obs=buf.obs[:n, : buf.n_obs].copy(),
+        t=cp(buf.t[:n]),
+        y=cp(buf.y[:n]),
+        obs=cp(buf.obs[:n, : buf.n_obs]),
+        rows=None if buf.rows is None else cp(buf.rows[:n]),
         mode=buf.mode[:n].astype(int),
         events=HybridEvents(
             ev_t=buf.ev_t[:ne].copy(),
@@ -249,7 +268,8 @@ def collect(status: int, buf: OutputBuffers) -> HybridRun:
     )
 
 
-def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: int, cap_events: int) -> HybridRun:
+def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: int, cap_events: int,
+        copy: bool = True, rows: bool = False) -> HybridRun:
     """Call the compiled run wrapper ``fn`` and return its result as NumPy copies.
 
     Errors of the run are reported in ``status`` (nothing is raised for them); what was computed
@@ -265,7 +285,7 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
     if p_arr.size == 0:
         p_arr = np.zeros(1)
     opt = options if isinstance(options, VgOptions) else make_options(dict(options))
-    buf = allocate_output(ny, n_obs, cap_samples, cap_events)
+    buf = allocate_output(ny, n_obs, cap_samples, cap_events, rows)
     status = fn(
         float(t0),
         y0.ctypes.data_as(_dp),
@@ -274,4 +294,4 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
         ctypes.byref(opt),
         ctypes.byref(buf.out),
     )
-    return collect(status, buf)
+    return collect(status, buf, copy)

@@ -31,6 +31,34 @@ def c_library() -> ctypes.CDLL:
 
 
 @cache
+def python_extension():
+    """The generated CPython extension over the arm kernels (generated/pyext), compiled with them; None
+    when it cannot be built here (no Python or NumPy headers): the loader then uses cffi."""
+    import importlib.machinery
+    import importlib.util
+    import sysconfig
+
+    import numpy as np
+
+    include = sysconfig.get_paths().get("include")
+    if not include or not (Path(include) / "Python.h").is_file():
+        return None
+    src = generated_dir() / "pyext" / "_vangogh_pyext.c"
+    arm_units = [generated_dir() / "c" / f"{unit}.c" for unit in kernel_index()["arms"]]
+    flags = (f"-I{include}", f"-I{np.get_include()}", "-Wno-error", "-Wno-pedantic",
+             f"-DVG_PY_TAG={sysconfig.get_config_var('SOABI') or 'py'}")
+    try:
+        path = build_shared_library("vangogh_pyext", [src, *arm_units], extra_flags=flags)
+    except BuildError:
+        return None
+    loader = importlib.machinery.ExtensionFileLoader("_vangogh_pyext", str(path))
+    spec = importlib.util.spec_from_file_location("_vangogh_pyext", str(path), loader=loader)
+    module = importlib.util.module_from_spec(spec)
+    loader.exec_module(module)
+    return module
+
+
+@cache
 def c_kernels_ffi():
     """(ffi, lib): the arm kernels through cffi, whose calls cost a fraction of ctypes' (buffers are
     passed without copies through ``ffi.from_buffer``)."""

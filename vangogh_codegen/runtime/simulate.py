@@ -13,7 +13,7 @@ from functools import cache
 
 import numpy as np
 
-from ..report.result import Event, SimulationResult, series_from_columns
+from ..report.result import SERIES_FIELDS, Event, SimulationResult, series_from_block
 from . import hybrid_ctypes as hc
 from .errors import SimulationError
 from .library import c_library, kernel_index
@@ -48,7 +48,7 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
                    event_tol=event_tol, max_steps=max_steps, max_zero_time_events=20)
     return hc.run(sysm["run"], 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   np.ascontiguousarray(P, dtype=float), options, len(sysm["state"]),
-                  len(sysm["observables"]), cap_samples, cap_events)
+                  len(sysm["observables"]), cap_samples, cap_events, copy=False, rows=True)
 
 
 def simulate(scenario, *, check: bool = True, dt_out: float | None = None) -> SimulationResult:
@@ -80,13 +80,10 @@ def simulate(scenario, *, check: bool = True, dt_out: float | None = None) -> Si
 
 def _result(scenario, sysm: dict, P: np.ndarray, raw, wall: float) -> SimulationResult:
     modes, state, obs_names = sysm["modes"], sysm["state"], sysm["observables"]
-    cols: dict[str, np.ndarray] = {"t": raw.t, "phase": raw.mode.astype(np.int8)}
-    for i, name in enumerate(state):
-        if name in ("q1", "q2", "dq1", "dq2", "V", "s_len", "area", "W_tau", "E_damp", "E_snub", "E_fric", "E_impact"):
-            cols[name] = raw.y[:, i]
-    for i, name in enumerate(obs_names):
-        cols[name] = raw.obs[:, i]
-    series = series_from_columns(cols)
+    if SERIES_FIELDS != ("t", "phase", *state, *obs_names):  # the generated layout and the series agree
+        raise RuntimeError("generated/kernels.json and report.result.SERIES_COLUMNS disagree: run `make generate`")
+    # the C run wrote its samples as rows in the series layout: view them, no copy, no per-field work
+    series = series_from_block(raw.rows)
 
     def name_of(m: int) -> str:
         return TERMINAL.get(int(m), "?") if m < 0 else modes[int(m)]

@@ -1,0 +1,635 @@
+"""Parameter sweeps: one scenario run over a list (or grid) of overrides, on all cores or on Dask.
+
+    from vangogh_codegen import Scenario
+    from vangogh_codegen.sweep import grid, parse_vary, run_sweep
+
+    base = Scenario.preset("s2")
+    runs = grid(dict([parse_vary("canvas.eta=0.2,0.3,0.4"), parse_vary("canvas.mu=0.1:0.5:5")]))
+    result = run_sweep(base, runs)                 # all cores; workers=1 runs in this process
+    result.to_csv("out/sweep/sweep.csv"); result.to_markdown("out/sweep/sweep.md")
+
+``vangogh sweep`` (cli.py) is the command-line front end.
+
+Overrides and values
+    Each run is ``base.with_overrides(overrides)``: keys and values in the thesis's units, exactly
+    as ``--set``. :func:`parse_vary` reads ``key=v1,v2,...`` (each value parsed by the key's own
+    parser, ``Key.coerce``: numbers, ``true``/``false``, choices) or, for a number key,
+    ``key=start:stop:count``, meaning ``numpy.linspace(start, stop, count)`` (both ends included,
+    ``count >= 1``; each value rounded to 15 significant digits, so ``0.1:0.5:3`` is 0.1, 0.3, 0.5).
+    :func:`grid` makes the cartesian product, the first key varying slowest.
+
+Rows
+    ``SweepResult.rows`` has one dict per run, in input order: ``run`` (index), the override values
+    (as given), ``status``, ``message``, then the outputs (``SimulationResult.outputs``, keys
+    ``report.outputs.OUTPUT_KEYS``). ``status`` is the simulator's (``dry`` is a finished stroke;
+    ``t_max``, ``singular``, ``error`` are failed runs and keep the outputs of what was computed)
+    or ``invalid`` for an override the scenario layer rejects (e.g. a value out of its allowed
+    range); ``message`` is the error text of a failed run (the output notes of a good one).
+    Undefined outputs, and every output of a run that produced no result, are ``None`` (an empty
+    CSV cell, ``-`` in Markdown): never NaN. A failed run never stops the sweep; only an
+    environment problem does (no C compiler: ``BuildError``; Dask missing or unreachable:
+    ``SweepError``).
+
+Determinism
+    Every run is a deterministic computation of the same compiled library, and rows are put back in
+    input order, so a sweep gives bitwise the same floats whatever ``workers``/``chunksize``/
+    ``scheduler`` (the CSV writes ``repr`` of each float, so it round-trips exactly). On Dask this
+    holds when the workers run the same vangogh-codegen, compiler and platform as a local run.
+
+Local parallelism
+    ``concurrent.futures.ProcessPoolExecutor`` with the ``spawn`` start method; the parent builds
+    (or finds) the compiled kernels in the cache first, so the workers only load them. Runs travel
+    in chunks (``chunksize``, default ``ceil(n / (4 workers))`` capped at 16) so the per-task cost
+    stays small next to a few-ms stroke. ``workers=None`` is ``os.cpu_count()``; ``workers=1`` runs
+    in this process. A progress bar (tqdm, on stderr) shows when stderr is a terminal.
+
+Dask (``scheduler="tcp://host:8786"``, the optional extra ``pip install vangogh-codegen[distributed]``)
+    The chunks are ``client.map``-ed to the cluster. A task carries only plain data: the base
+    scenario as TOML text (``Scenario.to_toml``, no ``extends``, no file paths) and the override
+    dicts; the task function is referenced by name (``vangogh_codegen.sweep``), so vangogh-codegen
+    must be installed on every worker. Each worker builds the kernels itself, from the generated C
+    installed with the package (``paths.generated_dir()``: ``vangogh_codegen/_generated`` in a wheel)
+    into its own cache (``VANGOGH_CACHE_DIR`` or ``~/.cache/vangogh-codegen`` *on the worker*), so no
+    shared file system is needed; a worker therefore needs a C compiler. ``workers`` is ignored
+    (the cluster decides).
+"""
+
+from __future__ import annotations
+
+import csv
+import itertools
+import math
+import multiprocessing
+import os
+import sys
+import time
+import warnings
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from concurrent.futures.process import BrokenProcessPool
+from dataclasses import dataclass, field
+from functools import lru_cache
+from pathlib import Path
+from typing import Any, Iterable, Mapping, Sequence
+
+from .report.outputs import OUTPUT_KEYS
+from .runtime.errors import BuildError, SimulationError, VangoghError
+from .scenario import Scenario, ScenarioError, key
+
+__all__ = ["SchedulerAddressError", "SweepError", "SweepResult", "grid", "parse_vary", "parse_varies", "run_sweep",
+           "MAX_AUTO_CHUNK", "OUTPUT_HEADERS"]
+
+#: Largest automatic chunk (runs per task).
+MAX_AUTO_CHUNK = 16
+#: Status of a run whose overrides the scenario layer rejected.
+INVALID = "invalid"
+#: How many distinct warnings of the runs are re-emitted (the rest are counted in one more warning).
+MAX_WARNINGS = 10
+
+#: Output key -> Markdown header (with its unit).
+OUTPUT_HEADERS: dict[str, str] = {
+    "total_time_s": "total time (s)",
+    "stroke_length_cm": "stroke length (cm)",
+    "average_painting_speed_cm_s": "avg painting speed (cm/s)",
+    "paint_area_cm2": "paint area (cm^2)",
+    "paint_consumption_cm2_per_mL": "paint consumption (cm^2/mL)",
+    "paint_quality_mL_per_cm": "paint quality (mL/cm)",
+    "paint_quality_cv": "quality CV (1)",
+    "reached_hard_point": "hard point reached",
+    "t_contact_s": "t contact (s)",
+    "t_hard_point_s": "t hard point (s)",
+    "t_dry_s": "t dry (s)",
+}
+
+
+class SweepError(VangoghError):
+    """A sweep that could not run at all (Dask missing or unreachable, a worker that cannot run tasks)."""
+
+
+class SchedulerAddressError(SweepError, ValueError):
+    """``scheduler`` is not a Dask address (bad input, not a failed connection)."""
+
+
+def _one_line(text: Any) -> str:
+    return " ".join(str(text).split())
+
+
+# ----------------------------------------------------------------------------------------------
+# Overrides: --vary parsing and grids
+# ----------------------------------------------------------------------------------------------
+
+
+def parse_vary(text: str) -> tuple[str, list[Any]]:
+    """``"canvas.eta=0.2,0.3,0.4"`` -> ``("canvas.eta", [0.2, 0.3, 0.4])``.
+
+    Values are parsed by the key's own parser (thesis units, as ``--set``). A number key also takes
+    ``start:stop:count``, ``numpy.linspace(start, stop, count)`` with both ends included
+    (``canvas.eta=0.2:0.4:5`` is 0.2, 0.25, 0.3, 0.35, 0.4; values rounded to 15 significant
+    digits so decimal steps come out as typed). Unknown keys and unparsable values raise
+    ``ScenarioError`` naming the key; allowed ranges are checked per run (a row error), since they
+    may depend on other keys.
+    """
+    if not isinstance(text, str):
+        raise ScenarioError(f"a --vary item must be a string 'key=v1,v2,...', not {type(text).__name__}")
+    name, sep, rest = text.partition("=")
+    name = name.strip()
+    if not sep or not name:
+        raise ScenarioError(f"--vary expects key=v1,v2,... or key=start:stop:count, got {text!r}")
+    k = key(name)  # unknown keys: ScenarioError with a suggestion
+    items = [item.strip() for item in rest.split(",")]
+    if not rest.strip() or any(not item for item in items):
+        raise ScenarioError(f"--vary {k.name}: empty value in {rest.strip()!r} "
+                            "(expected v1,v2,... or start:stop:count)")
+    if len(items) == 1 and ":" in items[0]:
+        return k.name, _parse_range(k, items[0])
+    return k.name, [k.coerce(item, from_text=True) for item in items]
+
+
+def _parse_range(k: Any, text: str) -> list[Any]:
+    import numpy as np
+
+    parts = [p.strip() for p in text.split(":")]
+    if len(parts) != 3 or not all(parts):
+        raise ScenarioError(f"--vary {k.name}={text}: a range is start:stop:count (e.g. 0.2:0.4:5)")
+    if k.kind != "float":
+        raise ScenarioError(f"--vary {k.name}={text}: a range start:stop:count needs a number key; "
+                            f"{k.name} takes {k.allowed_text()}: list the values instead")
+    start, stop = (k.coerce(p, from_text=True) for p in parts[:2])
+    count = int(parts[2]) if parts[2].isdigit() else 0
+    if count < 1:
+        raise ScenarioError(f"--vary {k.name}={text}: the count {parts[2]!r} must be a whole number >= 1")
+    # 15 significant digits: decimal steps come out as typed (0.1:0.5:3 is 0.1, 0.3, 0.5, not
+    # 0.30000000000000004), at most an ulp or so from numpy.linspace
+    return [float(f"{v:.15g}") for v in np.linspace(start, stop, count)]
+
+
+def parse_varies(items: Iterable[str]) -> dict[str, list[Any]]:
+    """Several ``--vary`` items -> ``{key: values}`` (in order); a key given twice is an error."""
+    out: dict[str, list[Any]] = {}
+    for item in items:
+        name, values = parse_vary(item)
+        if name in out:
+            raise ScenarioError(f"--vary {name} is given twice: give all its values in one --vary")
+        out[name] = values
+    return out
+
+
+def grid(vary: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
+    """Cartesian product of ``{key: values}``, one override dict per run.
+
+    Deterministic order: the first key varies slowest (``itertools.product``), values in the order
+    given. ``grid({})`` is ``[{}]`` (one run of the base scenario).
+    """
+    names = list(vary)
+    lists = []
+    for name in names:
+        values = vary[name]
+        if isinstance(values, (str, bytes)) or not isinstance(values, Iterable):
+            raise ScenarioError(f"grid: the values of {name} must be a list, not {type(values).__name__}")
+        values = list(values)
+        if not values:
+            raise ScenarioError(f"grid: {name} has no values")
+        lists.append(values)
+    return [dict(zip(names, combo)) for combo in itertools.product(*lists)]
+
+
+# ----------------------------------------------------------------------------------------------
+# The result
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass
+class SweepResult:
+    """The rows of a sweep (see the module docstring), and how to write them."""
+
+    rows: list[dict[str, Any]]
+    override_keys: list[str]
+    output_keys: list[str]
+    scenario_name: str = ""
+    warnings: list[str] = field(default_factory=list)
+    workers: int = 1
+    scheduler: str | None = None
+    wall_time_s: float = 0.0
+
+    @property
+    def columns(self) -> list[str]:
+        """``run``, the override keys, ``status``, ``message``, the output keys (the CSV header)."""
+        return ["run", *self.override_keys, "status", "message", *self.output_keys]
+
+    @property
+    def failed(self) -> list[dict[str, Any]]:
+        """The rows of runs that did not end with a dry brush (status other than ``dry``)."""
+        return [r for r in self.rows if r["status"] != "dry"]
+
+    @property
+    def n_failed(self) -> int:
+        return len(self.failed)
+
+    def __len__(self) -> int:
+        return len(self.rows)
+
+    def status_counts(self) -> dict[str, int]:
+        counts: dict[str, int] = {}
+        for r in self.rows:
+            counts[r["status"]] = counts.get(r["status"], 0) + 1
+        return counts
+
+    # -- files ----------------------------------------------------------------------------------
+    def to_csv(self, path: str | Path) -> Path:
+        """One row per run, header :attr:`columns`; floats as ``repr`` (exact), None as an empty cell."""
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        with p.open("w", newline="", encoding="utf-8") as fh:
+            w = csv.writer(fh, lineterminator="\n")
+            w.writerow(self.columns)
+            for r in self.rows:
+                w.writerow([_csv_cell(r.get(c)) for c in self.columns])
+        return p
+
+    def markdown(self) -> str:
+        """The table as Markdown: units in the headers, 6 significant digits, the message last."""
+        cols = ["run", *self.override_keys, "status", *self.output_keys, "message"]
+        header = [self._header(c) for c in cols]
+        lines = ["| " + " | ".join(header) + " |",
+                 "|" + "|".join("---:" if c not in ("status", "message") else "---" for c in cols) + "|"]
+        for r in self.rows:
+            lines.append("| " + " | ".join(_md_cell(r.get(c)) for c in cols) + " |")
+        return "\n".join(lines) + "\n"
+
+    def to_markdown(self, path: str | Path) -> Path:
+        """Write :meth:`markdown` (with a title line) to ``path``."""
+        p = Path(path)
+        p.parent.mkdir(parents=True, exist_ok=True)
+        title = f"# Sweep of {self.scenario_name}\n\n" if self.scenario_name else "# Sweep\n\n"
+        counts = ", ".join(f"{n} {s}" for s, n in self.status_counts().items())
+        p.write_text(f"{title}{len(self.rows)} runs: {counts}.\n\n{self.markdown()}", encoding="utf-8")
+        return p
+
+    def summary(self) -> str:
+        """A few lines for a long sweep: the status counts and each output's range over the dry runs."""
+        counts = ", ".join(f"{n} {s}" for s, n in self.status_counts().items()) or "no runs"
+        lines = [f"{len(self.rows)} runs of {self.scenario_name or 'the scenario'}: {counts}"]
+        for k in self.override_keys:
+            vals = [r[k] for r in self.rows if r.get(k) is not None]
+            distinct = list(dict.fromkeys(map(_md_cell, vals)))
+            shown = ", ".join(distinct) if len(distinct) <= 4 else f"{distinct[0]} .. {distinct[-1]}"
+            lines.append(f"  {self._header(k)}: {len(distinct)} values ({shown})")
+        ok = [r for r in self.rows if r["status"] == "dry"]
+        if not ok:
+            lines.append("  no run ended with a dry brush")
+            return "\n".join(lines)
+        width = max(len(self._header(k)) for k in self.output_keys)
+        lines.append(f"  over the {len(ok)} dry runs (min .. max):")
+        for k in self.output_keys:
+            vals = [r[k] for r in ok if r.get(k) is not None]
+            if not vals:
+                text = "-"
+            elif all(isinstance(v, bool) for v in vals):
+                text = f"{sum(vals)} of {len(vals)} yes"
+            else:
+                text = f"{_md_cell(min(vals))} .. {_md_cell(max(vals))}"
+            lines.append(f"    {self._header(k).ljust(width)}  {text}")
+        return "\n".join(lines)
+
+    @staticmethod
+    def _header(column: str) -> str:
+        if column in OUTPUT_HEADERS:
+            return OUTPUT_HEADERS[column]
+        try:
+            unit = key(column).unit
+        except ScenarioError:
+            return column
+        return f"{column} ({unit})" if unit else column
+
+
+def _csv_cell(value: Any) -> str:
+    if value is None:
+        return ""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if isinstance(value, float):
+        return repr(float(value)) if math.isfinite(value) else ""  # float(): no "np.float64(...)"
+    return str(value)
+
+
+def _md_cell(value: Any) -> str:
+    if value is None:
+        return "-"
+    if isinstance(value, bool):
+        return "yes" if value else "no"
+    if isinstance(value, float):
+        return f"{value:.6g}"
+    return str(value).replace("|", "\\|")
+
+
+def _plain(value: Any) -> Any:
+    """NumPy scalars -> Python scalars (an override value as given, e.g. from numpy.linspace)."""
+    item = getattr(value, "item", None)
+    if item is not None and type(value).__module__ == "numpy" and getattr(value, "ndim", 1) == 0:
+        return item()
+    return value
+
+
+def _clean(value: Any) -> Any:
+    """Python builtins only, and no NaN/inf (they become None)."""
+    if value is None or isinstance(value, (bool, str)):
+        return value
+    try:
+        import numpy as np
+
+        if isinstance(value, np.bool_):
+            return bool(value)
+        if isinstance(value, np.integer):
+            return int(value)
+    except ImportError:  # pragma: no cover
+        pass
+    if isinstance(value, int):
+        return value
+    if isinstance(value, float) or hasattr(value, "__float__"):
+        f = float(value)
+        return f if math.isfinite(f) else None
+    return value
+
+
+# ----------------------------------------------------------------------------------------------
+# The task (runs in a worker process, a Dask worker, or here)
+# ----------------------------------------------------------------------------------------------
+
+
+@lru_cache(maxsize=8)
+def _base_scenario(toml_text: str) -> Scenario:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # the caller saw the base scenario's own warnings already
+        return Scenario.from_toml_text(toml_text, source="<sweep base scenario>")
+
+
+def _run_one(base: Scenario, overrides: Mapping[str, Any]) -> tuple[str, str, dict[str, Any] | None]:
+    from .runtime.simulate import simulate
+
+    try:
+        scenario = base.with_overrides(overrides)
+    except ScenarioError as exc:
+        return INVALID, _one_line(exc), None
+    try:
+        result = simulate(scenario, check=False)
+    except BuildError:
+        raise  # the environment, not this run: stops the sweep
+    except SimulationError as exc:
+        if exc.result is None:
+            return "error", _one_line(exc), None
+        result = exc.result
+    except Exception as exc:  # a failed run is a row, whatever went wrong
+        return "error", _one_line(f"{type(exc).__name__}: {exc}"), None
+    try:
+        outputs = {str(k): _clean(v) for k, v in result.outputs.items()}
+        message = result.report_message if result.ok else (result.message or result.report_message)
+    except Exception as exc:
+        return "error", _one_line(f"computing the outputs failed: {type(exc).__name__}: {exc}"), None
+    return str(result.status), _one_line(message), outputs
+
+
+def _run_chunk(base_toml: str, items: list[tuple[int, dict[str, Any]]]) -> tuple[list[tuple], list[tuple[str, str]]]:
+    """Run ``items`` ((index, overrides) pairs) on the base scenario given as TOML text.
+
+    Returns ``([(index, status, message, outputs or None), ...], [distinct (category, text)])``
+    (category: the warning class's name). Only
+    plain data goes in and out (no paths of the caller's machine), so it runs anywhere the package
+    is installed.
+    """
+    base = _base_scenario(base_toml)
+    out = []
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        for index, overrides in items:
+            out.append((index, *_run_one(base, overrides)))
+    texts = list(dict.fromkeys((w.category.__name__, _one_line(w.message)) for w in caught))
+    return out, texts
+
+
+def _init_worker() -> None:
+    """Load the compiled library once per worker process (found in the cache the parent filled)."""
+    try:
+        from .runtime.library import c_library
+
+        c_library()
+    except Exception:  # the first task reports it
+        pass
+
+
+# ----------------------------------------------------------------------------------------------
+# run_sweep
+# ----------------------------------------------------------------------------------------------
+
+
+def _flatten(overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
+    if not isinstance(overrides, Mapping):
+        raise ScenarioError(f"{where}: overrides must be a mapping key -> value, not "
+                            f"{type(overrides).__name__}")
+    out: dict[str, Any] = {}
+
+    def walk(prefix: str, d: Mapping[str, Any]) -> None:
+        for name, value in d.items():
+            full = f"{prefix}.{name}" if prefix else str(name)
+            if isinstance(value, Mapping):
+                walk(full, value)
+            else:
+                out[key(full).name] = value  # unknown keys raise: the same for every run
+
+    walk("", overrides)
+    return out
+
+
+def _auto_chunksize(n: int, slots: int) -> int:
+    return max(1, min(MAX_AUTO_CHUNK, math.ceil(n / (4 * max(1, slots)))))
+
+
+def _chunks(items: list[tuple[int, dict[str, Any]]], size: int) -> list[list[tuple[int, dict[str, Any]]]]:
+    return [items[i:i + size] for i in range(0, len(items), size)]
+
+
+def _progress_bar(total: int, enabled: bool, desc: str) -> Any:
+    from tqdm import tqdm
+
+    disable = not enabled or not getattr(sys.stderr, "isatty", lambda: False)()
+    return tqdm(total=total, unit="run", desc=desc, disable=disable, file=sys.stderr, dynamic_ncols=True)
+
+
+def run_sweep(base: Scenario, overrides: Sequence[Mapping[str, Any]], workers: int | None = None,
+              scheduler: Any = None, progress: bool = True, chunksize: int | None = None) -> SweepResult:
+    """Run ``base.with_overrides(o)`` for every ``o`` in ``overrides``; rows in input order.
+
+    ``workers``: processes (None: ``os.cpu_count()``; 1: in this process). ``scheduler``: a Dask
+    scheduler address (``"tcp://host:8786"``) or a ``dask.distributed.Client``; then the runs go to
+    the cluster and ``workers`` is ignored. ``chunksize``: runs per task (None: automatic).
+    Unknown override keys raise ``ScenarioError`` before anything runs; a bad value, or a run that
+    fails, is a row with its error (see the module docstring).
+    """
+    if not isinstance(base, Scenario):
+        raise TypeError(f"run_sweep: base must be a Scenario, not {type(base).__name__}")
+    if isinstance(overrides, Mapping):
+        raise ScenarioError("run_sweep: overrides is a list of override dicts (use grid({...}) for a grid)")
+    flat = [_flatten(o, f"run {i}") for i, o in enumerate(overrides)]
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise ScenarioError(f"run_sweep: workers = {workers!r} must be a whole number >= 1 (or None)")
+    if chunksize is not None and (isinstance(chunksize, bool) or not isinstance(chunksize, int)
+                                  or chunksize < 1):
+        raise ScenarioError(f"run_sweep: chunksize = {chunksize!r} must be a whole number >= 1 (or None)")
+    override_keys = list(dict.fromkeys(k for o in flat for k in o))
+    base_toml = base.to_toml()
+    items = list(enumerate(flat))
+    t0 = time.perf_counter()
+    if scheduler is not None:
+        results, texts, n_workers = _run_dask(scheduler, base_toml, items, chunksize, progress)
+        sched_text = scheduler if isinstance(scheduler, str) else getattr(scheduler, "scheduler", None)
+        sched_text = str(getattr(sched_text, "address", sched_text)) if sched_text is not None else None
+    else:
+        n_workers = workers or os.cpu_count() or 1
+        results, texts, n_workers = _run_local(base_toml, items, n_workers, chunksize, progress)
+        sched_text = None
+    wall = time.perf_counter() - t0
+
+    output_keys = list(OUTPUT_KEYS)
+    for _, _, _, outputs in results:
+        for k in outputs or ():
+            if k not in output_keys:
+                output_keys.append(k)
+    rows = []
+    for (index, status, message, outputs), o in zip(results, flat):
+        row: dict[str, Any] = {"run": index}
+        row.update({k: _plain(o.get(k)) for k in override_keys})
+        row["status"] = status
+        row["message"] = message
+        row.update({k: (outputs or {}).get(k) for k in output_keys})
+        rows.append(row)
+    _reemit(texts)
+    return SweepResult(rows=rows, override_keys=override_keys, output_keys=output_keys,
+                       scenario_name=base.name, warnings=[t for _, t in texts], workers=n_workers,
+                       scheduler=sched_text, wall_time_s=wall)
+
+
+def _reemit(texts: list[tuple[str, str]]) -> None:
+    import builtins
+
+    from .scenario import ScenarioWarning
+
+    for name, text in texts[:MAX_WARNINGS]:
+        category = ScenarioWarning if name == "ScenarioWarning" else getattr(builtins, name, UserWarning)
+        if not (isinstance(category, type) and issubclass(category, Warning)):
+            category = UserWarning
+        warnings.warn(text, category, stacklevel=3)
+    if len(texts) > MAX_WARNINGS:
+        warnings.warn(f"... and {len(texts) - MAX_WARNINGS} more distinct warnings from the runs "
+                      "(SweepResult.warnings lists them all)", stacklevel=3)
+
+
+def _collect(done: list[tuple[list[tuple], list[tuple[str, str]]]],
+             n: int) -> tuple[list[tuple], list[tuple[str, str]]]:
+    """Chunk outputs (in chunk order) -> results sorted by run index, distinct warnings in run order."""
+    results: list[tuple | None] = [None] * n
+    texts: list[tuple[str, str]] = []
+    for chunk_rows, chunk_texts in done:
+        for row in chunk_rows:
+            results[row[0]] = row
+        texts.extend(chunk_texts)
+    missing = [i for i, r in enumerate(results) if r is None]
+    if missing:  # pragma: no cover - every chunk reports every run
+        raise SweepError(f"the sweep lost {len(missing)} runs (first: run {missing[0]})")
+    return results, list(dict.fromkeys(texts))  # type: ignore[return-value]
+
+
+def _run_local(base_toml: str, items: list[tuple[int, dict[str, Any]]], workers: int,
+               chunksize: int | None, progress: bool) -> tuple[list[tuple], list[tuple[str, str]], int]:
+    from .runtime.library import c_library_path
+
+    c_library_path()  # build (or find) the kernels once, here: the workers only load them
+    n = len(items)
+    size = chunksize or _auto_chunksize(n, workers)
+    chunks = _chunks(items, size)
+    workers = max(1, min(workers, len(chunks)))
+    done: list[tuple[list[tuple], list[tuple[str, str]]] | None] = [None] * len(chunks)
+    with _progress_bar(n, progress, "sweep") as bar:
+        if workers == 1:
+            for ci, chunk in enumerate(chunks):
+                done[ci] = _run_chunk(base_toml, chunk)
+                bar.update(len(chunk))
+        else:
+            pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
+                                       initializer=_init_worker)
+            try:
+                futures = {pool.submit(_run_chunk, base_toml, chunk): ci for ci, chunk in enumerate(chunks)}
+                for fut in as_completed(futures):
+                    ci = futures[fut]
+                    try:
+                        done[ci] = fut.result()
+                    except BrokenProcessPool as exc:  # a worker died (e.g. a crash in C): rows, not a crash
+                        msg = _one_line(f"the worker process running this run died ({exc or 'BrokenProcessPool'})")
+                        done[ci] = ([(i, "error", msg, None) for i, _ in chunks[ci]], [])
+                    bar.update(len(chunks[ci]))
+            except BaseException:
+                pool.shutdown(wait=False, cancel_futures=True)
+                raise
+            pool.shutdown(wait=True)
+    results, texts = _collect(done, n)  # type: ignore[arg-type]
+    return results, texts, workers
+
+
+def _dask() -> Any:
+    try:
+        import dask.distributed as dd
+    except ImportError as exc:
+        raise SweepError(f"sweeps on a Dask scheduler need dask.distributed, the optional extra: "
+                         f"pip install 'vangogh-codegen[distributed]' ({exc})") from None
+    return dd
+
+
+def _run_dask(scheduler: Any, base_toml: str, items: list[tuple[int, dict[str, Any]]],
+              chunksize: int | None, progress: bool) -> tuple[list[tuple], list[tuple[str, str]], int]:
+    dd = _dask()
+    own = isinstance(scheduler, str)
+    if own:
+        try:  # a malformed address would leave a half-made Client that hangs at exit: check it first
+            from distributed.comm import parse_address
+            from distributed.comm.registry import get_backend
+
+            get_backend(parse_address(scheduler)[0])
+        except (ValueError, TypeError) as exc:
+            raise SchedulerAddressError(f"{scheduler!r} is not a Dask scheduler address (e.g. tcp://host:8786): "
+                             f"{_one_line(exc)}") from None
+        except ImportError:  # pragma: no cover - internals moved: let Client check it
+            pass
+        try:
+            client = dd.Client(scheduler, set_as_default=False)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise SweepError(f"cannot connect to the Dask scheduler at {scheduler}: "
+                             f"{_one_line(exc) or type(exc).__name__}") from None
+    else:
+        client = scheduler
+    try:
+        slots = sum(client.nthreads().values()) or 1
+        n = len(items)
+        size = chunksize or _auto_chunksize(n, slots)
+        chunks = _chunks(items, size)
+        done: list[tuple[list[tuple], list[tuple[str, str]]] | None] = [None] * len(chunks)
+        futures = client.map(_run_chunk, [base_toml] * len(chunks), chunks, pure=False)
+        index = {f.key: ci for ci, f in enumerate(futures)}
+        with _progress_bar(n, progress, "sweep (dask)") as bar:
+            try:
+                for fut in dd.as_completed(futures, loop=client.loop):
+                    ci = index[fut.key]
+                    try:
+                        done[ci] = fut.result()
+                    except BuildError:
+                        raise
+                    except Exception as exc:
+                        raise SweepError(
+                            f"a sweep task failed on the Dask cluster: {type(exc).__name__}: {_one_line(exc)} "
+                            "(is the same vangogh-codegen, with a C compiler, installed on every worker?)"
+                        ) from exc
+                    bar.update(len(chunks[ci]))
+            except BaseException:
+                client.cancel(futures)
+                raise
+        results, texts = _collect(done, n)  # type: ignore[arg-type]
+        return results, texts, slots
+    finally:
+        if own:
+            client.close()

@@ -1,7 +1,7 @@
 """``vangogh reproduce``: the chapter-5 report (REPORT.md, figures, outputs.csv, runs/).
 
-The full report takes about 25 s here (the simulations take under a second; the figures and the
-time-series CSVs take the rest), so it is built once per module and marked slow. A second, small case
+The full report takes 15-45 s here, depending on the load (the simulations take under a second; the
+figures and the time-series CSVs take the rest), so it is built once, in one test marked slow. A second, small case
 runs the machinery on a reduced run plan in which runs fail or never touch the canvas.
 """
 
@@ -23,12 +23,6 @@ NAN = re.compile(r"\bnan\b", re.IGNORECASE)
 IMAGE = re.compile(r"!\[[^\]]*\]\(([^)]+)\)")
 
 
-@pytest.fixture(scope="module")
-def report(tmp_path_factory) -> Path:
-    out = tmp_path_factory.mktemp("report")
-    path = rp.reproduce(out, progress=False)
-    assert path == out / "REPORT.md"
-    return path
 
 
 def _section(text: str, title: str) -> str:
@@ -41,8 +35,7 @@ def _section(text: str, title: str) -> str:
     return rest[: nxt.start()] if nxt else rest
 
 
-@pytest.mark.slow
-def test_report_tables_carry_the_thesis_numbers_and_deviations(report: Path) -> None:
+def _check_report_tables_carry_the_thesis_numbers_and_deviations(report: Path) -> None:
     text = report.read_text(encoding="utf-8")
     t51 = _section(text, "Table 5.1")
     t52 = _section(text, "Table 5.2")
@@ -66,8 +59,7 @@ def test_report_tables_carry_the_thesis_numbers_and_deviations(report: Path) -> 
     assert "vangogh-codegen" in text.split("## Table 5.1")[0]
 
 
-@pytest.mark.slow
-def test_every_figure_exists_as_png(report: Path) -> None:
+def _check_every_figure_exists_as_png(report: Path) -> None:
     text = report.read_text(encoding="utf-8")
     images = IMAGE.findall(text)
     assert len(images) >= 20
@@ -83,8 +75,7 @@ def test_every_figure_exists_as_png(report: Path) -> None:
     assert re.search(r"Rendered at [\d.]+ px/mm", text)
 
 
-@pytest.mark.slow
-def test_outputs_csv_has_a_row_per_run_and_no_nan(report: Path) -> None:
+def _check_outputs_csv_has_a_row_per_run_and_no_nan(report: Path) -> None:
     from vangogh_codegen import Scenario
 
     plan = rp.run_plan()
@@ -100,8 +91,7 @@ def test_outputs_csv_has_a_row_per_run_and_no_nan(report: Path) -> None:
     assert not NAN.search(report.read_text(encoding="utf-8"))
 
 
-@pytest.mark.slow
-def test_runs_that_do_not_end_dry_are_reported(report: Path) -> None:
+def _check_runs_that_do_not_end_dry_are_reported(report: Path) -> None:
     text = report.read_text(encoding="utf-8")
     with (report.parent / "outputs.csv").open(newline="") as fh:
         rows = list(csv.DictReader(fh))
@@ -109,6 +99,17 @@ def test_runs_that_do_not_end_dry_are_reported(report: Path) -> None:
     for r in rows:
         if r["status"] != "dry" and not r["same_as"]:
             assert f"`{r['run']}`: status **{r['status']}**" in notes
+
+
+@pytest.mark.slow
+def test_full_report(tmp_path: Path) -> None:
+    """One full report (one test, so that pytest-xdist builds it once), checked from several sides."""
+    path = rp.reproduce(tmp_path, progress=False)
+    assert path == tmp_path / "REPORT.md"
+    _check_report_tables_carry_the_thesis_numbers_and_deviations(path)
+    _check_every_figure_exists_as_png(path)
+    _check_outputs_csv_has_a_row_per_run_and_no_nan(path)
+    _check_runs_that_do_not_end_dry_are_reported(path)
 
 
 def test_reproduce_survives_failed_and_empty_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:

@@ -109,7 +109,7 @@ def test_presets_share_the_thesis_base(name):
     assert s.model == "centre_of_mass" and s.arm.robot == "quanser"
     assert s.brush_size.name == "long" and s.brush_type.name == "hard"
     assert (s.get("canvas.alpha"), s.get("canvas.mu")) == (0.05, 0.2)
-    assert (s.robot.tau1, s.robot.tau2, s.robot.damping) == (3.0, 2.6, 0.9)
+    assert (s.robot.tau1, s.robot.tau2, s.robot.damping) == (4.33, 1.5, 0.9)  # docs/CALIBRATION.md 2
     assert s.canvas.x == 0.408
     assert (s.sim.t_max, s.sim.dt_out, s.sim.rtol, s.sim.atol) == (20.0, 1e-3, 1e-9, 1e-12)
     assert (s.sim.event_tol, s.sim.sing_eps) == (1e-12, 0.05)
@@ -118,14 +118,14 @@ def test_presets_share_the_thesis_base(name):
 def test_hybrid_parameters_are_si():
     s = Scenario.preset("s1")
     p = s.hybrid_parameters()
-    assert p.shape == (54,) and p.dtype == float
-    assert len(HYBRID_PARAMETER_NAMES) == 54
+    assert p.shape == (56,) and p.dtype == float
+    assert len(HYBRID_PARAMETER_NAMES) == 56
     expected = {
         "L1": 0.343, "L2": 0.267, "m1": 1.51, "m2": 0.873, "I1": 0.0392, "I2": 0.00808, "g0": 9.81,
         "L_b": 0.05, "b_w": 0.016, "V_max": 1.28e-5, "k1": 40.0, "k2": 50.0, "b2": 100.0,
         "a": 0.025, "h": 0.010, "x_c": 0.408, "alpha": 5.0, "mu": 20.0, "eta": 2e-4,
         "z_min": 1.0, "z_max": 1.5, "beta_min": 0.3, "beta_max": 1.0,
-        "tau1": 3.0, "tau2": 2.6, "d": 0.9, "sing_eps": 0.05,
+        "tau1": 4.33, "tau2": 1.5, "d": 0.9, "sing_eps": 0.05,
         "def_on": 0.0, "spd_on": 0.0, "q_on": 0.0, "spd_kp": 50.0, "q_kp": 1e4, "q_phi": 5e-5,
     }  # fmt: skip
     for name, value in expected.items():
@@ -499,9 +499,9 @@ def test_cli_presets_show_one(capsys):
         (["nosuchcommand"], "invalid choice"),
         ([], "required"),
         (["presets", "s9"], 'unknown preset "s9"'),
-        (["sweep"], "not implemented yet"),
-        (["reproduce", "--all"], "not implemented yet"),
-        (["bench"], "not implemented yet"),
+        (["sweep", "--preset", "s2"], "required: --vary"),
+        (["reproduce", "--all"], "unrecognized arguments: --all"),
+        (["bench"], "invalid choice"),
     ],
 )
 def test_cli_bad_input_is_one_line_and_exit_2(capsys, argv, fragment):

@@ -21,7 +21,7 @@ PRESETS = ["s1", "s2", "s2-k2-0.6", "s3-eta-0.3", "s3-eta-0.4", "s4-deformation-
 VARIANTS = [
     ("s2", {"arm.model": "point_mass"}),
     ("s2", {"brush.type": "soft", "canvas.eta": 0.5}),
-    ("s1", {"robot.tau1": 4.0, "robot.damping": 0.6}),
+    ("s1", {"robot.tau1": 4.35, "robot.damping": 0.95}),
     ("s5-speed-control", {"brush.size": "medium", "canvas.mu": 0.4}),
     ("s6-quality-control", {"brush.type": "medium"}),
 ]
@@ -144,6 +144,22 @@ def test_unreachable_canvas_raises_with_the_partial_result():
     assert partial is not None and partial.status == "t_max"
     assert partial.series["t"][-1] == pytest.approx(1.0)
     assert partial.outputs["stroke_length_cm"] == 0.0
+
+
+def test_singular_configuration_ends_the_run_plainly():
+    scenario = Scenario.preset("s2").with_overrides({"robot.tau1": 5.0, "robot.tau2": 5.0})
+    with pytest.raises(SimulationError, match="singular configuration") as info:
+        simulate(scenario)
+    partial = info.value.result
+    assert partial.status == "singular" and partial.events[-1].phase == "singular"
+    assert abs(np.sin(partial.series["q2"][-1])) <= 0.05 + 1e-9
+    assert partial.outputs["stroke_length_cm"] > 0  # what was painted until then is kept
+
+
+def test_point_mass_arm_reports_the_unreached_canvas(results):
+    r = results("s2", {"arm.model": "point_mass"})
+    assert r.status == "t_max" and "never reached the canvas" in r.message
+    assert r.to_json_dict()["reached_hard_point"] is False
 
 
 def test_phase_times_are_reported(results):

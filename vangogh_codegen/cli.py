@@ -345,16 +345,6 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 
 
 # ----------------------------------------------------------------------------------------------
-# stubs
-# ----------------------------------------------------------------------------------------------
-
-
-def _cmd_stub(args: argparse.Namespace) -> int:
-    _error(f"'{args.command}' is not implemented yet")
-    return EXIT_BAD_INPUT
-
-
-# ----------------------------------------------------------------------------------------------
 # parser and main
 # ----------------------------------------------------------------------------------------------
 
@@ -410,9 +400,6 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--no-progress", action="store_true", help="no progress bars on stderr")
     p.set_defaults(func=_cmd_reproduce)
 
-    for name, help_text in (("bench", "benchmarks"),):
-        p = sub.add_parser(name, help=f"{help_text} (not implemented yet)")
-        p.set_defaults(func=_cmd_stub)  # accepts any arguments for now (see main)
     return parser
 
 
@@ -421,7 +408,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args, extra = parser.parse_known_args(argv)
-        if extra and args.func is not _cmd_stub:
+        if extra:
             parser.error(f"unrecognized arguments: {' '.join(extra)}")
     except _UsageError as exc:
         _error(str(exc))

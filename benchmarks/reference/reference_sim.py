@@ -6,7 +6,7 @@ terminal events per mode and the mode switching in a Python loop.  It deliberate
 ``vangogh_codegen``: it is the independent check of it.
 
 Conventions (docs/MODEL.md): everything SI; state ``y`` has the 18 entries of MODEL.md section 2,
-the parameter vector ``P`` the 54 entries in MODEL.md order (see ``P_NAMES``); modes
+the parameter vector ``P`` the 56 entries in MODEL.md order (see ``P_NAMES``); modes
 0 approach, 1 spring, 2 snubber, 3 hard.
 
 Hard-point drift: in the hard mode the constrained dynamics (3.15-3.17) are integrated with
@@ -43,9 +43,9 @@ P_NAMES = (
     "def_on", "def_rate", "def_kp", "def_ki", "def_kd", "def_umax", "def_kaw",
     "spd_on", "spd_vy", "spd_kp", "spd_ki", "spd_kd", "spd_umax", "spd_kaw",
     "q_on", "q_phi", "q_kp", "q_ki", "q_kd", "q_umax", "q_kaw", "q_def_gain",
-    "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f",
+    "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f", "def_land", "def_ramp",
 )
-assert len(P_NAMES) == 54
+assert len(P_NAMES) == 56
 IDX = {n: i for i, n in enumerate(P_NAMES)}
 
 Y_NAMES = (
@@ -75,11 +75,12 @@ BASELINE = dict(
     q_on=0.0, q_phi=5.0e-5, q_kp=1.0e4, q_ki=5.0e4, q_kd=0.0, q_umax=0.04, q_kaw=1.0e-4,
     q_def_gain=0.1,
     vy_min=0.02, vy_max=0.10, def_rate_min=0.0, def_rate_max=0.030, t_f=0.01,
+    def_land=0.002, def_ramp=0.005,
 )
 
 
 def build_P(**overrides) -> np.ndarray:
-    """SI parameter vector (54 entries, MODEL.md order) from BASELINE plus named SI overrides."""
+    """SI parameter vector (56 entries, MODEL.md order) from BASELINE plus named SI overrides."""
     vals = dict(BASELINE)
     for k, v in overrides.items():
         if k not in IDX:
@@ -172,8 +173,8 @@ class Model:
 
     def __init__(self, P, link_model="centre_of_mass"):
         P = np.asarray(P, dtype=float)
-        if P.shape != (54,):
-            raise ValueError(f"P must have 54 entries, got shape {P.shape}")
+        if P.shape != (len(P_NAMES),):
+            raise ValueError(f"P must have 56 entries, got shape {P.shape}")
         self.P = P
         self.p = P_dict(P)
         self.link_model = link_model
@@ -184,7 +185,7 @@ class Model:
         self.x_hard = p["x_c"] - p["L_b"] + self.delta_hard
         self.nfev = 0
         self.one_sided = True
-        self.def_in_hard = False  # MODEL.md: the deformation PID acts in spring and snubber only
+        self.def_in_hard = True  # MODEL.md: the deformation PID acts in every contact mode
 
     # -- arm -------------------------------------------------------------------------------
     def arm_eval(self, q1, q2, dq1, dq2):
@@ -255,6 +256,12 @@ class Model:
                 vy_d, rate_d = p["spd_vy"], p["def_rate"]
             out.update(u_q=u_q)
             if p["def_on"] > 0.5 and (mode in (SPRING, SNUBBER) or (mode == HARD and self.def_in_hard)):
+                # MODEL.md: soft landing within def_ramp of the hard point, def_land on it
+                if mode == HARD:
+                    rate_d = p["def_land"]
+                else:
+                    to_go = (p["L_b"] - p["h"] - delta) / p["def_ramp"]
+                    rate_d = min(rate_d, max(p["def_land"], rate_d * to_go))
                 e = rate_d - dx
                 u, dy[5], dy[8] = _pid(e, y[5], y[8], p["def_kp"], p["def_ki"], p["def_kd"],
                                        p["def_umax"], p["def_kaw"], t_f)
@@ -367,10 +374,10 @@ class Model:
 
 def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_model="centre_of_mass",
                        sample_dt=1e-3, method="DOP853", max_events=500, max_step=np.inf,
-                       one_sided=True, zeno_count=20, def_in_hard=False):
+                       one_sided=True, zeno_count=20, def_in_hard=True):
     """Simulate the hybrid model of docs/MODEL.md.
 
-    P: 54 SI entries (``build_P``); y0: 18-entry state (``make_y0``); mode0: 0..3.
+    P: 56 SI entries (``build_P``); y0: 18-entry state (``make_y0``); mode0: 0..3.
     Returns a dict with the MODEL.md section 3 outputs (``total_time_s``, ``stroke_length_cm``,
     ``average_painting_speed_cm_s``, ``paint_area_cm2``, ``paint_consumption_cm2_per_mL``,
     ``paint_quality_mL_per_cm``, ``phi_cv``), ``reached_hard_point``, ``status`` ('dry', 't_max',

@@ -18,7 +18,7 @@ static int vg_all_finite(const double *v, int n) {
 
 /* com2_painting_flow_approach: dy/dt in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_flow_approach(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -59,14 +59,14 @@ void com2_painting_flow_approach(const double *y, const double *p, double *out) 
 
 int com2_painting_flow_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_flow_approach(y, p, out);
     return 0;
 }
 
 /* com2_painting_guards_approach: [0] first touch: delta = 0
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_guards_approach(const double *y, const double *p, double *out) {
     out[0] = p[0]*cos(y[0]) + p[1]*cos(y[0] + y[1]) + p[7] - p[15];
@@ -76,14 +76,14 @@ void com2_painting_guards_approach(const double *y, const double *p, double *out
 
 int com2_painting_guards_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_guards_approach(y, p, out);
     return 0;
 }
 
 /* com2_painting_observe_approach: observables in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_observe_approach(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -92,23 +92,24 @@ void com2_painting_observe_approach(const double *y, const double *p, double *ou
     const double t3 = p[0]*sin(y[0]);
     const double t4 = p[1]*sin(t0);
     const double t5 = t3 + t4;
-    const double t6 = p[7] + t2 - p[15];
-    const double t7 = -y[4]/p[9] + 1;
-    const double t8 = p[19] + t6*(p[20] - p[19])/p[7];
-    const double t9 = y[2]*y[3];
-    const double t10 = pow(y[2], 2);
-    const double t11 = (1.0/2.0)*t10;
-    const double t12 = pow(y[3], 2);
-    const double t13 = pow(p[1], 2)*p[3];
-    const double t14 = pow(p[0], 2);
-    const double t15 = (1.0/8.0)*t10;
-    const double t16 = p[3]*t11;
-    const double t17 = p[0]*p[1]*cos(y[1]);
+    const double t6 = t2 - p[15];
+    const double t7 = p[7] + t6;
+    const double t8 = -y[4]/p[9] + 1;
+    const double t9 = p[19] + t7*(p[20] - p[19])/p[7];
+    const double t10 = y[2]*y[3];
+    const double t11 = pow(y[2], 2);
+    const double t12 = (1.0/2.0)*t11;
+    const double t13 = pow(y[3], 2);
+    const double t14 = pow(p[1], 2)*p[3];
+    const double t15 = pow(p[0], 2);
+    const double t16 = (1.0/8.0)*t11;
+    const double t17 = p[3]*t12;
+    const double t18 = p[0]*p[1]*cos(y[1]);
     out[0] = t2;
     out[1] = t5;
     out[2] = -y[2]*t5 - y[3]*t4;
     out[3] = y[2]*t2 + y[3]*t1;
-    out[4] = t6;
+    out[4] = t7;
     out[5] = 0;
     out[6] = 0;
     out[7] = 0;
@@ -117,16 +118,16 @@ void com2_painting_observe_approach(const double *y, const double *p, double *ou
     out[10] = 0;
     out[11] = 0;
     out[12] = 0;
-    out[13] = p[16] + t7*(-p[16] + p[17]);
-    out[14] = p[22] + t7*(-p[22] + p[21]);
-    out[15] = t8;
-    out[16] = p[8]*t8;
+    out[13] = p[16] + t8*(-p[16] + p[17]);
+    out[14] = p[22] + t8*(-p[22] + p[21]);
+    out[15] = t9;
+    out[16] = p[8]*t9;
     out[17] = 0;
     out[18] = p[23];
     out[19] = p[24];
-    out[20] = p[28];
+    out[20] = fmin(p[28], fmax(p[54], p[28]*(-p[14] - t6)/p[55]));
     out[21] = p[35];
-    out[22] = p[4]*t11 + p[5]*t11 + (1.0/2.0)*p[5]*t12 + p[5]*t9 + p[2]*t14*t15 + (1.0/2.0)*p[3]*t17*t9 + (1.0/8.0)*t12*t13 + t13*t15 + (1.0/4.0)*t13*t9 + t14*t16 + t16*t17;
+    out[22] = p[4]*t12 + p[5]*t10 + p[5]*t12 + (1.0/2.0)*p[5]*t13 + p[2]*t15*t16 + (1.0/2.0)*p[3]*t10*t18 + (1.0/4.0)*t10*t14 + (1.0/8.0)*t13*t14 + t14*t16 + t15*t17 + t17*t18;
     out[23] = (1.0/2.0)*p[6]*p[2]*t3 + p[6]*p[3]*(t3 + (1.0/2.0)*t4);
     out[24] = 0;
     (void)y;
@@ -135,14 +136,14 @@ void com2_painting_observe_approach(const double *y, const double *p, double *ou
 
 int com2_painting_observe_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_observe_approach(y, p, out);
     return 0;
 }
 
 /* com2_painting_flow_spring: dy/dt in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_flow_spring(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -162,79 +163,81 @@ void com2_painting_flow_spring(const double *y, const double *p, double *out) {
     const double t14 = sin(t7);
     const double t15 = p[0]*cos(y[0]);
     const double t16 = t15 + t9;
-    const double t17 = p[7] + t16 - p[15];
-    const double t18 = -y[4]/p[9] + 1;
-    const double t19 = p[16] + t18*(-p[16] + p[17]);
-    const double t20 = -t19;
-    const double t21 = y[3]*t9;
-    const double t22 = y[2]*t16;
-    const double t23 = t21 + t22;
-    const double t24 = p[1]*t14;
-    const double t25 = -p[0]*sin(y[0]) - t24;
-    const double t26 = p[8]*(p[19] + t17*(p[20] - p[19])/p[7]);
-    const double t27 = p[18]*t26*(p[22] + t18*(-p[22] + p[21]));
-    const double t28 = t27/fmax(0.001, t23);
-    const double t29 = -p[42] + t28;
-    const double t30 = 1.0/p[53];
-    const double t31 = t30*(-y[10] - t29);
-    const double t32 = y[7]*p[44] + p[45]*t31 - p[43]*t29;
-    const double t33 = fmin(p[46], fmax(t32, -p[46]));
-    const double t34 = p[41]*t33;
-    const double t35 = p[28] - y[2]*t25 + y[3]*t24 + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t34)));
-    const double t36 = t30*(-y[8] + t35);
-    const double t37 = y[5]*p[30] + p[31]*t36 + p[29]*t35;
-    const double t38 = fmin(p[32], fmax(t37, -p[32]));
-    const double t39 = p[27]*t38;
-    const double t40 = t24*t39;
-    const double t41 = 1.0/t25;
-    const double t42 = t24*t41;
-    const double t43 = 1.0/(t16*t42 + t9);
-    const double t44 = -p[35];
-    const double t45 = -p[35] + fmin(p[50], fmax(p[49], -t34 - t44));
-    const double t46 = -p[41]*t45 + t23 + t44;
-    const double t47 = t30*(-y[9] - t46);
-    const double t48 = y[6]*p[37] + p[38]*t47 - p[36]*t46;
-    const double t49 = fmin(p[39], fmax(t48, -p[39]));
-    const double t50 = p[6]*t15;
-    const double t51 = pow(y[3], 2);
-    const double t52 = p[34]*t43*t49;
-    const double t53 = t52*t6;
-    const double t54 = t25*t39 + t4*t42*t52 + t53 + p[23];
-    const double t55 = -p[25]*y[2] + y[2]*y[3]*t12 - p[10]*t17*t25 - 1.0/2.0*p[2]*t50 - p[3]*t50 - t10 + t13*t51 + t16*t20*t23 + t54;
-    const double t56 = (p[1]*p[10]*t14*t17 + p[1]*p[34]*t14*t41*t43*t49*t6 + p[1]*t20*t23*t8 - p[25]*y[3] + p[34]*t3*t43*t49 - t10 - t11*t13 - t40 - t5*t55*t6 + p[24])/(t3 - t5*pow(t6, 2));
-    const double t57 = fabs(t23);
+    const double t17 = t16 - p[15];
+    const double t18 = p[7] + t17;
+    const double t19 = -y[4]/p[9] + 1;
+    const double t20 = p[16] + t19*(-p[16] + p[17]);
+    const double t21 = -t20;
+    const double t22 = y[3]*t9;
+    const double t23 = y[2]*t16;
+    const double t24 = t22 + t23;
+    const double t25 = p[1]*t14;
+    const double t26 = -p[0]*sin(y[0]) - t25;
+    const double t27 = 1.0/t26;
+    const double t28 = t25*t27;
+    const double t29 = 1.0/(t16*t28 + t9);
+    const double t30 = -p[35];
+    const double t31 = p[8]*(p[19] + t18*(p[20] - p[19])/p[7]);
+    const double t32 = p[18]*t31*(p[22] + t19*(-p[22] + p[21]));
+    const double t33 = t32/fmax(0.001, t24);
+    const double t34 = -p[42] + t33;
+    const double t35 = 1.0/p[53];
+    const double t36 = t35*(-y[10] - t34);
+    const double t37 = y[7]*p[44] + p[45]*t36 - p[43]*t34;
+    const double t38 = fmin(p[46], fmax(t37, -p[46]));
+    const double t39 = p[41]*t38;
+    const double t40 = -p[35] + fmin(p[50], fmax(p[49], -t30 - t39));
+    const double t41 = -p[41]*t40 + t24 + t30;
+    const double t42 = t35*(-y[9] - t41);
+    const double t43 = y[6]*p[37] + p[38]*t42 - p[36]*t41;
+    const double t44 = fmin(p[39], fmax(t43, -p[39]));
+    const double t45 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t39)));
+    const double t46 = -y[2]*t26 + y[3]*t25 + fmin(t45, fmax(p[54], t45*(-p[14] - t17)/p[55]));
+    const double t47 = t35*(-y[8] + t46);
+    const double t48 = y[5]*p[30] + p[31]*t47 + p[29]*t46;
+    const double t49 = fmin(p[32], fmax(t48, -p[32]));
+    const double t50 = p[27]*t49;
+    const double t51 = t25*t50;
+    const double t52 = p[6]*t15;
+    const double t53 = pow(y[3], 2);
+    const double t54 = p[34]*t29*t44;
+    const double t55 = t54*t6;
+    const double t56 = t26*t50 + t28*t4*t54 + t55 + p[23];
+    const double t57 = -p[25]*y[2] + y[2]*y[3]*t12 - p[10]*t18*t26 - 1.0/2.0*p[2]*t52 - p[3]*t52 - t10 + t13*t53 + t16*t21*t24 + t56;
+    const double t58 = (p[1]*p[10]*t14*t18 + p[1]*p[34]*t14*t27*t29*t44*t6 + p[1]*t21*t24*t8 - p[25]*y[3] + p[34]*t29*t3*t44 - t10 - t11*t13 - t5*t57*t6 - t51 + p[24])/(t3 - t5*pow(t6, 2));
+    const double t59 = fabs(t24);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t5*(t55 - t56*t6);
-    out[3] = t56;
-    out[4] = -t27;
-    out[5] = p[27]*(p[33]*(-t37 + t38) + t35);
-    out[6] = p[34]*(p[41]*t45 + p[40]*(-t48 + t49) + p[35] - t21 - t22);
-    out[7] = p[41]*(p[47]*(-t32 + t33) + p[42] - t28);
-    out[8] = p[27]*t36;
-    out[9] = p[34]*t47;
-    out[10] = p[41]*t31;
-    out[11] = y[2]*t54 + y[3]*(t3*t52 - t40 + t42*t53 + p[24]);
-    out[12] = p[25]*(t11 + t51);
+    out[2] = t5*(t57 - t58*t6);
+    out[3] = t58;
+    out[4] = -t32;
+    out[5] = p[27]*(p[33]*(-t48 + t49) + t46);
+    out[6] = p[34]*(p[41]*t40 + p[40]*(-t43 + t44) + p[35] - t22 - t23);
+    out[7] = p[41]*(p[47]*(-t37 + t38) + p[42] - t33);
+    out[8] = p[27]*t47;
+    out[9] = p[34]*t42;
+    out[10] = p[41]*t36;
+    out[11] = y[2]*t56 + y[3]*(t28*t55 + t3*t54 - t51 + p[24]);
+    out[12] = p[25]*(t11 + t53);
     out[13] = 0;
-    out[14] = t19*pow(t23, 2);
+    out[14] = t20*pow(t24, 2);
     out[15] = 0;
-    out[16] = t57;
-    out[17] = t26*t57;
+    out[16] = t59;
+    out[17] = t31*t59;
     (void)y;
     (void)p;
 }
 
 int com2_painting_flow_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_flow_spring(y, p, out);
     return 0;
 }
 
 /* com2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_guards_spring(const double *y, const double *p, double *out) {
     const double t0 = p[0]*cos(y[0]) + p[1]*cos(y[0] + y[1]) + p[7] - p[15];
@@ -248,14 +251,14 @@ void com2_painting_guards_spring(const double *y, const double *p, double *out) 
 
 int com2_painting_guards_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_guards_spring(y, p, out);
     return 0;
 }
 
 /* com2_painting_observe_spring: observables in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_observe_spring(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -267,79 +270,81 @@ void com2_painting_observe_spring(const double *y, const double *p, double *out)
     const double t6 = -t5;
     const double t7 = -y[2]*t6 + y[3]*t4;
     const double t8 = y[2]*t2 + y[3]*t1;
-    const double t9 = p[7] + t2 - p[15];
-    const double t10 = p[10]*t9;
-    const double t11 = -y[4]/p[9] + 1;
-    const double t12 = p[16] + t11*(-p[16] + p[17]);
-    const double t13 = p[22] + t11*(-p[22] + p[21]);
-    const double t14 = p[19] + t9*(p[20] - p[19])/p[7];
-    const double t15 = p[8]*t14;
-    const double t16 = p[18]*t13*t15;
-    const double t17 = t16/fmax(0.001, t8);
-    const double t18 = -p[42] + t17;
-    const double t19 = 1.0/p[53];
-    const double t20 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t19*(-y[10] - t18) - p[43]*t18));
-    const double t21 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t20)));
-    const double t22 = t21 + t7;
-    const double t23 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t19*(-y[8] + t22) + p[29]*t22));
-    const double t24 = p[0]*p[1]*p[3]*cos(y[1]);
-    const double t25 = (1.0/2.0)*t24;
-    const double t26 = pow(p[1], 2)*p[3];
-    const double t27 = (1.0/4.0)*t26;
-    const double t28 = p[5] + t27;
-    const double t29 = t4/t6;
-    const double t30 = -p[35];
-    const double t31 = -p[35] + fmin(p[50], fmax(p[49], -t20 - t30));
-    const double t32 = -p[41]*t31 + t30 + t8;
-    const double t33 = p[34]*fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t19*(-y[9] - t32) - p[36]*t32))/(t1 + t2*t29);
-    const double t34 = t33*(t25 + t28);
-    const double t35 = pow(p[0], 2);
-    const double t36 = p[3]*t35;
-    const double t37 = p[2]*t35;
-    const double t38 = y[2]*y[3];
-    const double t39 = pow(y[2], 2);
-    const double t40 = (1.0/2.0)*t39;
-    const double t41 = pow(y[3], 2);
-    const double t42 = (1.0/8.0)*t39;
+    const double t9 = t2 - p[15];
+    const double t10 = p[7] + t9;
+    const double t11 = p[10]*t10;
+    const double t12 = -y[4]/p[9] + 1;
+    const double t13 = p[16] + t12*(-p[16] + p[17]);
+    const double t14 = p[22] + t12*(-p[22] + p[21]);
+    const double t15 = p[19] + t10*(p[20] - p[19])/p[7];
+    const double t16 = p[8]*t15;
+    const double t17 = p[18]*t14*t16;
+    const double t18 = t17/fmax(0.001, t8);
+    const double t19 = p[0]*p[1]*p[3]*cos(y[1]);
+    const double t20 = (1.0/2.0)*t19;
+    const double t21 = pow(p[1], 2)*p[3];
+    const double t22 = (1.0/4.0)*t21;
+    const double t23 = p[5] + t22;
+    const double t24 = t4/t6;
+    const double t25 = -p[35];
+    const double t26 = -p[42] + t18;
+    const double t27 = 1.0/p[53];
+    const double t28 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t27*(-y[10] - t26) - p[43]*t26));
+    const double t29 = -p[35] + fmin(p[50], fmax(p[49], -t25 - t28));
+    const double t30 = -p[41]*t29 + t25 + t8;
+    const double t31 = p[34]*fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t27*(-y[9] - t30) - p[36]*t30))/(t1 + t2*t24);
+    const double t32 = t31*(t20 + t23);
+    const double t33 = pow(p[0], 2);
+    const double t34 = p[3]*t33;
+    const double t35 = p[2]*t33;
+    const double t36 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t28)));
+    const double t37 = fmin(t36, fmax(p[54], t36*(-p[14] - t9)/p[55]));
+    const double t38 = t37 + t7;
+    const double t39 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t27*(-y[8] + t38) + p[29]*t38));
+    const double t40 = y[2]*y[3];
+    const double t41 = pow(y[2], 2);
+    const double t42 = (1.0/2.0)*t41;
+    const double t43 = pow(y[3], 2);
+    const double t44 = (1.0/8.0)*t41;
     out[0] = t2;
     out[1] = t5;
     out[2] = -t7;
     out[3] = t8;
-    out[4] = t9;
-    out[5] = t10;
+    out[4] = t10;
+    out[5] = t11;
     out[6] = 0;
-    out[7] = t10;
-    out[8] = t12*fabs(t8);
+    out[7] = t11;
+    out[8] = t13*fabs(t8);
     out[9] = 0;
     out[10] = 0;
     out[11] = 0;
-    out[12] = t16;
-    out[13] = t12;
-    out[14] = t13;
-    out[15] = t14;
-    out[16] = t15;
-    out[17] = t17;
-    out[18] = t23*t6 + t29*t33*(p[4] + t24 + t28 + t36 + (1.0/4.0)*t37) + t34 + p[23];
-    out[19] = -t23*t4 + t28*t33 + t29*t34 + p[24];
-    out[20] = t21;
-    out[21] = p[41]*t31 + p[35];
-    out[22] = p[4]*t40 + p[5]*t38 + p[5]*t40 + (1.0/2.0)*p[5]*t41 + t24*t40 + t25*t38 + (1.0/8.0)*t26*t41 + t26*t42 + t27*t38 + t36*t40 + t37*t42;
+    out[12] = t17;
+    out[13] = t13;
+    out[14] = t14;
+    out[15] = t15;
+    out[16] = t16;
+    out[17] = t18;
+    out[18] = t24*t31*(p[4] + t19 + t23 + t34 + (1.0/4.0)*t35) + t32 + t39*t6 + p[23];
+    out[19] = t23*t31 + t24*t32 - t39*t4 + p[24];
+    out[20] = t37;
+    out[21] = p[41]*t29 + p[35];
+    out[22] = p[4]*t42 + p[5]*t40 + p[5]*t42 + (1.0/2.0)*p[5]*t43 + t19*t42 + t20*t40 + (1.0/8.0)*t21*t43 + t21*t44 + t22*t40 + t34*t42 + t35*t44;
     out[23] = (1.0/2.0)*p[6]*p[2]*t3 + p[6]*p[3]*(t3 + (1.0/2.0)*t4);
-    out[24] = (1.0/2.0)*p[10]*pow(t9, 2);
+    out[24] = (1.0/2.0)*p[10]*pow(t10, 2);
     (void)y;
     (void)p;
 }
 
 int com2_painting_observe_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_observe_spring(y, p, out);
     return 0;
 }
 
 /* com2_painting_flow_snubber: dy/dt in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -364,77 +369,79 @@ void com2_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double t19 = t18 + t9;
     const double t20 = y[2]*t19;
     const double t21 = t17 + t20;
-    const double t22 = p[7] + t19 - p[15];
-    const double t23 = sin(t7);
-    const double t24 = p[1]*t23;
-    const double t25 = -p[0]*sin(y[0]) - t24;
-    const double t26 = -y[2]*t25 + y[3]*t24;
-    const double t27 = -t26;
-    const double t28 = -p[12]*t27 - p[10]*t22 - p[11]*(-p[13] + t22);
-    const double t29 = p[8]*(p[19] + t22*(p[20] - p[19])/p[7]);
-    const double t30 = p[18]*t29*(p[22] + t14*(-p[22] + p[21]));
-    const double t31 = t30/fmax(0.001, t21);
-    const double t32 = -p[42] + t31;
-    const double t33 = 1.0/p[53];
-    const double t34 = t33*(-y[10] - t32);
-    const double t35 = y[7]*p[44] + p[45]*t34 - p[43]*t32;
-    const double t36 = fmin(p[46], fmax(t35, -p[46]));
-    const double t37 = p[41]*t36;
-    const double t38 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t37))) + t26;
-    const double t39 = t33*(-y[8] + t38);
-    const double t40 = y[5]*p[30] + p[31]*t39 + p[29]*t38;
-    const double t41 = fmin(p[32], fmax(t40, -p[32]));
-    const double t42 = p[27]*t41;
-    const double t43 = t24*t42;
-    const double t44 = 1.0/t25;
-    const double t45 = t24*t44;
-    const double t46 = 1.0/(t19*t45 + t9);
-    const double t47 = -p[35];
-    const double t48 = -p[35] + fmin(p[50], fmax(p[49], -t37 - t47));
-    const double t49 = -p[41]*t48 + t21 + t47;
-    const double t50 = t33*(-y[9] - t49);
-    const double t51 = y[6]*p[37] + p[38]*t50 - p[36]*t49;
-    const double t52 = fmin(p[39], fmax(t51, -p[39]));
-    const double t53 = p[6]*t18;
-    const double t54 = pow(y[3], 2);
-    const double t55 = p[34]*t46*t52;
-    const double t56 = t55*t6;
-    const double t57 = t25*t42 + t4*t45*t55 + t56 + p[23];
-    const double t58 = -p[25]*y[2] + y[2]*y[3]*t12 - 1.0/2.0*p[2]*t53 - p[3]*t53 - t10 + t13*t54 + t16*t19*t21 + t25*t28 + t57;
-    const double t59 = (p[1]*p[34]*t23*t44*t46*t52*t6 + p[1]*t16*t21*t8 - p[25]*y[3] + p[34]*t3*t46*t52 - t10 - t11*t13 - t24*t28 - t43 - t5*t58*t6 + p[24])/(t3 - t5*pow(t6, 2));
-    const double t60 = fabs(t21);
+    const double t22 = t19 - p[15];
+    const double t23 = p[7] + t22;
+    const double t24 = sin(t7);
+    const double t25 = p[1]*t24;
+    const double t26 = -p[0]*sin(y[0]) - t25;
+    const double t27 = -y[2]*t26 + y[3]*t25;
+    const double t28 = -t27;
+    const double t29 = -p[12]*t28 - p[10]*t23 - p[11]*(-p[13] + t23);
+    const double t30 = 1.0/t26;
+    const double t31 = t25*t30;
+    const double t32 = 1.0/(t19*t31 + t9);
+    const double t33 = -p[35];
+    const double t34 = p[8]*(p[19] + t23*(p[20] - p[19])/p[7]);
+    const double t35 = p[18]*t34*(p[22] + t14*(-p[22] + p[21]));
+    const double t36 = t35/fmax(0.001, t21);
+    const double t37 = -p[42] + t36;
+    const double t38 = 1.0/p[53];
+    const double t39 = t38*(-y[10] - t37);
+    const double t40 = y[7]*p[44] + p[45]*t39 - p[43]*t37;
+    const double t41 = fmin(p[46], fmax(t40, -p[46]));
+    const double t42 = p[41]*t41;
+    const double t43 = -p[35] + fmin(p[50], fmax(p[49], -t33 - t42));
+    const double t44 = -p[41]*t43 + t21 + t33;
+    const double t45 = t38*(-y[9] - t44);
+    const double t46 = y[6]*p[37] + p[38]*t45 - p[36]*t44;
+    const double t47 = fmin(p[39], fmax(t46, -p[39]));
+    const double t48 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t42)));
+    const double t49 = t27 + fmin(t48, fmax(p[54], t48*(-p[14] - t22)/p[55]));
+    const double t50 = t38*(-y[8] + t49);
+    const double t51 = y[5]*p[30] + p[31]*t50 + p[29]*t49;
+    const double t52 = fmin(p[32], fmax(t51, -p[32]));
+    const double t53 = p[27]*t52;
+    const double t54 = t25*t53;
+    const double t55 = p[6]*t18;
+    const double t56 = pow(y[3], 2);
+    const double t57 = p[34]*t32*t47;
+    const double t58 = t57*t6;
+    const double t59 = t26*t53 + t31*t4*t57 + t58 + p[23];
+    const double t60 = -p[25]*y[2] + y[2]*y[3]*t12 - 1.0/2.0*p[2]*t55 - p[3]*t55 - t10 + t13*t56 + t16*t19*t21 + t26*t29 + t59;
+    const double t61 = (p[1]*p[34]*t24*t30*t32*t47*t6 + p[1]*t16*t21*t8 - p[25]*y[3] + p[34]*t3*t32*t47 - t10 - t11*t13 - t25*t29 - t5*t6*t60 - t54 + p[24])/(t3 - t5*pow(t6, 2));
+    const double t62 = fabs(t21);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t5*(t58 - t59*t6);
-    out[3] = t59;
-    out[4] = -t30;
-    out[5] = p[27]*(p[33]*(-t40 + t41) + t38);
-    out[6] = p[34]*(p[41]*t48 + p[40]*(-t51 + t52) + p[35] - t17 - t20);
-    out[7] = p[41]*(p[47]*(-t35 + t36) + p[42] - t31);
-    out[8] = p[27]*t39;
-    out[9] = p[34]*t50;
-    out[10] = p[41]*t34;
-    out[11] = y[2]*t57 + y[3]*(t3*t55 - t43 + t45*t56 + p[24]);
-    out[12] = p[25]*(t11 + t54);
-    out[13] = p[12]*pow(t27, 2);
+    out[2] = t5*(-t6*t61 + t60);
+    out[3] = t61;
+    out[4] = -t35;
+    out[5] = p[27]*(p[33]*(-t51 + t52) + t49);
+    out[6] = p[34]*(p[41]*t43 + p[40]*(-t46 + t47) + p[35] - t17 - t20);
+    out[7] = p[41]*(p[47]*(-t40 + t41) + p[42] - t36);
+    out[8] = p[27]*t50;
+    out[9] = p[34]*t45;
+    out[10] = p[41]*t39;
+    out[11] = y[2]*t59 + y[3]*(t3*t57 + t31*t58 - t54 + p[24]);
+    out[12] = p[25]*(t11 + t56);
+    out[13] = p[12]*pow(t28, 2);
     out[14] = t15*pow(t21, 2);
     out[15] = 0;
-    out[16] = t60;
-    out[17] = t29*t60;
+    out[16] = t62;
+    out[17] = t34*t62;
     (void)y;
     (void)p;
 }
 
 int com2_painting_flow_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_flow_snubber(y, p, out);
     return 0;
 }
 
 /* com2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_guards_snubber(const double *y, const double *p, double *out) {
     const double t0 = p[0]*cos(y[0]) + p[1]*cos(y[0] + y[1]) - p[15];
@@ -448,14 +455,14 @@ void com2_painting_guards_snubber(const double *y, const double *p, double *out)
 
 int com2_painting_guards_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_guards_snubber(y, p, out);
     return 0;
 }
 
 /* com2_painting_observe_snubber: observables in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_observe_snubber(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -468,81 +475,83 @@ void com2_painting_observe_snubber(const double *y, const double *p, double *out
     const double t7 = -y[2]*t6 + y[3]*t4;
     const double t8 = -t7;
     const double t9 = y[2]*t2 + y[3]*t1;
-    const double t10 = p[7] + t2 - p[15];
-    const double t11 = p[10]*t10;
-    const double t12 = -p[13] + t10;
-    const double t13 = p[12]*t8 + p[11]*t12;
-    const double t14 = -y[4]/p[9] + 1;
-    const double t15 = p[16] + t14*(-p[16] + p[17]);
-    const double t16 = p[22] + t14*(-p[22] + p[21]);
-    const double t17 = p[19] + t10*(p[20] - p[19])/p[7];
-    const double t18 = p[8]*t17;
-    const double t19 = p[18]*t16*t18;
-    const double t20 = t19/fmax(0.001, t9);
-    const double t21 = -p[42] + t20;
-    const double t22 = 1.0/p[53];
-    const double t23 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t22*(-y[10] - t21) - p[43]*t21));
-    const double t24 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t23)));
-    const double t25 = t24 + t7;
-    const double t26 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t22*(-y[8] + t25) + p[29]*t25));
-    const double t27 = p[0]*p[1]*p[3]*cos(y[1]);
-    const double t28 = (1.0/2.0)*t27;
-    const double t29 = pow(p[1], 2)*p[3];
-    const double t30 = (1.0/4.0)*t29;
-    const double t31 = p[5] + t30;
-    const double t32 = t4/t6;
-    const double t33 = -p[35];
-    const double t34 = -p[35] + fmin(p[50], fmax(p[49], -t23 - t33));
-    const double t35 = -p[41]*t34 + t33 + t9;
-    const double t36 = p[34]*fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t22*(-y[9] - t35) - p[36]*t35))/(t1 + t2*t32);
-    const double t37 = t36*(t28 + t31);
-    const double t38 = pow(p[0], 2);
-    const double t39 = p[3]*t38;
-    const double t40 = p[2]*t38;
-    const double t41 = y[2]*y[3];
-    const double t42 = pow(y[2], 2);
-    const double t43 = (1.0/2.0)*t42;
-    const double t44 = pow(y[3], 2);
-    const double t45 = (1.0/8.0)*t42;
+    const double t10 = t2 - p[15];
+    const double t11 = p[7] + t10;
+    const double t12 = p[10]*t11;
+    const double t13 = -p[13] + t11;
+    const double t14 = p[12]*t8 + p[11]*t13;
+    const double t15 = -y[4]/p[9] + 1;
+    const double t16 = p[16] + t15*(-p[16] + p[17]);
+    const double t17 = p[22] + t15*(-p[22] + p[21]);
+    const double t18 = p[19] + t11*(p[20] - p[19])/p[7];
+    const double t19 = p[8]*t18;
+    const double t20 = p[18]*t17*t19;
+    const double t21 = t20/fmax(0.001, t9);
+    const double t22 = p[0]*p[1]*p[3]*cos(y[1]);
+    const double t23 = (1.0/2.0)*t22;
+    const double t24 = pow(p[1], 2)*p[3];
+    const double t25 = (1.0/4.0)*t24;
+    const double t26 = p[5] + t25;
+    const double t27 = t4/t6;
+    const double t28 = -p[35];
+    const double t29 = -p[42] + t21;
+    const double t30 = 1.0/p[53];
+    const double t31 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t30*(-y[10] - t29) - p[43]*t29));
+    const double t32 = -p[35] + fmin(p[50], fmax(p[49], -t28 - t31));
+    const double t33 = -p[41]*t32 + t28 + t9;
+    const double t34 = p[34]*fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t30*(-y[9] - t33) - p[36]*t33))/(t1 + t2*t27);
+    const double t35 = t34*(t23 + t26);
+    const double t36 = pow(p[0], 2);
+    const double t37 = p[3]*t36;
+    const double t38 = p[2]*t36;
+    const double t39 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t31)));
+    const double t40 = fmin(t39, fmax(p[54], t39*(-p[14] - t10)/p[55]));
+    const double t41 = t40 + t7;
+    const double t42 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t30*(-y[8] + t41) + p[29]*t41));
+    const double t43 = y[2]*y[3];
+    const double t44 = pow(y[2], 2);
+    const double t45 = (1.0/2.0)*t44;
+    const double t46 = pow(y[3], 2);
+    const double t47 = (1.0/8.0)*t44;
     out[0] = t2;
     out[1] = t5;
     out[2] = t8;
     out[3] = t9;
-    out[4] = t10;
-    out[5] = t11;
-    out[6] = t13;
-    out[7] = t11 + t13;
-    out[8] = t15*fabs(t9);
+    out[4] = t11;
+    out[5] = t12;
+    out[6] = t14;
+    out[7] = t12 + t14;
+    out[8] = t16*fabs(t9);
     out[9] = 0;
     out[10] = 0;
     out[11] = 0;
-    out[12] = t19;
-    out[13] = t15;
-    out[14] = t16;
-    out[15] = t17;
-    out[16] = t18;
-    out[17] = t20;
-    out[18] = t26*t6 + t32*t36*(p[4] + t27 + t31 + t39 + (1.0/4.0)*t40) + t37 + p[23];
-    out[19] = -t26*t4 + t31*t36 + t32*t37 + p[24];
-    out[20] = t24;
-    out[21] = p[41]*t34 + p[35];
-    out[22] = p[4]*t43 + p[5]*t41 + p[5]*t43 + (1.0/2.0)*p[5]*t44 + t27*t43 + t28*t41 + (1.0/8.0)*t29*t44 + t29*t45 + t30*t41 + t39*t43 + t40*t45;
+    out[12] = t20;
+    out[13] = t16;
+    out[14] = t17;
+    out[15] = t18;
+    out[16] = t19;
+    out[17] = t21;
+    out[18] = t27*t34*(p[4] + t22 + t26 + t37 + (1.0/4.0)*t38) + t35 + t42*t6 + p[23];
+    out[19] = t26*t34 + t27*t35 - t4*t42 + p[24];
+    out[20] = t40;
+    out[21] = p[41]*t32 + p[35];
+    out[22] = p[4]*t45 + p[5]*t43 + p[5]*t45 + (1.0/2.0)*p[5]*t46 + t22*t45 + t23*t43 + (1.0/8.0)*t24*t46 + t24*t47 + t25*t43 + t37*t45 + t38*t47;
     out[23] = (1.0/2.0)*p[6]*p[2]*t3 + p[6]*p[3]*(t3 + (1.0/2.0)*t4);
-    out[24] = (1.0/2.0)*p[10]*pow(t10, 2) + (1.0/2.0)*p[11]*pow(t12, 2);
+    out[24] = (1.0/2.0)*p[10]*pow(t11, 2) + (1.0/2.0)*p[11]*pow(t13, 2);
     (void)y;
     (void)p;
 }
 
 int com2_painting_observe_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_observe_snubber(y, p, out);
     return 0;
 }
 
 /* com2_painting_flow_hard: dy/dt in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_flow_hard(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -570,79 +579,86 @@ void com2_painting_flow_hard(const double *y, const double *p, double *out) {
     const double t22 = p[0]*cos(y[0]);
     const double t23 = t19 + t22;
     const double t24 = p[7] + t23 - p[15];
-    const double t25 = y[2]*t12 - y[3]*t10;
-    const double t26 = -p[12]*t25 - p[10]*t24 - p[11]*(-p[13] + t24);
-    const double t27 = -y[4]/p[9] + 1;
-    const double t28 = p[16] + t27*(-p[16] + p[17]);
-    const double t29 = -t28;
-    const double t30 = y[2]*t23;
-    const double t31 = t20 + t30;
-    const double t32 = p[6]*t22;
-    const double t33 = (1.0/2.0)*p[6]*p[3]*t19;
-    const double t34 = pow(y[3], 2);
-    const double t35 = t1*sin(y[1]);
-    const double t36 = (1.0/2.0)*t35;
-    const double t37 = 1.0/t12;
-    const double t38 = t10*t37;
-    const double t39 = 1.0/(t19 + t23*t38);
-    const double t40 = -p[35];
-    const double t41 = p[8]*(p[19] + t24*(p[20] - p[19])/p[7]);
-    const double t42 = p[18]*t41*(p[22] + t27*(-p[22] + p[21]));
-    const double t43 = t42/fmax(0.001, t31);
-    const double t44 = -p[42] + t43;
-    const double t45 = 1.0/p[53];
-    const double t46 = t45*(-y[10] - t44);
-    const double t47 = y[7]*p[44] + p[45]*t46 - p[43]*t44;
-    const double t48 = fmin(p[46], fmax(t47, -p[46]));
-    const double t49 = -p[35] + fmin(p[50], fmax(p[49], -p[41]*t48 - t40));
-    const double t50 = -p[41]*t49 + t31 + t40;
-    const double t51 = t45*(-y[9] - t50);
-    const double t52 = y[6]*p[37] + p[38]*t51 - p[36]*t50;
-    const double t53 = fmin(p[39], fmax(t52, -p[39]));
-    const double t54 = p[34]*t39*t53;
-    const double t55 = t54*t6;
-    const double t56 = t38*t4*t54 + t55 + p[23];
-    const double t57 = -p[25]*y[2] + y[2]*y[3]*t35 - 1.0/2.0*p[2]*t32 - p[3]*t32 + t12*t26 + t23*t29*t31 - t33 + t34*t36 + t56;
-    const double t58 = t5*t6;
-    const double t59 = pow(y[2], 2);
-    const double t60 = -p[1]*p[34]*t37*t39*t53*t6*t9 - p[1]*t18*t29*t31 + p[25]*y[3] - p[34]*t3*t39*t53 + t10*t26 + t33 + t36*t59 - p[24];
-    const double t61 = -t57*t58 - t60;
-    const double t62 = y[2]*(-y[2]*t22 - t21) - y[3]*t21 + t13*(-t16*t61 + t57) - t15*t61;
-    const double t63 = -t12*t17*t62 + t57;
-    const double t64 = t7*(p[1]*t17*t62*t9 - t58*t63 - t60);
-    const double t65 = fabs(t31);
+    const double t25 = -y[2]*t12 + y[3]*t10;
+    const double t26 = -t25;
+    const double t27 = -p[12]*t26 - p[10]*t24 - p[11]*(-p[13] + t24);
+    const double t28 = -y[4]/p[9] + 1;
+    const double t29 = p[16] + t28*(-p[16] + p[17]);
+    const double t30 = -t29;
+    const double t31 = y[2]*t23;
+    const double t32 = t20 + t31;
+    const double t33 = p[6]*t22;
+    const double t34 = (1.0/2.0)*p[6]*p[3]*t19;
+    const double t35 = pow(y[3], 2);
+    const double t36 = t1*sin(y[1]);
+    const double t37 = (1.0/2.0)*t36;
+    const double t38 = p[54] + t25;
+    const double t39 = 1.0/p[53];
+    const double t40 = t39*(-y[8] + t38);
+    const double t41 = y[5]*p[30] + p[31]*t40 + p[29]*t38;
+    const double t42 = fmin(p[32], fmax(t41, -p[32]));
+    const double t43 = p[27]*t42;
+    const double t44 = 1.0/t12;
+    const double t45 = t10*t44;
+    const double t46 = 1.0/(t19 + t23*t45);
+    const double t47 = -p[35];
+    const double t48 = p[8]*(p[19] + t24*(p[20] - p[19])/p[7]);
+    const double t49 = p[18]*t48*(p[22] + t28*(-p[22] + p[21]));
+    const double t50 = t49/fmax(0.001, t32);
+    const double t51 = -p[42] + t50;
+    const double t52 = t39*(-y[10] - t51);
+    const double t53 = y[7]*p[44] + p[45]*t52 - p[43]*t51;
+    const double t54 = fmin(p[46], fmax(t53, -p[46]));
+    const double t55 = -p[35] + fmin(p[50], fmax(p[49], -p[41]*t54 - t47));
+    const double t56 = -p[41]*t55 + t32 + t47;
+    const double t57 = t39*(-y[9] - t56);
+    const double t58 = y[6]*p[37] + p[38]*t57 - p[36]*t56;
+    const double t59 = fmin(p[39], fmax(t58, -p[39]));
+    const double t60 = p[34]*t46*t59;
+    const double t61 = t6*t60;
+    const double t62 = t12*t43 + t4*t45*t60 + t61 + p[23];
+    const double t63 = -p[25]*y[2] + y[2]*y[3]*t36 - 1.0/2.0*p[2]*t33 - p[3]*t33 + t12*t27 + t23*t30*t32 - t34 + t35*t37 + t62;
+    const double t64 = t5*t6;
+    const double t65 = t10*t43;
+    const double t66 = pow(y[2], 2);
+    const double t67 = -p[1]*p[34]*t44*t46*t59*t6*t9 - p[1]*t18*t30*t32 + p[25]*y[3] - p[34]*t3*t46*t59 + t10*t27 + t34 + t37*t66 + t65 - p[24];
+    const double t68 = -t63*t64 - t67;
+    const double t69 = y[2]*(-y[2]*t22 - t21) - y[3]*t21 + t13*(-t16*t68 + t63) - t15*t68;
+    const double t70 = -t12*t17*t69 + t63;
+    const double t71 = t7*(p[1]*t17*t69*t9 - t64*t70 - t67);
+    const double t72 = fabs(t32);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t5*(-t6*t64 + t63);
-    out[3] = t64;
-    out[4] = -t42;
-    out[5] = 0;
-    out[6] = p[34]*(p[41]*t49 + p[40]*(-t52 + t53) + p[35] - t20 - t30);
-    out[7] = p[41]*(p[47]*(-t47 + t48) + p[42] - t43);
-    out[8] = 0;
-    out[9] = p[34]*t51;
-    out[10] = p[41]*t46;
-    out[11] = y[2]*t56 + y[3]*(t3*t54 + t38*t55 + p[24]);
-    out[12] = p[25]*(t34 + t59);
-    out[13] = p[12]*pow(t25, 2);
-    out[14] = t28*pow(t31, 2);
+    out[2] = t5*(-t6*t71 + t70);
+    out[3] = t71;
+    out[4] = -t49;
+    out[5] = p[27]*(p[33]*(-t41 + t42) + t38);
+    out[6] = p[34]*(p[41]*t55 + p[40]*(-t58 + t59) + p[35] - t20 - t31);
+    out[7] = p[41]*(p[47]*(-t53 + t54) + p[42] - t50);
+    out[8] = p[27]*t40;
+    out[9] = p[34]*t57;
+    out[10] = p[41]*t52;
+    out[11] = y[2]*t62 + y[3]*(t3*t60 + t45*t61 - t65 + p[24]);
+    out[12] = p[25]*(t35 + t66);
+    out[13] = p[12]*pow(t26, 2);
+    out[14] = t29*pow(t32, 2);
     out[15] = 0;
-    out[16] = t65;
-    out[17] = t41*t65;
+    out[16] = t72;
+    out[17] = t48*t72;
     (void)y;
     (void)p;
 }
 
 int com2_painting_flow_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_flow_hard(y, p, out);
     return 0;
 }
 
 /* com2_painting_guards_hard: [0] lambda < 0: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_guards_hard(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -676,20 +692,23 @@ void com2_painting_guards_hard(const double *y, const double *p, double *out) {
     const double t28 = t18 + t21;
     const double t29 = y[2]*t28 + t19;
     const double t30 = p[7] + t28 - p[15];
-    const double t31 = -p[12]*(y[2]*t11 - y[3]*t2) - p[10]*t30 - p[11]*(-p[13] + t30);
-    const double t32 = 1.0/t11;
-    const double t33 = t2*t32;
-    const double t34 = 1.0/(t18 + t28*t33);
-    const double t35 = -p[35];
-    const double t36 = p[8]*p[18]*(p[22] + t26*(-p[22] + p[21]))*(p[19] + t30*(p[20] - p[19])/p[7])/fmax(0.001, t29) - p[42];
-    const double t37 = 1.0/p[53];
-    const double t38 = -p[41]*(-p[35] + fmin(p[50], fmax(p[49], -p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t37*(-y[10] - t36) - p[43]*t36)) - t35))) + t29 + t35;
-    const double t39 = fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t37*(-y[9] - t38) - p[36]*t38));
-    const double t40 = p[6]*t21;
-    const double t41 = p[34]*t34*t39;
-    const double t42 = -p[25]*y[2] + y[2]*y[3]*t24 + pow(y[3], 2)*t25 - 1.0/2.0*p[2]*t40 - p[3]*t40 + t11*t31 - t22 + t27*t28*t29 + t33*t41*t8 + t41*t6 + p[23];
-    const double t43 = p[1]*p[34]*t1*t32*t34*t39*t6 + p[1]*t17*t27*t29 - p[25]*y[3] - pow(y[2], 2)*t25 + p[34]*t34*t39*t5 - t2*t31 - t22 - t42*t6*t9 + p[24];
-    out[0] = -(y[2]*(-y[2]*t21 - t20) - y[3]*t20 + t12*(-t16*t43 + t42) - t15*t43)/(t11*t9*(-t10 - t13*t16) - t13*t15);
+    const double t31 = -y[2]*t11 + y[3]*t2;
+    const double t32 = p[12]*t31 - p[10]*t30 - p[11]*(-p[13] + t30);
+    const double t33 = p[54] + t31;
+    const double t34 = 1.0/p[53];
+    const double t35 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t34*(-y[8] + t33) + p[29]*t33));
+    const double t36 = 1.0/t11;
+    const double t37 = t2*t36;
+    const double t38 = 1.0/(t18 + t28*t37);
+    const double t39 = -p[35];
+    const double t40 = p[8]*p[18]*(p[22] + t26*(-p[22] + p[21]))*(p[19] + t30*(p[20] - p[19])/p[7])/fmax(0.001, t29) - p[42];
+    const double t41 = -p[41]*(-p[35] + fmin(p[50], fmax(p[49], -p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t34*(-y[10] - t40) - p[43]*t40)) - t39))) + t29 + t39;
+    const double t42 = fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t34*(-y[9] - t41) - p[36]*t41));
+    const double t43 = p[6]*t21;
+    const double t44 = p[34]*t38*t42;
+    const double t45 = -p[25]*y[2] + y[2]*y[3]*t24 + pow(y[3], 2)*t25 - 1.0/2.0*p[2]*t43 - p[3]*t43 + t11*t32 + t11*t35 - t22 + t27*t28*t29 + t37*t44*t8 + t44*t6 + p[23];
+    const double t46 = p[1]*p[34]*t1*t36*t38*t42*t6 + p[1]*t17*t27*t29 - p[25]*y[3] - pow(y[2], 2)*t25 + p[34]*t38*t42*t5 - t2*t32 - t2*t35 - t22 - t45*t6*t9 + p[24];
+    out[0] = -(y[2]*(-y[2]*t21 - t20) - y[3]*t20 + t12*(-t16*t46 + t45) - t15*t46)/(t11*t9*(-t10 - t13*t16) - t13*t15);
     out[1] = -y[4];
     out[2] = pow(p[26], 2) - pow(t23, 2);
     (void)y;
@@ -698,14 +717,14 @@ void com2_painting_guards_hard(const double *y, const double *p, double *out) {
 
 int com2_painting_guards_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_guards_hard(y, p, out);
     return 0;
 }
 
 /* com2_painting_observe_hard: observables in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_observe_hard(const double *y, const double *p, double *out) {
     const double t0 = p[0]*cos(y[0]);
@@ -718,106 +737,109 @@ void com2_painting_observe_hard(const double *y, const double *p, double *out) {
     const double t7 = p[1]*t6;
     const double t8 = t5 + t7;
     const double t9 = -t8;
-    const double t10 = y[2]*t9 - y[3]*t7;
-    const double t11 = y[3]*t3;
-    const double t12 = y[2]*t4 + t11;
-    const double t13 = p[7] + t4 - p[15];
-    const double t14 = p[10]*t13;
-    const double t15 = -p[13] + t13;
-    const double t16 = p[12]*t10 + p[11]*t15;
-    const double t17 = t14 + t16;
-    const double t18 = -y[4]/p[9] + 1;
-    const double t19 = p[16] + t18*(-p[16] + p[17]);
-    const double t20 = p[0]*p[1]*p[3];
-    const double t21 = t20*cos(y[1]);
-    const double t22 = (1.0/2.0)*t21;
-    const double t23 = pow(p[1], 2)*p[3];
-    const double t24 = (1.0/4.0)*t23;
-    const double t25 = p[5] + t24;
-    const double t26 = t22 + t25;
-    const double t27 = pow(p[0], 2);
-    const double t28 = p[3]*t27;
-    const double t29 = p[2]*t27;
-    const double t30 = p[4] + t21 + t25 + t28 + (1.0/4.0)*t29;
-    const double t31 = 1.0/t30;
-    const double t32 = t31*t9;
-    const double t33 = -t26*t32 - t7;
-    const double t34 = 1.0/(t25 - pow(t26, 2)*t31);
-    const double t35 = t34*t7;
-    const double t36 = t26*t34;
-    const double t37 = y[2]*t3 + t11;
-    const double t38 = p[6]*p[3];
-    const double t39 = (1.0/2.0)*t3*t38;
-    const double t40 = pow(y[2], 2);
-    const double t41 = (1.0/2.0)*t40;
-    const double t42 = t20*sin(y[1]);
-    const double t43 = -t19;
-    const double t44 = -t17;
-    const double t45 = 1.0/t9;
-    const double t46 = t45*t7;
-    const double t47 = 1.0/(t3 + t4*t46);
-    const double t48 = -p[35];
-    const double t49 = p[22] + t18*(-p[22] + p[21]);
-    const double t50 = p[19] + t13*(p[20] - p[19])/p[7];
-    const double t51 = p[8]*t50;
-    const double t52 = p[18]*t49*t51;
-    const double t53 = t52/fmax(0.001, t12);
-    const double t54 = -p[42] + t53;
-    const double t55 = 1.0/p[53];
-    const double t56 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t55*(-y[10] - t54) - p[43]*t54));
-    const double t57 = -p[35] + fmin(p[50], fmax(p[49], -t48 - t56));
-    const double t58 = -p[41]*t57 + t12 + t48;
-    const double t59 = fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t55*(-y[9] - t58) - p[36]*t58));
-    const double t60 = (1.0/2.0)*p[6]*p[2];
-    const double t61 = pow(y[3], 2);
-    const double t62 = (1.0/2.0)*t61;
-    const double t63 = y[2]*y[3];
-    const double t64 = p[34]*t47*t59;
-    const double t65 = t26*t64;
-    const double t66 = t30*t46*t64 + t65 + p[23];
-    const double t67 = -p[25]*y[2] - t0*t38 - t0*t60 + t12*t4*t43 - t39 + t42*t62 + t42*t63 + t44*t9 + t66;
-    const double t68 = p[1]*p[34]*t26*t45*t47*t59*t6 + p[1]*t12*t2*t43 - p[25]*y[3] + p[34]*t25*t47*t59 - t26*t31*t67 - t39 - t41*t42 - t44*t7 + p[24];
-    const double t69 = (y[2]*(-y[2]*t0 - t37) - y[3]*t37 + t32*(-t36*t68 + t67) - t35*t68)/(t31*t9*(-t33*t36 - t8) - t33*t35);
-    const double t70 = (1.0/8.0)*t40;
+    const double t10 = -y[2]*t9 + y[3]*t7;
+    const double t11 = -t10;
+    const double t12 = y[3]*t3;
+    const double t13 = y[2]*t4 + t12;
+    const double t14 = p[7] + t4 - p[15];
+    const double t15 = p[10]*t14;
+    const double t16 = -p[13] + t14;
+    const double t17 = p[12]*t11 + p[11]*t16;
+    const double t18 = t15 + t17;
+    const double t19 = -y[4]/p[9] + 1;
+    const double t20 = p[16] + t19*(-p[16] + p[17]);
+    const double t21 = p[0]*p[1]*p[3];
+    const double t22 = t21*cos(y[1]);
+    const double t23 = (1.0/2.0)*t22;
+    const double t24 = pow(p[1], 2)*p[3];
+    const double t25 = (1.0/4.0)*t24;
+    const double t26 = p[5] + t25;
+    const double t27 = t23 + t26;
+    const double t28 = pow(p[0], 2);
+    const double t29 = p[3]*t28;
+    const double t30 = p[2]*t28;
+    const double t31 = p[4] + t22 + t26 + t29 + (1.0/4.0)*t30;
+    const double t32 = 1.0/t31;
+    const double t33 = t32*t9;
+    const double t34 = -t27*t33 - t7;
+    const double t35 = 1.0/(t26 - pow(t27, 2)*t32);
+    const double t36 = t35*t7;
+    const double t37 = t27*t35;
+    const double t38 = y[2]*t3 + t12;
+    const double t39 = p[6]*p[3];
+    const double t40 = (1.0/2.0)*t3*t39;
+    const double t41 = pow(y[2], 2);
+    const double t42 = (1.0/2.0)*t41;
+    const double t43 = t21*sin(y[1]);
+    const double t44 = -t20;
+    const double t45 = -t18;
+    const double t46 = p[54] + t10;
+    const double t47 = 1.0/p[53];
+    const double t48 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t47*(-y[8] + t46) + p[29]*t46));
+    const double t49 = t48*t7;
+    const double t50 = 1.0/t9;
+    const double t51 = t50*t7;
+    const double t52 = 1.0/(t3 + t4*t51);
+    const double t53 = -p[35];
+    const double t54 = p[22] + t19*(-p[22] + p[21]);
+    const double t55 = p[19] + t14*(p[20] - p[19])/p[7];
+    const double t56 = p[8]*t55;
+    const double t57 = p[18]*t54*t56;
+    const double t58 = t57/fmax(0.001, t13);
+    const double t59 = -p[42] + t58;
+    const double t60 = -p[35] + fmin(p[50], fmax(p[49], -p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t47*(-y[10] - t59) - p[43]*t59)) - t53));
+    const double t61 = -p[41]*t60 + t13 + t53;
+    const double t62 = fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t47*(-y[9] - t61) - p[36]*t61));
+    const double t63 = (1.0/2.0)*p[6]*p[2];
+    const double t64 = pow(y[3], 2);
+    const double t65 = (1.0/2.0)*t64;
+    const double t66 = y[2]*y[3];
+    const double t67 = p[34]*t52*t62;
+    const double t68 = t27*t67;
+    const double t69 = t31*t51*t67 + t48*t9 + t68 + p[23];
+    const double t70 = -p[25]*y[2] - t0*t39 - t0*t63 + t13*t4*t44 - t40 + t43*t65 + t43*t66 + t45*t9 + t69;
+    const double t71 = p[1]*p[34]*t27*t50*t52*t6*t62 + p[1]*t13*t2*t44 - p[25]*y[3] + p[34]*t26*t52*t62 - t27*t32*t70 - t40 - t42*t43 - t45*t7 - t49 + p[24];
+    const double t72 = (y[2]*(-y[2]*t0 - t38) - y[3]*t38 + t33*(-t37*t71 + t70) - t36*t71)/(t32*t9*(-t34*t37 - t8) - t34*t36);
+    const double t73 = (1.0/8.0)*t41;
     out[0] = t4;
     out[1] = t8;
-    out[2] = t10;
-    out[3] = t12;
-    out[4] = t13;
-    out[5] = t14;
-    out[6] = t16;
-    out[7] = t17;
-    out[8] = t19*fabs(t12);
-    out[9] = t69;
-    out[10] = t69;
+    out[2] = t11;
+    out[3] = t13;
+    out[4] = t14;
+    out[5] = t15;
+    out[6] = t17;
+    out[7] = t18;
+    out[8] = t20*fabs(t13);
+    out[9] = t72;
+    out[10] = t72;
     out[11] = 0;
-    out[12] = t52;
-    out[13] = t19;
-    out[14] = t49;
-    out[15] = t50;
-    out[16] = t51;
-    out[17] = t53;
-    out[18] = t66;
-    out[19] = t25*t64 + t46*t65 + p[24];
-    out[20] = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t56)));
-    out[21] = p[41]*t57 + p[35];
-    out[22] = p[4]*t41 + p[5]*t41 + p[5]*t62 + p[5]*t63 + t21*t41 + t22*t63 + (1.0/8.0)*t23*t61 + t23*t70 + t24*t63 + t28*t41 + t29*t70;
-    out[23] = t38*(t5 + (1.0/2.0)*t7) + t5*t60;
-    out[24] = (1.0/2.0)*p[10]*pow(t13, 2) + (1.0/2.0)*p[11]*pow(t15, 2);
+    out[12] = t57;
+    out[13] = t20;
+    out[14] = t54;
+    out[15] = t55;
+    out[16] = t56;
+    out[17] = t58;
+    out[18] = t69;
+    out[19] = t26*t67 - t49 + t51*t68 + p[24];
+    out[20] = p[54];
+    out[21] = p[41]*t60 + p[35];
+    out[22] = p[4]*t42 + p[5]*t42 + p[5]*t65 + p[5]*t66 + t22*t42 + t23*t66 + (1.0/8.0)*t24*t64 + t24*t73 + t25*t66 + t29*t42 + t30*t73;
+    out[23] = t39*(t5 + (1.0/2.0)*t7) + t5*t63;
+    out[24] = (1.0/2.0)*p[10]*pow(t14, 2) + (1.0/2.0)*p[11]*pow(t16, 2);
     (void)y;
     (void)p;
 }
 
 int com2_painting_observe_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_observe_hard(y, p, out);
     return 0;
 }
 
 /* com2_painting_project_hard: projection onto mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_project_hard(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -859,14 +881,14 @@ void com2_painting_project_hard(const double *y, const double *p, double *out) {
 
 int com2_painting_project_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_project_hard(y, p, out);
     return 0;
 }
 
 /* com2_painting_reset_impact: reset 'impact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_reset_impact(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -922,14 +944,14 @@ void com2_painting_reset_impact(const double *y, const double *p, double *out) {
 
 int com2_painting_reset_impact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_reset_impact(y, p, out);
     return 0;
 }
 
 /* com2_painting_reset_contact: reset 'contact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_reset_contact(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -937,10 +959,12 @@ void com2_painting_reset_contact(const double *y, const double *p, double *out) 
     const double t2 = p[1]*cos(t0);
     const double t3 = p[0]*cos(y[0]) + t2;
     const double t4 = y[2]*t3 + y[3]*t2;
-    const double t5 = p[8]*p[18]*(p[22] + (-p[22] + p[21])*(-y[4]/p[9] + 1))*(p[19] + (p[20] - p[19])*(p[7] + t3 - p[15])/p[7])/fmax(0.001, t4) - p[42];
-    const double t6 = -t5;
-    const double t7 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*(-y[10] - t5)/p[53] + p[43]*t6));
-    const double t8 = -p[35];
+    const double t5 = t3 - p[15];
+    const double t6 = p[8]*p[18]*(p[22] + (-p[22] + p[21])*(-y[4]/p[9] + 1))*(p[19] + (p[7] + t5)*(p[20] - p[19])/p[7])/fmax(0.001, t4) - p[42];
+    const double t7 = -t6;
+    const double t8 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*(-y[10] - t6)/p[53] + p[43]*t7));
+    const double t9 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t8)));
+    const double t10 = -p[35];
     out[0] = y[0];
     out[1] = y[1];
     out[2] = y[2];
@@ -949,9 +973,9 @@ void com2_painting_reset_contact(const double *y, const double *p, double *out) 
     out[5] = y[5];
     out[6] = y[6];
     out[7] = y[7];
-    out[8] = p[28] - y[2]*(-p[0]*sin(y[0]) - t1) + y[3]*t1 + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t7)));
-    out[9] = p[41]*(-p[35] + fmin(p[50], fmax(p[49], -t7 - t8))) - t4 - t8;
-    out[10] = t6;
+    out[8] = -y[2]*(-p[0]*sin(y[0]) - t1) + y[3]*t1 + fmin(t9, fmax(p[54], t9*(-p[14] - t5)/p[55]));
+    out[9] = p[41]*(-p[35] + fmin(p[50], fmax(p[49], -t10 - t8))) - t10 - t4;
+    out[10] = t7;
     out[11] = y[11];
     out[12] = y[12];
     out[13] = y[13];
@@ -965,14 +989,14 @@ void com2_painting_reset_contact(const double *y, const double *p, double *out) 
 
 int com2_painting_reset_contact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_reset_contact(y, p, out);
     return 0;
 }
 
 /* com2_painting_reset_dry: reset 'dry' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void com2_painting_reset_dry(const double *y, const double *p, double *out) {
     out[0] = y[0];
@@ -999,7 +1023,7 @@ void com2_painting_reset_dry(const double *y, const double *p, double *out) {
 
 int com2_painting_reset_dry_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     com2_painting_reset_dry(y, p, out);
     return 0;
 }
@@ -1048,5 +1072,5 @@ void vg_com2_painting_info(int *ny, int *n_obs, int *n_modes, int *n_p) {
     *ny = 18;
     *n_obs = 25;
     *n_modes = 4;
-    *n_p = 54;
+    *n_p = 56;
 }

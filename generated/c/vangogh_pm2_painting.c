@@ -18,7 +18,7 @@ static int vg_all_finite(const double *v, int n) {
 
 /* pm2_painting_flow_approach: dy/dt in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -59,14 +59,14 @@ void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
 
 int pm2_painting_flow_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_flow_approach(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_approach: [0] first touch: delta = 0
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_guards_approach(const double *y, const double *p, double *out) {
     out[0] = p[0]*cos(y[0]) + p[1]*cos(y[0] + y[1]) + p[7] - p[15];
@@ -76,14 +76,14 @@ void pm2_painting_guards_approach(const double *y, const double *p, double *out)
 
 int pm2_painting_guards_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_guards_approach(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_approach: observables in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_observe_approach(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -92,20 +92,21 @@ void pm2_painting_observe_approach(const double *y, const double *p, double *out
     const double t3 = p[0]*sin(y[0]);
     const double t4 = p[1]*sin(t0);
     const double t5 = t3 + t4;
-    const double t6 = p[7] + t2 - p[15];
-    const double t7 = -y[4]/p[9] + 1;
-    const double t8 = p[19] + t6*(p[20] - p[19])/p[7];
-    const double t9 = pow(p[1], 2)*p[3];
-    const double t10 = y[2]*y[3];
-    const double t11 = p[0]*p[1]*p[3]*cos(y[1]);
-    const double t12 = pow(y[2], 2);
-    const double t13 = (1.0/2.0)*t12;
-    const double t14 = pow(p[0], 2)*t13;
+    const double t6 = t2 - p[15];
+    const double t7 = p[7] + t6;
+    const double t8 = -y[4]/p[9] + 1;
+    const double t9 = p[19] + t7*(p[20] - p[19])/p[7];
+    const double t10 = pow(p[1], 2)*p[3];
+    const double t11 = y[2]*y[3];
+    const double t12 = p[0]*p[1]*p[3]*cos(y[1]);
+    const double t13 = pow(y[2], 2);
+    const double t14 = (1.0/2.0)*t13;
+    const double t15 = pow(p[0], 2)*t14;
     out[0] = t2;
     out[1] = t5;
     out[2] = -y[2]*t5 - y[3]*t4;
     out[3] = y[2]*t2 + y[3]*t1;
-    out[4] = t6;
+    out[4] = t7;
     out[5] = 0;
     out[6] = 0;
     out[7] = 0;
@@ -114,16 +115,16 @@ void pm2_painting_observe_approach(const double *y, const double *p, double *out
     out[10] = 0;
     out[11] = 0;
     out[12] = 0;
-    out[13] = p[16] + t7*(-p[16] + p[17]);
-    out[14] = p[22] + t7*(-p[22] + p[21]);
-    out[15] = t8;
-    out[16] = p[8]*t8;
+    out[13] = p[16] + t8*(-p[16] + p[17]);
+    out[14] = p[22] + t8*(-p[22] + p[21]);
+    out[15] = t9;
+    out[16] = p[8]*t9;
     out[17] = 0;
     out[18] = p[23];
     out[19] = p[24];
-    out[20] = p[28];
+    out[20] = fmin(p[28], fmax(p[54], p[28]*(-p[14] - t6)/p[55]));
     out[21] = p[35];
-    out[22] = (1.0/2.0)*pow(y[3], 2)*t9 + p[2]*t14 + p[3]*t14 + t10*t11 + t10*t9 + t11*t12 + t13*t9;
+    out[22] = (1.0/2.0)*pow(y[3], 2)*t10 + p[2]*t15 + p[3]*t15 + t10*t11 + t10*t14 + t11*t12 + t12*t13;
     out[23] = p[6]*p[2]*t3 + p[6]*p[3]*t5;
     out[24] = 0;
     (void)y;
@@ -132,14 +133,14 @@ void pm2_painting_observe_approach(const double *y, const double *p, double *out
 
 int pm2_painting_observe_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_observe_approach(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_spring: dy/dt in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_flow_spring(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -159,79 +160,81 @@ void pm2_painting_flow_spring(const double *y, const double *p, double *out) {
     const double t14 = sin(t8);
     const double t15 = p[0]*cos(y[0]);
     const double t16 = t10 + t15;
-    const double t17 = p[7] + t16 - p[15];
-    const double t18 = -y[4]/p[9] + 1;
-    const double t19 = p[16] + t18*(-p[16] + p[17]);
-    const double t20 = -t19;
-    const double t21 = y[3]*t10;
-    const double t22 = y[2]*t16;
-    const double t23 = t21 + t22;
-    const double t24 = p[1]*t14;
-    const double t25 = -p[0]*sin(y[0]) - t24;
-    const double t26 = p[8]*(p[19] + t17*(p[20] - p[19])/p[7]);
-    const double t27 = p[18]*t26*(p[22] + t18*(-p[22] + p[21]));
-    const double t28 = t27/fmax(0.001, t23);
-    const double t29 = -p[42] + t28;
-    const double t30 = 1.0/p[53];
-    const double t31 = t30*(-y[10] - t29);
-    const double t32 = y[7]*p[44] + p[45]*t31 - p[43]*t29;
-    const double t33 = fmin(p[46], fmax(t32, -p[46]));
-    const double t34 = p[41]*t33;
-    const double t35 = p[28] - y[2]*t25 + y[3]*t24 + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t34)));
-    const double t36 = t30*(-y[8] + t35);
-    const double t37 = y[5]*p[30] + p[31]*t36 + p[29]*t35;
-    const double t38 = fmin(p[32], fmax(t37, -p[32]));
-    const double t39 = p[27]*t38;
-    const double t40 = t24*t39;
-    const double t41 = 1.0/t25;
-    const double t42 = t24*t41;
-    const double t43 = 1.0/(t10 + t16*t42);
-    const double t44 = -p[35];
-    const double t45 = -p[35] + fmin(p[50], fmax(p[49], -t34 - t44));
-    const double t46 = -p[41]*t45 + t23 + t44;
-    const double t47 = t30*(-y[9] - t46);
-    const double t48 = y[6]*p[37] + p[38]*t47 - p[36]*t46;
-    const double t49 = fmin(p[39], fmax(t48, -p[39]));
-    const double t50 = p[6]*t15;
-    const double t51 = pow(y[3], 2);
-    const double t52 = p[34]*t43*t49;
-    const double t53 = t52*t7;
-    const double t54 = t25*t39 + t42*t5*t52 + t53 + p[23];
-    const double t55 = -p[25]*y[2] + 2*y[2]*y[3]*t13 - p[10]*t17*t25 - p[2]*t50 - p[3]*t50 - t11 + t13*t51 + t16*t20*t23 + t54;
-    const double t56 = (p[1]*p[10]*t14*t17 + p[1]*p[34]*t14*t41*t43*t49*t7 + p[1]*t20*t23*t9 - p[25]*y[3] + p[3]*p[34]*t1*t43*t49 - t11 - t12*t13 - t40 - t55*t6*t7 + p[24])/(t2 - t6*pow(t7, 2));
-    const double t57 = fabs(t23);
+    const double t17 = t16 - p[15];
+    const double t18 = p[7] + t17;
+    const double t19 = -y[4]/p[9] + 1;
+    const double t20 = p[16] + t19*(-p[16] + p[17]);
+    const double t21 = -t20;
+    const double t22 = y[3]*t10;
+    const double t23 = y[2]*t16;
+    const double t24 = t22 + t23;
+    const double t25 = p[1]*t14;
+    const double t26 = -p[0]*sin(y[0]) - t25;
+    const double t27 = 1.0/t26;
+    const double t28 = t25*t27;
+    const double t29 = 1.0/(t10 + t16*t28);
+    const double t30 = -p[35];
+    const double t31 = p[8]*(p[19] + t18*(p[20] - p[19])/p[7]);
+    const double t32 = p[18]*t31*(p[22] + t19*(-p[22] + p[21]));
+    const double t33 = t32/fmax(0.001, t24);
+    const double t34 = -p[42] + t33;
+    const double t35 = 1.0/p[53];
+    const double t36 = t35*(-y[10] - t34);
+    const double t37 = y[7]*p[44] + p[45]*t36 - p[43]*t34;
+    const double t38 = fmin(p[46], fmax(t37, -p[46]));
+    const double t39 = p[41]*t38;
+    const double t40 = -p[35] + fmin(p[50], fmax(p[49], -t30 - t39));
+    const double t41 = -p[41]*t40 + t24 + t30;
+    const double t42 = t35*(-y[9] - t41);
+    const double t43 = y[6]*p[37] + p[38]*t42 - p[36]*t41;
+    const double t44 = fmin(p[39], fmax(t43, -p[39]));
+    const double t45 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t39)));
+    const double t46 = -y[2]*t26 + y[3]*t25 + fmin(t45, fmax(p[54], t45*(-p[14] - t17)/p[55]));
+    const double t47 = t35*(-y[8] + t46);
+    const double t48 = y[5]*p[30] + p[31]*t47 + p[29]*t46;
+    const double t49 = fmin(p[32], fmax(t48, -p[32]));
+    const double t50 = p[27]*t49;
+    const double t51 = t25*t50;
+    const double t52 = p[6]*t15;
+    const double t53 = pow(y[3], 2);
+    const double t54 = p[34]*t29*t44;
+    const double t55 = t54*t7;
+    const double t56 = t26*t50 + t28*t5*t54 + t55 + p[23];
+    const double t57 = -p[25]*y[2] + 2*y[2]*y[3]*t13 - p[10]*t18*t26 - p[2]*t52 - p[3]*t52 - t11 + t13*t53 + t16*t21*t24 + t56;
+    const double t58 = (p[1]*p[10]*t14*t18 + p[1]*p[34]*t14*t27*t29*t44*t7 + p[1]*t21*t24*t9 - p[25]*y[3] + p[3]*p[34]*t1*t29*t44 - t11 - t12*t13 - t51 - t57*t6*t7 + p[24])/(t2 - t6*pow(t7, 2));
+    const double t59 = fabs(t24);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t6*(t55 - t56*t7);
-    out[3] = t56;
-    out[4] = -t27;
-    out[5] = p[27]*(p[33]*(-t37 + t38) + t35);
-    out[6] = p[34]*(p[41]*t45 + p[40]*(-t48 + t49) + p[35] - t21 - t22);
-    out[7] = p[41]*(p[47]*(-t32 + t33) + p[42] - t28);
-    out[8] = p[27]*t36;
-    out[9] = p[34]*t47;
-    out[10] = p[41]*t31;
-    out[11] = y[2]*t54 + y[3]*(t2*t52 - t40 + t42*t53 + p[24]);
-    out[12] = p[25]*(t12 + t51);
+    out[2] = t6*(t57 - t58*t7);
+    out[3] = t58;
+    out[4] = -t32;
+    out[5] = p[27]*(p[33]*(-t48 + t49) + t46);
+    out[6] = p[34]*(p[41]*t40 + p[40]*(-t43 + t44) + p[35] - t22 - t23);
+    out[7] = p[41]*(p[47]*(-t37 + t38) + p[42] - t33);
+    out[8] = p[27]*t47;
+    out[9] = p[34]*t42;
+    out[10] = p[41]*t36;
+    out[11] = y[2]*t56 + y[3]*(t2*t54 + t28*t55 - t51 + p[24]);
+    out[12] = p[25]*(t12 + t53);
     out[13] = 0;
-    out[14] = t19*pow(t23, 2);
+    out[14] = t20*pow(t24, 2);
     out[15] = 0;
-    out[16] = t57;
-    out[17] = t26*t57;
+    out[16] = t59;
+    out[17] = t31*t59;
     (void)y;
     (void)p;
 }
 
 int pm2_painting_flow_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_flow_spring(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_guards_spring(const double *y, const double *p, double *out) {
     const double t0 = p[0]*cos(y[0]) + p[1]*cos(y[0] + y[1]) + p[7] - p[15];
@@ -245,14 +248,14 @@ void pm2_painting_guards_spring(const double *y, const double *p, double *out) {
 
 int pm2_painting_guards_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_guards_spring(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_spring: observables in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_observe_spring(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -264,74 +267,76 @@ void pm2_painting_observe_spring(const double *y, const double *p, double *out) 
     const double t6 = -t5;
     const double t7 = -y[2]*t6 + y[3]*t4;
     const double t8 = y[2]*t2 + y[3]*t1;
-    const double t9 = p[7] + t2 - p[15];
-    const double t10 = p[10]*t9;
-    const double t11 = -y[4]/p[9] + 1;
-    const double t12 = p[16] + t11*(-p[16] + p[17]);
-    const double t13 = p[22] + t11*(-p[22] + p[21]);
-    const double t14 = p[19] + t9*(p[20] - p[19])/p[7];
-    const double t15 = p[8]*t14;
-    const double t16 = p[18]*t13*t15;
-    const double t17 = t16/fmax(0.001, t8);
-    const double t18 = -p[42] + t17;
-    const double t19 = 1.0/p[53];
-    const double t20 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t19*(-y[10] - t18) - p[43]*t18));
-    const double t21 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t20)));
-    const double t22 = t21 + t7;
-    const double t23 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t19*(-y[8] + t22) + p[29]*t22));
-    const double t24 = pow(p[1], 2)*p[3];
-    const double t25 = p[0]*p[1]*p[3]*cos(y[1]);
-    const double t26 = t4/t6;
-    const double t27 = -p[35];
-    const double t28 = -p[35] + fmin(p[50], fmax(p[49], -t20 - t27));
-    const double t29 = -p[41]*t28 + t27 + t8;
-    const double t30 = p[34]*fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t19*(-y[9] - t29) - p[36]*t29))/(t1 + t2*t26);
-    const double t31 = t30*(t24 + t25);
-    const double t32 = pow(p[0], 2);
-    const double t33 = p[2]*t32;
-    const double t34 = p[3]*t32;
-    const double t35 = y[2]*y[3];
-    const double t36 = pow(y[2], 2);
-    const double t37 = (1.0/2.0)*t36;
+    const double t9 = t2 - p[15];
+    const double t10 = p[7] + t9;
+    const double t11 = p[10]*t10;
+    const double t12 = -y[4]/p[9] + 1;
+    const double t13 = p[16] + t12*(-p[16] + p[17]);
+    const double t14 = p[22] + t12*(-p[22] + p[21]);
+    const double t15 = p[19] + t10*(p[20] - p[19])/p[7];
+    const double t16 = p[8]*t15;
+    const double t17 = p[18]*t14*t16;
+    const double t18 = t17/fmax(0.001, t8);
+    const double t19 = pow(p[1], 2)*p[3];
+    const double t20 = p[0]*p[1]*p[3]*cos(y[1]);
+    const double t21 = t4/t6;
+    const double t22 = -p[35];
+    const double t23 = -p[42] + t18;
+    const double t24 = 1.0/p[53];
+    const double t25 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t24*(-y[10] - t23) - p[43]*t23));
+    const double t26 = -p[35] + fmin(p[50], fmax(p[49], -t22 - t25));
+    const double t27 = -p[41]*t26 + t22 + t8;
+    const double t28 = p[34]*fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t24*(-y[9] - t27) - p[36]*t27))/(t1 + t2*t21);
+    const double t29 = t28*(t19 + t20);
+    const double t30 = pow(p[0], 2);
+    const double t31 = p[2]*t30;
+    const double t32 = p[3]*t30;
+    const double t33 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t25)));
+    const double t34 = fmin(t33, fmax(p[54], t33*(-p[14] - t9)/p[55]));
+    const double t35 = t34 + t7;
+    const double t36 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t24*(-y[8] + t35) + p[29]*t35));
+    const double t37 = y[2]*y[3];
+    const double t38 = pow(y[2], 2);
+    const double t39 = (1.0/2.0)*t38;
     out[0] = t2;
     out[1] = t5;
     out[2] = -t7;
     out[3] = t8;
-    out[4] = t9;
-    out[5] = t10;
+    out[4] = t10;
+    out[5] = t11;
     out[6] = 0;
-    out[7] = t10;
-    out[8] = t12*fabs(t8);
+    out[7] = t11;
+    out[8] = t13*fabs(t8);
     out[9] = 0;
     out[10] = 0;
     out[11] = 0;
-    out[12] = t16;
-    out[13] = t12;
-    out[14] = t13;
-    out[15] = t14;
-    out[16] = t15;
-    out[17] = t17;
-    out[18] = t23*t6 + t26*t30*(t24 + 2*t25 + t33 + t34) + t31 + p[23];
-    out[19] = -t23*t4 + t24*t30 + t26*t31 + p[24];
-    out[20] = t21;
-    out[21] = p[41]*t28 + p[35];
-    out[22] = (1.0/2.0)*pow(y[3], 2)*t24 + t24*t35 + t24*t37 + t25*t35 + t25*t36 + t33*t37 + t34*t37;
+    out[12] = t17;
+    out[13] = t13;
+    out[14] = t14;
+    out[15] = t15;
+    out[16] = t16;
+    out[17] = t18;
+    out[18] = t21*t28*(t19 + 2*t20 + t31 + t32) + t29 + t36*t6 + p[23];
+    out[19] = t19*t28 + t21*t29 - t36*t4 + p[24];
+    out[20] = t34;
+    out[21] = p[41]*t26 + p[35];
+    out[22] = (1.0/2.0)*pow(y[3], 2)*t19 + t19*t37 + t19*t39 + t20*t37 + t20*t38 + t31*t39 + t32*t39;
     out[23] = p[6]*p[2]*t3 + p[6]*p[3]*t5;
-    out[24] = (1.0/2.0)*p[10]*pow(t9, 2);
+    out[24] = (1.0/2.0)*p[10]*pow(t10, 2);
     (void)y;
     (void)p;
 }
 
 int pm2_painting_observe_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_observe_spring(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_snubber: dy/dt in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -356,77 +361,79 @@ void pm2_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double t19 = t10 + t18;
     const double t20 = y[2]*t19;
     const double t21 = t17 + t20;
-    const double t22 = p[7] + t19 - p[15];
-    const double t23 = sin(t8);
-    const double t24 = p[1]*t23;
-    const double t25 = -p[0]*sin(y[0]) - t24;
-    const double t26 = -y[2]*t25 + y[3]*t24;
-    const double t27 = -t26;
-    const double t28 = -p[12]*t27 - p[10]*t22 - p[11]*(-p[13] + t22);
-    const double t29 = p[8]*(p[19] + t22*(p[20] - p[19])/p[7]);
-    const double t30 = p[18]*t29*(p[22] + t14*(-p[22] + p[21]));
-    const double t31 = t30/fmax(0.001, t21);
-    const double t32 = -p[42] + t31;
-    const double t33 = 1.0/p[53];
-    const double t34 = t33*(-y[10] - t32);
-    const double t35 = y[7]*p[44] + p[45]*t34 - p[43]*t32;
-    const double t36 = fmin(p[46], fmax(t35, -p[46]));
-    const double t37 = p[41]*t36;
-    const double t38 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t37))) + t26;
-    const double t39 = t33*(-y[8] + t38);
-    const double t40 = y[5]*p[30] + p[31]*t39 + p[29]*t38;
-    const double t41 = fmin(p[32], fmax(t40, -p[32]));
-    const double t42 = p[27]*t41;
-    const double t43 = t24*t42;
-    const double t44 = 1.0/t25;
-    const double t45 = t24*t44;
-    const double t46 = 1.0/(t10 + t19*t45);
-    const double t47 = -p[35];
-    const double t48 = -p[35] + fmin(p[50], fmax(p[49], -t37 - t47));
-    const double t49 = -p[41]*t48 + t21 + t47;
-    const double t50 = t33*(-y[9] - t49);
-    const double t51 = y[6]*p[37] + p[38]*t50 - p[36]*t49;
-    const double t52 = fmin(p[39], fmax(t51, -p[39]));
-    const double t53 = p[6]*t18;
-    const double t54 = pow(y[3], 2);
-    const double t55 = p[34]*t46*t52;
-    const double t56 = t55*t7;
-    const double t57 = t25*t42 + t45*t5*t55 + t56 + p[23];
-    const double t58 = -p[25]*y[2] + 2*y[2]*y[3]*t13 - p[2]*t53 - p[3]*t53 - t11 + t13*t54 + t16*t19*t21 + t25*t28 + t57;
-    const double t59 = (p[1]*p[34]*t23*t44*t46*t52*t7 + p[1]*t16*t21*t9 - p[25]*y[3] + p[3]*p[34]*t1*t46*t52 - t11 - t12*t13 - t24*t28 - t43 - t58*t6*t7 + p[24])/(t2 - t6*pow(t7, 2));
-    const double t60 = fabs(t21);
+    const double t22 = t19 - p[15];
+    const double t23 = p[7] + t22;
+    const double t24 = sin(t8);
+    const double t25 = p[1]*t24;
+    const double t26 = -p[0]*sin(y[0]) - t25;
+    const double t27 = -y[2]*t26 + y[3]*t25;
+    const double t28 = -t27;
+    const double t29 = -p[12]*t28 - p[10]*t23 - p[11]*(-p[13] + t23);
+    const double t30 = 1.0/t26;
+    const double t31 = t25*t30;
+    const double t32 = 1.0/(t10 + t19*t31);
+    const double t33 = -p[35];
+    const double t34 = p[8]*(p[19] + t23*(p[20] - p[19])/p[7]);
+    const double t35 = p[18]*t34*(p[22] + t14*(-p[22] + p[21]));
+    const double t36 = t35/fmax(0.001, t21);
+    const double t37 = -p[42] + t36;
+    const double t38 = 1.0/p[53];
+    const double t39 = t38*(-y[10] - t37);
+    const double t40 = y[7]*p[44] + p[45]*t39 - p[43]*t37;
+    const double t41 = fmin(p[46], fmax(t40, -p[46]));
+    const double t42 = p[41]*t41;
+    const double t43 = -p[35] + fmin(p[50], fmax(p[49], -t33 - t42));
+    const double t44 = -p[41]*t43 + t21 + t33;
+    const double t45 = t38*(-y[9] - t44);
+    const double t46 = y[6]*p[37] + p[38]*t45 - p[36]*t44;
+    const double t47 = fmin(p[39], fmax(t46, -p[39]));
+    const double t48 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t42)));
+    const double t49 = t27 + fmin(t48, fmax(p[54], t48*(-p[14] - t22)/p[55]));
+    const double t50 = t38*(-y[8] + t49);
+    const double t51 = y[5]*p[30] + p[31]*t50 + p[29]*t49;
+    const double t52 = fmin(p[32], fmax(t51, -p[32]));
+    const double t53 = p[27]*t52;
+    const double t54 = t25*t53;
+    const double t55 = p[6]*t18;
+    const double t56 = pow(y[3], 2);
+    const double t57 = p[34]*t32*t47;
+    const double t58 = t57*t7;
+    const double t59 = t26*t53 + t31*t5*t57 + t58 + p[23];
+    const double t60 = -p[25]*y[2] + 2*y[2]*y[3]*t13 - p[2]*t55 - p[3]*t55 - t11 + t13*t56 + t16*t19*t21 + t26*t29 + t59;
+    const double t61 = (p[1]*p[34]*t24*t30*t32*t47*t7 + p[1]*t16*t21*t9 - p[25]*y[3] + p[3]*p[34]*t1*t32*t47 - t11 - t12*t13 - t25*t29 - t54 - t6*t60*t7 + p[24])/(t2 - t6*pow(t7, 2));
+    const double t62 = fabs(t21);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t6*(t58 - t59*t7);
-    out[3] = t59;
-    out[4] = -t30;
-    out[5] = p[27]*(p[33]*(-t40 + t41) + t38);
-    out[6] = p[34]*(p[41]*t48 + p[40]*(-t51 + t52) + p[35] - t17 - t20);
-    out[7] = p[41]*(p[47]*(-t35 + t36) + p[42] - t31);
-    out[8] = p[27]*t39;
-    out[9] = p[34]*t50;
-    out[10] = p[41]*t34;
-    out[11] = y[2]*t57 + y[3]*(t2*t55 - t43 + t45*t56 + p[24]);
-    out[12] = p[25]*(t12 + t54);
-    out[13] = p[12]*pow(t27, 2);
+    out[2] = t6*(t60 - t61*t7);
+    out[3] = t61;
+    out[4] = -t35;
+    out[5] = p[27]*(p[33]*(-t51 + t52) + t49);
+    out[6] = p[34]*(p[41]*t43 + p[40]*(-t46 + t47) + p[35] - t17 - t20);
+    out[7] = p[41]*(p[47]*(-t40 + t41) + p[42] - t36);
+    out[8] = p[27]*t50;
+    out[9] = p[34]*t45;
+    out[10] = p[41]*t39;
+    out[11] = y[2]*t59 + y[3]*(t2*t57 + t31*t58 - t54 + p[24]);
+    out[12] = p[25]*(t12 + t56);
+    out[13] = p[12]*pow(t28, 2);
     out[14] = t15*pow(t21, 2);
     out[15] = 0;
-    out[16] = t60;
-    out[17] = t29*t60;
+    out[16] = t62;
+    out[17] = t34*t62;
     (void)y;
     (void)p;
 }
 
 int pm2_painting_flow_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_flow_snubber(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_guards_snubber(const double *y, const double *p, double *out) {
     const double t0 = p[0]*cos(y[0]) + p[1]*cos(y[0] + y[1]) - p[15];
@@ -440,14 +447,14 @@ void pm2_painting_guards_snubber(const double *y, const double *p, double *out) 
 
 int pm2_painting_guards_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_guards_snubber(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_snubber: observables in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_observe_snubber(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -460,76 +467,78 @@ void pm2_painting_observe_snubber(const double *y, const double *p, double *out)
     const double t7 = -y[2]*t6 + y[3]*t4;
     const double t8 = -t7;
     const double t9 = y[2]*t2 + y[3]*t1;
-    const double t10 = p[7] + t2 - p[15];
-    const double t11 = p[10]*t10;
-    const double t12 = -p[13] + t10;
-    const double t13 = p[12]*t8 + p[11]*t12;
-    const double t14 = -y[4]/p[9] + 1;
-    const double t15 = p[16] + t14*(-p[16] + p[17]);
-    const double t16 = p[22] + t14*(-p[22] + p[21]);
-    const double t17 = p[19] + t10*(p[20] - p[19])/p[7];
-    const double t18 = p[8]*t17;
-    const double t19 = p[18]*t16*t18;
-    const double t20 = t19/fmax(0.001, t9);
-    const double t21 = -p[42] + t20;
-    const double t22 = 1.0/p[53];
-    const double t23 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t22*(-y[10] - t21) - p[43]*t21));
-    const double t24 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t23)));
-    const double t25 = t24 + t7;
-    const double t26 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t22*(-y[8] + t25) + p[29]*t25));
-    const double t27 = pow(p[1], 2)*p[3];
-    const double t28 = p[0]*p[1]*p[3]*cos(y[1]);
-    const double t29 = t4/t6;
-    const double t30 = -p[35];
-    const double t31 = -p[35] + fmin(p[50], fmax(p[49], -t23 - t30));
-    const double t32 = -p[41]*t31 + t30 + t9;
-    const double t33 = p[34]*fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t22*(-y[9] - t32) - p[36]*t32))/(t1 + t2*t29);
-    const double t34 = t33*(t27 + t28);
-    const double t35 = pow(p[0], 2);
-    const double t36 = p[2]*t35;
-    const double t37 = p[3]*t35;
-    const double t38 = y[2]*y[3];
-    const double t39 = pow(y[2], 2);
-    const double t40 = (1.0/2.0)*t39;
+    const double t10 = t2 - p[15];
+    const double t11 = p[7] + t10;
+    const double t12 = p[10]*t11;
+    const double t13 = -p[13] + t11;
+    const double t14 = p[12]*t8 + p[11]*t13;
+    const double t15 = -y[4]/p[9] + 1;
+    const double t16 = p[16] + t15*(-p[16] + p[17]);
+    const double t17 = p[22] + t15*(-p[22] + p[21]);
+    const double t18 = p[19] + t11*(p[20] - p[19])/p[7];
+    const double t19 = p[8]*t18;
+    const double t20 = p[18]*t17*t19;
+    const double t21 = t20/fmax(0.001, t9);
+    const double t22 = pow(p[1], 2)*p[3];
+    const double t23 = p[0]*p[1]*p[3]*cos(y[1]);
+    const double t24 = t4/t6;
+    const double t25 = -p[35];
+    const double t26 = -p[42] + t21;
+    const double t27 = 1.0/p[53];
+    const double t28 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t27*(-y[10] - t26) - p[43]*t26));
+    const double t29 = -p[35] + fmin(p[50], fmax(p[49], -t25 - t28));
+    const double t30 = -p[41]*t29 + t25 + t9;
+    const double t31 = p[34]*fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t27*(-y[9] - t30) - p[36]*t30))/(t1 + t2*t24);
+    const double t32 = t31*(t22 + t23);
+    const double t33 = pow(p[0], 2);
+    const double t34 = p[2]*t33;
+    const double t35 = p[3]*t33;
+    const double t36 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t28)));
+    const double t37 = fmin(t36, fmax(p[54], t36*(-p[14] - t10)/p[55]));
+    const double t38 = t37 + t7;
+    const double t39 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t27*(-y[8] + t38) + p[29]*t38));
+    const double t40 = y[2]*y[3];
+    const double t41 = pow(y[2], 2);
+    const double t42 = (1.0/2.0)*t41;
     out[0] = t2;
     out[1] = t5;
     out[2] = t8;
     out[3] = t9;
-    out[4] = t10;
-    out[5] = t11;
-    out[6] = t13;
-    out[7] = t11 + t13;
-    out[8] = t15*fabs(t9);
+    out[4] = t11;
+    out[5] = t12;
+    out[6] = t14;
+    out[7] = t12 + t14;
+    out[8] = t16*fabs(t9);
     out[9] = 0;
     out[10] = 0;
     out[11] = 0;
-    out[12] = t19;
-    out[13] = t15;
-    out[14] = t16;
-    out[15] = t17;
-    out[16] = t18;
-    out[17] = t20;
-    out[18] = t26*t6 + t29*t33*(t27 + 2*t28 + t36 + t37) + t34 + p[23];
-    out[19] = -t26*t4 + t27*t33 + t29*t34 + p[24];
-    out[20] = t24;
-    out[21] = p[41]*t31 + p[35];
-    out[22] = (1.0/2.0)*pow(y[3], 2)*t27 + t27*t38 + t27*t40 + t28*t38 + t28*t39 + t36*t40 + t37*t40;
+    out[12] = t20;
+    out[13] = t16;
+    out[14] = t17;
+    out[15] = t18;
+    out[16] = t19;
+    out[17] = t21;
+    out[18] = t24*t31*(t22 + 2*t23 + t34 + t35) + t32 + t39*t6 + p[23];
+    out[19] = t22*t31 + t24*t32 - t39*t4 + p[24];
+    out[20] = t37;
+    out[21] = p[41]*t29 + p[35];
+    out[22] = (1.0/2.0)*pow(y[3], 2)*t22 + t22*t40 + t22*t42 + t23*t40 + t23*t41 + t34*t42 + t35*t42;
     out[23] = p[6]*p[2]*t3 + p[6]*p[3]*t5;
-    out[24] = (1.0/2.0)*p[10]*pow(t10, 2) + (1.0/2.0)*p[11]*pow(t12, 2);
+    out[24] = (1.0/2.0)*p[10]*pow(t11, 2) + (1.0/2.0)*p[11]*pow(t13, 2);
     (void)y;
     (void)p;
 }
 
 int pm2_painting_observe_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_observe_snubber(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_hard: dy/dt in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_flow_hard(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -558,78 +567,85 @@ void pm2_painting_flow_hard(const double *y, const double *p, double *out) {
     const double t23 = p[0]*cos(y[0]);
     const double t24 = t20 + t23;
     const double t25 = p[7] + t24 - p[15];
-    const double t26 = y[2]*t13 - y[3]*t11;
-    const double t27 = -p[12]*t26 - p[10]*t25 - p[11]*(-p[13] + t25);
-    const double t28 = -y[4]/p[9] + 1;
-    const double t29 = p[16] + t28*(-p[16] + p[17]);
-    const double t30 = -t29;
-    const double t31 = y[2]*t24;
-    const double t32 = t21 + t31;
-    const double t33 = p[6]*t23;
-    const double t34 = p[6]*p[3]*t20;
-    const double t35 = pow(y[3], 2);
-    const double t36 = t3*sin(y[1]);
-    const double t37 = 1.0/t13;
-    const double t38 = t11*t37;
-    const double t39 = 1.0/(t20 + t24*t38);
-    const double t40 = -p[35];
-    const double t41 = p[8]*(p[19] + t25*(p[20] - p[19])/p[7]);
-    const double t42 = p[18]*t41*(p[22] + t28*(-p[22] + p[21]));
-    const double t43 = t42/fmax(0.001, t32);
-    const double t44 = -p[42] + t43;
-    const double t45 = 1.0/p[53];
-    const double t46 = t45*(-y[10] - t44);
-    const double t47 = y[7]*p[44] + p[45]*t46 - p[43]*t44;
-    const double t48 = fmin(p[46], fmax(t47, -p[46]));
-    const double t49 = -p[35] + fmin(p[50], fmax(p[49], -p[41]*t48 - t40));
-    const double t50 = -p[41]*t49 + t32 + t40;
-    const double t51 = t45*(-y[9] - t50);
-    const double t52 = y[6]*p[37] + p[38]*t51 - p[36]*t50;
-    const double t53 = fmin(p[39], fmax(t52, -p[39]));
-    const double t54 = p[34]*t39*t53;
-    const double t55 = t54*t7;
-    const double t56 = t38*t5*t54 + t55 + p[23];
-    const double t57 = -p[25]*y[2] + 2*y[2]*y[3]*t36 - p[2]*t33 - p[3]*t33 + t13*t27 + t24*t30*t32 - t34 + t35*t36 + t56;
-    const double t58 = t6*t7;
-    const double t59 = pow(y[2], 2);
-    const double t60 = -p[1]*p[34]*t10*t37*t39*t53*t7 - p[1]*t19*t30*t32 + p[25]*y[3] - p[3]*p[34]*t1*t39*t53 + t11*t27 + t34 + t36*t59 - p[24];
-    const double t61 = -t57*t58 - t60;
-    const double t62 = y[2]*(-y[2]*t23 - t22) - y[3]*t22 + t14*(-t17*t61 + t57) - t16*t61;
-    const double t63 = -t13*t18*t62 + t57;
-    const double t64 = t8*(p[1]*t10*t18*t62 - t58*t63 - t60);
-    const double t65 = fabs(t32);
+    const double t26 = -y[2]*t13 + y[3]*t11;
+    const double t27 = -t26;
+    const double t28 = -p[12]*t27 - p[10]*t25 - p[11]*(-p[13] + t25);
+    const double t29 = -y[4]/p[9] + 1;
+    const double t30 = p[16] + t29*(-p[16] + p[17]);
+    const double t31 = -t30;
+    const double t32 = y[2]*t24;
+    const double t33 = t21 + t32;
+    const double t34 = p[6]*t23;
+    const double t35 = p[6]*p[3]*t20;
+    const double t36 = pow(y[3], 2);
+    const double t37 = t3*sin(y[1]);
+    const double t38 = p[54] + t26;
+    const double t39 = 1.0/p[53];
+    const double t40 = t39*(-y[8] + t38);
+    const double t41 = y[5]*p[30] + p[31]*t40 + p[29]*t38;
+    const double t42 = fmin(p[32], fmax(t41, -p[32]));
+    const double t43 = p[27]*t42;
+    const double t44 = 1.0/t13;
+    const double t45 = t11*t44;
+    const double t46 = 1.0/(t20 + t24*t45);
+    const double t47 = -p[35];
+    const double t48 = p[8]*(p[19] + t25*(p[20] - p[19])/p[7]);
+    const double t49 = p[18]*t48*(p[22] + t29*(-p[22] + p[21]));
+    const double t50 = t49/fmax(0.001, t33);
+    const double t51 = -p[42] + t50;
+    const double t52 = t39*(-y[10] - t51);
+    const double t53 = y[7]*p[44] + p[45]*t52 - p[43]*t51;
+    const double t54 = fmin(p[46], fmax(t53, -p[46]));
+    const double t55 = -p[35] + fmin(p[50], fmax(p[49], -p[41]*t54 - t47));
+    const double t56 = -p[41]*t55 + t33 + t47;
+    const double t57 = t39*(-y[9] - t56);
+    const double t58 = y[6]*p[37] + p[38]*t57 - p[36]*t56;
+    const double t59 = fmin(p[39], fmax(t58, -p[39]));
+    const double t60 = p[34]*t46*t59;
+    const double t61 = t60*t7;
+    const double t62 = t13*t43 + t45*t5*t60 + t61 + p[23];
+    const double t63 = -p[25]*y[2] + 2*y[2]*y[3]*t37 - p[2]*t34 - p[3]*t34 + t13*t28 + t24*t31*t33 - t35 + t36*t37 + t62;
+    const double t64 = t6*t7;
+    const double t65 = t11*t43;
+    const double t66 = pow(y[2], 2);
+    const double t67 = -p[1]*p[34]*t10*t44*t46*t59*t7 - p[1]*t19*t31*t33 + p[25]*y[3] - p[3]*p[34]*t1*t46*t59 + t11*t28 + t35 + t37*t66 + t65 - p[24];
+    const double t68 = -t63*t64 - t67;
+    const double t69 = y[2]*(-y[2]*t23 - t22) - y[3]*t22 + t14*(-t17*t68 + t63) - t16*t68;
+    const double t70 = -t13*t18*t69 + t63;
+    const double t71 = t8*(p[1]*t10*t18*t69 - t64*t70 - t67);
+    const double t72 = fabs(t33);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t6*(t63 - t64*t7);
-    out[3] = t64;
-    out[4] = -t42;
-    out[5] = 0;
-    out[6] = p[34]*(p[41]*t49 + p[40]*(-t52 + t53) + p[35] - t21 - t31);
-    out[7] = p[41]*(p[47]*(-t47 + t48) + p[42] - t43);
-    out[8] = 0;
-    out[9] = p[34]*t51;
-    out[10] = p[41]*t46;
-    out[11] = y[2]*t56 + y[3]*(t2*t54 + t38*t55 + p[24]);
-    out[12] = p[25]*(t35 + t59);
-    out[13] = p[12]*pow(t26, 2);
-    out[14] = t29*pow(t32, 2);
+    out[2] = t6*(-t7*t71 + t70);
+    out[3] = t71;
+    out[4] = -t49;
+    out[5] = p[27]*(p[33]*(-t41 + t42) + t38);
+    out[6] = p[34]*(p[41]*t55 + p[40]*(-t58 + t59) + p[35] - t21 - t32);
+    out[7] = p[41]*(p[47]*(-t53 + t54) + p[42] - t50);
+    out[8] = p[27]*t40;
+    out[9] = p[34]*t57;
+    out[10] = p[41]*t52;
+    out[11] = y[2]*t62 + y[3]*(t2*t60 + t45*t61 - t65 + p[24]);
+    out[12] = p[25]*(t36 + t66);
+    out[13] = p[12]*pow(t27, 2);
+    out[14] = t30*pow(t33, 2);
     out[15] = 0;
-    out[16] = t65;
-    out[17] = t41*t65;
+    out[16] = t72;
+    out[17] = t48*t72;
     (void)y;
     (void)p;
 }
 
 int pm2_painting_flow_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_flow_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_hard: [0] lambda < 0: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -663,20 +679,23 @@ void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
     const double t28 = t19 + t22;
     const double t29 = y[2]*t28 + t20;
     const double t30 = p[7] + t28 - p[15];
-    const double t31 = -p[12]*(y[2]*t12 - y[3]*t2) - p[10]*t30 - p[11]*(-p[13] + t30);
-    const double t32 = 1.0/t12;
-    const double t33 = t2*t32;
-    const double t34 = 1.0/(t19 + t28*t33);
-    const double t35 = -p[35];
-    const double t36 = p[8]*p[18]*(p[22] + t26*(-p[22] + p[21]))*(p[19] + t30*(p[20] - p[19])/p[7])/fmax(0.001, t29) - p[42];
-    const double t37 = 1.0/p[53];
-    const double t38 = -p[41]*(-p[35] + fmin(p[50], fmax(p[49], -p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t37*(-y[10] - t36) - p[43]*t36)) - t35))) + t29 + t35;
-    const double t39 = fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t37*(-y[9] - t38) - p[36]*t38));
-    const double t40 = p[6]*t22;
-    const double t41 = p[34]*t34*t39;
-    const double t42 = -p[25]*y[2] + 2*y[2]*y[3]*t25 + pow(y[3], 2)*t25 - p[2]*t40 - p[3]*t40 + t12*t31 - t23 + t27*t28*t29 + t33*t41*t9 + t41*t7 + p[23];
-    const double t43 = p[1]*p[34]*t1*t32*t34*t39*t7 + p[1]*t18*t27*t29 - p[25]*y[3] - pow(y[2], 2)*t25 + p[3]*p[34]*t3*t34*t39 - t10*t42*t7 - t2*t31 - t23 + p[24];
-    out[0] = -(y[2]*(-y[2]*t22 - t21) - y[3]*t21 + t13*(-t17*t43 + t42) - t16*t43)/(t10*t12*(-t11 - t14*t17) - t14*t16);
+    const double t31 = -y[2]*t12 + y[3]*t2;
+    const double t32 = p[12]*t31 - p[10]*t30 - p[11]*(-p[13] + t30);
+    const double t33 = p[54] + t31;
+    const double t34 = 1.0/p[53];
+    const double t35 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t34*(-y[8] + t33) + p[29]*t33));
+    const double t36 = 1.0/t12;
+    const double t37 = t2*t36;
+    const double t38 = 1.0/(t19 + t28*t37);
+    const double t39 = -p[35];
+    const double t40 = p[8]*p[18]*(p[22] + t26*(-p[22] + p[21]))*(p[19] + t30*(p[20] - p[19])/p[7])/fmax(0.001, t29) - p[42];
+    const double t41 = -p[41]*(-p[35] + fmin(p[50], fmax(p[49], -p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t34*(-y[10] - t40) - p[43]*t40)) - t39))) + t29 + t39;
+    const double t42 = fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t34*(-y[9] - t41) - p[36]*t41));
+    const double t43 = p[6]*t22;
+    const double t44 = p[34]*t38*t42;
+    const double t45 = -p[25]*y[2] + 2*y[2]*y[3]*t25 + pow(y[3], 2)*t25 - p[2]*t43 - p[3]*t43 + t12*t32 + t12*t35 - t23 + t27*t28*t29 + t37*t44*t9 + t44*t7 + p[23];
+    const double t46 = p[1]*p[34]*t1*t36*t38*t42*t7 + p[1]*t18*t27*t29 - p[25]*y[3] - pow(y[2], 2)*t25 + p[3]*p[34]*t3*t38*t42 - t10*t45*t7 - t2*t32 - t2*t35 - t23 + p[24];
+    out[0] = -(y[2]*(-y[2]*t22 - t21) - y[3]*t21 + t13*(-t17*t46 + t45) - t16*t46)/(t10*t12*(-t11 - t14*t17) - t14*t16);
     out[1] = -y[4];
     out[2] = pow(p[26], 2) - pow(t24, 2);
     (void)y;
@@ -685,14 +704,14 @@ void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
 
 int pm2_painting_guards_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_guards_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_hard: observables in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_observe_hard(const double *y, const double *p, double *out) {
     const double t0 = p[0]*cos(y[0]);
@@ -705,102 +724,105 @@ void pm2_painting_observe_hard(const double *y, const double *p, double *out) {
     const double t7 = p[1]*t6;
     const double t8 = t5 + t7;
     const double t9 = -t8;
-    const double t10 = y[2]*t9 - y[3]*t7;
-    const double t11 = y[3]*t3;
-    const double t12 = y[2]*t4 + t11;
-    const double t13 = p[7] + t4 - p[15];
-    const double t14 = p[10]*t13;
-    const double t15 = -p[13] + t13;
-    const double t16 = p[12]*t10 + p[11]*t15;
-    const double t17 = t14 + t16;
-    const double t18 = -y[4]/p[9] + 1;
-    const double t19 = p[16] + t18*(-p[16] + p[17]);
-    const double t20 = pow(p[1], 2);
-    const double t21 = p[3]*t20;
-    const double t22 = p[0]*p[1]*p[3];
-    const double t23 = t22*cos(y[1]);
-    const double t24 = t21 + t23;
-    const double t25 = pow(p[0], 2);
-    const double t26 = p[2]*t25;
-    const double t27 = p[3]*t25;
-    const double t28 = t21 + 2*t23 + t26 + t27;
-    const double t29 = 1.0/t28;
-    const double t30 = t29*t9;
-    const double t31 = -t24*t30 - t7;
-    const double t32 = 1.0/(t21 - pow(t24, 2)*t29);
-    const double t33 = t32*t7;
-    const double t34 = t24*t32;
-    const double t35 = y[2]*t3 + t11;
-    const double t36 = p[6]*p[3];
-    const double t37 = t3*t36;
-    const double t38 = pow(y[2], 2);
-    const double t39 = t22*sin(y[1]);
-    const double t40 = -t19;
-    const double t41 = -t17;
-    const double t42 = 1.0/t9;
-    const double t43 = t42*t7;
-    const double t44 = 1.0/(t3 + t4*t43);
-    const double t45 = -p[35];
-    const double t46 = p[22] + t18*(-p[22] + p[21]);
-    const double t47 = p[19] + t13*(p[20] - p[19])/p[7];
-    const double t48 = p[8]*t47;
-    const double t49 = p[18]*t46*t48;
-    const double t50 = t49/fmax(0.001, t12);
-    const double t51 = -p[42] + t50;
-    const double t52 = 1.0/p[53];
-    const double t53 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t52*(-y[10] - t51) - p[43]*t51));
-    const double t54 = -p[35] + fmin(p[50], fmax(p[49], -t45 - t53));
-    const double t55 = -p[41]*t54 + t12 + t45;
-    const double t56 = fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t52*(-y[9] - t55) - p[36]*t55));
-    const double t57 = p[6]*p[2];
-    const double t58 = pow(y[3], 2);
-    const double t59 = y[2]*y[3];
-    const double t60 = p[34]*t44*t56;
-    const double t61 = t24*t60;
-    const double t62 = t28*t43*t60 + t61 + p[23];
-    const double t63 = -p[25]*y[2] - t0*t36 - t0*t57 + t12*t4*t40 - t37 + t39*t58 + 2*t39*t59 + t41*t9 + t62;
-    const double t64 = p[1]*p[34]*t24*t42*t44*t56*t6 + p[1]*t12*t2*t40 - p[25]*y[3] + p[3]*p[34]*t20*t44*t56 - t24*t29*t63 - t37 - t38*t39 - t41*t7 + p[24];
-    const double t65 = (y[2]*(-y[2]*t0 - t35) - y[3]*t35 + t30*(-t34*t64 + t63) - t33*t64)/(t29*t9*(-t31*t34 - t8) - t31*t33);
-    const double t66 = (1.0/2.0)*t38;
+    const double t10 = -y[2]*t9 + y[3]*t7;
+    const double t11 = -t10;
+    const double t12 = y[3]*t3;
+    const double t13 = y[2]*t4 + t12;
+    const double t14 = p[7] + t4 - p[15];
+    const double t15 = p[10]*t14;
+    const double t16 = -p[13] + t14;
+    const double t17 = p[12]*t11 + p[11]*t16;
+    const double t18 = t15 + t17;
+    const double t19 = -y[4]/p[9] + 1;
+    const double t20 = p[16] + t19*(-p[16] + p[17]);
+    const double t21 = pow(p[1], 2);
+    const double t22 = p[3]*t21;
+    const double t23 = p[0]*p[1]*p[3];
+    const double t24 = t23*cos(y[1]);
+    const double t25 = t22 + t24;
+    const double t26 = pow(p[0], 2);
+    const double t27 = p[2]*t26;
+    const double t28 = p[3]*t26;
+    const double t29 = t22 + 2*t24 + t27 + t28;
+    const double t30 = 1.0/t29;
+    const double t31 = t30*t9;
+    const double t32 = -t25*t31 - t7;
+    const double t33 = 1.0/(t22 - pow(t25, 2)*t30);
+    const double t34 = t33*t7;
+    const double t35 = t25*t33;
+    const double t36 = y[2]*t3 + t12;
+    const double t37 = p[6]*p[3];
+    const double t38 = t3*t37;
+    const double t39 = pow(y[2], 2);
+    const double t40 = t23*sin(y[1]);
+    const double t41 = -t20;
+    const double t42 = -t18;
+    const double t43 = p[54] + t10;
+    const double t44 = 1.0/p[53];
+    const double t45 = p[27]*fmin(p[32], fmax(-p[32], y[5]*p[30] + p[31]*t44*(-y[8] + t43) + p[29]*t43));
+    const double t46 = t45*t7;
+    const double t47 = 1.0/t9;
+    const double t48 = t47*t7;
+    const double t49 = 1.0/(t3 + t4*t48);
+    const double t50 = -p[35];
+    const double t51 = p[22] + t19*(-p[22] + p[21]);
+    const double t52 = p[19] + t14*(p[20] - p[19])/p[7];
+    const double t53 = p[8]*t52;
+    const double t54 = p[18]*t51*t53;
+    const double t55 = t54/fmax(0.001, t13);
+    const double t56 = -p[42] + t55;
+    const double t57 = -p[35] + fmin(p[50], fmax(p[49], -p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*t44*(-y[10] - t56) - p[43]*t56)) - t50));
+    const double t58 = -p[41]*t57 + t13 + t50;
+    const double t59 = fmin(p[39], fmax(-p[39], y[6]*p[37] + p[38]*t44*(-y[9] - t58) - p[36]*t58));
+    const double t60 = p[6]*p[2];
+    const double t61 = pow(y[3], 2);
+    const double t62 = y[2]*y[3];
+    const double t63 = p[34]*t49*t59;
+    const double t64 = t25*t63;
+    const double t65 = t29*t48*t63 + t45*t9 + t64 + p[23];
+    const double t66 = -p[25]*y[2] - t0*t37 - t0*t60 + t13*t4*t41 - t38 + t40*t61 + 2*t40*t62 + t42*t9 + t65;
+    const double t67 = p[1]*p[34]*t25*t47*t49*t59*t6 + p[1]*t13*t2*t41 - p[25]*y[3] + p[3]*p[34]*t21*t49*t59 - t25*t30*t66 - t38 - t39*t40 - t42*t7 - t46 + p[24];
+    const double t68 = (y[2]*(-y[2]*t0 - t36) - y[3]*t36 + t31*(-t35*t67 + t66) - t34*t67)/(t30*t9*(-t32*t35 - t8) - t32*t34);
+    const double t69 = (1.0/2.0)*t39;
     out[0] = t4;
     out[1] = t8;
-    out[2] = t10;
-    out[3] = t12;
-    out[4] = t13;
-    out[5] = t14;
-    out[6] = t16;
-    out[7] = t17;
-    out[8] = t19*fabs(t12);
-    out[9] = t65;
-    out[10] = t65;
+    out[2] = t11;
+    out[3] = t13;
+    out[4] = t14;
+    out[5] = t15;
+    out[6] = t17;
+    out[7] = t18;
+    out[8] = t20*fabs(t13);
+    out[9] = t68;
+    out[10] = t68;
     out[11] = 0;
-    out[12] = t49;
-    out[13] = t19;
-    out[14] = t46;
-    out[15] = t47;
-    out[16] = t48;
-    out[17] = t50;
-    out[18] = t62;
-    out[19] = t21*t60 + t43*t61 + p[24];
-    out[20] = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t53)));
-    out[21] = p[41]*t54 + p[35];
-    out[22] = (1.0/2.0)*t21*t58 + t21*t59 + t21*t66 + t23*t38 + t23*t59 + t26*t66 + t27*t66;
-    out[23] = t36*t8 + t5*t57;
-    out[24] = (1.0/2.0)*p[10]*pow(t13, 2) + (1.0/2.0)*p[11]*pow(t15, 2);
+    out[12] = t54;
+    out[13] = t20;
+    out[14] = t51;
+    out[15] = t52;
+    out[16] = t53;
+    out[17] = t55;
+    out[18] = t65;
+    out[19] = t22*t63 - t46 + t48*t64 + p[24];
+    out[20] = p[54];
+    out[21] = p[41]*t57 + p[35];
+    out[22] = (1.0/2.0)*t22*t61 + t22*t62 + t22*t69 + t24*t39 + t24*t62 + t27*t69 + t28*t69;
+    out[23] = t37*t8 + t5*t60;
+    out[24] = (1.0/2.0)*p[10]*pow(t14, 2) + (1.0/2.0)*p[11]*pow(t16, 2);
     (void)y;
     (void)p;
 }
 
 int pm2_painting_observe_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_observe_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_project_hard: projection onto mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_project_hard(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -842,14 +864,14 @@ void pm2_painting_project_hard(const double *y, const double *p, double *out) {
 
 int pm2_painting_project_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_project_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_reset_impact: reset 'impact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_reset_impact(const double *y, const double *p, double *out) {
     const double t0 = pow(p[0], 2);
@@ -898,14 +920,14 @@ void pm2_painting_reset_impact(const double *y, const double *p, double *out) {
 
 int pm2_painting_reset_impact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_reset_impact(y, p, out);
     return 0;
 }
 
 /* pm2_painting_reset_contact: reset 'contact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
     const double t0 = y[0] + y[1];
@@ -913,10 +935,12 @@ void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
     const double t2 = p[1]*cos(t0);
     const double t3 = p[0]*cos(y[0]) + t2;
     const double t4 = y[2]*t3 + y[3]*t2;
-    const double t5 = p[8]*p[18]*(p[22] + (-p[22] + p[21])*(-y[4]/p[9] + 1))*(p[19] + (p[20] - p[19])*(p[7] + t3 - p[15])/p[7])/fmax(0.001, t4) - p[42];
-    const double t6 = -t5;
-    const double t7 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*(-y[10] - t5)/p[53] + p[43]*t6));
-    const double t8 = -p[35];
+    const double t5 = t3 - p[15];
+    const double t6 = p[8]*p[18]*(p[22] + (-p[22] + p[21])*(-y[4]/p[9] + 1))*(p[19] + (p[7] + t5)*(p[20] - p[19])/p[7])/fmax(0.001, t4) - p[42];
+    const double t7 = -t6;
+    const double t8 = p[41]*fmin(p[46], fmax(-p[46], y[7]*p[44] + p[45]*(-y[10] - t6)/p[53] + p[43]*t7));
+    const double t9 = p[28] + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t8)));
+    const double t10 = -p[35];
     out[0] = y[0];
     out[1] = y[1];
     out[2] = y[2];
@@ -925,9 +949,9 @@ void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
     out[5] = y[5];
     out[6] = y[6];
     out[7] = y[7];
-    out[8] = p[28] - y[2]*(-p[0]*sin(y[0]) - t1) + y[3]*t1 + p[41]*(-p[28] + fmin(p[52], fmax(p[51], p[28] + p[48]*t7)));
-    out[9] = p[41]*(-p[35] + fmin(p[50], fmax(p[49], -t7 - t8))) - t4 - t8;
-    out[10] = t6;
+    out[8] = -y[2]*(-p[0]*sin(y[0]) - t1) + y[3]*t1 + fmin(t9, fmax(p[54], t9*(-p[14] - t5)/p[55]));
+    out[9] = p[41]*(-p[35] + fmin(p[50], fmax(p[49], -t10 - t8))) - t10 - t4;
+    out[10] = t7;
     out[11] = y[11];
     out[12] = y[12];
     out[13] = y[13];
@@ -941,14 +965,14 @@ void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
 
 int pm2_painting_reset_contact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_reset_contact(y, p, out);
     return 0;
 }
 
 /* pm2_painting_reset_dry: reset 'dry' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
 void pm2_painting_reset_dry(const double *y, const double *p, double *out) {
     out[0] = y[0];
@@ -975,7 +999,7 @@ void pm2_painting_reset_dry(const double *y, const double *p, double *out) {
 
 int pm2_painting_reset_dry_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 54)) return 2;
+    if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_reset_dry(y, p, out);
     return 0;
 }
@@ -1024,5 +1048,5 @@ void vg_pm2_painting_info(int *ny, int *n_obs, int *n_modes, int *n_p) {
     *ny = 18;
     *n_obs = 25;
     *n_modes = 4;
-    *n_p = 54;
+    *n_p = 56;
 }

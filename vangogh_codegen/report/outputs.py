@@ -11,10 +11,10 @@ Definitions (SI inside, Table 4.6 units in the returned dict):
 - ``paint_consumption_cm2_per_mL``: paint area / V_max. None when V_max is unknown or not positive.
 - ``paint_quality_mL_per_cm``: ``(V_max - V_end) / stroke length``, the mean over the stroke.
   None without a stroke.
-- ``paint_quality_cv``: coefficient of variation (std / mean) of ``abs(phi)`` along the stroke,
-  weighted by stroke length: over every sample interval spent in contact (``contact_intervals``),
-  the value is the mean of the two ``abs(phi)`` and the weight the trapezoid of ``abs(dy) dt``.
-  0 for a uniform stroke. None without a stroke or when no paint was deposited.
+- ``paint_quality_cv``: coefficient of variation (std / mean) of the paint quality along the stroke:
+  the stroke is cut into 1 cm stretches of painted length (``QUALITY_BIN``) and each stretch's quality
+  is the paint deposited on it over its length (see ``quality_cv``). 0 for a uniform stroke. None
+  without a stroke of at least two stretches or when no paint was deposited.
 - ``reached_hard_point``: an event entered ``hard`` (or a sample is in ``hard``).
 - ``t_contact_s``, ``t_hard_point_s``, ``t_dry_s``: the first time the run entered a contact mode,
   the hard mode, the dry outcome (from the events; the start event counts when a run starts in
@@ -103,26 +103,41 @@ def contact_intervals(series: np.ndarray) -> np.ndarray:
     return c[:-1] & (c[1:] | (ph[1:] < 0))
 
 
-def quality_cv(series: np.ndarray) -> tuple[float | None, str]:
-    """Stroke-length-weighted CV of ``abs(phi)`` over contact (see module docstring), and a note."""
+#: length of the stretches of stroke over which the quality's variation is measured (m)
+QUALITY_BIN = 0.01
+
+
+def quality_cv(series: np.ndarray, bin_length: float = QUALITY_BIN) -> tuple[float | None, str]:
+    """Coefficient of variation of the paint quality along the stroke, and a note.
+
+    The stroke is cut into stretches of ``bin_length`` (1 cm) of painted length; each stretch's quality
+    is the paint deposited on it divided by its length, mL/cm as a camera would measure it. This is
+    phi = Vdot / v_y averaged over the stretch, but stays finite where v_y passes through zero (paint
+    deposited on the spot). A last stretch shorter than half a bin is left out."""
     if len(series) < 2:
         return None, "paint quality CV undefined: fewer than two samples"
-    t = np.asarray(series["t"], dtype=float)
-    phi = np.abs(np.asarray(series["phi"], dtype=float))
-    vy = np.abs(np.asarray(series["dy"], dtype=float))
     mask = contact_intervals(series)
-    dt = np.diff(t)
-    w = 0.5 * (vy[:-1] + vy[1:]) * dt
-    v = 0.5 * (phi[:-1] + phi[1:])
-    ok = mask & np.isfinite(w) & np.isfinite(v) & (w > 0)
-    if not np.any(ok):
-        return None, "paint quality CV undefined: no stroke (no contact samples with v_y != 0)"
-    w, v = w[ok], v[ok]
-    mean = float(np.sum(w * v) / np.sum(w))
+    V = np.asarray(series["V"], dtype=float)
+    s_len = np.asarray(series["s_len"], dtype=float)
+    dV = (V[:-1] - V[1:])[mask]
+    s_mid = (0.5 * (s_len[:-1] + s_len[1:]))[mask]
+    ok = np.isfinite(dV) & np.isfinite(s_mid)
+    dV, s_mid = dV[ok], s_mid[ok]
+    if dV.size == 0:
+        return None, "paint quality CV undefined: no stroke (no contact samples)"
+    s0, s1 = float(s_len[:-1][mask][ok].min()), float(s_len[1:][mask][ok].max())
+    n_full = int((s1 - s0) // bin_length)
+    edges = s0 + bin_length * np.arange(n_full + 1)
+    if s1 - edges[-1] >= 0.5 * bin_length:
+        edges = np.append(edges, s1)
+    if edges.size < 3:
+        return None, f"paint quality CV undefined: the stroke is shorter than two {100 * bin_length:g} cm stretches"
+    deposit, _ = np.histogram(np.clip(s_mid, edges[0], edges[-1]), bins=edges, weights=dV)
+    quality = deposit / np.diff(edges)
+    mean = float(quality.mean())
     if not mean > 0:
         return None, "paint quality CV undefined: no paint deposited along the stroke"
-    var = float(np.sum(w * (v - mean) ** 2) / np.sum(w))
-    return math.sqrt(max(var, 0.0)) / mean, ""
+    return float(quality.std()) / mean, ""
 
 
 def compute_outputs_with_notes(

@@ -68,8 +68,8 @@ QUANTITIES: dict[str, Quantity] = {
     "Vdot": Quantity("Vdot", "deposition rate V̇", "mL/s", _ML),
     "sigma": Quantity("sigma", "viscous coefficient σ", "N s/cm", NS_PER_CM_PER_NS_PER_M),
     "beta": Quantity("beta", "β", ""),
-    "z": Quantity("z", "z", ""),
-    "stroke_width": Quantity("stroke_width", "stroke width s_w", "cm", _CM),
+    "z": Quantity("z", "z", "", contact_only=True),  # (3.28) extrapolated off the canvas is meaningless
+    "stroke_width": Quantity("stroke_width", "stroke width s_w", "cm", _CM, contact_only=True),
     "phi": Quantity("phi", "paint quality φ", "mL/cm", ML_PER_CM_PER_M3_PER_M, contact_only=True),
     "tau1": Quantity("tau1", "τ1", "N m"),
     "tau2": Quantity("tau2", "τ2", "N m"),

@@ -2,7 +2,7 @@
 
     from vangogh_codegen.scenario import Scenario
     s = Scenario.preset("s2").with_overrides({"canvas.eta": 0.3})
-    P = s.hybrid_parameters()      # 54 SI entries, docs/MODEL.md order
+    P = s.hybrid_parameters()      # 56 SI entries, docs/MODEL.md order
     y0 = s.initial_state()         # 18 entries
 
 Values in files and overrides are in the thesis's units (N/cm, mm, mL, deg, ...); the dataclasses in

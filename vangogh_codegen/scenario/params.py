@@ -5,7 +5,7 @@ and overrides (``scenario.py``), converted by ``vangogh_codegen.units``. Default
 thesis's chapter 5 base run (S1, thesis 5.1.1): Quanser arm, centre-of-mass links, large hard brush,
 alpha = 0.05, mu = 0.2, eta = 0.2, tau = (3.0, 2.6) N m, damping 0.9, all controllers off.
 
-:func:`hybrid_parameter_vector` packs them into the 54-entry vector P of MODEL.md, in its order.
+:func:`hybrid_parameter_vector` packs them into the 56-entry vector P of MODEL.md, in its order.
 """
 
 from __future__ import annotations
@@ -179,10 +179,10 @@ class PaintTransfer:
 class RobotInput:
     """Constant joint torques, joint damping (thesis Table 4.4) and the initial joint state, SI."""
 
-    tau1: float = 3.0
-    """Constant torque on joint 1 (N m)."""
-    tau2: float = 2.6
-    """Constant torque on joint 2 (N m)."""
+    tau1: float = 4.33
+    """Constant torque on joint 1 (N m); calibrated, the thesis's 5.1.1 says 3.0 (docs/CALIBRATION.md 2)."""
+    tau2: float = 1.5
+    """Constant torque on joint 2 (N m); calibrated, the thesis's 5.1.1 says 2.6 (docs/CALIBRATION.md 2)."""
     damping: float = 0.9
     """Joint viscous damping d, both joints (N m s/rad)."""
     q1: float = -math.pi / 2
@@ -218,6 +218,10 @@ class DeformationRateControl:
     """Force saturation (N) (P 32)."""
     kaw: float = 0.0
     """Back-calculation anti-windup gain (m/(N s)) (P 33)."""
+    land: float = 0.002
+    """Landing rate (m/s) (P 54): the setpoint falls linearly to it within ``ramp`` of the hard point."""
+    ramp: float = 0.005
+    """Landing distance before the hard point (m) (P 55)."""
 
 
 @dataclass(frozen=True)
@@ -316,7 +320,7 @@ class SimSettings:
 # The hybrid parameter vector P (MODEL.md) and the state vector
 # ----------------------------------------------------------------------------------------------
 
-#: Names of the 54 entries of P, in MODEL.md order.
+#: Names of the 56 entries of P, in MODEL.md order.
 HYBRID_PARAMETER_NAMES: tuple[str, ...] = (
     "L1", "L2", "m1", "m2", "I1", "I2", "g0",
     "L_b", "b_w", "V_max", "k1", "k2", "b2", "a", "h", "x_c",
@@ -325,11 +329,11 @@ HYBRID_PARAMETER_NAMES: tuple[str, ...] = (
     "def_on", "def_rate", "def_kp", "def_ki", "def_kd", "def_umax", "def_kaw",
     "spd_on", "spd_vy", "spd_kp", "spd_ki", "spd_kd", "spd_umax", "spd_kaw",
     "q_on", "q_phi", "q_kp", "q_ki", "q_kd", "q_umax", "q_kaw",
-    "q_def_gain", "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f",
+    "q_def_gain", "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f", "def_land", "def_ramp",
 )  # fmt: skip
 #: Name -> index in P.
 HYBRID_PARAMETER_INDEX: dict[str, int] = {n: i for i, n in enumerate(HYBRID_PARAMETER_NAMES)}
-N_HYBRID_PARAMETERS = 54
+N_HYBRID_PARAMETERS = 56
 N_ARM_PARAMETERS = 7
 
 #: Names of the 18 state entries of the hybrid kernels (MODEL.md "State vector").
@@ -373,12 +377,13 @@ def hybrid_parameter_dict(
         "q_umax": q.umax, "q_kaw": q.kaw,
         "q_def_gain": q.def_gain, "vy_min": q.vy_min, "vy_max": q.vy_max,
         "def_rate_min": q.rate_min, "def_rate_max": q.rate_max, "t_f": control.t_f,
+        "def_land": d.land, "def_ramp": d.ramp,
     }  # fmt: skip
     return {name: float(values[name]) for name in HYBRID_PARAMETER_NAMES}
 
 
 def hybrid_parameter_vector(*parts: object) -> np.ndarray:
-    """P (54 SI entries, MODEL.md order); same arguments as :func:`hybrid_parameter_dict`."""
+    """P (56 SI entries, MODEL.md order); same arguments as :func:`hybrid_parameter_dict`."""
     return np.array(list(hybrid_parameter_dict(*parts).values()), dtype=float)  # type: ignore[arg-type]
 
 

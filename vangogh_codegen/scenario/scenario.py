@@ -533,6 +533,9 @@ KEYS: tuple[Key, ...] = (
     _num(f"{_D}.kd", "N s^2/m", f"{_D}.kd", _NONNEG, "derivative gain"),
     _num(f"{_D}.umax", "N", f"{_D}.umax", _POS, "force saturation"),
     _num(f"{_D}.kaw", "m/(N s)", f"{_D}.kaw", _NONNEG, "back-calculation anti-windup gain"),
+    _num(f"{_D}.land_mm_s", "mm/s", f"{_D}.land", _NONNEG,
+         "landing rate: within ramp_mm of the hard point the setpoint falls linearly to it"),
+    _num(f"{_D}.ramp_mm", "mm", f"{_D}.ramp", _POS, "landing distance before the hard point"),
     _flag(f"{_S}.enabled", f"{_S}.enabled", "painting-speed PID on (thesis 5.2)"),
     _num(f"{_S}.vy_cm_s", "cm/s", f"{_S}.vy", _ANY, "desired painting speed v_y"),
     _num(f"{_S}.kp", "1/s", f"{_S}.kp", _NONNEG, "proportional gain (thesis 5.2: Kp = 50)"),
@@ -944,7 +947,7 @@ class Scenario:
                                      self.paint, self.robot, self.control, self.sim)
 
     def hybrid_parameters(self) -> np.ndarray:
-        """P, the 54 SI entries in MODEL.md order."""
+        """P, the 56 SI entries in MODEL.md order."""
         return np.array(list(self.hybrid_parameter_dict().values()), dtype=float)
 
     def arm_parameters(self) -> np.ndarray:

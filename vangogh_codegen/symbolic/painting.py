@@ -28,7 +28,7 @@ WORLD_PARAMETERS = (
     "def_on", "def_rate", "def_kp", "def_ki", "def_kd", "def_umax", "def_kaw",
     "spd_on", "spd_vy", "spd_kp", "spd_ki", "spd_kd", "spd_umax", "spd_kaw",
     "q_on", "q_phi", "q_kp", "q_ki", "q_kd", "q_umax", "q_kaw", "q_def_gain",
-    "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f",
+    "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f", "def_land", "def_ramp",
 )  # fmt: skip
 
 #: observables recorded with every sample, after the state
@@ -126,9 +126,18 @@ class PaintingModel:
         rate_d = w["def_rate"] + qa * (
             _clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
         )
-        # deformation-rate PID: a force along x mapped through J^T, from contact until the hard point
+        # deformation-rate PID: a force along x mapped through J^T, in every contact mode. It lands
+        # softly: within def_ramp of the hard point the setpoint falls linearly to def_land, and it
+        # stays def_land on the hard point, where dx = 0: the loop keeps pressing (its integral rises
+        # to the saturation def_umax) instead of letting go, which would make the one-sided hard
+        # point chatter (docs/MODEL.md, Controllers).
+        if hd:
+            rate_d = w["def_land"]
+        else:
+            to_go = (self.w["L_b"] - self.w["h"] - delta) / w["def_ramp"]
+            rate_d = sp.Min(rate_d, sp.Max(w["def_land"], rate_d * to_go))
         e_def = rate_d - dx
-        u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", c * (1 - hd) * w["def_on"])
+        u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", c * w["def_on"])
         tau_def = arm.A.T * u_def
         # painting-speed PID: a y acceleration command, tau = M J^-1 (0, a_y) leaves x's acceleration alone
         e_spd = vy_d - vy

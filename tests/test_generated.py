@@ -82,3 +82,14 @@ def test_a_new_kernel_is_one_entry_in_one_list():
 def test_repository_layout():
     for name in ("pyproject.toml", "README.md", "Makefile", "vangogh_codegen", "generated", "templates", "tests"):
         assert (REPO_DIR / name).exists(), name
+
+
+def test_scenario_layer_and_generated_automaton_agree_on_P_and_the_state():
+    """The scenario layer packs P without SymPy; its order must be the generated kernels' order."""
+    from vangogh_codegen.report.result import SERIES_FIELDS
+    from vangogh_codegen.scenario.params import HYBRID_PARAMETER_NAMES, STATE_NAMES
+
+    for unit in json.loads((GEN / "kernels.json").read_text())["painting"].values():
+        assert tuple(unit["parameters"]) == HYBRID_PARAMETER_NAMES
+        assert tuple(unit["state"]) == STATE_NAMES
+        assert SERIES_FIELDS == ("t", "phase", *unit["state"], *unit["observables"])

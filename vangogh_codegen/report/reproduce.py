@@ -566,32 +566,40 @@ def _contact_losses(rec: RunRecord) -> int:
     return sum(1 for e in rec.result.events if e.phase == "approach" and e.from_phase in ("spring", "snubber", "hard"))
 
 
-def _row_facts(rec: RunRecord | None) -> tuple[str, tuple[str, ...]]:
-    """One sentence on the run behind a table row, and the causes its state implies (most likely first)."""
+def _losses_text(losses: int) -> str:
+    return "never lost contact" if losses == 0 else f"lost contact with the canvas {losses} time{'s' if losses != 1 else ''}"
+
+
+def _row_facts(rec: RunRecord | None) -> tuple[str, tuple[str, ...], tuple[str, ...]]:
+    """One sentence on the run behind a table row, the causes its state implies (most likely first) and
+    the causes it rules out."""
     if rec is None:
-        return "The run is not in the plan.", ("unfinished",)
+        return "The run is not in the plan.", ("unfinished",), ()
     if rec.result is None:
-        return f"The run {rec.status_text()}.", ("unfinished",)
-    facts, ids = [], []
-    if not rec.ok:
+        return f"The run {rec.status_text()}.", ("unfinished",), ()
+    facts, ids, ruled_out = [], [], []
+    o = rec.outputs
+    if rec.ok:
+        facts.append(f"ended with a dry brush at {_num(o.get('t_dry_s'), 2)} s")
+    else:
         facts.append(rec.status_text())
         ids.append("unfinished")
     expects_hard = rec.spec.preset not in THESIS_NO_HARD_POINT
-    reached = bool(rec.outputs.get("reached_hard_point"))
+    reached = bool(o.get("reached_hard_point"))
     losses = _contact_losses(rec)
-    if expects_hard and not reached:
+    if reached:
+        facts.append(f"reached the hard point at {_num(o.get('t_hard_point_s'), 2)} s")
+    elif expects_hard:
         facts.append("never reached the hard point (the thesis's run does)")
         ids.append("unilateral")
-    if losses:
-        facts.append(f"lost contact with the canvas {losses} time{'s' if losses != 1 else ''}")
-    if rec.ok and not facts:
-        facts.append(rec.status_text())
-    text = "The run " + "; ".join(facts) + "." if facts else ""
-    return text, tuple(ids)
+    facts.append(_losses_text(losses))
+    if reached and losses == 0:
+        ruled_out.append("unilateral")
+    return "The run " + ", ".join(facts[:-1]) + " and " + facts[-1] + ".", tuple(ids), tuple(ruled_out)
 
 
 def _deviation_paragraph(e: Entry, row_entries: Mapping[str, Entry], causes: Mapping[str, Cause],
-                         row_ids: Sequence[str]) -> str:
+                         row_ids: Sequence[str], ruled_out: Sequence[str] = ()) -> str:
     p = e.project
     size = "larger" if (p or 0) > (e.thesis or 0) else "smaller"
     thesis_txt = _num(e.thesis, e.digits) + (" (derived, see the table's note)" if e.thesis_note else "")
@@ -605,7 +613,7 @@ def _deviation_paragraph(e: Entry, row_entries: Mapping[str, Entry], causes: Map
         parts.append(why)
     ids = list(row_ids)
     for i in out_ids:
-        if i == "derived" and not e.thesis_note:
+        if (i == "derived" and not e.thesis_note) or i in ruled_out:
             continue
         if i not in ids:
             ids.append(i)
@@ -693,14 +701,18 @@ def _check_hard(run: str, want: bool) -> Callable[[Mapping[str, RunRecord]], str
         state = (f"reached the hard point at t = {_num(o.get('t_hard_point_s'), 3)} s" if reached
                  else "did not reach the hard point")
         verdict = "as in the thesis" if reached == want else "**unlike the thesis**"
-        return (f"This run {state} ({verdict}); first contact at t = {_num(o.get('t_contact_s'), 3)} s, contact "
-                f"lost {losses} time{'s' if losses != 1 else ''}.")
+        contact = ""
+        if not want:  # the thesis: the hard point is not reached, "thus the contact is not maintained"
+            contact = " (as in the thesis)" if losses else " (**unlike the thesis**, where contact is not kept)"
+        return (f"This run {state} ({verdict}); first contact at t = {_num(o.get('t_contact_s'), 3)} s; it "
+                f"{_losses_text(losses)}{contact}.")
 
     return check
 
 
 def _phi_ends(rec: RunRecord | None) -> tuple[float | None, float | None]:
-    """Mean phi (mL/cm) over the first and the last tenth of the stroke length."""
+    """Median phi (mL/cm) over the first and the last tenth of the stroke length (robust to the spike at
+    first contact, where v_y is small)."""
     if rec is None or rec.result is None:
         return None, None
     s = rec.result.series
@@ -713,14 +725,14 @@ def _phi_ends(rec: RunRecord | None) -> tuple[float | None, float | None]:
         return None, None
     first = phi[sl <= lo + 0.1 * (hi - lo)]
     last = phi[sl >= hi - 0.1 * (hi - lo)]
-    return (_finite(first.mean()) if first.size else None, _finite(last.mean()) if last.size else None)
+    return (_finite(np.median(first)) if first.size else None, _finite(np.median(last)) if last.size else None)
 
 
 def _check_quality_fall(run: str) -> Callable[[Mapping[str, RunRecord]], str]:
     def check(recs: Mapping[str, RunRecord]) -> str:
         a, b = _phi_ends(recs.get(run))
-        return (f"This run: φ from {_num(a, 3)} to {_num(b, 3)} mL/cm (mean over the first and the last tenth of the "
-                f"stroke length; thesis: from 0.5 to 0.2 mL/cm).")
+        return (f"This run: φ from {_num(a, 3)} to {_num(b, 3)} mL/cm (median over the first and the last tenth of "
+                f"the stroke length; thesis: from 0.5 to 0.2 mL/cm).")
 
     return check
 
@@ -1235,8 +1247,14 @@ def _build_report(*, command: str, records: list[RunRecord], figures: list[tuple
             and recs[S5].scenario is not None:
         a, b = off_rec.scenario.values(), recs[S5].scenario.values()
         diff = [k for k in a if a[k] != b.get(k)]
-        twin_note = (f" Resolved, it is identical to `{S5}` (all keys equal)." if not diff else
-                     f" It differs from `{S5}` in {', '.join(_code(k) for k in diff)}.")
+        active = [k for k in diff if not k.startswith("control.quality.")]
+        if not diff:
+            twin_note = f" Resolved, it is identical to `{S5}` (all keys equal)."
+        elif not active:
+            twin_note = (f" It equals `{S5}` except for the switched-off loop's own settings "
+                         f"({', '.join(_code(k) for k in diff)}), which then have no effect.")
+        else:
+            twin_note = f" It differs from `{S5}` in {', '.join(_code(k) for k in active)}."
     add(f"*Control (−)* is `{S6}` with `control.quality.enabled = false` (run `{QUALITY_OFF}`): S6 without "
         "its quality loop, so the two rows differ only by that loop; the deformation-rate and painting-speed "
         f"PIDs stay on, as in the thesis, where the quality loop is added on top of both (5.3).{twin_note} "
@@ -1346,6 +1364,7 @@ def _build_report(*, command: str, records: list[RunRecord], figures: list[tuple
         by_row.setdefault((e.table, e.row), {})[e.key] = e
     current, current_row = None, None
     row_ids: tuple[str, ...] = ()
+    ruled_out: tuple[str, ...] = ()
     for e in flagged:
         if e.table != current:
             current, current_row = e.table, None
@@ -1353,14 +1372,14 @@ def _build_report(*, command: str, records: list[RunRecord], figures: list[tuple
             add("")
         if e.row != current_row:
             current_row = e.row
-            facts, row_ids = _row_facts(e.record)
+            facts, row_ids, ruled_out = _row_facts(e.record)
             run = _code(e.record.name) if e.record is not None else "(not run)"
             add(f"#### {e.row} — run {run}")
             add("")
             if facts:
                 add(facts)
                 add("")
-        add(_deviation_paragraph(e, by_row[(e.table, e.row)], causes, row_ids))
+        add(_deviation_paragraph(e, by_row[(e.table, e.row)], causes, row_ids, ruled_out))
         add("")
     for e in undefined:
         rec = e.record

@@ -78,9 +78,14 @@ def build_shared_library(name: str, sources: list[Path], extra_flags: tuple[str,
         os.close(fd)
         include = sorted({f"-I{s.parent}" for s in sources})
         cmd = [*shlex.split(cc), *CFLAGS, *extra_flags, "-shared", *include, *map(str, sources), "-o", tmp, "-lm"]
-        proc = subprocess.run(cmd, capture_output=True, text=True)
-        if proc.returncode != 0:
-            os.unlink(tmp)
-            raise BuildError(f"compiling {name} failed ({' '.join(cmd[:3])} ...):\n{proc.stderr.strip()}")
-        os.replace(tmp, target)
+        try:
+            proc = subprocess.run(cmd, capture_output=True, text=True)
+            if proc.returncode != 0:
+                raise BuildError(f"compiling {name} failed ({' '.join(cmd[:3])} ...):\n{proc.stderr.strip()}")
+            os.replace(tmp, target)
+        except OSError as exc:
+            raise BuildError(f"compiling {name} failed: {exc}") from exc
+        finally:
+            if os.path.exists(tmp):
+                os.unlink(tmp)
     return target

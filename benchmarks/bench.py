@@ -868,8 +868,7 @@ def build_report(meta: dict, kern: dict, strokes: dict, refcmp: dict, sweep: dic
                          "ok" if r["ok"] else "DISAGREE"])
         L.append(table(["quantity", "runtime", "reference", "rel. diff", "", "verdict"], rows))
         L.append("")
-    L.append("(paint_quality_cv: the reference weights by np.gradient(t), the runtime by the trapezoid over contact "
-             "intervals, so a small difference is expected.)")
+    L.append("(paint_quality_cv: both compute it over 1 cm stretches of the stroke (MODEL.md 3), each in its own code.)")
     L.append("")
 
     # 5 ---------------------------------------------------------------------------------------

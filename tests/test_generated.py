@@ -93,3 +93,23 @@ def test_scenario_layer_and_generated_automaton_agree_on_P_and_the_state():
         assert tuple(unit["parameters"]) == HYBRID_PARAMETER_NAMES
         assert tuple(unit["state"]) == STATE_NAMES
         assert SERIES_FIELDS == ("t", "phase", *unit["state"], *unit["observables"])
+
+
+@pytest.mark.slow
+def test_the_wheel_carries_the_generated_artefacts(tmp_path):
+    """`pip install .` (non-editable) works because generated/ travels inside the wheel."""
+    import zipfile
+
+    proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(REPO_DIR)],
+                          capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    (wheel,) = tmp_path.glob("vangogh_codegen-*.whl")
+    names = set(zipfile.ZipFile(wheel).namelist())
+    for rel in manifest_files():
+        assert f"vangogh_codegen/_generated/{rel}" in names, rel
+    assert "vangogh_codegen/_generated/manifest.json" in names
+    assert any(n.startswith("vangogh_codegen/scenario/presets/") for n in names)
+
+
+def manifest_files() -> list[str]:
+    return list(json.loads((GEN / "manifest.json").read_text())["files"])

@@ -68,8 +68,8 @@ BASELINE = dict(
     k1=40.0, k2=50.0, b2=100.0, a=0.025, h=0.010, x_c=0.408,
     alpha=5.0, mu=20.0, eta=0.2e-3, z_min=1.0, z_max=1.5, beta_min=0.3, beta_max=1.0,
     tau1=4.33, tau2=1.50, d=0.9, sing_eps=0.05,
-    def_on=0.0, def_rate=0.020, def_kp=4000.0, def_ki=4.0e5, def_kd=0.0, def_umax=20.0,
-    def_kaw=2.5e-4,
+    def_on=0.0, def_rate=0.020, def_kp=1000.0, def_ki=1.0e5, def_kd=0.0, def_umax=20.0,
+    def_kaw=1.0e-3,
     spd_on=0.0, spd_vy=0.06, spd_kp=50.0, spd_ki=2500.0, spd_kd=0.0, spd_umax=30.0,
     spd_kaw=0.02,
     q_on=0.0, q_phi=5.0e-5, q_kp=1.0e4, q_ki=5.0e4, q_kd=0.0, q_umax=0.04, q_kaw=1.0e-4,
@@ -162,8 +162,8 @@ def arm_functions(link_model: str = "centre_of_mass"):
 # The hybrid model
 # ----------------------------------------------------------------------------------------------
 
-def _pid(e, I, f, kp, ki, kd, umax, kaw, t_f):
-    u_raw = kp * e + ki * I + kd * (e - f) / t_f
+def _pid(e, I, f, kp, ki, kd, umax, kaw, t_f, ff=0.0):
+    u_raw = ff + kp * e + ki * I + kd * (e - f) / t_f
     u = min(max(u_raw, -umax), umax)
     return u, e + kaw * (u - u_raw), (e - f) / t_f
 
@@ -263,8 +263,10 @@ class Model:
                     to_go = (p["L_b"] - p["h"] - delta) / p["def_ramp"]
                     rate_d = min(rate_d, max(p["def_land"], rate_d * to_go))
                 e = rate_d - dx
+                # MODEL.md: feedforward of the brush's resistance at the desired rate
+                ff = F_spring + (p["k2"] * (d_e - p["a"]) + p["b2"] * rate_d if mode >= SNUBBER else 0.0)
                 u, dy[5], dy[8] = _pid(e, y[5], y[8], p["def_kp"], p["def_ki"], p["def_kd"],
-                                       p["def_umax"], p["def_kaw"], t_f)
+                                       p["def_umax"], p["def_kaw"], t_f, ff)
                 tau_ctrl += J.T @ np.array([u, 0.0])
                 out.update(u_def=u, rate_d=rate_d)
             if p["spd_on"] > 0.5:
@@ -549,15 +551,20 @@ def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_
     )
     obs = observables(model, T, Y, Mo)
     res["obs"] = obs
-    # coefficient of variation of phi along the stroke (weights |v_y| dt over contact samples)
+    # coefficient of variation of the quality along the stroke (MODEL.md 3): paint deposited per 1 cm
+    # stretch of painted length, from the sampled V and stroke length (last stretch kept if >= 0.5 cm)
     c = Mo != APPROACH
     if c.sum() > 2:
-        wts = np.abs(obs["dy"]) * np.gradient(T)
-        wts = np.where(c, wts, 0.0)
-        if wts.sum() > 0:
-            mphi = np.sum(wts * obs["phi"]) / wts.sum()
-            sphi = math.sqrt(np.sum(wts * (obs["phi"] - mphi) ** 2) / wts.sum())
-            res["phi_cv"] = sphi / mphi if mphi else float("nan")
+        sv, vv = Y[c, YI["s_len"]], Y[c, YI["V"]]
+        # the stroke starts at first contact with a full brush (s = 0, V = V_max), between two samples
+        sv, vv = np.concatenate([[0.0], sv]), np.concatenate([[V_max], vv])
+        grid = np.arange(sv[0], sv[-1] + 1e-15, 0.01)
+        if sv[-1] - grid[-1] >= 0.005:
+            grid = np.append(grid, sv[-1])
+        if grid.size >= 3:
+            V_at = np.interp(grid, sv, vv)  # s_len is non-decreasing along the stroke
+            q = -np.diff(V_at) / np.diff(grid)
+            res["phi_cv"] = float(q.std() / q.mean()) if q.mean() > 0 else float("nan")
     return res
 
 

@@ -117,23 +117,23 @@ def quality_cv(series: np.ndarray, bin_length: float = QUALITY_BIN) -> tuple[flo
     if len(series) < 2:
         return None, "paint quality CV undefined: fewer than two samples"
     mask = contact_intervals(series)
-    V = np.asarray(series["V"], dtype=float)
-    s_len = np.asarray(series["s_len"], dtype=float)
-    dV = (V[:-1] - V[1:])[mask]
-    s_mid = (0.5 * (s_len[:-1] + s_len[1:]))[mask]
-    ok = np.isfinite(dV) & np.isfinite(s_mid)
-    dV, s_mid = dV[ok], s_mid[ok]
-    if dV.size == 0:
+    if not np.any(mask):
         return None, "paint quality CV undefined: no stroke (no contact samples)"
-    s0, s1 = float(s_len[:-1][mask][ok].min()), float(s_len[1:][mask][ok].max())
-    n_full = int((s1 - s0) // bin_length)
-    edges = s0 + bin_length * np.arange(n_full + 1)
-    if s1 - edges[-1] >= 0.5 * bin_length:
-        edges = np.append(edges, s1)
+    # the samples that bound contact intervals, in order: s_len is non-decreasing along them
+    idx = np.unique(np.concatenate([np.flatnonzero(mask), np.flatnonzero(mask) + 1]))
+    s_len = np.asarray(series["s_len"], dtype=float)[idx]
+    V = np.asarray(series["V"], dtype=float)[idx]
+    ok = np.isfinite(s_len) & np.isfinite(V)
+    s_len, V = s_len[ok], V[ok]
+    if s_len.size < 2:
+        return None, "paint quality CV undefined: no stroke (no contact samples)"
+    edges = np.arange(s_len[0], s_len[-1] + 1e-15, bin_length)
+    if s_len[-1] - edges[-1] >= 0.5 * bin_length:
+        edges = np.append(edges, s_len[-1])
     if edges.size < 3:
         return None, f"paint quality CV undefined: the stroke is shorter than two {100 * bin_length:g} cm stretches"
-    deposit, _ = np.histogram(np.clip(s_mid, edges[0], edges[-1]), bins=edges, weights=dV)
-    quality = deposit / np.diff(edges)
+    # paint left on the brush where each stretch begins: deposited paint per stretch over its length
+    quality = -np.diff(np.interp(edges, s_len, V)) / np.diff(edges)
     mean = float(quality.mean())
     if not mean > 0:
         return None, "paint quality CV undefined: no paint deposited along the stroke"

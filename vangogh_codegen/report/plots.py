@@ -41,6 +41,7 @@ class Quantity:
     unit: str
     scale: float = 1.0
     contact_only: bool = False  # undefined outside contact (NaN there)
+    clip_spikes: bool = False  # a ratio that spikes (phi = Vdot / v_y as v_y -> 0): zoom on its bulk
 
     @property
     def axis_label(self) -> str:
@@ -70,7 +71,8 @@ QUANTITIES: dict[str, Quantity] = {
     "beta": Quantity("beta", "β", ""),
     "z": Quantity("z", "z", "", contact_only=True),  # (3.28) extrapolated off the canvas is meaningless
     "stroke_width": Quantity("stroke_width", "stroke width s_w", "cm", _CM, contact_only=True),
-    "phi": Quantity("phi", "paint quality φ", "mL/cm", ML_PER_CM_PER_M3_PER_M, contact_only=True),
+    "phi": Quantity("phi", "paint quality φ", "mL/cm", ML_PER_CM_PER_M3_PER_M, contact_only=True,
+                    clip_spikes=True),
     "tau1": Quantity("tau1", "τ1", "N m"),
     "tau2": Quantity("tau2", "τ2", "N m"),
     "rate_d": Quantity("rate_d", "desired deformation speed", "cm/s", _CM),
@@ -188,6 +190,24 @@ def _plot(ax, result: SimulationResult, name: str, label: str | None = None, **k
 def _hline(ax, value: float | None, label: str, **kw) -> None:
     if value is not None and np.isfinite(value):
         ax.axhline(value, lw=1.0, ls="--", label=label, **kw)
+
+
+def _clip_spikes(ax, q: Quantity, arrays: list[np.ndarray]) -> None:
+    """Zoom the y axis on the 1st-99th percentile band when a few samples spike far above it (phi at first
+    contact, where v_y is near 0), and say so on the axes."""
+    if not q.clip_spikes:
+        return
+    v = np.concatenate([a[np.isfinite(a)] for a in arrays] + [np.zeros(0)])
+    if v.size < 50:
+        return
+    lo, hi = np.percentile(v, [1.0, 99.0])
+    span = max(hi - lo, abs(hi) * 0.05, 1e-12)
+    peak = float(v.max())
+    if peak <= hi + 1.0 * span:
+        return
+    ax.set_ylim(min(0.0, lo - 0.1 * span), hi + 0.25 * span)
+    ax.annotate(f"peak {peak:.3g} {q.unit} off scale (v_y ≈ 0 at first contact)", xy=(0.99, 0.02),
+                xycoords="axes fraction", ha="right", va="bottom", fontsize=7, color="0.35")
 
 
 def _setpoint(ax, result: SimulationResult, name: str, label: str) -> None:
@@ -348,6 +368,7 @@ def _fig_quality(result: SimulationResult, path: Path) -> Path:
         label = f"stroke mean {mean:.3g} mL/cm" + (f", CV {cv:.2f}" if cv is not None else "")
         _hline(ax, mean, label, color="0.3")
     ax.set_ylabel("paint quality φ [mL/cm]")
+    _clip_spikes(ax, QUANTITIES["phi"], [_values(result, QUANTITIES["phi"])])
     _title(fig, result, "Paint quality (cf. Fig. 5.28, 5.30)")
     return _finish(fig, [ax], result, path)
 
@@ -398,6 +419,7 @@ def plot_comparison(
         raise ValueError(f"x_axis must be 't' or 's_len', got {x_axis!r}")
     q = quantity(quantity_name)
     fig, (ax,) = _new_figure(1, 3.8)
+    drawn: list[np.ndarray] = []
     for i, (label, r) in enumerate(results.items()):
         v = _values(r, q)
         if x_axis == "t":
@@ -406,12 +428,14 @@ def plot_comparison(
             xs = np.asarray(r.series["s_len"], dtype=float) * _CM
             v = np.where(is_contact(r.series["phase"]), v, np.nan)
         ax.plot(xs, v, color=f"C{i % 10}", lw=1.6, label=str(label))
+        drawn.append(v)
         if x_axis == "t":
             t_c = r.outputs["t_contact_s"]
             if t_c is not None:
                 ax.axvline(t_c, color=f"C{i % 10}", **{k: v_ for k, v_ in _EVENT_STYLE.items() if k != "color"})
     ax.set_xlabel("time t [s]" if x_axis == "t" else "stroke length [cm]")
     ax.set_ylabel(q.axis_label)
+    _clip_spikes(ax, q, drawn)
     ax.legend(fontsize=8, loc="best", framealpha=0.85)
     fig.suptitle(title or f"{q.label}: comparison", fontsize=11)
     path = Path(out_path)

@@ -113,8 +113,8 @@ class PaintingModel:
         Vdot = c * s_w * w["eta"] * beta
         phi = Vdot / sp.Max(vy, VY_FLOOR)
 
-        def pid(e, I, filt, pre, active):
-            u_raw = w[pre + "_kp"] * e + w[pre + "_ki"] * I + w[pre + "_kd"] * (e - filt) / w["t_f"]
+        def pid(e, I, filt, pre, active, feedforward=0):
+            u_raw = feedforward + w[pre + "_kp"] * e + w[pre + "_ki"] * I + w[pre + "_kd"] * (e - filt) / w["t_f"]
             u = _clip(u_raw, -w[pre + "_umax"], w[pre + "_umax"])
             return active * u, active * (e + w[pre + "_kaw"] * (u - u_raw)), active * (e - filt) / w["t_f"]
 
@@ -137,7 +137,10 @@ class PaintingModel:
             to_go = (self.w["L_b"] - self.w["h"] - delta) / w["def_ramp"]
             rate_d = sp.Min(rate_d, sp.Max(w["def_land"], rate_d * to_go))
         e_def = rate_d - dx
-        u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", c * w["def_on"])
+        # feedforward of the brush's own resistance at the desired rate (the model's spring, snubber and
+        # damper), so the PID only corrects the arm's dynamics and can stay gentle (not stiff)
+        F_ff = F_spring + sn * (w["k2"] * (delta - w["a"]) + w["b2"] * rate_d)
+        u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", c * w["def_on"], F_ff)
         tau_def = arm.A.T * u_def
         # painting-speed PID: a y acceleration command, tau = M J^-1 (0, a_y) leaves x's acceleration alone
         e_spd = vy_d - vy

@@ -3,7 +3,8 @@
     vangogh generate [--out DIR] [--check]        regenerate generated/ (or only compare: exit 1 if stale)
     vangogh presets [NAME] [--keys]               list presets, print one as TOML, or list every key
     vangogh simulate [SCENARIO.toml] [--preset NAME] [--set key=value]... [--out DIR] [--plot] [--json]
-    vangogh sweep | reproduce | bench             (not implemented yet)
+    vangogh sweep [SCENARIO.toml] [--preset NAME] --vary key=v1,v2 [--vary ...] [--workers N] [--scheduler ADDR]
+    vangogh reproduce [--out DIR]                 the thesis's chapter-5 report (make demo)
 
 Exit codes: 0 success; 1 a run or build that could not finish (a partial result is still written to
 ``--out``); 2 bad input (unknown preset or key, impossible value, malformed TOML, bad options).

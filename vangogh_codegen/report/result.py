@@ -17,6 +17,7 @@ phase it left and the index of the guard that fired. Reaching ``t_max`` is a sta
 from __future__ import annotations
 
 import csv
+import io
 import json
 import math
 from dataclasses import dataclass, field
@@ -408,11 +409,16 @@ class SimulationResult:
         }
         s = self.series
         with paths["timeseries"].open("w", newline="") as fh:
-            w = csv.writer(fh)
-            w.writerow([csv_column_name(n) for n in SERIES_FIELDS])
-            cols = [phase_names(s["phase"]) if n == "phase" else [_fmt(v) for v in s[n].tolist()]
-                    for n in SERIES_FIELDS]
-            w.writerows(zip(*cols))
+            fh.write(",".join(csv_column_name(n) for n in SERIES_FIELDS) + "\n")
+            # one printf-style format per row (%.17g round-trips a double) instead of one repr per value
+            numeric = [n for n in SERIES_FIELDS if n != "phase"]
+            buf = io.StringIO()
+            if len(s):
+                np.savetxt(buf, np.column_stack([s[n] for n in numeric]), fmt="%.17g", delimiter=",")
+            at = SERIES_FIELDS.index("phase")
+            for name, line in zip(phase_names(s["phase"]), buf.getvalue().splitlines()):
+                cells = line.split(",", at)
+                fh.write(",".join([*cells[:at], name, *cells[at:]]) + "\n")
         with paths["outputs"].open("w") as fh:
             json.dump(self.to_json_dict(), fh, indent=2, allow_nan=False)
             fh.write("\n")

@@ -20,6 +20,8 @@ from .library import c_library, kernel_index
 
 MODEL_PREFIX = {"point_mass": "pm", "centre_of_mass": "com"}
 TERMINAL = {-1: "dry", -2: "singular"}
+#: mode switches one run may record (a run that chatters past it stops with a clear message)
+CAP_EVENTS = 2000
 
 
 @cache
@@ -40,9 +42,10 @@ def _tip_delta(P: np.ndarray, y0: np.ndarray) -> float:
 
 def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: float, atol: float,
             dt_out: float, h_max: float = 0.0, event_tol: float = 1e-12, mode0: int = 0,
-            max_steps: int = 2_000_000, cap_events: int = 2000):
+            max_steps: int = 2_000_000, cap_events: int | None = None):
     """The compiled run, as the ctypes layer returns it (no result object)."""
     sysm = painting_system(model)
+    cap_events = CAP_EVENTS if cap_events is None else cap_events
     cap_samples = int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16
     options = dict(t_max=t_max, rtol=rtol, atol=atol, h_init=0.0, h_max=h_max, dt_out=dt_out,
                    event_tol=event_tol, max_steps=max_steps, max_zero_time_events=20)
@@ -122,6 +125,11 @@ def _status(raw, events: list[Event], scenario) -> tuple[str, str]:
         return "t_max", (
             f"the brush was not dry at sim.t_max = {scenario.sim.t_max:g} s "
             f"({1e6 * raw.y_end[4]:.2f} mL of paint left); raise sim.t_max"
+        )
+    if raw.status == hc.ERR_CAPACITY and raw.n_events >= CAP_EVENTS:
+        return "error", (
+            f"the run stopped at t = {t_end:.4f} s after {raw.n_events} mode switches: the contact chatters "
+            "(grazing contact; try a stiffer brush, other torques or the controllers)"
         )
     reasons = {
         hc.ERR_CAPACITY: "the sample buffer is full (raise sim.dt_out)",

@@ -302,7 +302,7 @@ class SimSettings:
 
     t_max: float = 20.0
     """End time (s); the run ends earlier when the brush is dry."""
-    rtol: float = 1e-9
+    rtol: float = 1e-8
     """Relative tolerance of the integrator (1)."""
     atol: float = 1e-12
     """Absolute tolerance of the integrator (state units)."""

@@ -96,3 +96,38 @@ def test_unknown_names_are_value_errors():
         load_dynamics("point_mass", "c", links=4)
     with pytest.raises(AttributeError, match="no kernel 'Q'"):
         load_dynamics("point_mass", "casadi").Q
+
+
+@pytest.mark.skipif(not HAVE_CC, reason="no C compiler")
+def test_casadi_backend_compiled_external_and_saved_functions_agree():
+    """CasADi's own C code generation loaded with casadi.external, and the Function.save'd SX."""
+    from vangogh_codegen.runtime.library import casadi_function
+
+    compiled = casadi_function("com2_forward_dynamics", compiled=True)
+    saved = casadi_function("com2_forward_dynamics", compiled=False)
+    assert compiled.class_name() != saved.class_name()  # an external, not the loaded SX function
+    for q, dq, tau, p in random_states(41, 2, 4):
+        a, b = compiled(q, dq, tau, p).full(), saved(q, dq, tau, p).full()
+        assert close(a, b)
+
+
+def test_without_a_c_compiler_the_c_backend_says_so_and_casadi_still_works(tmp_path):
+    import subprocess
+    import sys
+
+    code = (
+        "import numpy as np\n"
+        "from vangogh_codegen import load_dynamics, quanser_parameters, BuildError\n"
+        "p = quanser_parameters()\n"
+        "try:\n"
+        "    load_dynamics('centre_of_mass', 'c').M(np.zeros(2), p)\n"
+        "    print('NO ERROR')\n"
+        "except BuildError as e:\n"
+        "    print('BUILD ERROR:', e)\n"
+        "print('CASADI', load_dynamics('centre_of_mass', 'casadi').M(np.zeros(2), p)[0, 0])\n"
+    )
+    env = {**__import__("os").environ, "CC": "no-such-compiler-xyz", "VANGOGH_CACHE_DIR": str(tmp_path)}
+    proc = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, env=env, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert "BUILD ERROR: no C compiler found" in proc.stdout
+    assert "CASADI 0.28" in proc.stdout

@@ -131,3 +131,20 @@ def test_without_a_c_compiler_the_c_backend_says_so_and_casadi_still_works(tmp_p
     assert proc.returncode == 0, proc.stderr
     assert "BUILD ERROR: no C compiler found" in proc.stdout
     assert "CASADI 0.28" in proc.stdout
+
+
+@pytest.mark.skipif(not HAVE_CC, reason="no C compiler")
+def test_cffi_fallback_of_the_c_backend_agrees():
+    """Where the CPython extension cannot be built (no Python headers), cffi calls the same C."""
+    from vangogh_codegen.runtime.dynamics import _cffi_call
+    from vangogh_codegen.runtime.library import c_kernels_ffi
+
+    ffi, lib = c_kernels_ffi()
+    fd = _cffi_call(ffi, lib.com2_forward_dynamics_checked, "forward_dynamics", [("q", 2), ("dq", 2), ("tau", 2), ("p", 7)], (2,))
+    ref = load_dynamics("centre_of_mass", "c")
+    for q, dq, tau, p in random_states(51, 2, 4):
+        assert close(fd(q, dq, tau, p), ref.forward_dynamics(q, dq, tau, p))
+    with pytest.raises(ValueError, match="argument tau holds a non-finite value"):
+        fd(q, dq, np.array([0.0, np.inf]), p)
+    with pytest.raises(ValueError, match=r"argument p must have shape \(7,\)"):
+        fd(q, dq, tau, p[:3])

@@ -50,13 +50,6 @@ def generic_parameters(g0: float = 9.81) -> np.ndarray:
     return np.array([*GENERIC["L"], *GENERIC["m"], *GENERIC["I"], g0])
 
 
-def _check(name: str, value, length: int, quantity: str) -> np.ndarray:
-    arr = np.asarray(value, dtype=np.float64)
-    if arr.shape != (length,):
-        raise ValueError(f"{quantity}: argument {name} must have shape ({length},), got {arr.shape}")
-    return arr
-
-
 class Dynamics:
     """The kernels of one arm (model, links) through one backend."""
 
@@ -110,18 +103,14 @@ class Dynamics:
             call = _extension_call(getattr(ext, name), quantity, args, shape)
         else:
             ffi, lib = c_kernels_ffi()
-            call = _fast_c_call(ffi, getattr(lib, f"{name}_checked"), quantity, args, shape)
+            call = _cffi_call(ffi, getattr(lib, f"{name}_checked"), quantity, args, shape)
         call.__doc__ = self.kernels[name]["doc"]
         return call
 
     def _checked_numpy(self, name, quantity, args, shape, evaluate):
-        names = [a for a, _ in args]
-
         def call(*values):
-            if len(values) != len(args):
-                raise TypeError(f"{quantity}({', '.join(names)}) takes {len(args)} arguments, got {len(values)}")
-            arrs = [_check(a, v, n, quantity) for (a, n), v in zip(args, values)]
-            for a, arr in zip(names, arrs):
+            arrs = _arrays(values, quantity, args)
+            for (a, _), arr in zip(args, arrs):
                 if not np.all(np.isfinite(arr)):
                     raise ValueError(f"{quantity}: argument {a} holds a non-finite value: {arr}")
             return np.asarray(evaluate(arrs), dtype=np.float64).reshape(shape)
@@ -138,101 +127,55 @@ class Dynamics:
         return self._checked_numpy(name, quantity, args, shape, lambda arrs: f(*arrs))
 
 
+def _arrays(values, quantity: str, args) -> list[np.ndarray]:
+    """Check the number and shapes of a kernel's arguments; return them as float64 C arrays."""
+    if len(values) != len(args):
+        names = ", ".join(a for a, _ in args)
+        raise TypeError(f"{quantity}({names}) takes {len(args)} arguments, got {len(values)}")
+    arrs = []
+    for v, (name, n) in zip(values, args):
+        a = np.ascontiguousarray(v, dtype=np.float64)
+        if a.shape != (n,):
+            raise ValueError(f"{quantity}: argument {name} must have shape ({n},), got {a.shape}")
+        arrs.append(a)
+    return arrs
+
+
+def _non_finite(quantity: str, args, arrs, bad: int) -> ValueError:
+    return ValueError(f"{quantity}: argument {args[bad - 1][0]} holds a non-finite value: {arrs[bad - 1]}")
+
+
 def _extension_call(fn, quantity: str, args, shape):
     """The 'c' backend through the generated CPython extension: the C function returns the output
     array for float64 C-contiguous arrays of the right shapes, None for anything else (then the
     arguments are converted, checked and passed again), or the 1-based index of a non-finite one."""
-    names = [a for a, _ in args]
-    shapes = [(n,) for _, n in args]
     nd = np.ndarray
-
-    def slow(values):
-        if len(values) != len(shapes):
-            raise TypeError(f"{quantity}({', '.join(names)}) takes {len(names)} arguments, got {len(values)}")
-        arrs = []
-        for v, s, n in zip(values, shapes, names):
-            a = np.ascontiguousarray(v, dtype=np.float64)
-            if a.shape != s:
-                raise ValueError(f"{quantity}: argument {n} must have shape {s}, got {a.shape}")
-            arrs.append(a)
-        r = fn(*arrs)
-        if r.__class__ is nd:
-            return r
-        raise ValueError(f"{quantity}: argument {names[r - 1]} holds a non-finite value: {arrs[r - 1]}")
 
     def call(*values):
         r = fn(*values)
         if r.__class__ is nd:
             return r
-        return slow(values)
+        arrs = _arrays(values, quantity, args)
+        r = fn(*arrs)
+        if r.__class__ is nd:
+            return r
+        raise _non_finite(quantity, args, arrs, r)
 
     return call
 
 
-def _fast_c_call(ffi, cfn, quantity: str, args, shape):
-    """The 'c' backend's hot path: one specialised closure per arity, so that a call with float64
-    arrays of the right shape costs little more than the cffi call itself. Anything else (lists,
-    other dtypes, non-contiguous views) takes the slow path, which converts and checks; finiteness is
-    checked inside C (the ``_checked`` entry points)."""
-    names = [a for a, _ in args]
-    shapes = [(n,) for _, n in args]
-    fb, empty, nd, f8 = ffi.from_buffer, np.empty, np.ndarray, np.dtype(np.float64)
+def _cffi_call(ffi, cfn, quantity: str, args, shape):
+    """The 'c' backend through cffi, where the extension cannot be built (no Python headers);
+    finiteness is checked inside C (the ``_checked`` entry points)."""
+    fb = ffi.from_buffer
 
-    def prep(values):
-        if len(values) != len(shapes):
-            raise TypeError(f"{quantity}({', '.join(names)}) takes {len(names)} arguments, got {len(values)}")
-        arrs = []
-        for v, s, n in zip(values, shapes, names):
-            a = np.ascontiguousarray(v, dtype=np.float64)
-            if a.shape != s:
-                raise ValueError(f"{quantity}: argument {n} must have shape {s}, got {a.shape}")
-            arrs.append(a)
-        return arrs
-
-    def run(arrs):
-        out = empty(shape)
+    def call(*values):
+        arrs = _arrays(values, quantity, args)
+        out = np.empty(shape)
         bad = cfn(*[fb(a) for a in arrs], fb(out))
         if bad:
-            raise ValueError(f"{quantity}: argument {names[bad - 1]} holds a non-finite value: {arrs[bad - 1]}")
+            raise _non_finite(quantity, args, arrs, bad)
         return out
-
-    def ok(a, s):
-        return a.__class__ is nd and a.dtype is f8 and a.shape == s and a.flags.c_contiguous
-
-    if len(shapes) == 2:
-        s0, s1 = shapes
-
-        def call(a0, a1):
-            if a0.__class__ is nd and a1.__class__ is nd and a0.dtype is f8 and a1.dtype is f8 \
-                    and a0.shape == s0 and a1.shape == s1:
-                out = empty(shape)
-                try:
-                    if not cfn(fb(a0), fb(a1), fb(out)):
-                        return out
-                except (TypeError, ValueError):  # non-contiguous views
-                    pass
-            return run(prep((a0, a1)))
-
-    elif len(shapes) == 3:
-        s0, s1, s2 = shapes
-
-        def call(a0, a1, a2):
-            if a0.__class__ is nd and a1.__class__ is nd and a2.__class__ is nd and a0.dtype is f8 \
-                    and a1.dtype is f8 and a2.dtype is f8 and a0.shape == s0 and a1.shape == s1 and a2.shape == s2:
-                out = empty(shape)
-                try:
-                    if not cfn(fb(a0), fb(a1), fb(a2), fb(out)):
-                        return out
-                except (TypeError, ValueError):
-                    pass
-            return run(prep((a0, a1, a2)))
-
-    else:
-
-        def call(*values):
-            if len(values) == len(shapes) and all(ok(v, s) for v, s in zip(values, shapes)):
-                return run(list(values))
-            return run(prep(values))
 
     return call
 

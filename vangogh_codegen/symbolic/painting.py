@@ -114,9 +114,13 @@ class PaintingModel:
         phi = Vdot / sp.Max(vy, VY_FLOOR)
 
         def pid(e, I, filt, pre, active, feedforward=0):
-            u_raw = feedforward + w[pre + "_kp"] * e + w[pre + "_ki"] * I + w[pre + "_kd"] * (e - filt) / w["t_f"]
+            kd = w[pre + "_kd"]
+            u_raw = feedforward + w[pre + "_kp"] * e + w[pre + "_ki"] * I + kd * (e - filt) / w["t_f"]
             u = _clip(u_raw, -w[pre + "_umax"], w[pre + "_umax"])
-            return active * u, active * (e + w[pre + "_kaw"] * (u - u_raw)), active * (e - filt) / w["t_f"]
+            # the derivative filter runs only when kd > 0 (kd >= 0 is validated): an inert filter
+            # would only hold the integrator's steps to the fast parts of e
+            d_on = sp.Min(1, kd * 1e12)
+            return active * u, active * (e + w[pre + "_kaw"] * (u - u_raw)), active * d_on * (e - filt) / w["t_f"]
 
         # quality loop -> setpoints of the two speed loops
         qa = c * w["q_on"]

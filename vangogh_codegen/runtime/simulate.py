@@ -21,7 +21,7 @@ from .library import c_library, kernel_index
 MODEL_PREFIX = {"point_mass": "pm", "centre_of_mass": "com"}
 TERMINAL = {-1: "dry", -2: "singular"}
 #: mode switches one run may record (a run that chatters past it stops with a clear message)
-CAP_EVENTS = 2000
+CAP_EVENTS = 10000
 
 
 @cache

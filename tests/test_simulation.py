@@ -171,3 +171,47 @@ def test_phase_times_are_reported(results):
     for key in ("total_time_s", "stroke_length_cm", "average_painting_speed_cm_s", "paint_area_cm2",
                 "paint_consumption_cm2_per_mL", "paint_quality_mL_per_cm", "paint_quality_cv"):
         assert isinstance(j[key], float), key
+
+
+def test_invariants_hold_on_random_scenarios():
+    """Seeded random overrides across the thesis's ranges: whatever the outcome, the invariants and the
+    energy balance hold, and the outputs are finite or None."""
+    import random
+
+    from vangogh_codegen.scenario import ScenarioError
+
+    rng = random.Random(2026)
+    choices = {
+        "canvas.eta": lambda: round(rng.uniform(0.1, 0.6), 3),
+        "canvas.mu": lambda: round(rng.uniform(0.1, 0.6), 3),
+        "brush.type": lambda: rng.choice(["hard", "medium", "soft"]),
+        "brush.size": lambda: rng.choice(["long", "medium", "short"]),
+        "robot.tau1": lambda: round(rng.uniform(1, 5), 2),
+        "robot.tau2": lambda: round(rng.uniform(1, 5), 2),
+        "robot.damping": lambda: round(rng.uniform(0.5, 1), 2),
+        "brush.k2": lambda: round(rng.uniform(0.2, 0.8), 2),
+        "robot.q1": lambda: round(rng.uniform(-100, -60), 1),
+    }
+    outcomes = set()
+    for _ in range(80):
+        overrides = {k: f() for k, f in choices.items() if rng.random() < 0.35}
+        try:
+            scenario = Scenario.preset(rng.choice(PRESETS)).with_overrides(overrides)
+        except ScenarioError:
+            continue
+        r = simulate(scenario, check=False)
+        outcomes.add(r.status)
+        s, P = r.series, r.params
+        assert r.status in ("dry", "t_max", "singular", "error"), r.message
+        assert np.all(s["V"] >= 0) and np.all(np.diff(s["V"]) <= 1e-18), overrides
+        assert s["deformation"].max() <= P["L_b"] - P["h"] + 1e-9, overrides
+        hard = s["phase"] == 3
+        if hard.any():
+            assert np.abs(s["x"][hard] - (P["x_c"] - P["h"])).max() < 1e-9, overrides
+        stored = (s["E_kin"] + s["E_pot"] + s["E_spring"]) - (s["E_kin"][0] + s["E_pot"][0] + s["E_spring"][0])
+        dissipated = s["E_damp"] + s["E_snub"] + s["E_fric"] + s["E_impact"]
+        scale = np.abs(s["W_tau"]).max() + np.abs(dissipated).max()
+        assert np.abs(s["W_tau"] - stored - dissipated).max() < 1e-6 * scale, overrides
+        for k, v in r.outputs.items():
+            assert v is None or isinstance(v, bool) or np.isfinite(v), (k, overrides)
+    assert {"dry", "t_max"} <= outcomes

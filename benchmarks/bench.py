@@ -30,7 +30,6 @@ import argparse
 import ctypes
 import gc
 import importlib
-import inspect
 import json
 import math
 import os

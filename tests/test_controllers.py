@@ -45,19 +45,33 @@ def test_painting_speed_within_2_percent_from_half_a_second_after_sliding_starts
 
 
 def test_painting_speed_torque_does_not_disturb_x(runs):
-    """Same state, the speed loop on or off: the tip's x acceleration is the same."""
+    """The emitted flow kernel, same state with the speed loop on and off: the tip's x acceleration is
+    the same, its y acceleration differs."""
+    import ctypes
+
     from vangogh_codegen.runtime.dynamics import load_dynamics
+    from vangogh_codegen.runtime.library import c_library
+    from vangogh_codegen.scenario.params import STATE_NAMES
 
     r = runs["s5-speed-control"]
-    s, P = r.series, r.params
+    s = r.series
+    P_on = np.array(list(r.params.values()))
+    P_off = P_on.copy()
+    P_off[list(r.params).index("spd_on")] = 0.0
+    flow = c_library().com2_painting_flow_snubber
+    flow.argtypes = [ctypes.c_void_p] * 3
     dyn = load_dynamics("centre_of_mass", "c")
-    p = np.array([P[k] for k in ("L1", "L2", "m1", "m2", "I1", "I2", "g0")])
-    i = np.flatnonzero(s["phase"] == 2)[100]
-    q, dq = np.array([s["q1"][i], s["q2"][i]]), np.array([s["dq1"][i], s["dq2"][i]])
-    M, J = dyn.M(q, p), dyn.J(q, p)
-    tau_spd = M @ np.linalg.solve(J, [0.0, 1.0])  # the loop's torque for a unit y-acceleration command
-    ddx = J @ np.linalg.solve(M, tau_spd)
-    assert abs(ddx[0]) < 1e-12 and ddx[1] == pytest.approx(1.0)
+    p_arm = P_on[:7]
+    for i in np.flatnonzero(s["phase"] == 2)[100::400]:
+        y = np.array([s[n][i] for n in STATE_NAMES])
+        q, dq = y[:2], y[2:4]
+        acc = []
+        for P in (P_on, P_off):
+            dy = np.empty(18)
+            flow(y.ctypes.data, P.ctypes.data, dy.ctypes.data)
+            acc.append(dyn.J(q, p_arm) @ dy[2:4] + dyn.Jdot(q, dq, p_arm) @ dq)
+        assert abs(acc[0][0] - acc[1][0]) < 1e-9 * (1 + abs(acc[1][0]))
+        assert abs(acc[0][1] - acc[1][1]) > 1e-6  # the loop is acting along y
 
 
 def test_quality_held_within_5_percent_over_90_percent_of_the_stroke(runs):

@@ -134,7 +134,7 @@ class PlanarArm:
     def energies(self) -> tuple[sp.Expr, sp.Expr]:
         """Kinetic and potential energy, written with |v|^2 = sum_kl l_k l_l dth_k dth_l cos(th_k - th_l)
         (th absolute link angles) so that no trigonometric simplification is needed."""
-        n, th = self.n, self._absolute_angles()
+        n = self.n
         dth = [sum(self.dq[: i + 1]) for i in range(n)]
         r = sp.Integer(1) if self.model == "point_mass" else sp.Rational(1, 2)
         T, P = sp.Integer(0), sp.Integer(0)

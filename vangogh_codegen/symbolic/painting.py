@@ -95,7 +95,7 @@ class PaintingModel:
     # --- the shared physics, for given mode flags -------------------------------------------------
     def _terms(self, f: ModeFlags) -> dict[str, sp.Expr]:
         arm, s, w = self.arm, self.s, self.w
-        q, dq = arm.q, arm.dq
+        dq = arm.dq
         x, y = arm.fk[0], arm.fk[1]
         v = arm.J * dq
         dx, vy = v[0], v[1]

@@ -74,6 +74,7 @@ from typing import Any, Iterable, Mapping, Sequence
 from .report.outputs import OUTPUT_KEYS
 from .runtime.errors import BuildError, SimulationError, VangoghError
 from .scenario import Scenario, ScenarioError, key
+from .scenario.scenario import flatten_overrides
 
 __all__ = ["SchedulerAddressError", "SweepError", "SweepResult", "grid", "parse_vary", "parse_varies", "run_sweep",
            "MAX_AUTO_CHUNK", "OUTPUT_HEADERS"]
@@ -421,21 +422,12 @@ def _init_worker() -> None:
 
 
 def _flatten(overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
-    if not isinstance(overrides, Mapping):
-        raise ScenarioError(f"{where}: overrides must be a mapping key -> value, not "
-                            f"{type(overrides).__name__}")
-    out: dict[str, Any] = {}
-
-    def walk(prefix: str, d: Mapping[str, Any]) -> None:
-        for name, value in d.items():
-            full = f"{prefix}.{name}" if prefix else str(name)
-            if isinstance(value, Mapping):
-                walk(full, value)
-            else:
-                out[key(full).name] = value  # unknown keys raise: the same for every run
-
-    walk("", overrides)
-    return out
+    """Nested or dotted overrides as canonical key names; unknown keys raise (the same for every run)."""
+    try:
+        flat = flatten_overrides(overrides)
+    except ScenarioError as exc:
+        raise ScenarioError(f"{where}: {exc}") from None
+    return {key(k).name: v for k, v in flat.items()}
 
 
 def _auto_chunksize(n: int, slots: int) -> int:

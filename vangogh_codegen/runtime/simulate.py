@@ -33,13 +33,6 @@ def painting_system(model: str) -> dict:
     return meta
 
 
-def _tip_delta(P: np.ndarray, y0: np.ndarray) -> float:
-    L1, L2 = P[0], P[1]
-    x = L1 * math.cos(y0[0]) + L2 * math.cos(y0[0] + y0[1])
-    L_b, x_c = P[7], P[15]
-    return x + L_b - x_c
-
-
 def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: float, atol: float,
             dt_out: float, h_max: float = 0.0, event_tol: float = 1e-12, mode0: int = 0,
             max_steps: int = 2_000_000, cap_events: int | None = None):
@@ -65,11 +58,6 @@ def simulate(scenario, *, check: bool = True, dt_out: float | None = None) -> Si
     y0 = np.asarray(scenario.initial_state(), dtype=float)
     sim = scenario.sim
     sysm = painting_system(scenario.model)
-    if _tip_delta(P, y0) >= 0:
-        raise SimulationError(
-            f"the brush starts pressed into the canvas (deformation {1e3 * _tip_delta(P, y0):.1f} mm >= 0): "
-            "move the canvas (canvas.x) or the initial joint angles (robot.q1, robot.q2)"
-        )
     t0 = time.perf_counter()
     raw = run_raw(scenario.model, P, y0, t_max=sim.t_max, rtol=sim.rtol, atol=sim.atol,
                   dt_out=dt_out or sim.dt_out, h_max=getattr(sim, "h_max", 0.0) or 0.0,

@@ -909,7 +909,7 @@ class Scenario:
         explicitly. Warnings are emitted only for values that changed.
         """
         spec = dict(self._spec)
-        for raw_key, value in _flatten_overrides(overrides).items():
+        for raw_key, value in flatten_overrides(overrides).items():
             k = key(raw_key)
             if value is None:
                 spec.pop(k.name, None)
@@ -1025,7 +1025,7 @@ def _restore(spec: dict[str, Any], name: str, description: str) -> Scenario:
     return Scenario(spec, name=name, description=description, _quiet=True)
 
 
-def _flatten_overrides(overrides: Mapping[str, Any]) -> dict[str, Any]:
+def flatten_overrides(overrides: Mapping[str, Any]) -> dict[str, Any]:
     if not isinstance(overrides, Mapping):
         raise ScenarioError(f"overrides must be a mapping key -> value, not {type(overrides).__name__}")
     out: dict[str, Any] = {}

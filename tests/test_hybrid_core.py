@@ -118,9 +118,10 @@ def _ball_event_times(h0, g, e, n):
     return np.array(ts), v1
 
 
-def test_bouncing_ball_event_times_closed_form(lib):
+@pytest.mark.parametrize("toy", ["ball", "ball_fused"])
+def test_bouncing_ball_event_times_closed_form(lib, toy):
     g, e, h0 = 9.81, 0.8, 1.0
-    r = _run(lib, "ball", [h0, 0.0], [g, e], t_max=3.0, dt_out=0.05, rtol=1e-10, atol=1e-12, event_tol=1e-12)
+    r = _run(lib, toy, [h0, 0.0], [g, e], t_max=3.0, dt_out=0.05, rtol=1e-10, atol=1e-12, event_tol=1e-12)
     ts, v1 = _ball_event_times(h0, g, e, 20)
     n = int(np.sum(ts < 3.0))
     assert r.status == hc.OK_TMAX and n == 6 and r.n_events == n
@@ -235,14 +236,31 @@ def test_viscous_sliding_terminal_guard(lib):
 # ------------------------------------------------------------------------------ guard logic
 
 
-def test_guard_crossing_and_recrossing_inside_one_step(lib):
-    # guard positive only on tau in [1.35, 1.65]; the flow is exact, so steps are h_max = 1 long:
-    # [0, 1] and [1, 2], both ends of the second step see the guard negative
-    r = _run(lib, "window", [0.0], [1.5, 0.15], t_max=5.0, dt_out=10.0, h_init=1.0, h_max=1.0)
+# (centre, half width): windows inside the step [1, 2] that only interior checks see, at the
+# dense-only screening point 11/20 and at the stage abscissae 1/5, 3/10, 4/5, 8/9
+WINDOWS = [(1.5, 0.15), (1.55, 0.03), (1.2, 0.02), (1.3, 0.02), (1.8, 0.02), (1.89, 0.02)]
+
+
+@pytest.mark.parametrize("toy", ["window", "window_fused"])
+@pytest.mark.parametrize("centre, half", WINDOWS)
+def test_guard_crossing_and_recrossing_inside_one_step(lib, toy, centre, half):
+    # guard positive only on tau in [centre - half, centre + half]; the flow is exact, so steps are
+    # h_max = 1 long: [0, 1] and [1, 2], both ends of the second step see the guard negative
+    r = _run(lib, toy, [0.0], [centre, half], t_max=5.0, dt_out=10.0, h_init=1.0, h_max=1.0)
     assert r.status == hc.OK_TERMINAL and r.final_mode == hc.TERMINAL_USER
     assert r.n_steps == 2 and r.n_rejected == 0
-    assert abs(r.ev_t[0] - 1.35) < 1e-12 and abs(r.y_end[0] - 1.35) < 1e-12
-    assert r.y_end[0] >= 1.35 - 1e-15
+    assert abs(r.ev_t[0] - (centre - half)) < 1e-12 and abs(r.y_end[0] - (centre - half)) < 1e-12
+    assert r.y_end[0] >= centre - half - 1e-15
+
+
+def test_fused_flow_guards_same_run_as_separate_kernels(lib):
+    # the screened path may skip guard evaluations, never change a step, an event or a sample
+    kw = dict(t_max=3.0, dt_out=0.05, rtol=1e-10, atol=1e-12, event_tol=1e-12)
+    a, b = _run(lib, "ball", [1.0, 0.0], [9.81, 0.8], **kw), _run(lib, "ball_fused", [1.0, 0.0], [9.81, 0.8], **kw)
+    assert (a.n_steps, a.n_rejected, a.n_flow_evals) == (b.n_steps, b.n_rejected, b.n_flow_evals)
+    np.testing.assert_array_equal(a.ev_t, b.ev_t)
+    np.testing.assert_array_equal(a.t, b.t)
+    np.testing.assert_array_equal(a.y, b.y)
 
 
 def test_zero_time_transition_chain(lib):

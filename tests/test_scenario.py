@@ -111,7 +111,7 @@ def test_presets_share_the_thesis_base(name):
     assert (s.get("canvas.alpha"), s.get("canvas.mu")) == (0.05, 0.2)
     assert (s.robot.tau1, s.robot.tau2, s.robot.damping) == (4.33, 1.5, 0.9)  # docs/CALIBRATION.md 2
     assert s.canvas.x == 0.408
-    assert (s.sim.t_max, s.sim.dt_out, s.sim.rtol, s.sim.atol) == (20.0, 1e-3, 1e-8, 1e-12)
+    assert (s.sim.t_max, s.sim.dt_out, s.sim.rtol, s.sim.atol) == (20.0, 1e-3, 1e-7, 1e-12)
     assert (s.sim.event_tol, s.sim.sing_eps) == (1e-12, 0.05)
 
 

@@ -15,19 +15,24 @@ static int vg_all_finite(const double *v, int n) {
     return 1;
 }
 
+/* Min and Max of the kernels: a NaN in either argument is returned (it then shows up in the output
+   instead of being dropped as by fmin/fmax); compiles to a compare and a select, not a libm call. */
+static inline double vg_min(double a, double b) { return (a < b || a != a) ? a : b; }
+static inline double vg_max(double a, double b) { return (a > b || a != a) ? a : b; }
+
 /* com2_mass_matrix: M(q), n x n, symmetric positive definite
  * q = (q1, q2)
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_mass_matrix(const double *q, const double *p, double *out) {
+    const double c_q2 = cos(q[1]);
     const double t0 = pow(p[0], 2);
-    const double t1 = p[0]*p[1]*p[3]*cos(q[1]);
-    const double t2 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
-    const double t3 = (1.0/2.0)*t1 + t2;
-    out[0] = p[4] + (1.0/4.0)*p[2]*t0 + p[3]*t0 + t1 + t2;
-    out[1] = t3;
-    out[2] = t3;
-    out[3] = t2;
+    const double t1 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
+    const double t2 = (1.0/2.0)*p[0]*p[1]*c_q2*p[3] + t1;
+    out[0] = p[4] + p[0]*p[1]*c_q2*p[3] + (1.0/4.0)*p[2]*t0 + p[3]*t0 + t1;
+    out[1] = t2;
+    out[2] = t2;
+    out[3] = t1;
     (void)q;
     (void)p;
 }
@@ -45,12 +50,12 @@ int com2_mass_matrix_checked(const double *q, const double *p, double *out) {
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_coriolis_matrix(const double *q, const double *dq, const double *p, double *out) {
-    const double t0 = (1.0/2.0)*p[0]*p[1]*p[3]*sin(q[1]);
-    const double t1 = dq[1]*t0;
-    const double t2 = dq[0]*t0;
-    out[0] = -t1;
-    out[1] = -t1 - t2;
-    out[2] = t2;
+    const double s_q2 = sin(q[1]);
+    const double t0 = (1.0/2.0)*p[0]*p[1]*dq[1]*p[3]*s_q2;
+    const double t1 = (1.0/2.0)*p[0]*p[1]*dq[0]*p[3]*s_q2;
+    out[0] = -t0;
+    out[1] = -t0 - t1;
+    out[2] = t1;
     out[3] = 0;
     (void)q;
     (void)dq;
@@ -71,10 +76,9 @@ int com2_coriolis_matrix_checked(const double *q, const double *dq, const double
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_coriolis(const double *q, const double *dq, const double *p, double *out) {
-    const double t0 = p[0]*p[1]*p[3]*sin(q[1]);
-    const double t1 = (1.0/2.0)*t0;
-    out[0] = -dq[0]*dq[1]*t0 - pow(dq[1], 2)*t1;
-    out[1] = pow(dq[0], 2)*t1;
+    const double s_q2 = sin(q[1]);
+    out[0] = -p[0]*p[1]*dq[0]*dq[1]*p[3]*s_q2 - 1.0/2.0*p[0]*p[1]*pow(dq[1], 2)*p[3]*s_q2;
+    out[1] = (1.0/2.0)*p[0]*p[1]*pow(dq[0], 2)*p[3]*s_q2;
     (void)q;
     (void)dq;
     (void)p;
@@ -93,11 +97,14 @@ int com2_coriolis_checked(const double *q, const double *dq, const double *p, do
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_gravity(const double *q, const double *p, double *out) {
-    const double t0 = p[6]*p[3];
-    const double t1 = p[0]*cos(q[0]);
-    const double t2 = (1.0/2.0)*p[1]*t0*cos(q[0] + q[1]);
-    out[0] = (1.0/2.0)*p[6]*p[2]*t1 + t0*t1 + t2;
-    out[1] = t2;
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double t0 = (1.0/2.0)*p[1]*c_q1_q2*p[6]*p[3];
+    out[0] = (1.0/2.0)*p[0]*c_q1*p[6]*p[2] + p[0]*c_q1*p[6]*p[3] + t0;
+    out[1] = t0;
     (void)q;
     (void)p;
 }
@@ -114,10 +121,15 @@ int com2_gravity_checked(const double *q, const double *p, double *out) {
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_forward_kinematics(const double *q, const double *p, double *out) {
-    const double t0 = q[0] + q[1];
-    out[0] = p[0]*cos(q[0]) + p[1]*cos(t0);
-    out[1] = p[0]*sin(q[0]) + p[1]*sin(t0);
-    out[2] = t0;
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    out[0] = p[0]*c_q1 + p[1]*c_q1_q2;
+    out[1] = p[0]*s_q1 + p[1]*s_q1_q2;
+    out[2] = q[0] + q[1];
     (void)q;
     (void)p;
 }
@@ -134,13 +146,18 @@ int com2_forward_kinematics_checked(const double *q, const double *p, double *ou
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_jacobian(const double *q, const double *p, double *out) {
-    const double t0 = q[0] + q[1];
-    const double t1 = p[1]*sin(t0);
-    const double t2 = p[1]*cos(t0);
-    out[0] = -p[0]*sin(q[0]) - t1;
-    out[1] = -t1;
-    out[2] = p[0]*cos(q[0]) + t2;
-    out[3] = t2;
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double t0 = p[1]*s_q1_q2;
+    const double t1 = p[1]*c_q1_q2;
+    out[0] = -p[0]*s_q1 - t0;
+    out[1] = -t0;
+    out[2] = p[0]*c_q1 + t1;
+    out[3] = t1;
     (void)q;
     (void)p;
 }
@@ -158,16 +175,18 @@ int com2_jacobian_checked(const double *q, const double *p, double *out) {
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_jacobian_dot(const double *q, const double *dq, const double *p, double *out) {
-    const double t0 = p[0]*dq[0];
-    const double t1 = q[0] + q[1];
-    const double t2 = p[1]*cos(t1);
-    const double t3 = dq[0]*t2 + dq[1]*t2;
-    const double t4 = p[1]*sin(t1);
-    const double t5 = dq[0]*t4 + dq[1]*t4;
-    out[0] = -t0*cos(q[0]) - t3;
-    out[1] = -t3;
-    out[2] = -t0*sin(q[0]) - t5;
-    out[3] = -t5;
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double t0 = p[1]*c_q1_q2*dq[0] + p[1]*c_q1_q2*dq[1];
+    const double t1 = p[1]*dq[0]*s_q1_q2 + p[1]*dq[1]*s_q1_q2;
+    out[0] = -p[0]*c_q1*dq[0] - t0;
+    out[1] = -t0;
+    out[2] = -p[0]*dq[0]*s_q1 - t1;
+    out[3] = -t1;
     (void)q;
     (void)dq;
     (void)p;
@@ -186,8 +205,13 @@ int com2_jacobian_dot_checked(const double *q, const double *dq, const double *p
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_constraint_jacobian(const double *q, const double *p, double *out) {
-    const double t0 = p[1]*sin(q[0] + q[1]);
-    out[0] = -p[0]*sin(q[0]) - t0;
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double t0 = p[1]*s_q1_q2;
+    out[0] = -p[0]*s_q1 - t0;
     out[1] = -t0;
     (void)q;
     (void)p;
@@ -206,10 +230,14 @@ int com2_constraint_jacobian_checked(const double *q, const double *p, double *o
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_constraint_jacobian_dot(const double *q, const double *dq, const double *p, double *out) {
-    const double t0 = p[1]*cos(q[0] + q[1]);
-    const double t1 = dq[0]*t0 + dq[1]*t0;
-    out[0] = -p[0]*dq[0]*cos(q[0]) - t1;
-    out[1] = -t1;
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double t0 = p[1]*c_q1_q2*dq[0] + p[1]*c_q1_q2*dq[1];
+    out[0] = -p[0]*c_q1*dq[0] - t0;
+    out[1] = -t0;
     (void)q;
     (void)dq;
     (void)p;
@@ -230,24 +258,22 @@ int com2_constraint_jacobian_dot_checked(const double *q, const double *dq, cons
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_forward_dynamics(const double *q, const double *dq, const double *tau, const double *p, double *out) {
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     const double t0 = pow(p[0], 2);
-    const double t1 = p[0]*p[3];
-    const double t2 = p[1]*t1;
-    const double t3 = t2*cos(q[1]);
-    const double t4 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
-    const double t5 = 1.0/(p[4] + (1.0/4.0)*p[2]*t0 + p[3]*t0 + t3 + t4);
-    const double t6 = p[6]*cos(q[0]);
-    const double t7 = t1*t6;
-    const double t8 = (1.0/2.0)*p[0]*p[2]*t6;
-    const double t9 = (1.0/2.0)*p[1]*p[6]*p[3]*cos(q[0] + q[1]);
-    const double t10 = sin(q[1]);
-    const double t11 = pow(dq[1], 2);
-    const double t12 = (1.0/2.0)*t3 + t4;
-    const double t13 = t10*t2;
-    const double t14 = (1.0/2.0)*t13;
-    const double t15 = (-pow(dq[0], 2)*t14 - t12*t5*(dq[0]*dq[1]*t13 + t11*t14 - t7 - t8 - t9 + tau[0]) - t9 + tau[1])/(-pow(t12, 2)*t5 + t4);
-    out[0] = t5*(p[0]*p[1]*dq[0]*dq[1]*p[3]*t10 + (1.0/2.0)*p[0]*p[1]*p[3]*t10*t11 - t12*t15 - t7 - t8 - t9 + tau[0]);
-    out[1] = t15;
+    const double t1 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
+    const double t2 = 1.0/(p[4] + p[0]*p[1]*c_q2*p[3] + (1.0/4.0)*p[2]*t0 + p[3]*t0 + t1);
+    const double t3 = p[0]*c_q1*p[6]*p[3];
+    const double t4 = (1.0/2.0)*p[0]*c_q1*p[6]*p[2];
+    const double t5 = (1.0/2.0)*p[1]*c_q1_q2*p[6]*p[3];
+    const double t6 = pow(dq[1], 2);
+    const double t7 = (1.0/2.0)*p[0]*p[1]*c_q2*p[3] + t1;
+    const double t8 = (-1.0/2.0*p[0]*p[1]*pow(dq[0], 2)*p[3]*s_q2 - t2*t7*(p[0]*p[1]*dq[0]*dq[1]*p[3]*s_q2 + (1.0/2.0)*p[0]*p[1]*p[3]*s_q2*t6 - t3 - t4 - t5 + tau[0]) - t5 + tau[1])/(t1 - t2*pow(t7, 2));
+    out[0] = t2*(p[0]*p[1]*dq[0]*dq[1]*p[3]*s_q2 + (1.0/2.0)*p[0]*p[1]*p[3]*s_q2*t6 - t3 - t4 - t5 - t7*t8 + tau[0]);
+    out[1] = t8;
     (void)q;
     (void)dq;
     (void)tau;
@@ -270,34 +296,30 @@ int com2_forward_dynamics_checked(const double *q, const double *dq, const doubl
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_lagrange_multiplier(const double *q, const double *dq, const double *tau, const double *p, double *out) {
-    const double t0 = q[0] + q[1];
-    const double t1 = p[1]*sin(t0);
-    const double t2 = p[0]*p[1]*p[3];
-    const double t3 = t2*cos(q[1]);
-    const double t4 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
-    const double t5 = (1.0/2.0)*t3 + t4;
-    const double t6 = pow(p[0], 2);
-    const double t7 = 1.0/(p[4] + (1.0/4.0)*p[2]*t6 + p[3]*t6 + t3 + t4);
-    const double t8 = p[0]*sin(q[0]) + t1;
-    const double t9 = -t8;
-    const double t10 = t7*t9;
-    const double t11 = -t1 - t10*t5;
-    const double t12 = 1.0/(t4 - pow(t5, 2)*t7);
-    const double t13 = t1*t12;
-    const double t14 = t12*t5;
-    const double t15 = p[1]*cos(t0);
-    const double t16 = dq[0]*t15 + dq[1]*t15;
-    const double t17 = p[0]*cos(q[0]);
-    const double t18 = (1.0/2.0)*p[6]*p[3]*t15;
-    const double t19 = sin(q[1]);
-    const double t20 = t19*t2;
-    const double t21 = (1.0/2.0)*t20;
-    const double t22 = p[6]*t17;
-    const double t23 = (1.0/2.0)*p[2]*t22;
-    const double t24 = p[3]*t22;
-    const double t25 = pow(dq[1], 2);
-    const double t26 = -pow(dq[0], 2)*t21 - t18 - t5*t7*(dq[0]*dq[1]*t20 - t18 + t21*t25 - t23 - t24 + tau[0]) + tau[1];
-    out[0] = (dq[0]*(-dq[0]*t17 - t16) - dq[1]*t16 + t10*(p[0]*p[1]*dq[0]*dq[1]*p[3]*t19 + (1.0/2.0)*p[0]*p[1]*p[3]*t19*t25 - t14*t26 - t18 - t23 - t24 + tau[0]) - t13*t26)/(-t11*t13 + t7*t9*(-t11*t14 - t8));
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double t0 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
+    const double t1 = (1.0/2.0)*p[0]*p[1]*c_q2*p[3] + t0;
+    const double t2 = pow(p[0], 2);
+    const double t3 = 1.0/(p[4] + p[0]*p[1]*c_q2*p[3] + (1.0/4.0)*p[2]*t2 + p[3]*t2 + t0);
+    const double t4 = 1.0/(t0 - pow(t1, 2)*t3);
+    const double t5 = p[1]*s_q1_q2;
+    const double t6 = p[0]*s_q1 + t5;
+    const double t7 = -t6;
+    const double t8 = t3*t7;
+    const double t9 = -t1*t8 - t5;
+    const double t10 = t1*t4;
+    const double t11 = p[1]*c_q1_q2*dq[0] + p[1]*c_q1_q2*dq[1];
+    const double t12 = (1.0/2.0)*p[1]*c_q1_q2*p[6]*p[3];
+    const double t13 = (1.0/2.0)*p[0]*c_q1*p[6]*p[2];
+    const double t14 = p[0]*c_q1*p[6]*p[3];
+    const double t15 = pow(dq[1], 2);
+    const double t16 = -1.0/2.0*p[0]*p[1]*pow(dq[0], 2)*p[3]*s_q2 - t1*t3*(p[0]*p[1]*dq[0]*dq[1]*p[3]*s_q2 + (1.0/2.0)*p[0]*p[1]*p[3]*s_q2*t15 - t12 - t13 - t14 + tau[0]) - t12 + tau[1];
+    out[0] = (-p[1]*s_q1_q2*t16*t4 + dq[0]*(-p[0]*c_q1*dq[0] - t11) - dq[1]*t11 + t8*(p[0]*p[1]*dq[0]*dq[1]*p[3]*s_q2 + (1.0/2.0)*p[0]*p[1]*p[3]*s_q2*t15 - t10*t16 - t12 - t13 - t14 + tau[0]))/(-p[1]*s_q1_q2*t4*t9 + t3*t7*(-t10*t9 - t6));
     (void)q;
     (void)dq;
     (void)tau;
@@ -320,43 +342,38 @@ int com2_lagrange_multiplier_checked(const double *q, const double *dq, const do
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_constrained_forward_dynamics(const double *q, const double *dq, const double *tau, const double *p, double *out) {
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
     const double t0 = pow(p[0], 2);
-    const double t1 = p[0]*p[1]*p[3];
-    const double t2 = t1*cos(q[1]);
-    const double t3 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
-    const double t4 = 1.0/(p[4] + (1.0/4.0)*p[2]*t0 + p[3]*t0 + t2 + t3);
-    const double t5 = (1.0/2.0)*t2 + t3;
-    const double t6 = 1.0/(t3 - t4*pow(t5, 2));
-    const double t7 = q[0] + q[1];
-    const double t8 = sin(t7);
-    const double t9 = p[1]*t8;
-    const double t10 = p[0]*sin(q[0]) + t9;
-    const double t11 = -t10;
-    const double t12 = t11*t4;
-    const double t13 = -t12*t5 - t9;
-    const double t14 = t6*t9;
-    const double t15 = t5*t6;
-    const double t16 = 1.0/(t11*t4*(-t10 - t13*t15) - t13*t14);
-    const double t17 = p[1]*cos(t7);
-    const double t18 = dq[0]*t17 + dq[1]*t17;
-    const double t19 = p[0]*cos(q[0]);
-    const double t20 = p[6]*t19;
-    const double t21 = (1.0/2.0)*p[2]*t20;
-    const double t22 = p[3]*t20;
-    const double t23 = sin(q[1]);
-    const double t24 = t1*t23;
-    const double t25 = (1.0/2.0)*p[6]*p[3]*t17;
-    const double t26 = pow(dq[1], 2);
-    const double t27 = (1.0/2.0)*t24;
-    const double t28 = t4*t5;
-    const double t29 = pow(dq[0], 2)*t27 + t25 - tau[1];
-    const double t30 = -t28*(dq[0]*dq[1]*t24 - t21 - t22 - t25 + t26*t27 + tau[0]) - t29;
-    const double t31 = -p[0]*p[1]*dq[0]*dq[1]*p[3]*t23 - 1.0/2.0*p[0]*p[1]*p[3]*t23*t26 + t21 + t22 + t25 - tau[0];
-    const double t32 = dq[0]*(-dq[0]*t19 - t18) - dq[1]*t18 + t12*(-t15*t30 - t31) - t14*t30;
-    const double t33 = t11*t16*t32 + t31;
-    const double t34 = t6*(p[1]*t16*t32*t8 + t28*t33 - t29);
-    out[0] = t4*(-t33 - t34*t5);
-    out[1] = t34;
+    const double t1 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
+    const double t2 = 1.0/(p[4] + p[0]*p[1]*c_q2*p[3] + (1.0/4.0)*p[2]*t0 + p[3]*t0 + t1);
+    const double t3 = (1.0/2.0)*p[0]*p[1]*c_q2*p[3] + t1;
+    const double t4 = 1.0/(t1 - t2*pow(t3, 2));
+    const double t5 = p[1]*s_q1_q2;
+    const double t6 = p[0]*s_q1 + t5;
+    const double t7 = -t6;
+    const double t8 = t2*t7;
+    const double t9 = -t3*t8 - t5;
+    const double t10 = t3*t4;
+    const double t11 = 1.0/(-p[1]*s_q1_q2*t4*t9 + t2*t7*(-t10*t9 - t6));
+    const double t12 = p[1]*c_q1_q2*dq[0] + p[1]*c_q1_q2*dq[1];
+    const double t13 = (1.0/2.0)*p[0]*c_q1*p[6]*p[2];
+    const double t14 = p[0]*c_q1*p[6]*p[3];
+    const double t15 = (1.0/2.0)*p[1]*c_q1_q2*p[6]*p[3];
+    const double t16 = pow(dq[1], 2);
+    const double t17 = t2*t3;
+    const double t18 = (1.0/2.0)*p[0]*p[1]*pow(dq[0], 2)*p[3]*s_q2 + t15 - tau[1];
+    const double t19 = -t17*(p[0]*p[1]*dq[0]*dq[1]*p[3]*s_q2 + (1.0/2.0)*p[0]*p[1]*p[3]*s_q2*t16 - t13 - t14 - t15 + tau[0]) - t18;
+    const double t20 = -p[0]*p[1]*dq[0]*dq[1]*p[3]*s_q2 - 1.0/2.0*p[0]*p[1]*p[3]*s_q2*t16 + t13 + t14 + t15 - tau[0];
+    const double t21 = -p[1]*s_q1_q2*t19*t4 + dq[0]*(-p[0]*c_q1*dq[0] - t12) - dq[1]*t12 + t8*(-t10*t19 - t20);
+    const double t22 = t11*t21*t7 + t20;
+    const double t23 = t4*(p[1]*s_q1_q2*t11*t21 + t17*t22 - t18);
+    out[0] = t2*(-t22 - t23*t3);
+    out[1] = t23;
     (void)q;
     (void)dq;
     (void)tau;
@@ -379,34 +396,30 @@ int com2_constrained_forward_dynamics_checked(const double *q, const double *dq,
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_tip_force(const double *q, const double *dq, const double *tau, const double *p, double *out) {
-    const double t0 = q[0] + q[1];
-    const double t1 = p[1]*sin(t0);
-    const double t2 = p[0]*p[1]*p[3];
-    const double t3 = t2*cos(q[1]);
-    const double t4 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
-    const double t5 = (1.0/2.0)*t3 + t4;
-    const double t6 = pow(p[0], 2);
-    const double t7 = 1.0/(p[4] + (1.0/4.0)*p[2]*t6 + p[3]*t6 + t3 + t4);
-    const double t8 = p[0]*sin(q[0]) + t1;
-    const double t9 = -t8;
-    const double t10 = t7*t9;
-    const double t11 = -t1 - t10*t5;
-    const double t12 = 1.0/(t4 - pow(t5, 2)*t7);
-    const double t13 = t1*t12;
-    const double t14 = t12*t5;
-    const double t15 = p[1]*cos(t0);
-    const double t16 = dq[0]*t15 + dq[1]*t15;
-    const double t17 = p[0]*cos(q[0]);
-    const double t18 = (1.0/2.0)*p[6]*p[3]*t15;
-    const double t19 = sin(q[1]);
-    const double t20 = t19*t2;
-    const double t21 = (1.0/2.0)*t20;
-    const double t22 = p[6]*t17;
-    const double t23 = (1.0/2.0)*p[2]*t22;
-    const double t24 = p[3]*t22;
-    const double t25 = pow(dq[1], 2);
-    const double t26 = -pow(dq[0], 2)*t21 - t18 - t5*t7*(dq[0]*dq[1]*t20 - t18 + t21*t25 - t23 - t24 + tau[0]) + tau[1];
-    out[0] = (dq[0]*(-dq[0]*t17 - t16) - dq[1]*t16 + t10*(p[0]*p[1]*dq[0]*dq[1]*p[3]*t19 + (1.0/2.0)*p[0]*p[1]*p[3]*t19*t25 - t14*t26 - t18 - t23 - t24 + tau[0]) - t13*t26)/(-t11*t13 + t7*t9*(-t11*t14 - t8));
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double t0 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
+    const double t1 = (1.0/2.0)*p[0]*p[1]*c_q2*p[3] + t0;
+    const double t2 = pow(p[0], 2);
+    const double t3 = 1.0/(p[4] + p[0]*p[1]*c_q2*p[3] + (1.0/4.0)*p[2]*t2 + p[3]*t2 + t0);
+    const double t4 = 1.0/(t0 - pow(t1, 2)*t3);
+    const double t5 = p[1]*s_q1_q2;
+    const double t6 = p[0]*s_q1 + t5;
+    const double t7 = -t6;
+    const double t8 = t3*t7;
+    const double t9 = -t1*t8 - t5;
+    const double t10 = t1*t4;
+    const double t11 = p[1]*c_q1_q2*dq[0] + p[1]*c_q1_q2*dq[1];
+    const double t12 = (1.0/2.0)*p[1]*c_q1_q2*p[6]*p[3];
+    const double t13 = (1.0/2.0)*p[0]*c_q1*p[6]*p[2];
+    const double t14 = p[0]*c_q1*p[6]*p[3];
+    const double t15 = pow(dq[1], 2);
+    const double t16 = -1.0/2.0*p[0]*p[1]*pow(dq[0], 2)*p[3]*s_q2 - t1*t3*(p[0]*p[1]*dq[0]*dq[1]*p[3]*s_q2 + (1.0/2.0)*p[0]*p[1]*p[3]*s_q2*t15 - t12 - t13 - t14 + tau[0]) - t12 + tau[1];
+    out[0] = (-p[1]*s_q1_q2*t16*t4 + dq[0]*(-p[0]*c_q1*dq[0] - t11) - dq[1]*t11 + t8*(p[0]*p[1]*dq[0]*dq[1]*p[3]*s_q2 + (1.0/2.0)*p[0]*p[1]*p[3]*s_q2*t15 - t10*t16 - t12 - t13 - t14 + tau[0]))/(-p[1]*s_q1_q2*t4*t9 + t3*t7*(-t10*t9 - t6));
     out[1] = 0;
     (void)q;
     (void)dq;
@@ -429,19 +442,25 @@ int com2_tip_force_checked(const double *q, const double *dq, const double *tau,
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_impact_projection(const double *q, const double *dq, const double *p, double *out) {
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
     const double t0 = pow(p[0], 2);
-    const double t1 = p[0]*p[1]*p[3]*cos(q[1]);
-    const double t2 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
-    const double t3 = 1.0/(p[4] + (1.0/4.0)*p[2]*t0 + p[3]*t0 + t1 + t2);
-    const double t4 = (1.0/2.0)*t1 + t2;
-    const double t5 = p[1]*sin(q[0] + q[1]);
-    const double t6 = p[0]*sin(q[0]) + t5;
+    const double t1 = p[5] + (1.0/4.0)*pow(p[1], 2)*p[3];
+    const double t2 = 1.0/(p[4] + p[0]*p[1]*c_q2*p[3] + (1.0/4.0)*p[2]*t0 + p[3]*t0 + t1);
+    const double t3 = (1.0/2.0)*p[0]*p[1]*c_q2*p[3] + t1;
+    const double t4 = 1.0/(t1 - t2*pow(t3, 2));
+    const double t5 = p[1]*s_q1_q2;
+    const double t6 = p[0]*s_q1 + t5;
     const double t7 = -t6;
-    const double t8 = (-t3*t4*t7 - t5)/(t2 - t3*pow(t4, 2));
-    const double t9 = -t4*t8 - t6;
-    const double t10 = (dq[0]*t7 - dq[1]*t5)/(t3*t7*t9 - t5*t8);
-    out[0] = dq[0] - t10*t3*t9;
-    out[1] = dq[1] - t10*t8;
+    const double t8 = -t2*t3*t7 - t5;
+    const double t9 = t4*t8;
+    const double t10 = -t3*t9 - t6;
+    const double t11 = (-p[1]*dq[1]*s_q1_q2 + dq[0]*t7)/(-p[1]*s_q1_q2*t4*t8 + t10*t2*t7);
+    out[0] = dq[0] - t10*t11*t2;
+    out[1] = dq[1] - t11*t9;
     (void)q;
     (void)dq;
     (void)p;
@@ -461,6 +480,11 @@ int com2_impact_projection_checked(const double *q, const double *dq, const doub
  * p = (L1, L2, m1, m2, I1, I2, g0)
  */
 void com2_energy(const double *q, const double *dq, const double *p, double *out) {
+    const double c_q1 = cos(q[0]);
+    const double c_q2 = cos(q[1]);
+    const double s_q1 = sin(q[0]);
+    const double s_q2 = sin(q[1]);
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
     const double t0 = dq[0]*dq[1];
     const double t1 = pow(dq[0], 2);
     const double t2 = (1.0/2.0)*t1;
@@ -468,12 +492,8 @@ void com2_energy(const double *q, const double *dq, const double *p, double *out
     const double t4 = pow(p[1], 2)*p[3];
     const double t5 = pow(p[0], 2);
     const double t6 = (1.0/8.0)*t1;
-    const double t7 = p[3]*t2;
-    const double t8 = (1.0/2.0)*p[1];
-    const double t9 = p[0]*cos(q[1]);
-    const double t10 = p[0]*sin(q[0]);
-    out[0] = p[4]*t2 + p[5]*t0 + p[5]*t2 + (1.0/2.0)*p[5]*t3 + p[1]*t7*t9 + p[2]*t5*t6 + p[3]*t0*t8*t9 + (1.0/4.0)*t0*t4 + (1.0/8.0)*t3*t4 + t4*t6 + t5*t7;
-    out[1] = (1.0/2.0)*p[6]*p[2]*t10 + p[6]*p[3]*(t10 + t8*sin(q[0] + q[1]));
+    out[0] = p[4]*t2 + p[5]*t0 + p[5]*t2 + (1.0/2.0)*p[5]*t3 + (1.0/2.0)*p[0]*p[1]*c_q2*dq[0]*dq[1]*p[3] + (1.0/2.0)*p[0]*p[1]*c_q2*p[3]*t1 + p[2]*t5*t6 + p[3]*t2*t5 + (1.0/4.0)*t0*t4 + (1.0/8.0)*t3*t4 + t4*t6;
+    out[1] = (1.0/2.0)*p[0]*p[6]*p[2]*s_q1 + p[6]*p[3]*(p[0]*s_q1 + (1.0/2.0)*p[1]*s_q1_q2);
     (void)q;
     (void)dq;
     (void)p;

@@ -28,6 +28,15 @@ void pm2_painting_guards_approach(const double *y, const double *p, double *out)
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int pm2_painting_guards_approach_checked(const double *y, const double *p, double *out);
 
+/* pm2_painting_flow_guards_approach: (dy/dt, guards) in mode approach: flow_approach then guards_approach
+ * out: 19 x 1, row-major (19 doubles)
+ * y[18]: hybrid state (docs/MODEL.md)
+ * p[56]: painting parameters P (docs/MODEL.md)
+ */
+void pm2_painting_flow_guards_approach(const double *y, const double *p, double *out);
+/* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
+int pm2_painting_flow_guards_approach_checked(const double *y, const double *p, double *out);
+
 /* pm2_painting_observe_approach: observables in mode approach
  * out: 25 x 1, row-major (25 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
@@ -54,6 +63,15 @@ int pm2_painting_flow_spring_checked(const double *y, const double *p, double *o
 void pm2_painting_guards_spring(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int pm2_painting_guards_spring_checked(const double *y, const double *p, double *out);
+
+/* pm2_painting_flow_guards_spring: (dy/dt, guards) in mode spring: flow_spring then guards_spring
+ * out: 22 x 1, row-major (22 doubles)
+ * y[18]: hybrid state (docs/MODEL.md)
+ * p[56]: painting parameters P (docs/MODEL.md)
+ */
+void pm2_painting_flow_guards_spring(const double *y, const double *p, double *out);
+/* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
+int pm2_painting_flow_guards_spring_checked(const double *y, const double *p, double *out);
 
 /* pm2_painting_observe_spring: observables in mode spring
  * out: 25 x 1, row-major (25 doubles)
@@ -82,6 +100,15 @@ void pm2_painting_guards_snubber(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int pm2_painting_guards_snubber_checked(const double *y, const double *p, double *out);
 
+/* pm2_painting_flow_guards_snubber: (dy/dt, guards) in mode snubber: flow_snubber then guards_snubber
+ * out: 22 x 1, row-major (22 doubles)
+ * y[18]: hybrid state (docs/MODEL.md)
+ * p[56]: painting parameters P (docs/MODEL.md)
+ */
+void pm2_painting_flow_guards_snubber(const double *y, const double *p, double *out);
+/* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
+int pm2_painting_flow_guards_snubber_checked(const double *y, const double *p, double *out);
+
 /* pm2_painting_observe_snubber: observables in mode snubber
  * out: 25 x 1, row-major (25 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
@@ -108,6 +135,15 @@ int pm2_painting_flow_hard_checked(const double *y, const double *p, double *out
 void pm2_painting_guards_hard(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int pm2_painting_guards_hard_checked(const double *y, const double *p, double *out);
+
+/* pm2_painting_flow_guards_hard: (dy/dt, guards) in mode hard: flow_hard then guards_hard
+ * out: 21 x 1, row-major (21 doubles)
+ * y[18]: hybrid state (docs/MODEL.md)
+ * p[56]: painting parameters P (docs/MODEL.md)
+ */
+void pm2_painting_flow_guards_hard(const double *y, const double *p, double *out);
+/* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
+int pm2_painting_flow_guards_hard_checked(const double *y, const double *p, double *out);
 
 /* pm2_painting_observe_hard: observables in mode hard
  * out: 25 x 1, row-major (25 doubles)

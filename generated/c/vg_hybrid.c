@@ -4,7 +4,8 @@
  *
  * Dormand-Prince 5(4) (FSAL, adaptive step, mixed rtol/atol RMS error norm), Hairer's 4th-order
  * continuous extension as dense output (samples and event location), guards checked at the step end
- * and at N_INTERIOR evenly spaced interior points, crossings refined with the Illinois method.
+ * and at N_INTERIOR interior points (screened by the stages' own guard values when the mode has a
+ * flow_guards kernel), crossings refined with the Illinois method.
  * C99, libm only, no allocation: every work array is on the stack (ny <= VG_MAX_NY,
  * n_guards <= VG_MAX_GUARDS).
  */
@@ -15,14 +16,22 @@
 #include <stddef.h>
 #include <string.h>
 
-#define N_INTERIOR 4                /* interior guard checks per step (theta = 1/5 .. 4/5) */
+#define N_INTERIOR 5                /* interior guard checks per step, at THETA[] */
 #define GUARD_ZERO_ABS 1e-12        /* |g| at or below this counts as "on the guard" at mode entry */
 #define GUARD_ZERO_TIME 1000.0      /* ... and so does g <= |dg/dt| * GUARD_ZERO_TIME * event_tol */
 #define EVENT_TOL_FLOOR 1e-13       /* absolute floor of the event time tolerance (s) */
 #define MAX_NONFINITE_REJECTS 10    /* consecutive trial steps with NaN/Inf before giving up */
+#define PROJECT_REEVAL 1e-3          /* re-evaluate the flow after a projection that moved y by more
+                                       than this many error tolerances (atol + rtol |y|) */
 #define SAFETY 0.9
 #define FAC_MIN 0.2
 #define FAC_MAX 5.0
+
+/* Interior guard checks: the abscissae of stages 2-5 and one point in the gap between them. With a
+ * flow_guards kernel the stages' values screen the step (SCREEN_DENSE is evaluated on the dense output
+ * to cover the gap); the located crossing always comes from the dense output. */
+static const double THETA[N_INTERIOR] = {1.0 / 5.0, 3.0 / 10.0, 11.0 / 20.0, 4.0 / 5.0, 8.0 / 9.0};
+#define SCREEN_DENSE 3              /* index into gs[] of THETA[2] = 11/20 */
 
 /* Dormand-Prince 5(4) tableau */
 static const double C_A21 = 1.0 / 5.0;
@@ -59,13 +68,15 @@ typedef struct {
     double r1[VG_MAX_NY], r2[VG_MAX_NY], r3[VG_MAX_NY], r4[VG_MAX_NY], r5[VG_MAX_NY];
 } vg_dense;
 
+/* All of v finite? Branch-free (one compare per value, OR-ed): this runs on every stage. */
 static int finite_vec(const double *v, int n)
 {
-    int i;
-    for (i = 0; i < n; ++i)
-        if (!isfinite(v[i])) return 0;
-    return 1;
+    int i, bad = 0;
+    for (i = 0; i < n; ++i) bad |= !(fabs(v[i]) <= DBL_MAX);
+    return !bad;
 }
+
+static double max2(double a, double b) { return a > b ? a : b; }
 
 static int call_flow(vg_ctx *c, const vg_mode *m, const double *y, double *f)
 {
@@ -79,6 +90,27 @@ static int call_guards(vg_ctx *c, const vg_mode *m, const double *y, double *g)
     if (m->n_guards <= 0) return 1;
     m->guards(y, c->p, g);
     return finite_vec(g, m->n_guards);
+}
+
+/* A Runge-Kutta stage: f[0..ny) = flow, and with a flow_guards kernel f[ny..ny+n_guards) = guards
+ * (f must hold VG_MAX_NY + VG_MAX_GUARDS values). */
+static int call_stage(vg_ctx *c, const vg_mode *m, const double *y, double *f)
+{
+    if (!m->flow_guards) return call_flow(c, m, y, f);
+    c->out->n_flow_evals++;
+    m->flow_guards(y, c->p, f);
+    return finite_vec(f, c->ny + m->n_guards);
+}
+
+/* A stage that also needs the guards: g[] = guards at y (free with a flow_guards kernel). */
+static int call_stage_guards(vg_ctx *c, const vg_mode *m, const double *y, double *f, double *g)
+{
+    if (!call_stage(c, m, y, f)) return 0;
+    if (m->flow_guards) {
+        memcpy(g, f + c->ny, (size_t)m->n_guards * sizeof(double));
+        return 1;
+    }
+    return call_guards(c, m, y, g);
 }
 
 /* yout = project(yin) (or a copy without a projection); returns 0 on a nonfinite result. */
@@ -408,8 +440,11 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
 {
     vg_ctx c;
     vg_dense d;
-    double y[VG_MAX_NY], f[VG_MAX_NY], ynew[VG_MAX_NY], yt[VG_MAX_NY];
-    double k2[VG_MAX_NY], k3[VG_MAX_NY], k4[VG_MAX_NY], k5[VG_MAX_NY], k6[VG_MAX_NY], k7[VG_MAX_NY];
+    double y[VG_MAX_NY], ynew[VG_MAX_NY], yt[VG_MAX_NY];
+    /* stages: the flow, then (with a flow_guards kernel) the guards at the stage's state */
+    double f[VG_MAX_NY + VG_MAX_GUARDS], k2[VG_MAX_NY + VG_MAX_GUARDS], k3[VG_MAX_NY + VG_MAX_GUARDS],
+        k4[VG_MAX_NY + VG_MAX_GUARDS], k5[VG_MAX_NY + VG_MAX_GUARDS], k6[VG_MAX_NY + VG_MAX_GUARDS],
+        k7[VG_MAX_NY + VG_MAX_GUARDS];
     double gs[N_INTERIOR + 2][VG_MAX_GUARDS];  /* guards at the step start, interior points, step end */
     double thr[VG_MAX_GUARDS], thr_next[VG_MAX_GUARDS], cth[VG_MAX_GUARDS];
     int cj[VG_MAX_GUARDS];
@@ -462,7 +497,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
                 return VG_ERR_CAPACITY;
             }
             c.cur_sampled = 1;
-            if (!call_flow(&c, m, y, f) || !call_guards(&c, m, y, gs[0])) {
+            if (!call_stage_guards(&c, m, y, f, gs[0])) {
                 set_end(&c, t, y, mode);
                 return VG_ERR_NONFINITE;
             }
@@ -490,29 +525,29 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             last = 1;
         }
         for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * C_A21 * f[i];
-        ok = call_flow(&c, m, yt, k2);
+        ok = call_stage(&c, m, yt, k2);
         if (ok) {
             for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A31 * f[i] + C_A32 * k2[i]);
-            ok = call_flow(&c, m, yt, k3);
+            ok = call_stage(&c, m, yt, k3);
         }
         if (ok) {
             for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A41 * f[i] + C_A42 * k2[i] + C_A43 * k3[i]);
-            ok = call_flow(&c, m, yt, k4);
+            ok = call_stage(&c, m, yt, k4);
         }
         if (ok) {
             for (i = 0; i < ny; ++i)
                 yt[i] = y[i] + hh * (C_A51 * f[i] + C_A52 * k2[i] + C_A53 * k3[i] + C_A54 * k4[i]);
-            ok = call_flow(&c, m, yt, k5);
+            ok = call_stage(&c, m, yt, k5);
         }
         if (ok) {
             for (i = 0; i < ny; ++i)
                 yt[i] = y[i] + hh * (C_A61 * f[i] + C_A62 * k2[i] + C_A63 * k3[i] + C_A64 * k4[i] + C_A65 * k5[i]);
-            ok = call_flow(&c, m, yt, k6);
+            ok = call_stage(&c, m, yt, k6);
         }
         if (ok) {
             for (i = 0; i < ny; ++i)
                 ynew[i] = y[i] + hh * (C_A71 * f[i] + C_A73 * k3[i] + C_A74 * k4[i] + C_A75 * k5[i] + C_A76 * k6[i]);
-            ok = finite_vec(ynew, ny) && call_flow(&c, m, ynew, k7);
+            ok = finite_vec(ynew, ny) && call_stage(&c, m, ynew, k7);
         }
         if (!ok) {
             /* NaN/Inf somewhere in the trial step: shrink it; persistent -> nonfinite */
@@ -525,7 +560,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
         }
         err = 0.0;
         for (i = 0; i < ny; ++i) {
-            const double sk = opt->atol + opt->rtol * fmax(fabs(y[i]), fabs(ynew[i]));
+            const double sk = opt->atol + opt->rtol * max2(fabs(y[i]), fabs(ynew[i]));
             const double e =
                 hh * (C_E1 * f[i] + C_E3 * k3[i] + C_E4 * k4[i] + C_E5 * k5[i] + C_E6 * k6[i] + C_E7 * k7[i]);
             err += (e / sk) * (e / sk);
@@ -563,8 +598,16 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             d.r5[i] = hh * (C_D1 * f[i] + C_D3 * k3[i] + C_D4 * k4[i] + C_D5 * k5[i] + C_D6 * k6[i] + C_D7 * k7[i]);
         }
         if (m->project) {
+            /* the flow (and guards) at the projected end, unless the projection moved it by less
+             * than PROJECT_REEVAL of the error tolerance (the usual case: the flow keeps the state on
+             * the manifold to far below the tolerance, so k7 is as good as a new evaluation) */
+            double moved = 0.0;
+            memcpy(yt, ynew, (size_t)ny * sizeof(double));
             if (!call_project(&c, m, ynew, ynew)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
-            if (!call_flow(&c, m, ynew, k7)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            for (i = 0; i < ny; ++i)
+                moved = max2(moved, fabs(ynew[i] - yt[i]) / (opt->atol + opt->rtol * fabs(ynew[i])));
+            if (moved > PROJECT_REEVAL && !call_stage(&c, m, ynew, k7))
+                return finish(&c, VG_ERR_NONFINITE, t, y, mode);
         }
 
         /* guards: step end and interior points of the (unprojected) dense output */
@@ -572,17 +615,40 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
         best_i = -1;
         best_t = tnew;
         if (ng > 0) {
-            if (!call_guards(&c, m, ynew, gs[N_INTERIOR + 1])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            const int screen = m->flow_guards != NULL;
+            int check = !screen;
+            if (screen)
+                memcpy(gs[N_INTERIOR + 1], k7 + ny, (size_t)ng * sizeof(double));
+            else if (!call_guards(&c, m, ynew, gs[N_INTERIOR + 1]))
+                return finish(&c, VG_ERR_NONFINITE, t, y, mode);
             tj[0] = t;
             tj[N_INTERIOR + 1] = tnew;
-            for (j = 1; j <= N_INTERIOR; ++j) {
-                tj[j] = t + hh * (double)j / (double)(N_INTERIOR + 1);
-                dense_eval(&d, ny, tj[j], yt);
-                if (!call_guards(&c, m, yt, gs[j])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            for (j = 1; j <= N_INTERIOR; ++j) tj[j] = t + hh * THETA[j - 1];
+            if (screen) {
+                /* the stages' guard values at theta = 1/5, 3/10, 4/5, 8/9, one dense-output value at
+                 * 11/20, both ends: all < 0 means no crossing in this step */
+                const double *sg[4];
+                sg[0] = k2 + ny;
+                sg[1] = k3 + ny;
+                sg[2] = k4 + ny;
+                sg[3] = k5 + ny;
+                dense_eval(&d, ny, tj[SCREEN_DENSE], yt);
+                if (!call_guards(&c, m, yt, gs[SCREEN_DENSE])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+                for (i = 0; i < ng && !check; ++i) {
+                    check = gs[0][i] >= 0.0 || gs[SCREEN_DENSE][i] >= 0.0 || gs[N_INTERIOR + 1][i] >= 0.0;
+                    for (j = 0; j < 4 && !check; ++j) check = sg[j][i] >= 0.0;
+                }
+            }
+            if (check) {
+                for (j = 1; j <= N_INTERIOR; ++j) {
+                    if (screen && j == SCREEN_DENSE) continue;
+                    dense_eval(&d, ny, tj[j], yt);
+                    if (!call_guards(&c, m, yt, gs[j])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+                }
             }
             /* per guard, the first sub-interval where g - thr goes from < 0 to >= 0 (thr drops to 0
              * once g has been < 0); the earliest such sub-interval holds the earliest event */
-            for (i = 0; i < ng; ++i) {
+            for (i = 0; i < ng && check; ++i) {
                 double th = thr[i];
                 cj[i] = 0;
                 for (j = 1; j <= N_INTERIOR + 1; ++j) {
@@ -597,6 +663,8 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
                 thr_next[i] = th;
                 if (cj[i] && cj[i] < best_j) best_j = cj[i];
             }
+            if (!check) /* every value was < 0: no crossing, and every threshold drops to 0 */
+                for (i = 0; i < ng; ++i) thr_next[i] = 0.0;
             if (best_j <= N_INTERIOR + 1) {
                 for (i = 0; i < ng; ++i) {
                     const int jj = best_j;

@@ -7,9 +7,13 @@
  *
  * Integration: Dormand-Prince 5(4) with adaptive steps (mixed rtol/atol error norm, FSAL), its
  * 4th-order continuous extension as dense output, guards located on the dense output (sign change
- * from < 0 to >= 0, bracketed and refined to |dt| <= event_tol; the step is also sampled at interior
- * points so a guard that crosses and re-crosses within one step is not missed), samples written at a
- * fixed output interval and at every event (the pre-event and post-event states).
+ * from < 0 to >= 0, bracketed and refined to |dt| <= event_tol; the step is also checked at five
+ * interior points theta = 1/5, 3/10, 11/20, 4/5, 8/9 so a guard that crosses and re-crosses within
+ * one step is not missed), samples written at a fixed output interval and at every event (the
+ * pre-event and post-event states). With a mode's flow_guards kernel, the guard values the stages
+ * give at their abscissae (theta = 1/5, 3/10, 4/5, 8/9), plus one dense-output check at 11/20, screen
+ * a step: only when one of them, or the step end, is >= 0 are the five interior values recomputed on
+ * the dense output (the crossing is always located on the dense output).
  *
  * Details of vg_hybrid.c that callers may rely on:
  * - Samples: t0 (after the mode's projection), every t0 + k dt_out strictly inside the run (dense
@@ -59,8 +63,14 @@ typedef struct {
     int n_guards;
     const vg_guard *guard_table;
     vg_kernel project;   /* optional: y_out = projection of y onto the mode's manifold, applied after
-                            every accepted step and after entering the mode (NULL = none) */
+                            every accepted step and after entering the mode (NULL = none); the
+                            next step starts from the flow at the projected state, re-evaluated
+                            when the projection moved the state by more than 1e-3 error tolerances */
     vg_kernel observe;   /* out[n_obs] = observables recorded with every sample */
+    vg_kernel flow_guards; /* optional: out[ny + n_guards] = (dy/dt, guard values) in one call, the
+                              same values as flow and guards (NULL = call them one by one). With it,
+                              the stages of every step give the guards at their abscissae for free
+                              and screen the interior guard checks (see vg_hybrid.c) */
 } vg_mode;
 
 typedef struct {

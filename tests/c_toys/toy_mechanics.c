@@ -16,7 +16,7 @@ static void osc_obs(const double *y, const double *p, double *o)
 {
     o[0] = 0.5 * (y[1] * y[1] + p[0] * p[0] * y[0] * y[0]);
 }
-static const vg_mode osc_modes[] = {{"free", osc_flow, NULL, 0, NULL, NULL, osc_obs}};
+static const vg_mode osc_modes[] = {{"free", osc_flow, NULL, 0, NULL, NULL, osc_obs, NULL}};
 static const vg_system osc_sys = {2, 1, 1, osc_modes};
 int toy_osc_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {
@@ -44,11 +44,24 @@ static void ball_obs(const double *y, const double *p, double *o)
     o[0] = 0.5 * y[1] * y[1] + p[0] * y[0];
 }
 static const vg_guard ball_gt[] = {{0, ball_reset}};
-static const vg_mode ball_modes[] = {{"flight", ball_flow, ball_guards, 1, ball_gt, NULL, ball_obs}};
+static const vg_mode ball_modes[] = {{"flight", ball_flow, ball_guards, 1, ball_gt, NULL, ball_obs, NULL}};
 static const vg_system ball_sys = {2, 1, 1, ball_modes};
 int toy_ball_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {
     return vg_hybrid_run(&ball_sys, t0, y0, mode0, p, opt, out);
+}
+static void ball_flow_guards(const double *y, const double *p, double *o)
+{
+    ball_flow(y, p, o);
+    ball_guards(y, p, o + 2);
+}
+static const vg_mode ball_fused_modes[] = {
+    {"flight", ball_flow, ball_guards, 1, ball_gt, NULL, ball_obs, ball_flow_guards}};
+static const vg_system ball_fused_sys = {2, 1, 1, ball_fused_modes};
+int toy_ball_fused_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt,
+                       vg_output *out)
+{
+    return vg_hybrid_run(&ball_fused_sys, t0, y0, mode0, p, opt, out);
 }
 
 /* ---- one-sided spring-damper wall: y = (x, v), p = (m, k, c, F); x > 0 is compression.
@@ -86,8 +99,8 @@ static void wall_contact_obs(const double *y, const double *p, double *o)
 static const vg_guard wall_free_gt[] = {{1, NULL}};
 static const vg_guard wall_contact_gt[] = {{0, NULL}};
 static const vg_mode wall_modes[] = {
-    {"free", wall_free_flow, wall_free_guards, 1, wall_free_gt, NULL, wall_free_obs},
-    {"contact", wall_contact_flow, wall_contact_guards, 1, wall_contact_gt, NULL, wall_contact_obs},
+    {"free", wall_free_flow, wall_free_guards, 1, wall_free_gt, NULL, wall_free_obs, NULL},
+    {"contact", wall_contact_flow, wall_contact_guards, 1, wall_contact_gt, NULL, wall_contact_obs, NULL},
 };
 static const vg_system wall_sys = {2, 1, 2, wall_modes};
 int toy_wall_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
@@ -110,7 +123,7 @@ static void slide_obs(const double *y, const double *p, double *o)
     o[0] = p[1] * y[1] * y[1];  /* dissipated power */
 }
 static const vg_guard slide_gt[] = {{VG_TERMINAL_DRY, NULL}};
-static const vg_mode slide_modes[] = {{"slide", slide_flow, slide_guards, 1, slide_gt, NULL, slide_obs}};
+static const vg_mode slide_modes[] = {{"slide", slide_flow, slide_guards, 1, slide_gt, NULL, slide_obs, NULL}};
 static const vg_system slide_sys = {2, 1, 1, slide_modes};
 int toy_slide_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {
@@ -143,7 +156,7 @@ static void circle_obs(const double *y, const double *p, double *o)
 }
 static const vg_guard circle_gt[] = {{0, NULL}};
 static const vg_mode circle_modes[] = {
-    {"circle", circle_flow, circle_guards, 1, circle_gt, circle_project, circle_obs}};
+    {"circle", circle_flow, circle_guards, 1, circle_gt, circle_project, circle_obs, NULL}};
 static const vg_system circle_sys = {2, 1, 1, circle_modes};
 int toy_circle_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {

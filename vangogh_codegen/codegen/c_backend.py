@@ -8,6 +8,7 @@ the Python loader checks inputs at no cost.
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -30,6 +31,21 @@ class KernelPrinter(C99CodePrinter):
         name = self._symbol_map.get(expr)
         return name if name is not None else super()._print_Symbol(expr)
 
+    # Min/Max as the template's inline vg_min/vg_max (a compare and a select) instead of libm's
+    # fmin/fmax, which are real calls that cost as much as a sin (the controllers' saturations
+    # put a dozen in one flow evaluation).
+    def _print_Min(self, expr: sp.Min) -> str:
+        return self._nested("vg_min", expr.args)
+
+    def _print_Max(self, expr: sp.Max) -> str:
+        return self._nested("vg_max", expr.args)
+
+    def _nested(self, fn: str, args) -> str:
+        out = self._print(args[0])
+        for a in args[1:]:
+            out = f"{fn}({out}, {self._print(a)})"
+        return out
+
 
 @dataclass(frozen=True)
 class CKernelView:
@@ -44,8 +60,50 @@ class CKernelView:
     outputs: tuple[str, ...]
 
 
+def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.Symbol, sp.Expr]]]:
+    """Name every sin and cos of a symbol or of a sum of symbols (the absolute link angles
+    q1 + q2 + ...): those atoms become symbols ``s_q1``, ``c_q1_q2``..., defined by a prelude that calls
+    sincos once per joint angle and builds the sums with the angle-sum identities (libm's sincos is a
+    third of a flow evaluation; one per link angle would be twice as many calls on two links). The
+    substitution only renames atoms, so CSE runs on smaller expressions; the results differ from
+    sin(q1 + q2) by a few ulp. Returns the rewritten outputs and the prelude, in dependency order."""
+    prelude: dict[sp.Symbol, sp.Expr] = {}
+
+    def angles(arg: sp.Expr) -> tuple[sp.Symbol, ...] | None:
+        if arg.is_Symbol:
+            return (arg,)
+        if isinstance(arg, sp.Add) and all(t.is_Symbol for t in arg.args):
+            return tuple(sorted(arg.args, key=str))
+        return None
+
+    def name(kind: str, qs: tuple[sp.Symbol, ...]) -> sp.Symbol:
+        sym = sp.Symbol(f"{kind}_{'_'.join(map(str, qs))}", real=True)
+        if sym not in prelude:
+            if len(qs) == 1:
+                prelude[sym] = (sp.sin if kind == "s" else sp.cos)(qs[0])
+            else:
+                sa, ca, sb, cb = name("s", qs[:1]), name("c", qs[:1]), name("s", qs[1:]), name("c", qs[1:])
+                prelude[sym] = sa * cb + ca * sb if kind == "s" else ca * cb - sa * sb
+        return sym
+
+    def rename(expr: sp.Expr) -> sp.Expr:
+        subs = {}
+        for f in sorted(expr.atoms(sp.sin, sp.cos), key=sp.default_sort_key):
+            qs = angles(f.args[0])
+            if qs is not None:
+                subs[f] = name("s" if isinstance(f, sp.sin) else "c", qs)
+        with sp.evaluate(False):  # only atoms change: rebuilding must not re-simplify (Min/Max would)
+            return expr.xreplace(subs)
+
+    renamed = [rename(e) for e in outputs]
+    # dependency order, canonical: single angles, then sums of two, three... angles
+    order = sorted(prelude, key=lambda sym: (str(sym).count("_"), str(sym)))
+    return renamed, [(sym, prelude[sym]) for sym in order]
+
+
 def view(kernel: Kernel) -> CKernelView:
-    ck = cse_kernel(kernel)
+    renamed, prelude = trig_prelude(list(kernel.output))
+    ck = cse_kernel(dataclasses.replace(kernel, output=sp.Matrix(*kernel.shape, renamed)))
     symbol_map = {s: f"{a.name}[{i}]" for a in kernel.inputs for i, s in enumerate(a.symbols)}
     printer = KernelPrinter(symbol_map)
     return CKernelView(
@@ -54,7 +112,7 @@ def view(kernel: Kernel) -> CKernelView:
         args=tuple((a.name, len(a.symbols), a.doc, tuple(str(s) for s in a.symbols)) for a in kernel.inputs),
         out_len=kernel.size,
         out_shape=kernel.shape,
-        temporaries=tuple((str(t), printer.doprint(e)) for t, e in ck.temporaries),
+        temporaries=tuple((str(t), printer.doprint(e)) for t, e in (*prelude, *ck.temporaries)),
         outputs=tuple(printer.doprint(e) for e in ck.outputs),
     )
 

@@ -40,6 +40,7 @@ def _painting_system(model: str) -> dict:
             name=m.name,
             flow=f"{pre}_flow_{m.name}",
             guard_fn=f"{pre}_guards_{m.name}",
+            flow_guards=f"{pre}_flow_guards_{m.name}",
             observe=f"{pre}_observe_{m.name}",
             project=f"{pre}_project_{m.name}" if m.project is not None else None,
             guards=[dict(target=target(g.target), reset=f"{pre}_reset_{g.reset}" if g.reset else None, doc=g.doc)

@@ -302,8 +302,9 @@ class SimSettings:
 
     t_max: float = 20.0
     """End time (s); the run ends earlier when the brush is dry."""
-    rtol: float = 1e-8
-    """Relative tolerance of the integrator (1)."""
+    rtol: float = 1e-7
+    """Relative tolerance of the integrator (1). At 1e-7 every preset's outputs table agrees with a run
+    at 1e-8 to 5e-5 and its events to 5e-7 s, with a third fewer steps (docs/MODEL.md, Numerics)."""
     atol: float = 1e-12
     """Absolute tolerance of the integrator (state units)."""
     dt_out: float = 1e-3

@@ -118,7 +118,7 @@ def arm_kernels(model: str, links: int) -> list[Kernel]:
 
 
 def painting_kernels(model: str) -> list[Kernel]:
-    """Per mode: flow, guards, observe (and project); plus the resets."""
+    """Per mode: flow, guards, both fused (flow_guards), observe (and project); plus the resets."""
     pm = painting(model)
     pre = f"{arm_prefix(model, 2)}_painting"
     args = (
@@ -129,7 +129,12 @@ def painting_kernels(model: str) -> list[Kernel]:
     for mode in pm.modes:
         out.append(Kernel(f"{pre}_flow_{mode.name}", args, mode.flow, f"dy/dt in mode {mode.name}"))
         gdoc = "; ".join(f"[{i}] {g.doc}" for i, g in enumerate(mode.guards))
-        out.append(Kernel(f"{pre}_guards_{mode.name}", args, sp.Matrix([g.expr for g in mode.guards]), gdoc))
+        guards = sp.Matrix([g.expr for g in mode.guards])
+        out.append(Kernel(f"{pre}_guards_{mode.name}", args, guards, gdoc))
+        # the integrator's stage kernel: one CSE over both, so the guards (in mode hard the contact
+        # force, which the flow computes anyway) come almost free with every stage
+        out.append(Kernel(f"{pre}_flow_guards_{mode.name}", args, mode.flow.col_join(guards),
+                          f"(dy/dt, guards) in mode {mode.name}: flow_{mode.name} then guards_{mode.name}"))
         out.append(Kernel(f"{pre}_observe_{mode.name}", args, mode.observe, f"observables in mode {mode.name}"))
         if mode.project is not None:
             out.append(Kernel(f"{pre}_project_{mode.name}", args, mode.project, f"projection onto mode {mode.name}"))

@@ -14,6 +14,7 @@
 #include <float.h>
 #include <math.h>
 #include <stddef.h>
+#include <stdint.h>
 #include <string.h>
 
 #define N_INTERIOR 5                /* interior guard checks per step, at THETA[] */
@@ -68,11 +69,17 @@ typedef struct {
     double r1[VG_MAX_NY], r2[VG_MAX_NY], r3[VG_MAX_NY], r4[VG_MAX_NY], r5[VG_MAX_NY];
 } vg_dense;
 
-/* All of v finite? Branch-free (one compare per value, OR-ed): this runs on every stage. */
+/* All of v finite? Branch-free on the bits (exponent all ones = Inf or NaN): this runs on every stage. */
 static int finite_vec(const double *v, int n)
 {
-    int i, bad = 0;
-    for (i = 0; i < n; ++i) bad |= !(fabs(v[i]) <= DBL_MAX);
+    const uint64_t exp_mask = UINT64_C(0x7ff0000000000000);
+    uint64_t bad = 0;
+    int i;
+    for (i = 0; i < n; ++i) {
+        uint64_t bits;
+        memcpy(&bits, &v[i], sizeof bits);
+        bad |= ((bits & exp_mask) == exp_mask);
+    }
     return !bad;
 }
 
@@ -100,6 +107,16 @@ static int call_stage(vg_ctx *c, const vg_mode *m, const double *y, double *f)
     c->out->n_flow_evals++;
     m->flow_guards(y, c->p, f);
     return finite_vec(f, c->ny + m->n_guards);
+}
+
+/* call_stage without the finiteness test (the stepper tests a whole trial step at once) */
+static void stage(vg_ctx *c, const vg_mode *m, const double *y, double *f)
+{
+    c->out->n_flow_evals++;
+    if (m->flow_guards)
+        m->flow_guards(y, c->p, f);
+    else
+        m->flow(y, c->p, f);
 }
 
 /* A stage that also needs the guards: g[] = guards at y (free with a flow_guards kernel). */
@@ -524,30 +541,37 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             hh = opt->t_max - t;
             last = 1;
         }
+        /* the stages, unchecked: their finiteness is tested once, below */
         for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * C_A21 * f[i];
-        ok = call_stage(&c, m, yt, k2);
-        if (ok) {
-            for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A31 * f[i] + C_A32 * k2[i]);
-            ok = call_stage(&c, m, yt, k3);
+        stage(&c, m, yt, k2);
+        for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A31 * f[i] + C_A32 * k2[i]);
+        stage(&c, m, yt, k3);
+        for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A41 * f[i] + C_A42 * k2[i] + C_A43 * k3[i]);
+        stage(&c, m, yt, k4);
+        for (i = 0; i < ny; ++i)
+            yt[i] = y[i] + hh * (C_A51 * f[i] + C_A52 * k2[i] + C_A53 * k3[i] + C_A54 * k4[i]);
+        stage(&c, m, yt, k5);
+        for (i = 0; i < ny; ++i)
+            yt[i] = y[i] + hh * (C_A61 * f[i] + C_A62 * k2[i] + C_A63 * k3[i] + C_A64 * k4[i] + C_A65 * k5[i]);
+        stage(&c, m, yt, k6);
+        for (i = 0; i < ny; ++i)
+            ynew[i] = y[i] + hh * (C_A71 * f[i] + C_A73 * k3[i] + C_A74 * k4[i] + C_A75 * k5[i] + C_A76 * k6[i]);
+        stage(&c, m, ynew, k7);
+        err = 0.0;
+        for (i = 0; i < ny; ++i) {
+            const double sk = opt->atol + opt->rtol * max2(fabs(y[i]), fabs(ynew[i]));
+            const double e =
+                hh * (C_E1 * f[i] + C_E3 * k3[i] + C_E4 * k4[i] + C_E5 * k5[i] + C_E6 * k6[i] + C_E7 * k7[i]);
+            err += (e / sk) * (e / sk);
         }
-        if (ok) {
-            for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A41 * f[i] + C_A42 * k2[i] + C_A43 * k3[i]);
-            ok = call_stage(&c, m, yt, k4);
-        }
-        if (ok) {
-            for (i = 0; i < ny; ++i)
-                yt[i] = y[i] + hh * (C_A51 * f[i] + C_A52 * k2[i] + C_A53 * k3[i] + C_A54 * k4[i]);
-            ok = call_stage(&c, m, yt, k5);
-        }
-        if (ok) {
-            for (i = 0; i < ny; ++i)
-                yt[i] = y[i] + hh * (C_A61 * f[i] + C_A62 * k2[i] + C_A63 * k3[i] + C_A64 * k4[i] + C_A65 * k5[i]);
-            ok = call_stage(&c, m, yt, k6);
-        }
-        if (ok) {
-            for (i = 0; i < ny; ++i)
-                ynew[i] = y[i] + hh * (C_A71 * f[i] + C_A73 * k3[i] + C_A74 * k4[i] + C_A75 * k5[i] + C_A76 * k6[i]);
-            ok = finite_vec(ynew, ny) && call_stage(&c, m, ynew, k7);
+        err = sqrt(err / ny);
+        /* every component of the error estimate weighs f and k3..k7 (nonzero weights; Inf and NaN
+         * propagate), so it is finite exactly when they are; k2 (weight 0) and the stages' guard
+         * values are tested directly */
+        ok = isfinite(err) && finite_vec(k2, ny);
+        if (ok && m->flow_guards) {
+            ok = finite_vec(k2 + ny, ng) && finite_vec(k3 + ny, ng) && finite_vec(k4 + ny, ng) &&
+                 finite_vec(k5 + ny, ng) && finite_vec(k7 + ny, ng);
         }
         if (!ok) {
             /* NaN/Inf somewhere in the trial step: shrink it; persistent -> nonfinite */
@@ -558,19 +582,11 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
                 return finish(&c, VG_ERR_NONFINITE, t, y, mode);
             continue;
         }
-        err = 0.0;
-        for (i = 0; i < ny; ++i) {
-            const double sk = opt->atol + opt->rtol * max2(fabs(y[i]), fabs(ynew[i]));
-            const double e =
-                hh * (C_E1 * f[i] + C_E3 * k3[i] + C_E4 * k4[i] + C_E5 * k5[i] + C_E6 * k6[i] + C_E7 * k7[i]);
-            err += (e / sk) * (e / sk);
-        }
-        err = sqrt(err / ny);
         nf_rejects = 0;
         if (!(err <= 1.0)) {
             out->n_rejected++;
             rejected_last = 1;
-            fac = isfinite(err) ? SAFETY * pow(err, -0.2) : FAC_MIN;
+            fac = SAFETY * pow(err, -0.2);
             if (fac < FAC_MIN) fac = FAC_MIN;
             if (fac > 1.0) fac = 1.0;
             h = hh * fac;
@@ -601,13 +617,12 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             /* the flow (and guards) at the projected end, unless the projection moved it by less
              * than PROJECT_REEVAL of the error tolerance (the usual case: the flow keeps the state on
              * the manifold to far below the tolerance, so k7 is as good as a new evaluation) */
-            double moved = 0.0;
+            int moved = 0;
             memcpy(yt, ynew, (size_t)ny * sizeof(double));
             if (!call_project(&c, m, ynew, ynew)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
             for (i = 0; i < ny; ++i)
-                moved = max2(moved, fabs(ynew[i] - yt[i]) / (opt->atol + opt->rtol * fabs(ynew[i])));
-            if (moved > PROJECT_REEVAL && !call_stage(&c, m, ynew, k7))
-                return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+                moved |= fabs(ynew[i] - yt[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i]));
+            if (moved && !call_stage(&c, m, ynew, k7)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
         }
 
         /* guards: step end and interior points of the (unprojected) dense output */

@@ -60,6 +60,33 @@ class CKernelView:
     outputs: tuple[str, ...]
 
 
+def _substitute(expr: sp.Expr, subs: dict) -> sp.Expr:
+    """``expr.xreplace(subs)``, except that Min and Max are rebuilt unevaluated: only atoms change, and
+    re-evaluating a Min/Max tries to simplify its arguments against each other (minutes on the
+    controllers' nested saturations). Everything else is rebuilt normally (canonical, so CSE sees the
+    same products as before)."""
+    done: dict = {}
+
+    def go(e):
+        if e in subs:
+            return subs[e]
+        if not e.args:
+            return e
+        if e in done:
+            return done[e]
+        args = tuple(go(a) for a in e.args)
+        if args == e.args:
+            new = e
+        elif isinstance(e, (sp.Min, sp.Max)):
+            new = e.func(*args, evaluate=False)
+        else:
+            new = e.func(*args)
+        done[e] = new
+        return new
+
+    return go(expr)
+
+
 def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.Symbol, sp.Expr]]]:
     """Name every sin and cos of a symbol or of a sum of symbols (the absolute link angles
     q1 + q2 + ...): those atoms become symbols ``s_q1``, ``c_q1_q2``..., defined by a prelude that calls
@@ -92,8 +119,7 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
             qs = angles(f.args[0])
             if qs is not None:
                 subs[f] = name("s" if isinstance(f, sp.sin) else "c", qs)
-        with sp.evaluate(False):  # only atoms change: rebuilding must not re-simplify (Min/Max would)
-            return expr.xreplace(subs)
+        return _substitute(expr, subs)
 
     renamed = [rename(e) for e in outputs]
     # dependency order, canonical: single angles, then sums of two, three... angles

@@ -342,10 +342,11 @@ static int locate(vg_ctx *c, const vg_mode *m, const vg_dense *d, int gi, double
 }
 
 /* Write the grid samples t0 + k dt_out that lie in (d->t, limit) (limit included when `inclusive`)
- * and below t_max (t_max itself gets the final sample). *at_end is set when a sample fell exactly on
- * tend, the step end, whose state yend is used as is. Returns 0, VG_ERR_CAPACITY or VG_ERR_NONFINITE. */
+ * and below t_max (t_max itself gets the final sample), projected when `project`. *at_end is set when
+ * a sample fell exactly on tend, the step end, whose state yend is used as is. Returns 0,
+ * VG_ERR_CAPACITY or VG_ERR_NONFINITE. */
 static int emit_grid(vg_ctx *c, const vg_mode *m, int mode, const vg_dense *d, double tend,
-                     const double *yend, double limit, int inclusive, int *at_end)
+                     const double *yend, double limit, int inclusive, int project, int *at_end)
 {
     const double stop = c->opt->t_max - 1e-9 * c->opt->dt_out;
     double ys[VG_MAX_NY];
@@ -360,7 +361,7 @@ static int emit_grid(vg_ctx *c, const vg_mode *m, int mode, const vg_dense *d, d
             if (rc == 0) *at_end = 1;
         } else {
             dense_eval(d, c->ny, tk, ys);
-            if (!call_project(c, m, ys, ys)) return VG_ERR_NONFINITE;
+            if (project && !call_project(c, m, ys, ys)) return VG_ERR_NONFINITE;
             rc = record_sample(c, tk, ys, mode);
         }
         if (rc != 0) return rc;
@@ -500,7 +501,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
         const vg_mode *m = &sys->modes[mode];
         const int ng = m->n_guards;
         double hh, err, fac, hnext, tnew, tj[N_INTERIOR + 2];
-        int last = 0, ok, best_j, best_i;
+        int last = 0, ok, best_j, best_i, project_samples = m->project != NULL;
         double best_t;
 
         if (entering) {
@@ -614,15 +615,17 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             d.r5[i] = hh * (C_D1 * f[i] + C_D3 * k3[i] + C_D4 * k4[i] + C_D5 * k5[i] + C_D6 * k6[i] + C_D7 * k7[i]);
         }
         if (m->project) {
-            /* the flow (and guards) at the projected end, unless the projection moved it by less
-             * than PROJECT_REEVAL of the error tolerance (the usual case: the flow keeps the state on
-             * the manifold to far below the tolerance, so k7 is as good as a new evaluation) */
+            /* the flow (and guards) at the projected end, and projected samples, unless the projection
+             * moved the end by less than PROJECT_REEVAL of the error tolerance: the flow then keeps
+             * the state on the manifold (the usual case, a constrained flow), k7 is as good as a new
+             * evaluation and the dense output stays within the integration error of the manifold */
             int moved = 0;
             memcpy(yt, ynew, (size_t)ny * sizeof(double));
             if (!call_project(&c, m, ynew, ynew)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
             for (i = 0; i < ny; ++i)
                 moved |= fabs(ynew[i] - yt[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i]));
             if (moved && !call_stage(&c, m, ynew, k7)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            project_samples = moved;
         }
 
         /* guards: step end and interior points of the (unprojected) dense output */
@@ -700,7 +703,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             int at_end;
             const double te = best_t;
             double ye[VG_MAX_NY];
-            rc = emit_grid(&c, m, mode, &d, tnew, ynew, te, 0, &at_end);
+            rc = emit_grid(&c, m, mode, &d, tnew, ynew, te, 0, project_samples, &at_end);
             if (rc != 0) {
                 set_end(&c, t, y, mode);
                 return rc;
@@ -724,7 +727,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
 
         {
             int at_end;
-            rc = emit_grid(&c, m, mode, &d, tnew, ynew, tnew, 1, &at_end);
+            rc = emit_grid(&c, m, mode, &d, tnew, ynew, tnew, 1, project_samples, &at_end);
             if (rc != 0) {
                 set_end(&c, t, y, mode);
                 return rc;

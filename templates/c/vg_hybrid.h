@@ -17,7 +17,9 @@
  *
  * Details of vg_hybrid.c that callers may rely on:
  * - Samples: t0 (after the mode's projection), every t0 + k dt_out strictly inside the run (dense
- *   output, projected in a mode with `project`), the pre-event and post-event state of every
+ *   output; in a mode with `project`, projected unless the step's own projection moved its end by
+ *   less than 1e-3 error tolerances: the flow then keeps the state on the manifold, and the dense
+ *   output is within the integration error of it), the pre-event and post-event state of every
  *   transition, and the final state (t_max exactly for VG_OK_TMAX; the last good state for
  *   VG_ERR_STEP / VG_ERR_NONFINITE). A sample equal to the one just written is not repeated: in a
  *   zero-time chain the post-event sample of one transition is the pre-event sample of the next, and
@@ -65,7 +67,8 @@ typedef struct {
     vg_kernel project;   /* optional: y_out = projection of y onto the mode's manifold, applied after
                             every accepted step and after entering the mode (NULL = none); the
                             next step starts from the flow at the projected state, re-evaluated
-                            when the projection moved the state by more than 1e-3 error tolerances */
+                            when the projection moved the state by more than 1e-3 error tolerances
+                            (see Samples) */
     vg_kernel observe;   /* out[n_obs] = observables recorded with every sample */
     vg_kernel flow_guards; /* optional: out[ny + n_guards] = (dy/dt, guard values) in one call, the
                               same values as flow and guards (NULL = call them one by one). With it,

@@ -21,7 +21,9 @@ from pathlib import Path
 from ..paths import cache_dir
 from .errors import BuildError
 
-CFLAGS = ("-std=c99", "-O2", "-fPIC", "-Wall", "-Wextra", "-Werror", "-pedantic")
+# -O3 rather than -O2: it vectorises the integrator's stage loops (7 % of an s6 stroke); the kernels
+# and results are the same (no fast-math: IEEE semantics, no reassociation, no FMA contraction)
+CFLAGS = ("-std=c99", "-O3", "-fPIC", "-Wall", "-Wextra", "-Werror", "-pedantic")
 SUFFIX = ".dylib" if sys.platform == "darwin" else ".so"
 
 

@@ -272,7 +272,7 @@ class SimulationResult:
         names = getattr(getattr(self.series, "dtype", None), "names", None)
         if names is None:
             raise ValueError("series must be a NumPy structured array (see SERIES_DTYPE)")
-        missing = [f for f in SERIES_FIELDS if f not in names]
+        missing = [] if names == SERIES_FIELDS else [f for f in SERIES_FIELDS if f not in names]
         if missing:
             raise ValueError(f"series lacks the fields {missing} (see SERIES_FIELDS)")
         if "\n" in self.message:

@@ -147,10 +147,10 @@ class OutputBuffers:
             self.y = np.empty((cap, ny))
             self.obs = np.empty((cap, max(n_obs, 1)))
             self.mode = np.empty(cap, dtype=np.intc)
-        self.ev_t = np.zeros(max(cap_events, 1))
-        self.ev_from = np.zeros(max(cap_events, 1), dtype=np.intc)
-        self.ev_to = np.zeros(max(cap_events, 1), dtype=np.intc)
-        self.ev_guard = np.zeros(max(cap_events, 1), dtype=np.intc)
+        self.ev_t = np.empty(max(cap_events, 1))  # (like the samples: only what the run reports is read)
+        self.ev_from = np.empty(max(cap_events, 1), dtype=np.intc)
+        self.ev_to = np.empty(max(cap_events, 1), dtype=np.intc)
+        self.ev_guard = np.empty(max(cap_events, 1), dtype=np.intc)
         out = VgOutput()
         out.cap_samples = cap_samples
         out.cap_events = cap_events
@@ -189,7 +189,7 @@ class HybridRun:
     t: np.ndarray  # (n,)
     y: np.ndarray  # (n, ny)
     obs: np.ndarray  # (n, n_obs)
-    mode: np.ndarray  # (n,)
+    mode: np.ndarray  # (n,) int (a float view of rows when the run wrote rows and copy=False)
     events: HybridEvents
     final_mode: int
     t_end: float
@@ -250,7 +250,8 @@ def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
         y=cp(buf.y[:n]),
         obs=cp(buf.obs[:n, : buf.n_obs]),
         rows=None if buf.rows is None else cp(buf.rows[:n]),
-        mode=buf.mode[:n].astype(int),
+        # with rows the mode column is a float view of them (no per-sample conversion)
+        mode=buf.mode[:n] if buf.rows is not None and not copy else buf.mode[:n].astype(int),
         events=HybridEvents(
             ev_t=buf.ev_t[:ne].copy(),
             ev_from=buf.ev_from[:ne].astype(int),
@@ -259,7 +260,7 @@ def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
         ),
         final_mode=int(out.final_mode),
         t_end=float(out.t_end),
-        y_end=np.array(out.y_end[: buf.ny], dtype=float),
+        y_end=np.ctypeslib.as_array(out.y_end)[: buf.ny].copy(),
         n_steps=int(out.n_steps),
         n_rejected=int(out.n_rejected),
         n_flow_evals=int(out.n_flow_evals),

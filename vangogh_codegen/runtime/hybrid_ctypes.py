@@ -125,6 +125,11 @@ def make_options(options: dict) -> VgOptions:
     return opt
 
 
+def _ptr(a: np.ndarray, ptype):
+    """A ctypes pointer to ``a``'s data (what ``a.ctypes.data_as`` gives, at a fraction of its cost)."""
+    return ctypes.cast(a.__array_interface__["data"][0], ptype)
+
+
 class OutputBuffers:
     """A ``VgOutput`` (``.out``) and the NumPy arrays behind its pointers, kept alive together."""
 
@@ -155,16 +160,16 @@ class OutputBuffers:
         out.cap_samples = cap_samples
         out.cap_events = cap_events
         if rows:
-            out.rows = self.rows.ctypes.data_as(_dp)
+            out.rows = _ptr(self.rows, _dp)
         else:
-            out.t = self.t.ctypes.data_as(_dp)
-            out.y = self.y.ctypes.data_as(_dp)
-            out.obs = self.obs.ctypes.data_as(_dp)
-            out.mode = self.mode.ctypes.data_as(_ip)
-        out.ev_t = self.ev_t.ctypes.data_as(_dp)
-        out.ev_from = self.ev_from.ctypes.data_as(_ip)
-        out.ev_to = self.ev_to.ctypes.data_as(_ip)
-        out.ev_guard = self.ev_guard.ctypes.data_as(_ip)
+            out.t = _ptr(self.t, _dp)
+            out.y = _ptr(self.y, _dp)
+            out.obs = _ptr(self.obs, _dp)
+            out.mode = _ptr(self.mode, _ip)
+        out.ev_t = _ptr(self.ev_t, _dp)
+        out.ev_from = _ptr(self.ev_from, _ip)
+        out.ev_to = _ptr(self.ev_to, _ip)
+        out.ev_guard = _ptr(self.ev_guard, _ip)
         self.out = out
 
 
@@ -289,9 +294,9 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
     buf = allocate_output(ny, n_obs, cap_samples, cap_events, rows)
     status = fn(
         float(t0),
-        y0.ctypes.data_as(_dp),
+        _ptr(y0, _dp),
         int(mode0),
-        p_arr.ctypes.data_as(_dp),
+        _ptr(p_arr, _dp),
         ctypes.byref(opt),
         ctypes.byref(buf.out),
     )

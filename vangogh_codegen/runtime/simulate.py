@@ -83,7 +83,7 @@ def _result(scenario, sysm: dict, P: np.ndarray, raw, wall: float) -> Simulation
     for t, a, b, g in zip(raw.ev_t, raw.ev_from, raw.ev_to, raw.ev_guard):
         events.append(Event(phase=name_of(b), t=float(t), from_phase=name_of(a), guard=int(g)))
     status, message = _status(raw, events, scenario)
-    params = dict(zip(sysm["parameters"], map(float, P)))
+    params = dict(zip(sysm["parameters"], P.tolist()))
     return SimulationResult(
         series=series, events=events, status=status, message=message, V_max=float(P[9]),
         scenario_name=getattr(scenario, "name", ""), params=params,

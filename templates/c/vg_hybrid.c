@@ -98,16 +98,7 @@ static int call_guards(vg_ctx *c, const vg_mode *m, const double *y, double *g)
 }
 
 /* A Runge-Kutta stage: f[0..ny) = flow, and with a flow_guards kernel f[ny..ny+n_guards) = guards
- * (f must hold VG_MAX_NY + VG_MAX_GUARDS values). */
-static int call_stage(vg_ctx *c, const vg_mode *m, const double *y, double *f)
-{
-    if (!m->flow_guards) return call_flow(c, m, y, f);
-    c->out->n_flow_evals++;
-    m->flow_guards(y, c->p, f);
-    return finite_vec(f, c->ny + m->n_guards);
-}
-
-/* call_stage without the finiteness test (the stepper tests a whole trial step at once) */
+ * (f must hold VG_MAX_NY + VG_MAX_GUARDS values). Unchecked: the stepper tests a trial step at once. */
 static void stage(vg_ctx *c, const vg_mode *m, const double *y, double *f)
 {
     c->out->n_flow_evals++;
@@ -115,6 +106,13 @@ static void stage(vg_ctx *c, const vg_mode *m, const double *y, double *f)
         m->flow_guards(y, c->p, f);
     else
         m->flow(y, c->p, f);
+}
+
+/* stage() and its finiteness test */
+static int call_stage(vg_ctx *c, const vg_mode *m, const double *y, double *f)
+{
+    stage(c, m, y, f);
+    return finite_vec(f, c->ny + (m->flow_guards ? m->n_guards : 0));
 }
 
 /* A stage that also needs the guards: g[] = guards at y (free with a flow_guards kernel). */

@@ -31,6 +31,8 @@
  * to cover the gap); the located crossing always comes from the dense output. */
 static const double THETA[N_INTERIOR] = {1.0 / 5.0, 3.0 / 10.0, 11.0 / 20.0, 4.0 / 5.0, 8.0 / 9.0};
 #define SCREEN_DENSE 3              /* index into gs[] of THETA[2] = 11/20 */
+#define FAR_MARGIN 4.0              /* a guard whose largest screened value hi and spread hi - lo give
+                                       hi + FAR_MARGIN (hi - lo) < 0 is too far from 0 to cross between */
 
 /* Dormand-Prince 5(4) tableau */
 static const double C_A21 = 1.0 / 5.0;
@@ -630,7 +632,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
         best_t = tnew;
         if (ng > 0) {
             const int screen = m->flow_guards != NULL;
-            int check = !screen;
+            int check = !screen, have_mid = 0;
             if (screen)
                 memcpy(gs[N_INTERIOR + 1], k7 + ny, (size_t)ng * sizeof(double));
             else if (!call_guards(&c, m, ynew, gs[N_INTERIOR + 1]))
@@ -639,23 +641,36 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             tj[N_INTERIOR + 1] = tnew;
             for (j = 1; j <= N_INTERIOR; ++j) tj[j] = t + hh * THETA[j - 1];
             if (screen) {
-                /* the stages' guard values at theta = 1/5, 3/10, 4/5, 8/9, one dense-output value at
-                 * 11/20, both ends: all < 0 means no crossing in this step */
+                /* the stages' guard values at theta = 1/5, 3/10, 4/5, 8/9 and both ends: all < 0, and
+                 * every guard far from 0 for its variation over them (FAR_MARGIN), means no crossing
+                 * in this step; all < 0 with a guard near 0 takes one dense-output value at 11/20 (the
+                 * gap between the stages) to decide */
                 const double *sg[4];
+                int near = 0;
                 sg[0] = k2 + ny;
                 sg[1] = k3 + ny;
                 sg[2] = k4 + ny;
                 sg[3] = k5 + ny;
-                dense_eval(&d, ny, tj[SCREEN_DENSE], yt);
-                if (!call_guards(&c, m, yt, gs[SCREEN_DENSE])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
-                for (i = 0; i < ng && !check; ++i) {
-                    check = gs[0][i] >= 0.0 || gs[SCREEN_DENSE][i] >= 0.0 || gs[N_INTERIOR + 1][i] >= 0.0;
-                    for (j = 0; j < 4 && !check; ++j) check = sg[j][i] >= 0.0;
+                for (i = 0; i < ng; ++i) {
+                    double lo = gs[0][i] < gs[N_INTERIOR + 1][i] ? gs[0][i] : gs[N_INTERIOR + 1][i];
+                    double hi = max2(gs[0][i], gs[N_INTERIOR + 1][i]);
+                    for (j = 0; j < 4; ++j) {
+                        if (sg[j][i] < lo) lo = sg[j][i];
+                        hi = max2(hi, sg[j][i]);
+                    }
+                    check |= hi >= 0.0;
+                    near |= hi + FAR_MARGIN * (hi - lo) >= 0.0;
+                }
+                if (!check && near) {
+                    dense_eval(&d, ny, tj[SCREEN_DENSE], yt);
+                    if (!call_guards(&c, m, yt, gs[SCREEN_DENSE])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+                    have_mid = 1;
+                    for (i = 0; i < ng; ++i) check |= gs[SCREEN_DENSE][i] >= 0.0;
                 }
             }
             if (check) {
                 for (j = 1; j <= N_INTERIOR; ++j) {
-                    if (screen && j == SCREEN_DENSE) continue;
+                    if (have_mid && j == SCREEN_DENSE) continue;
                     dense_eval(&d, ny, tj[j], yt);
                     if (!call_guards(&c, m, yt, gs[j])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
                 }

@@ -11,9 +11,10 @@
  * interior points theta = 1/5, 3/10, 11/20, 4/5, 8/9 so a guard that crosses and re-crosses within
  * one step is not missed), samples written at a fixed output interval and at every event (the
  * pre-event and post-event states). With a mode's flow_guards kernel, the guard values the stages
- * give at their abscissae (theta = 1/5, 3/10, 4/5, 8/9), plus one dense-output check at 11/20, screen
- * a step: only when one of them, or the step end, is >= 0 are the five interior values recomputed on
- * the dense output (the crossing is always located on the dense output).
+ * give at their abscissae (theta = 1/5, 3/10, 4/5, 8/9) and at both ends screen a step: all < 0 and
+ * each guard's largest value hi and spread s over them with hi + 4 s < 0 (too far from 0 to cross in
+ * between) -> no crossing; all < 0 otherwise -> one dense-output check at 11/20 decides; a value >= 0
+ * -> the five interior values are recomputed on the dense output (where a crossing is located).
  *
  * Details of vg_hybrid.c that callers may rely on:
  * - Samples: t0 (after the mode's projection), every t0 + k dt_out strictly inside the run (dense

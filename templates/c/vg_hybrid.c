@@ -556,12 +556,18 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
         for (i = 0; i < ny; ++i)
             ynew[i] = y[i] + hh * (C_A71 * f[i] + C_A73 * k3[i] + C_A74 * k4[i] + C_A75 * k5[i] + C_A76 * k6[i]);
         stage(&c, m, ynew, k7);
-        err = 0.0;
-        for (i = 0; i < ny; ++i) {
-            const double sk = opt->atol + opt->rtol * max2(fabs(y[i]), fabs(ynew[i]));
-            const double e =
-                hh * (C_E1 * f[i] + C_E3 * k3[i] + C_E4 * k4[i] + C_E5 * k5[i] + C_E6 * k6[i] + C_E7 * k7[i]);
-            err += (e / sk) * (e / sk);
+        {
+            /* two loops: the first (independent components, divisions) vectorises; the sum keeps
+             * its order */
+            double es[VG_MAX_NY];
+            for (i = 0; i < ny; ++i) {
+                const double sk = opt->atol + opt->rtol * max2(fabs(y[i]), fabs(ynew[i]));
+                const double e =
+                    hh * (C_E1 * f[i] + C_E3 * k3[i] + C_E4 * k4[i] + C_E5 * k5[i] + C_E6 * k6[i] + C_E7 * k7[i]);
+                es[i] = (e / sk) * (e / sk);
+            }
+            err = 0.0;
+            for (i = 0; i < ny; ++i) err += es[i];
         }
         err = sqrt(err / ny);
         /* every component of the error estimate weighs f and k3..k7 (nonzero weights; Inf and NaN

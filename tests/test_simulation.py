@@ -215,3 +215,45 @@ def test_invariants_hold_on_random_scenarios():
         for k, v in r.outputs.items():
             assert v is None or isinstance(v, bool) or np.isfinite(v), (k, overrides)
     assert {"dry", "t_max"} <= outcomes
+
+
+@pytest.mark.slow
+def test_guard_screening_changes_no_run():
+    """The stages' guard values screen the interior guard checks (templates/c/vg_hybrid.c). The same
+    generated C built with -DVG_CHECK_EVERY_STEP recomputes them on the dense output at every step:
+    on the presets and seeded random scenarios every run must come out bit for bit the same."""
+    import ctypes
+    import random
+
+    from vangogh_codegen.paths import generated_dir
+    from vangogh_codegen.runtime import hybrid_ctypes as hc
+    from vangogh_codegen.runtime.build import build_shared_library
+    from vangogh_codegen.runtime.library import c_library
+    from vangogh_codegen.runtime.simulate import painting_system
+    from vangogh_codegen.scenario import ScenarioError
+
+    sysm = painting_system("centre_of_mass")
+    name = f"{sysm['system']}_run"
+    unscreened = ctypes.CDLL(str(build_shared_library(
+        "vangogh_kernels_check_every_step", sorted((generated_dir() / "c").glob("*.c")),
+        extra_flags=("-DVG_CHECK_EVERY_STEP",))))
+    runs = [hc.bind(c_library(), name), hc.bind(unscreened, name)]
+    rng = random.Random(11)
+    scenarios = [Scenario.preset(n) for n in PRESETS]
+    while len(scenarios) < len(PRESETS) + 30:
+        overrides = {"canvas.eta": round(rng.uniform(0.1, 0.6), 3), "robot.tau1": round(rng.uniform(2, 5), 2),
+                     "brush.k2": round(rng.uniform(0.2, 0.8), 2), "robot.q1": round(rng.uniform(-100, -60), 1)}
+        try:
+            scenarios.append(Scenario.preset(rng.choice(PRESETS)).with_overrides(overrides))
+        except ScenarioError:
+            continue
+    options = dict(t_max=20.0, rtol=1e-7, atol=1e-12, dt_out=1e-3, event_tol=1e-12, max_steps=2_000_000)
+    for sc in scenarios:
+        if sc.model != "centre_of_mass":
+            continue
+        a, b = (hc.run(fn, 0.0, sc.initial_state(), 0, sc.hybrid_parameters(), options, len(sysm["state"]),
+                       len(sysm["observables"]), 30000, 1000) for fn in runs)
+        assert (a.status, a.n_steps, a.n_rejected, a.n_events) == (b.status, b.n_steps, b.n_rejected, b.n_events), sc.name
+        np.testing.assert_array_equal(a.ev_t, b.ev_t)
+        np.testing.assert_array_equal(a.ev_to, b.ev_to)
+        np.testing.assert_array_equal(a.y, b.y)

@@ -31,6 +31,13 @@
  * to cover the gap); the located crossing always comes from the dense output. */
 static const double THETA[N_INTERIOR] = {1.0 / 5.0, 3.0 / 10.0, 11.0 / 20.0, 4.0 / 5.0, 8.0 / 9.0};
 #define SCREEN_DENSE 3              /* index into gs[] of THETA[2] = 11/20 */
+/* Compiled with -DVG_CHECK_EVERY_STEP, every step recomputes its interior guard values on the dense
+ * output (no screening): slower, and it must give the same run bit for bit (a test checks it). */
+#ifdef VG_CHECK_EVERY_STEP
+#define CHECK_EVERY_STEP 1
+#else
+#define CHECK_EVERY_STEP 0
+#endif
 #define FAR_MARGIN 4.0              /* a guard whose largest screened value hi and spread hi - lo give
                                        hi + FAR_MARGIN (hi - lo) < 0 is too far from 0 to cross between */
 
@@ -638,7 +645,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
         best_t = tnew;
         if (ng > 0) {
             const int screen = m->flow_guards != NULL;
-            int check = !screen, have_mid = 0;
+            int check = !screen || CHECK_EVERY_STEP, have_mid = 0;
             if (screen)
                 memcpy(gs[N_INTERIOR + 1], k7 + ny, (size_t)ng * sizeof(double));
             else if (!call_guards(&c, m, ynew, gs[N_INTERIOR + 1]))

@@ -16,7 +16,8 @@ inflates every case alike; every figure is a median over rounds, with min and IQ
 3. the independent reference (benchmarks/reference/reference_sim.py) on the same presets, and the
    agreement of its outputs table (0.5 %) and event times (1e-6 s) with the runtime's;
 4. a lower bound: fixed-step RK4 in C over com2_forward_dynamics (tau = constant torques minus joint
-   damping, no contact model) at h = 1 ms for the simulated time of the s6 stroke;
+   damping, no contact model) at h = 1 ms for the simulated time of the s6 stroke; for context the
+   same RK4 over SymPy's own C printer output of the reference's textbook derivation (not judged);
 5. sweep throughput with 1 and 2 workers (``vangogh_codegen.sweep.run_sweep``, if importable).
 
 Targets are printed as PASS/MISS next to the measurements; nothing here asserts on a time.
@@ -196,6 +197,46 @@ def bench_library():
                                      ctypes.c_double, ctypes.c_long, dp]
     lib.vgb_rk4_free_arm.restype = ctypes.c_long
     return lib, path
+
+
+def sympy_fd_library(ref_mod):
+    """The lower bound as the issue estimated it (0.28 ms per simulated second): RK4 over SymPy's own
+    C printer output (cse + ccode) of ddq = M^-1 (tau - c - g) from the reference's textbook
+    derivation, not this project's emitter. Returns (lib, fd address) or raises."""
+    import tempfile
+
+    import sympy as sp
+
+    from vangogh_codegen.paths import generated_dir
+    from vangogh_codegen.runtime.build import build_shared_library
+
+    _, ex = ref_mod.arm_functions(MODEL)
+    q1, q2, dq1, dq2 = sp.symbols("q1 q2 dq1 dq2", real=True)
+    pars = sp.symbols("L1 L2 m1 m2 I1 I2 g0", positive=True)
+    tau1, tau2 = sp.symbols("tau1 tau2", real=True)
+    ddq = ex["M"].LUsolve(sp.Matrix([tau1, tau2]) - ex["c"] - ex["g"])
+    temps, outs = sp.cse(list(ddq))
+    lines = ["#include <math.h>",
+             "void vgb_sympy_fd(const double *q, const double *dq, const double *tau, const double *p, double *out)",
+             "{",
+             "    const double q1 = q[0], q2 = q[1], dq1 = dq[0], dq2 = dq[1], tau1 = tau[0], tau2 = tau[1];",
+             "    " + "; ".join(f"const double {s} = p[{i}]" for i, s in enumerate(pars)) + ";"]
+    lines += [f"    const double {t} = {sp.ccode(e)};" for t, e in temps]
+    lines += [f"    out[{i}] = {sp.ccode(e)};" for i, e in enumerate(outs)]
+    lines += ["    (void)dq1; (void)dq2;", "}", ""]
+    src_dir = Path(tempfile.mkdtemp(prefix="vangogh_bench_"))
+    src = src_dir / "vgb_sympy_fd.c"
+    src.write_text("\n".join(lines))
+    path = build_shared_library("vangogh_bench_sympy", [BENCH_C, generated_dir() / "c" / "vangogh_com2.c", src],
+                                extra_flags=("-Wno-error", "-w"))
+    lib = ctypes.CDLL(str(path))
+    dp = ctypes.POINTER(ctypes.c_double)
+    lib.vgb_rk4_free_arm_with.argtypes = [ctypes.c_void_p, dp, dp, ctypes.c_double, ctypes.c_double,
+                                          ctypes.c_double, ctypes.c_double, ctypes.c_long, dp]
+    lib.vgb_rk4_free_arm_with.restype = ctypes.c_long
+    for name in ("vgb_sympy_fd", "com2_forward_dynamics"):
+        getattr(lib, name).argtypes = [dp] * 5
+    return lib, ctypes.cast(lib.vgb_sympy_fd, ctypes.c_void_p).value
 
 
 def lean_c_call(kernel: str):
@@ -538,6 +579,25 @@ def run_strokes(cfg: dict, setup: dict, ref_mod) -> dict:
                 float(Pd["d"]), RK4_H, n_steps, y_end.ctypes.data_as(dp))
     rk4(*rk4_args)
     rk4_samples = []
+    # the issue's own estimate of the bound, for context: the same RK4 over SymPy's C printer
+    sym = dict(samples=[], error=None, agree=None)
+    if ref_mod is None:
+        sym["error"] = "no reference module (its SymPy derivation is the input)"
+    else:
+        try:
+            slib, fd_addr = sympy_fd_library(ref_mod)
+            yq, out_a, out_b = np.ascontiguousarray(y4 + [0.1, 0.2, 0.3, -0.4]), np.zeros(2), np.zeros(2)
+            tau_t = np.array([1.0, -0.5])
+            slib.vgb_sympy_fd(yq.ctypes.data_as(dp), yq[2:].ctypes.data_as(dp), tau_t.ctypes.data_as(dp),
+                              p_arm.ctypes.data_as(dp), out_a.ctypes.data_as(dp))
+            slib.com2_forward_dynamics(yq.ctypes.data_as(dp), yq[2:].ctypes.data_as(dp), tau_t.ctypes.data_as(dp),
+                                       p_arm.ctypes.data_as(dp), out_b.ctypes.data_as(dp))
+            sym["agree"] = float(np.max(np.abs(out_a - out_b)) / max(1.0, float(np.max(np.abs(out_b)))))
+            sym_rk4 = slib.vgb_rk4_free_arm_with
+            sym_args = (fd_addr, *rk4_args)
+            sym_rk4(*sym_args)
+        except Exception as exc:
+            sym["error"] = err_text(exc)
 
     R = cfg["stroke_rounds"]
     n_ref = cfg["ref_rounds"] if ref_mod is not None else 0
@@ -556,6 +616,8 @@ def run_strokes(cfg: dict, setup: dict, ref_mod) -> dict:
             parts.setdefault(k, []).append(timed(fn)[0])
         for _ in range(cfg["lb_reps"]):
             rk4_samples.append(timed(rk4, *rk4_args)[0])
+            if sym["error"] is None:
+                sym["samples"].append(timed(sym_rk4, *sym_args)[0])
         if r in ref_rounds:
             for name, d in data.items():
                 if d["ref_error"] is not None and d["ref_result"] is None:
@@ -590,6 +652,12 @@ def run_strokes(cfg: dict, setup: dict, ref_mod) -> dict:
                               run_s=stats(rk4_samples),
                               per_sim_s=stats([t / (n_steps * RK4_H) for t in rk4_samples]),
                               per_fd_eval_s=stats([t / (4 * n_steps) for t in rk4_samples]))
+    out["sympy_bound"] = dict(
+        method="the same RK4 over SymPy's own C (cse + ccode) of M^-1 (tau - c - g) from the reference's "
+               "textbook derivation (the issue's estimate of the bound)",
+        error=sym["error"], rel_difference_to_generated=sym["agree"], run_s=stats(sym["samples"]),
+        per_sim_s=stats([t / (n_steps * RK4_H) for t in sym["samples"]]),
+        per_fd_eval_s=stats([t / (4 * n_steps) for t in sym["samples"]]))
     out["_data"] = data  # for section 3 (not written to JSON)
     return out
 
@@ -811,6 +879,12 @@ def build_report(meta: dict, kern: dict, strokes: dict, refcmp: dict, sweep: dic
     s = lbd["run_s"]
     rows.append(["s6 sim. time", "RK4 1 ms free arm in C (lower bound)", fmt_t(s["median"]), fmt_t(s["min"]),
                  fmt_t(s["iqr"]), f"{lbd['simulated_s']:.2f} s", fmt_t(lb_per), "1x"])
+    sb = strokes.get("sympy_bound", {})
+    if sb.get("run_s"):
+        s = sb["run_s"]
+        rows.append(["s6 sim. time", "(context) RK4 over SymPy's own C", fmt_t(s["median"]), fmt_t(s["min"]),
+                     fmt_t(s["iqr"]), f"{lbd['simulated_s']:.2f} s", fmt_t(sb["per_sim_s"]["median"]),
+                     fmt_x(sb["per_sim_s"]["median"] / lb_per)])
     L.append(table(["stroke", "how", "median", "min", "IQR", "simulated", "per sim. s", "vs lower bound"], rows))
     L.append("")
     for name, d in strokes["presets"].items():
@@ -823,6 +897,15 @@ def build_report(meta: dict, kern: dict, strokes: dict, refcmp: dict, sweep: dic
     L.append(f"- lower bound: {lbd['method']}, tau = {lbd['tau'][0]:g}, {lbd['tau'][1]:g} N m minus "
              f"{lbd['d']:g} dq; {lbd['steps']} steps = {lbd['fd_evals']} evaluations, "
              f"{fmt_t(lbd['per_fd_eval_s']['median'])} per evaluation.")
+    if sb.get("run_s"):
+        s6p = strokes["presets"].get("s6-quality-control", {}).get("simulate_per_sim_s")
+        L.append(f"- (context) {sb['method']}: {fmt_t(sb['per_fd_eval_s']['median'])} per evaluation, "
+                 f"{fmt_t(sb['per_sim_s']['median'])} per simulated second (same ddq as the generated kernel "
+                 f"to {sb['rel_difference_to_generated']:.0e})"
+                 + (f"; s6 simulate() is {fmt_x(s6p['median'] / sb['per_sim_s']['median'])} of it" if s6p else "")
+                 + ". The target is judged against the generated kernel above.")
+    elif sb.get("error"):
+        L.append(f"- (context) the RK4 over SymPy's own C could not be measured: {sb['error']}")
     L.append("")
     L.append(f"### Where the s6 stroke's time goes (steps of simulate(), timed one by one; "
              f"{strokes['s6_breakdown_samples']} samples)")

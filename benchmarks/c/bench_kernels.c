@@ -41,33 +41,47 @@ double vgb_forward_dynamics_loop(long n, const double *p)
 }
 
 /* y' = (dq, ddq) of the free arm with tau = (tau1 - d dq1, tau2 - d dq2): no contact model. */
-static void free_arm_rhs(const double *y, const double *p, double tau1, double tau2, double d, double *dy)
+static void free_arm_rhs(void (*fd)(const double *, const double *, const double *, const double *, double *),
+                         const double *y, const double *p, double tau1, double tau2, double d, double *dy)
 {
     double tau[2];
     tau[0] = tau1 - d * y[2];
     tau[1] = tau2 - d * y[3];
-    com2_forward_dynamics(y, y + 2, tau, p, dy + 2);
+    fd(y, y + 2, tau, p, dy + 2);
     dy[0] = y[2];
     dy[1] = y[3];
 }
 
-/* Fixed-step classical RK4 over (q1, q2, dq1, dq2), nsteps steps of h; writes the end state to
- * y_end[4] and returns the number of forward-dynamics evaluations (4 per step). */
+/* A forward-dynamics kernel with com2_forward_dynamics's signature. */
+typedef void (*vgb_fd)(const double *q, const double *dq, const double *tau, const double *p, double *out);
+
+/* Fixed-step classical RK4 over (q1, q2, dq1, dq2) with the forward dynamics fd, nsteps steps of h;
+ * writes the end state to y_end[4] and returns the number of evaluations (4 per step). */
+long vgb_rk4_free_arm_with(vgb_fd fd, const double *y0, const double *p, double tau1, double tau2, double d,
+                           double h, long nsteps, double *y_end);
+
+/* vgb_rk4_free_arm_with over the generated com2_forward_dynamics: the benchmark's lower bound. */
 long vgb_rk4_free_arm(const double *y0, const double *p, double tau1, double tau2, double d,
                       double h, long nsteps, double *y_end)
+{
+    return vgb_rk4_free_arm_with(com2_forward_dynamics, y0, p, tau1, tau2, d, h, nsteps, y_end);
+}
+
+long vgb_rk4_free_arm_with(vgb_fd fd, const double *y0, const double *p, double tau1, double tau2, double d,
+                           double h, long nsteps, double *y_end)
 {
     double y[4], k1[4], k2[4], k3[4], k4[4], tmp[4];
     long s;
     int j;
     for (j = 0; j < 4; ++j) y[j] = y0[j];
     for (s = 0; s < nsteps; ++s) {
-        free_arm_rhs(y, p, tau1, tau2, d, k1);
+        free_arm_rhs(fd, y, p, tau1, tau2, d, k1);
         for (j = 0; j < 4; ++j) tmp[j] = y[j] + 0.5 * h * k1[j];
-        free_arm_rhs(tmp, p, tau1, tau2, d, k2);
+        free_arm_rhs(fd, tmp, p, tau1, tau2, d, k2);
         for (j = 0; j < 4; ++j) tmp[j] = y[j] + 0.5 * h * k2[j];
-        free_arm_rhs(tmp, p, tau1, tau2, d, k3);
+        free_arm_rhs(fd, tmp, p, tau1, tau2, d, k3);
         for (j = 0; j < 4; ++j) tmp[j] = y[j] + h * k3[j];
-        free_arm_rhs(tmp, p, tau1, tau2, d, k4);
+        free_arm_rhs(fd, tmp, p, tau1, tau2, d, k4);
         for (j = 0; j < 4; ++j) y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
     }
     for (j = 0; j < 4; ++j) y_end[j] = y[j];

@@ -40,8 +40,9 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
     sysm = painting_system(model)
     cap_events = CAP_EVENTS if cap_events is None else cap_events
     cap_samples = int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16
-    options = dict(t_max=t_max, rtol=rtol, atol=atol, h_init=0.0, h_max=h_max, dt_out=dt_out,
-                   event_tol=event_tol, max_steps=max_steps, max_zero_time_events=20)
+    # every vg_options field given, so no dict to validate: h_init 0 (automatic), Zeno guard 20
+    options = hc.VgOptions(float(t_max), float(rtol), float(atol), 0.0, float(h_max), float(dt_out),
+                           float(event_tol), int(max_steps), 20)
     return hc.run(sysm["run"], 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   np.ascontiguousarray(P, dtype=float), options, len(sysm["state"]),
                   len(sysm["observables"]), cap_samples, cap_events, copy=False, rows=True)
@@ -80,8 +81,8 @@ def _result(scenario, sysm: dict, P: np.ndarray, raw, wall: float) -> Simulation
         return TERMINAL.get(int(m), "?") if m < 0 else modes[int(m)]
 
     events = [Event.start(0.0, modes[0])]
-    for t, a, b, g in zip(raw.ev_t, raw.ev_from, raw.ev_to, raw.ev_guard):
-        events.append(Event(phase=name_of(b), t=float(t), from_phase=name_of(a), guard=int(g)))
+    for t, a, b, g in zip(raw.ev_t.tolist(), raw.ev_from.tolist(), raw.ev_to.tolist(), raw.ev_guard.tolist()):
+        events.append(Event(phase=name_of(b), t=t, from_phase=name_of(a), guard=g))
     status, message = _status(raw, events, scenario)
     params = dict(zip(sysm["parameters"], P.tolist()))
     return SimulationResult(

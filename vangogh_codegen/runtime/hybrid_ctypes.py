@@ -265,7 +265,7 @@ def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
         ),
         final_mode=int(out.final_mode),
         t_end=float(out.t_end),
-        y_end=np.ctypeslib.as_array(out.y_end)[: buf.ny].copy(),
+        y_end=np.array(out.y_end[: buf.ny]),
         n_steps=int(out.n_steps),
         n_rejected=int(out.n_rejected),
         n_flow_evals=int(out.n_flow_evals),

@@ -29,6 +29,8 @@ def painting_system(model: str) -> dict:
     """The automaton's metadata (modes, state, parameters, observables) and its C entry point."""
     unit = f"vangogh_{MODEL_PREFIX[model]}2_painting"
     meta = dict(kernel_index()["painting"][unit])
+    if SERIES_FIELDS != ("t", "phase", *meta["state"], *meta["observables"]):  # rows = the series layout
+        raise RuntimeError("generated/kernels.json and report.result.SERIES_COLUMNS disagree: run `make generate`")
     meta["run"] = hc.bind(c_library(), f"{meta['system']}_run")
     return meta
 
@@ -71,10 +73,9 @@ def simulate(scenario, *, check: bool = True, dt_out: float | None = None) -> Si
 
 
 def _result(scenario, sysm: dict, P: np.ndarray, raw, wall: float) -> SimulationResult:
-    modes, state, obs_names = sysm["modes"], sysm["state"], sysm["observables"]
-    if SERIES_FIELDS != ("t", "phase", *state, *obs_names):  # the generated layout and the series agree
-        raise RuntimeError("generated/kernels.json and report.result.SERIES_COLUMNS disagree: run `make generate`")
-    # the C run wrote its samples as rows in the series layout: view them, no copy, no per-field work
+    modes = sysm["modes"]
+    # the C run wrote its samples as rows in the series layout (checked in painting_system): view them,
+    # no copy, no per-field work
     series = series_from_block(raw.rows)
 
     def name_of(m: int) -> str:

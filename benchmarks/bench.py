@@ -224,11 +224,12 @@ def sympy_fd_library(ref_mod):
     lines += [f"    const double {t} = {sp.ccode(e)};" for t, e in temps]
     lines += [f"    out[{i}] = {sp.ccode(e)};" for i, e in enumerate(outs)]
     lines += ["    (void)dq1; (void)dq2;", "}", ""]
-    src_dir = Path(tempfile.mkdtemp(prefix="vangogh_bench_"))
-    src = src_dir / "vgb_sympy_fd.c"
-    src.write_text("\n".join(lines))
-    path = build_shared_library("vangogh_bench_sympy", [BENCH_C, generated_dir() / "c" / "vangogh_com2.c", src],
-                                extra_flags=("-Wno-error", "-w"))
+    with tempfile.TemporaryDirectory(prefix="vangogh_bench_") as src_dir:  # the library is cached by content
+        src = Path(src_dir) / "vgb_sympy_fd.c"
+        src.write_text("\n".join(lines))
+        path = build_shared_library("vangogh_bench_sympy",
+                                    [BENCH_C, generated_dir() / "c" / "vangogh_com2.c", src],
+                                    extra_flags=("-Wno-error", "-w"))
     lib = ctypes.CDLL(str(path))
     dp = ctypes.POINTER(ctypes.c_double)
     lib.vgb_rk4_free_arm_with.argtypes = [ctypes.c_void_p, dp, dp, ctypes.c_double, ctypes.c_double,

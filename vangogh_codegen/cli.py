@@ -350,6 +350,13 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
 # ----------------------------------------------------------------------------------------------
 
 
+def _scenario_arguments(p: argparse.ArgumentParser, set_help: str) -> None:
+    """The base scenario's arguments (what _scenario_from_args reads): a file, or --preset, and --set."""
+    p.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario file")
+    p.add_argument("--preset", metavar="NAME", help="a bundled preset (see 'vangogh presets')")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", help=set_help)
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Code generation and hybrid contact simulation for the "
                      "Van Gogh 2-DOF painting robot.")
@@ -368,20 +375,14 @@ def build_parser() -> argparse.ArgumentParser:
     p.set_defaults(func=_cmd_presets)
 
     p = sub.add_parser("simulate", help="simulate one brushstroke")
-    p.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario file")
-    p.add_argument("--preset", metavar="NAME", help="a bundled preset (see 'vangogh presets')")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override a key, in the thesis's units (repeatable), e.g. --set canvas.eta=0.3")
+    _scenario_arguments(p, "override a key, in the thesis's units (repeatable), e.g. --set canvas.eta=0.3")
     p.add_argument("--out", metavar="DIR", help="write timeseries.csv, outputs.json, events.csv here")
     p.add_argument("--plot", action="store_true", help="also write the figures into --out")
     p.add_argument("--json", action="store_true", help="print one JSON object instead of a table")
     p.set_defaults(func=_cmd_simulate)
 
     p = sub.add_parser("sweep", help="run a scenario over a list or grid of overrides, on all cores or on Dask")
-    p.add_argument("scenario", nargs="?", metavar="SCENARIO.toml", help="scenario file")
-    p.add_argument("--preset", metavar="NAME", help="a bundled preset (see 'vangogh presets')")
-    p.add_argument("--set", action="append", metavar="KEY=VALUE",
-                   help="override a key of the base scenario, in the thesis's units (repeatable)")
+    _scenario_arguments(p, "override a key of the base scenario, in the thesis's units (repeatable)")
     p.add_argument("--vary", action="append", required=True, metavar="KEY=V1,V2,...",
                    help="values of a key, thesis units: a list (canvas.eta=0.2,0.3,0.4) or a range "
                         "start:stop:count (canvas.eta=0.2:0.4:5, numpy.linspace, both ends included); "

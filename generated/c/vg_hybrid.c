@@ -93,6 +93,7 @@ static int finite_vec(const double *v, int n)
 }
 
 static double max2(double a, double b) { return a > b ? a : b; }
+static double min2(double a, double b) { return a < b ? a : b; }
 
 static int call_flow(vg_ctx *c, const vg_mode *m, const double *y, double *f)
 {
@@ -667,10 +668,10 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
                 sg[2] = k4 + ny;
                 sg[3] = k5 + ny;
                 for (i = 0; i < ng; ++i) {
-                    double lo = gs[0][i] < gs[N_INTERIOR + 1][i] ? gs[0][i] : gs[N_INTERIOR + 1][i];
+                    double lo = min2(gs[0][i], gs[N_INTERIOR + 1][i]);
                     double hi = max2(gs[0][i], gs[N_INTERIOR + 1][i]);
                     for (j = 0; j < 4; ++j) {
-                        if (sg[j][i] < lo) lo = sg[j][i];
+                        lo = min2(lo, sg[j][i]);
                         hi = max2(hi, sg[j][i]);
                     }
                     check |= hi >= 0.0;

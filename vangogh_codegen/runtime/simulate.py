@@ -43,8 +43,8 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
     cap_events = CAP_EVENTS if cap_events is None else cap_events
     cap_samples = int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16
     # every vg_options field given, so no dict to validate: h_init 0 (automatic), Zeno guard 20
-    options = hc.VgOptions(float(t_max), float(rtol), float(atol), 0.0, float(h_max), float(dt_out),
-                           float(event_tol), int(max_steps), 20)
+    options = hc.VgOptions(t_max=t_max, rtol=rtol, atol=atol, h_init=0.0, h_max=h_max, dt_out=dt_out,
+                           event_tol=event_tol, max_steps=int(max_steps), max_zero_time_events=20)
     return hc.run(sysm["run"], 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   np.ascontiguousarray(P, dtype=float), options, len(sysm["state"]),
                   len(sysm["observables"]), cap_samples, cap_events, copy=False, rows=True)

@@ -69,6 +69,48 @@ def test_generated_c_compiles_with_strict_flags(source, tmp_path):
     assert proc.returncode == 0, proc.stderr
 
 
+@needs_cc
+@pytest.mark.parametrize("model", ["centre_of_mass", "point_mass"])
+def test_batch_kernels_give_the_scalar_kernels_values_bit_for_bit(model):
+    """observe_<mode>_batch (vectorised, an AVX2 clone where the CPU has it) against n calls of
+    observe_<mode>: random states (some NaN) on more points than a chunk, in the integrator's row
+    layout and packed."""
+    import ctypes
+
+    import numpy as np
+
+    from vangogh_codegen import Scenario
+    from vangogh_codegen.runtime.library import c_library
+    from vangogh_codegen.runtime.simulate import painting_system
+
+    sysm = painting_system(model)
+    ny, nobs = len(sysm["state"]), len(sysm["observables"])
+    rng = np.random.default_rng(5)
+    P = np.asarray(Scenario.preset("s6-quality-control").with_overrides({"arm.model": model}).hybrid_parameters())
+    P = np.ascontiguousarray(P * rng.uniform(0.9, 1.1, P.size))
+    n = 77  # two chunks of 32 and a partial one
+    Y = rng.normal(size=(n, ny)) * np.r_[2.0, 2.0, 3.0, 3.0, 1e-6, np.full(ny - 5, 0.1)]
+    Y[5, 0] = Y[40, 3] = Y[76, 4] = np.nan
+    dp = ctypes.POINTER(ctypes.c_double)
+    prefix = sysm["system"].removeprefix("vg_")
+    lib = c_library()
+    for mode in sysm["modes"]:
+        scalar, batch = getattr(lib, f"{prefix}_observe_{mode}"), getattr(lib, f"{prefix}_observe_{mode}_batch")
+        batch.argtypes = [ctypes.c_int, dp, ctypes.c_int, dp, dp, ctypes.c_int]
+        want = np.empty((n, nobs))
+        for i in range(n):
+            scalar(np.ascontiguousarray(Y[i]).ctypes.data_as(dp), P.ctypes.data_as(dp), want[i].ctypes.data_as(dp))
+        rows = np.zeros((n, 2 + ny + nobs))
+        rows[:, 2 : 2 + ny] = Y
+        batch(n, rows[:, 2:].ctypes.data_as(dp), rows.shape[1], P.ctypes.data_as(dp),
+              rows[:, 2 + ny :].ctypes.data_as(dp), rows.shape[1])
+        np.testing.assert_array_equal(rows[:, 2 + ny :], want, err_msg=mode)
+        packed, Yc = np.empty((n, nobs)), np.ascontiguousarray(Y)
+        batch(n, Yc.ctypes.data_as(dp), ny, P.ctypes.data_as(dp), packed.ctypes.data_as(dp), nobs)
+        np.testing.assert_array_equal(packed, want, err_msg=mode)
+        assert np.isnan(want).any() and np.isfinite(want).sum() > n * nobs // 2, mode
+
+
 def test_a_new_kernel_is_one_entry_in_one_list():
     """Every arm kernel in generated/kernels.json comes from one entry of ARM_QUANTITIES."""
     from vangogh_codegen.symbolic.kernels import ARM_QUANTITIES, ARMS, arm_prefix

@@ -261,6 +261,7 @@ def test_fused_flow_guards_same_run_as_separate_kernels(lib):
     np.testing.assert_array_equal(a.ev_t, b.ev_t)
     np.testing.assert_array_equal(a.t, b.t)
     np.testing.assert_array_equal(a.y, b.y)
+    np.testing.assert_array_equal(a.obs, b.obs)  # ball_fused observes in batches
 
 
 def test_zero_time_transition_chain(lib):
@@ -332,6 +333,7 @@ def test_sample_capacity_keeps_samples_written(lib):
     assert r.status == hc.ERR_CAPACITY and r.n_samples == 5
     np.testing.assert_allclose(r.t, [0.0, 0.1, 0.2, 0.3, 0.4], rtol=0, atol=1e-14)
     assert np.max(np.abs(r.y[:, 0] - np.cos(r.t))) < 1e-9
+    assert np.max(np.abs(r.obs[:, 0] - 0.5)) < 1e-9  # observables too, although fewer than a chunk
     assert r.t_end <= 0.5
 
 

@@ -217,11 +217,38 @@ def test_invariants_hold_on_random_scenarios():
     assert {"dry", "t_max"} <= outcomes
 
 
+@pytest.mark.parametrize("name, overrides", cases())
+def test_every_sample_has_the_observables_of_its_state(results, name, overrides):
+    """The integrator writes a sample's state at once and its observables in chunks, through the
+    generated _batch kernels (vg_hybrid.c): each row must hold, bit for bit, what the scalar observe
+    kernel of its mode gives at its state, up to the last row (the dry reset rewrites it)."""
+    import ctypes
+
+    from vangogh_codegen.runtime.library import c_library
+    from vangogh_codegen.runtime.simulate import painting_system
+
+    r, scenario = results(name, overrides), Scenario.preset(name).with_overrides(overrides or {})
+    sysm = painting_system(scenario.model)
+    state, obs_names = sysm["state"], sysm["observables"]
+    s, P = r.series, np.ascontiguousarray(scenario.hybrid_parameters(), dtype=float)
+    Y = np.ascontiguousarray(np.column_stack([s[k] for k in state]))
+    got = np.column_stack([s[k] for k in obs_names])
+    want = np.empty_like(got)
+    dp = ctypes.POINTER(ctypes.c_double)
+    prefix = sysm["system"].removeprefix("vg_")
+    for m, mode in enumerate(sysm["modes"]):
+        fn = getattr(c_library(), f"{prefix}_observe_{mode}")
+        for i in np.flatnonzero(s["phase"] == m):
+            fn(Y[i].ctypes.data_as(dp), P.ctypes.data_as(dp), want[i].ctypes.data_as(dp))
+    np.testing.assert_array_equal(got, want)
+
+
 @pytest.mark.slow
 def test_guard_screening_changes_no_run():
     """The stages' guard values screen the interior guard checks (templates/c/vg_hybrid.c). The same
-    generated C built with -DVG_CHECK_EVERY_STEP recomputes them on the dense output at every step:
-    on the presets and seeded random scenarios every run must come out bit for bit the same."""
+    generated C built with -DVG_CHECK_EVERY_STEP recomputes them on the dense output at every step, and
+    with -DVG_NO_TARGET_CLONES observes its samples without the AVX2 clones of the batch kernels: on the
+    presets and seeded random scenarios every run must come out bit for bit the same."""
     import ctypes
     import random
 
@@ -236,7 +263,7 @@ def test_guard_screening_changes_no_run():
     name = f"{sysm['system']}_run"
     unscreened = ctypes.CDLL(str(build_shared_library(
         "vangogh_kernels_check_every_step", sorted((generated_dir() / "c").glob("*.c")),
-        extra_flags=("-DVG_CHECK_EVERY_STEP",))))
+        extra_flags=("-DVG_CHECK_EVERY_STEP", "-DVG_NO_TARGET_CLONES"))))
     runs = [hc.bind(c_library(), name), hc.bind(unscreened, name)]
     rng = random.Random(11)
     scenarios = [Scenario.preset(n) for n in PRESETS]
@@ -257,3 +284,4 @@ def test_guard_screening_changes_no_run():
         np.testing.assert_array_equal(a.ev_t, b.ev_t)
         np.testing.assert_array_equal(a.ev_to, b.ev_to)
         np.testing.assert_array_equal(a.y, b.y)
+        np.testing.assert_array_equal(a.obs, b.obs)

@@ -21,6 +21,18 @@ static int vg_all_finite(const double *v, int n) {
 static inline double vg_min(double a, double b) { return (a < b || a != a) ? a : b; }
 static inline double vg_max(double a, double b) { return (a > b || a != a) ? a : b; }
 
+/* The _batch kernels: the points of a chunk of VG_BATCH_CHUNK go through the libm calls (sin, cos) in
+   one scalar loop, then through the rest of the kernel in a second loop, which the compiler vectorises
+   across points. On x86-64 Linux with GCC an AVX2 clone of each is chosen when the library is loaded
+   (AVX2 without FMA: no contraction, so bit for bit the values of the scalar kernel). */
+#define VG_BATCH_CHUNK 32
+#if defined(__GNUC__) && __GNUC__ >= 6 && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
+    && !defined(VG_NO_TARGET_CLONES)
+#define VG_BATCH_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define VG_BATCH_CLONES
+#endif
+
 /* com2_painting_flow_approach: dy/dt in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
@@ -212,6 +224,79 @@ int com2_painting_observe_approach_checked(const double *y, const double *p, dou
     if (!vg_all_finite(p, 56)) return 2;
     com2_painting_observe_approach(y, p, out);
     return 0;
+}
+
+/* com2_painting_observe_approach at n points: point i reads ys + i * y_stride and writes outs + i * out_stride
+   (p shared); the same values as n calls of com2_painting_observe_approach */
+VG_BATCH_CLONES
+void com2_painting_observe_approach_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
+    double calls[4][VG_BATCH_CHUNK];
+    int b, i;
+    for (b = 0; b < n; b += VG_BATCH_CHUNK) {
+        const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            calls[0][i] = cos(y[0]);
+            calls[1][i] = cos(y[1]);
+            calls[2][i] = sin(y[0]);
+            calls[3][i] = sin(y[1]);
+        }
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            double *out = outs + (size_t)(b + i) * out_stride;
+            const double c_q1 = calls[0][i];
+            const double c_q2 = calls[1][i];
+            const double s_q1 = calls[2][i];
+            const double s_q2 = calls[3][i];
+            const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double t0 = p[1]*c_q1_q2;
+            const double t1 = p[0]*c_q1 + t0;
+            const double t2 = p[0]*s_q1;
+            const double t3 = p[1]*s_q1_q2;
+            const double t4 = t2 + t3;
+            const double t5 = t1 - p[15];
+            const double t6 = p[7] + t5;
+            const double t7 = -y[4]/p[9] + 1;
+            const double t8 = p[19] + t6*(p[20] - p[19])/p[7];
+            const double t9 = y[2]*y[3];
+            const double t10 = pow(y[2], 2);
+            const double t11 = (1.0/2.0)*t10;
+            const double t12 = pow(y[3], 2);
+            const double t13 = pow(p[1], 2)*p[3];
+            const double t14 = p[0]*p[1]*c_q2;
+            const double t15 = pow(p[0], 2);
+            const double t16 = (1.0/8.0)*t10;
+            const double t17 = p[3]*t11;
+            out[0] = t1;
+            out[1] = t4;
+            out[2] = -y[2]*t4 - y[3]*t3;
+            out[3] = y[2]*t1 + y[3]*t0;
+            out[4] = t6;
+            out[5] = 0;
+            out[6] = 0;
+            out[7] = 0;
+            out[8] = 0;
+            out[9] = 0;
+            out[10] = 0;
+            out[11] = 0;
+            out[12] = 0;
+            out[13] = p[16] + t7*(-p[16] + p[17]);
+            out[14] = p[22] + t7*(-p[22] + p[21]);
+            out[15] = t8;
+            out[16] = p[8]*t8;
+            out[17] = 0;
+            out[18] = p[23];
+            out[19] = p[24];
+            out[20] = vg_min(p[28], vg_max(p[54], p[28]*(-p[14] - t5)/p[55]));
+            out[21] = p[35];
+            out[22] = p[4]*t11 + p[5]*t11 + (1.0/2.0)*p[5]*t12 + p[5]*t9 + p[2]*t15*t16 + (1.0/2.0)*p[3]*t14*t9 + (1.0/8.0)*t12*t13 + t13*t16 + (1.0/4.0)*t13*t9 + t14*t17 + t15*t17;
+            out[23] = (1.0/2.0)*p[6]*p[2]*t2 + p[6]*p[3]*(t2 + (1.0/2.0)*t3);
+            out[24] = 0;
+            (void)y;
+            (void)p;
+        }
+    }
 }
 
 /* com2_painting_flow_spring: dy/dt in mode spring
@@ -529,6 +614,105 @@ int com2_painting_observe_spring_checked(const double *y, const double *p, doubl
     if (!vg_all_finite(p, 56)) return 2;
     com2_painting_observe_spring(y, p, out);
     return 0;
+}
+
+/* com2_painting_observe_spring at n points: point i reads ys + i * y_stride and writes outs + i * out_stride
+   (p shared); the same values as n calls of com2_painting_observe_spring */
+VG_BATCH_CLONES
+void com2_painting_observe_spring_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
+    double calls[4][VG_BATCH_CHUNK];
+    int b, i;
+    for (b = 0; b < n; b += VG_BATCH_CHUNK) {
+        const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            calls[0][i] = cos(y[0]);
+            calls[1][i] = cos(y[1]);
+            calls[2][i] = sin(y[0]);
+            calls[3][i] = sin(y[1]);
+        }
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            double *out = outs + (size_t)(b + i) * out_stride;
+            const double c_q1 = calls[0][i];
+            const double c_q2 = calls[1][i];
+            const double s_q1 = calls[2][i];
+            const double s_q2 = calls[3][i];
+            const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double t0 = p[1]*c_q1_q2;
+            const double t1 = p[0]*c_q1 + t0;
+            const double t2 = p[0]*s_q1;
+            const double t3 = p[1]*s_q1_q2;
+            const double t4 = t2 + t3;
+            const double t5 = -t4;
+            const double t6 = -y[2]*t5 + y[3]*t3;
+            const double t7 = y[2]*t1 + y[3]*t0;
+            const double t8 = t1 - p[15];
+            const double t9 = p[7] + t8;
+            const double t10 = p[10]*t9;
+            const double t11 = -y[4]/p[9] + 1;
+            const double t12 = p[16] + t11*(-p[16] + p[17]);
+            const double t13 = p[22] + t11*(-p[22] + p[21]);
+            const double t14 = p[19] + t9*(p[20] - p[19])/p[7];
+            const double t15 = p[8]*t14;
+            const double t16 = p[18]*t13*t15;
+            const double t17 = t16/vg_max(0.001, t7);
+            const double t18 = p[0]*p[1]*c_q2*p[3];
+            const double t19 = (1.0/2.0)*t18;
+            const double t20 = pow(p[1], 2)*p[3];
+            const double t21 = (1.0/4.0)*t20;
+            const double t22 = p[5] + t21;
+            const double t23 = t3/t5;
+            const double t24 = -p[35];
+            const double t25 = -p[42] + t17;
+            const double t26 = 1.0/p[53];
+            const double t27 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t26*(-y[10] - t25) - p[43]*t25));
+            const double t28 = -p[35] + vg_min(p[50], vg_max(p[49], -t24 - t27));
+            const double t29 = -p[41]*t28 + t24 + t7;
+            const double t30 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t26*(-y[9] - t29) - p[36]*t29))/(t0 + t1*t23);
+            const double t31 = t30*(t19 + t22);
+            const double t32 = pow(p[0], 2);
+            const double t33 = p[3]*t32;
+            const double t34 = p[2]*t32;
+            const double t35 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t27)));
+            const double t36 = vg_min(t35, vg_max(p[54], t35*(-p[14] - t8)/p[55]));
+            const double t37 = t36 + t6;
+            const double t38 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[31]*t26*(-y[8] + t37) + p[29]*t37 + t10));
+            const double t39 = y[2]*y[3];
+            const double t40 = pow(y[2], 2);
+            const double t41 = (1.0/2.0)*t40;
+            const double t42 = pow(y[3], 2);
+            const double t43 = (1.0/8.0)*t40;
+            out[0] = t1;
+            out[1] = t4;
+            out[2] = -t6;
+            out[3] = t7;
+            out[4] = t9;
+            out[5] = t10;
+            out[6] = 0;
+            out[7] = t10;
+            out[8] = t12*fabs(t7);
+            out[9] = 0;
+            out[10] = 0;
+            out[11] = 0;
+            out[12] = t16;
+            out[13] = t12;
+            out[14] = t13;
+            out[15] = t14;
+            out[16] = t15;
+            out[17] = t17;
+            out[18] = t23*t30*(p[4] + t18 + t22 + t33 + (1.0/4.0)*t34) + t31 + t38*t5 + p[23];
+            out[19] = t22*t30 + t23*t31 - t3*t38 + p[24];
+            out[20] = t36;
+            out[21] = p[41]*t28 + p[35];
+            out[22] = p[4]*t41 + p[5]*t39 + p[5]*t41 + (1.0/2.0)*p[5]*t42 + t18*t41 + t19*t39 + (1.0/8.0)*t20*t42 + t20*t43 + t21*t39 + t33*t41 + t34*t43;
+            out[23] = (1.0/2.0)*p[6]*p[2]*t2 + p[6]*p[3]*(t2 + (1.0/2.0)*t3);
+            out[24] = (1.0/2.0)*p[10]*pow(t9, 2);
+            (void)y;
+            (void)p;
+        }
+    }
 }
 
 /* com2_painting_flow_snubber: dy/dt in mode snubber
@@ -860,6 +1044,109 @@ int com2_painting_observe_snubber_checked(const double *y, const double *p, doub
     if (!vg_all_finite(p, 56)) return 2;
     com2_painting_observe_snubber(y, p, out);
     return 0;
+}
+
+/* com2_painting_observe_snubber at n points: point i reads ys + i * y_stride and writes outs + i * out_stride
+   (p shared); the same values as n calls of com2_painting_observe_snubber */
+VG_BATCH_CLONES
+void com2_painting_observe_snubber_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
+    double calls[4][VG_BATCH_CHUNK];
+    int b, i;
+    for (b = 0; b < n; b += VG_BATCH_CHUNK) {
+        const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            calls[0][i] = cos(y[0]);
+            calls[1][i] = cos(y[1]);
+            calls[2][i] = sin(y[0]);
+            calls[3][i] = sin(y[1]);
+        }
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            double *out = outs + (size_t)(b + i) * out_stride;
+            const double c_q1 = calls[0][i];
+            const double c_q2 = calls[1][i];
+            const double s_q1 = calls[2][i];
+            const double s_q2 = calls[3][i];
+            const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double t0 = p[1]*c_q1_q2;
+            const double t1 = p[0]*c_q1 + t0;
+            const double t2 = p[0]*s_q1;
+            const double t3 = p[1]*s_q1_q2;
+            const double t4 = t2 + t3;
+            const double t5 = -t4;
+            const double t6 = -y[2]*t5 + y[3]*t3;
+            const double t7 = -t6;
+            const double t8 = y[2]*t1 + y[3]*t0;
+            const double t9 = t1 - p[15];
+            const double t10 = p[7] + t9;
+            const double t11 = p[10]*t10;
+            const double t12 = -p[13] + t10;
+            const double t13 = p[11]*t12;
+            const double t14 = p[12]*t7 + t13;
+            const double t15 = -y[4]/p[9] + 1;
+            const double t16 = p[16] + t15*(-p[16] + p[17]);
+            const double t17 = p[22] + t15*(-p[22] + p[21]);
+            const double t18 = p[19] + t10*(p[20] - p[19])/p[7];
+            const double t19 = p[8]*t18;
+            const double t20 = p[18]*t17*t19;
+            const double t21 = t20/vg_max(0.001, t8);
+            const double t22 = p[0]*p[1]*c_q2*p[3];
+            const double t23 = (1.0/2.0)*t22;
+            const double t24 = pow(p[1], 2)*p[3];
+            const double t25 = (1.0/4.0)*t24;
+            const double t26 = p[5] + t25;
+            const double t27 = t3/t5;
+            const double t28 = -p[35];
+            const double t29 = -p[42] + t21;
+            const double t30 = 1.0/p[53];
+            const double t31 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t30*(-y[10] - t29) - p[43]*t29));
+            const double t32 = -p[35] + vg_min(p[50], vg_max(p[49], -t28 - t31));
+            const double t33 = -p[41]*t32 + t28 + t8;
+            const double t34 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t30*(-y[9] - t33) - p[36]*t33))/(t0 + t1*t27);
+            const double t35 = t34*(t23 + t26);
+            const double t36 = pow(p[0], 2);
+            const double t37 = p[3]*t36;
+            const double t38 = p[2]*t36;
+            const double t39 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t31)));
+            const double t40 = vg_min(t39, vg_max(p[54], t39*(-p[14] - t9)/p[55]));
+            const double t41 = t40 + t6;
+            const double t42 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*t40 + p[31]*t30*(-y[8] + t41) + p[29]*t41 + t11 + t13));
+            const double t43 = y[2]*y[3];
+            const double t44 = pow(y[2], 2);
+            const double t45 = (1.0/2.0)*t44;
+            const double t46 = pow(y[3], 2);
+            const double t47 = (1.0/8.0)*t44;
+            out[0] = t1;
+            out[1] = t4;
+            out[2] = t7;
+            out[3] = t8;
+            out[4] = t10;
+            out[5] = t11;
+            out[6] = t14;
+            out[7] = t11 + t14;
+            out[8] = t16*fabs(t8);
+            out[9] = 0;
+            out[10] = 0;
+            out[11] = 0;
+            out[12] = t20;
+            out[13] = t16;
+            out[14] = t17;
+            out[15] = t18;
+            out[16] = t19;
+            out[17] = t21;
+            out[18] = t27*t34*(p[4] + t22 + t26 + t37 + (1.0/4.0)*t38) + t35 + t42*t5 + p[23];
+            out[19] = t26*t34 + t27*t35 - t3*t42 + p[24];
+            out[20] = t40;
+            out[21] = p[41]*t32 + p[35];
+            out[22] = p[4]*t45 + p[5]*t43 + p[5]*t45 + (1.0/2.0)*p[5]*t46 + t22*t45 + t23*t43 + (1.0/8.0)*t24*t46 + t24*t47 + t25*t43 + t37*t45 + t38*t47;
+            out[23] = (1.0/2.0)*p[6]*p[2]*t2 + p[6]*p[3]*(t2 + (1.0/2.0)*t3);
+            out[24] = (1.0/2.0)*p[10]*pow(t10, 2) + (1.0/2.0)*p[11]*pow(t12, 2);
+            (void)y;
+            (void)p;
+        }
+    }
 }
 
 /* com2_painting_flow_hard: dy/dt in mode hard
@@ -1276,6 +1563,133 @@ int com2_painting_observe_hard_checked(const double *y, const double *p, double 
     return 0;
 }
 
+/* com2_painting_observe_hard at n points: point i reads ys + i * y_stride and writes outs + i * out_stride
+   (p shared); the same values as n calls of com2_painting_observe_hard */
+VG_BATCH_CLONES
+void com2_painting_observe_hard_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
+    double calls[4][VG_BATCH_CHUNK];
+    int b, i;
+    for (b = 0; b < n; b += VG_BATCH_CHUNK) {
+        const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            calls[0][i] = cos(y[0]);
+            calls[1][i] = cos(y[1]);
+            calls[2][i] = sin(y[0]);
+            calls[3][i] = sin(y[1]);
+        }
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            double *out = outs + (size_t)(b + i) * out_stride;
+            const double c_q1 = calls[0][i];
+            const double c_q2 = calls[1][i];
+            const double s_q1 = calls[2][i];
+            const double s_q2 = calls[3][i];
+            const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double t0 = p[0]*c_q1;
+            const double t1 = p[1]*c_q1_q2;
+            const double t2 = t0 + t1;
+            const double t3 = p[0]*s_q1;
+            const double t4 = p[1]*s_q1_q2;
+            const double t5 = t3 + t4;
+            const double t6 = -t5;
+            const double t7 = -y[2]*t6 + y[3]*t4;
+            const double t8 = -t7;
+            const double t9 = y[3]*t1;
+            const double t10 = y[2]*t2 + t9;
+            const double t11 = p[7] + t2 - p[15];
+            const double t12 = p[10]*t11;
+            const double t13 = -p[13] + t11;
+            const double t14 = p[11]*t13;
+            const double t15 = p[12]*t8 + t14;
+            const double t16 = t12 + t15;
+            const double t17 = -y[4]/p[9] + 1;
+            const double t18 = p[16] + t17*(-p[16] + p[17]);
+            const double t19 = p[0]*p[1]*p[3];
+            const double t20 = c_q2*t19;
+            const double t21 = (1.0/2.0)*t20;
+            const double t22 = pow(p[1], 2)*p[3];
+            const double t23 = (1.0/4.0)*t22;
+            const double t24 = p[5] + t23;
+            const double t25 = t21 + t24;
+            const double t26 = pow(p[0], 2);
+            const double t27 = p[3]*t26;
+            const double t28 = p[2]*t26;
+            const double t29 = p[4] + t20 + t24 + t27 + (1.0/4.0)*t28;
+            const double t30 = 1.0/t29;
+            const double t31 = t30*t6;
+            const double t32 = -t25*t31 - t4;
+            const double t33 = 1.0/(t24 - pow(t25, 2)*t30);
+            const double t34 = t33*t4;
+            const double t35 = t25*t33;
+            const double t36 = y[2]*t1 + t9;
+            const double t37 = p[6]*p[3];
+            const double t38 = (1.0/2.0)*t1*t37;
+            const double t39 = pow(y[2], 2);
+            const double t40 = (1.0/2.0)*t39;
+            const double t41 = s_q2*t19;
+            const double t42 = -t18;
+            const double t43 = -t16;
+            const double t44 = p[54] + t7;
+            const double t45 = 1.0/p[53];
+            const double t46 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*p[54] + p[31]*t45*(-y[8] + t44) + p[29]*t44 + t12 + t14));
+            const double t47 = t4*t46;
+            const double t48 = 1.0/t6;
+            const double t49 = t4*t48;
+            const double t50 = 1.0/(t1 + t2*t49);
+            const double t51 = -p[35];
+            const double t52 = p[22] + t17*(-p[22] + p[21]);
+            const double t53 = p[19] + t11*(p[20] - p[19])/p[7];
+            const double t54 = p[8]*t53;
+            const double t55 = p[18]*t52*t54;
+            const double t56 = t55/vg_max(0.001, t10);
+            const double t57 = -p[42] + t56;
+            const double t58 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t45*(-y[10] - t57) - p[43]*t57)) - t51));
+            const double t59 = -p[41]*t58 + t10 + t51;
+            const double t60 = vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t45*(-y[9] - t59) - p[36]*t59));
+            const double t61 = (1.0/2.0)*p[6]*p[2];
+            const double t62 = pow(y[3], 2);
+            const double t63 = (1.0/2.0)*t62;
+            const double t64 = y[2]*y[3];
+            const double t65 = p[34]*t50*t60;
+            const double t66 = t25*t65;
+            const double t67 = t29*t49*t65 + t46*t6 + t66 + p[23];
+            const double t68 = -p[25]*y[2] - t0*t37 - t0*t61 + t10*t2*t42 - t38 + t41*t63 + t41*t64 + t43*t6 + t67;
+            const double t69 = p[1]*c_q1_q2*t10*t42 + p[1]*s_q1_q2*p[34]*t25*t48*t50*t60 - p[25]*y[3] + p[34]*t24*t50*t60 - t25*t30*t68 - t38 - t4*t43 - t40*t41 - t47 + p[24];
+            const double t70 = (y[2]*(-y[2]*t0 - t36) - y[3]*t36 + t31*(-t35*t69 + t68) - t34*t69)/(t30*t6*(-t32*t35 - t5) - t32*t34);
+            const double t71 = (1.0/8.0)*t39;
+            out[0] = t2;
+            out[1] = t5;
+            out[2] = t8;
+            out[3] = t10;
+            out[4] = t11;
+            out[5] = t12;
+            out[6] = t15;
+            out[7] = t16;
+            out[8] = t18*fabs(t10);
+            out[9] = t70;
+            out[10] = t70;
+            out[11] = 0;
+            out[12] = t55;
+            out[13] = t18;
+            out[14] = t52;
+            out[15] = t53;
+            out[16] = t54;
+            out[17] = t56;
+            out[18] = t67;
+            out[19] = t24*t65 - t47 + t49*t66 + p[24];
+            out[20] = p[54];
+            out[21] = p[41]*t58 + p[35];
+            out[22] = p[4]*t40 + p[5]*t40 + p[5]*t63 + p[5]*t64 + t20*t40 + t21*t64 + (1.0/8.0)*t22*t62 + t22*t71 + t23*t64 + t27*t40 + t28*t71;
+            out[23] = t3*t61 + t37*(t3 + (1.0/2.0)*t4);
+            out[24] = (1.0/2.0)*p[10]*pow(t11, 2) + (1.0/2.0)*p[11]*pow(t13, 2);
+            (void)y;
+            (void)p;
+        }
+    }
+}
+
 /* com2_painting_project_hard: projection onto mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
@@ -1505,13 +1919,13 @@ static const vg_guard vg_com2_painting_guards_hard[3] = {
 
 static const vg_mode vg_com2_painting_modes[4] = {
     { "approach", com2_painting_flow_approach, com2_painting_guards_approach, 1, vg_com2_painting_guards_approach,
-      NULL, com2_painting_observe_approach, com2_painting_flow_guards_approach },
+      NULL, com2_painting_observe_approach, com2_painting_flow_guards_approach, com2_painting_observe_approach_batch },
     { "spring", com2_painting_flow_spring, com2_painting_guards_spring, 4, vg_com2_painting_guards_spring,
-      NULL, com2_painting_observe_spring, com2_painting_flow_guards_spring },
+      NULL, com2_painting_observe_spring, com2_painting_flow_guards_spring, com2_painting_observe_spring_batch },
     { "snubber", com2_painting_flow_snubber, com2_painting_guards_snubber, 4, vg_com2_painting_guards_snubber,
-      NULL, com2_painting_observe_snubber, com2_painting_flow_guards_snubber },
+      NULL, com2_painting_observe_snubber, com2_painting_flow_guards_snubber, com2_painting_observe_snubber_batch },
     { "hard", com2_painting_flow_hard, com2_painting_guards_hard, 3, vg_com2_painting_guards_hard,
-      com2_painting_project_hard, com2_painting_observe_hard, com2_painting_flow_guards_hard },
+      com2_painting_project_hard, com2_painting_observe_hard, com2_painting_flow_guards_hard, com2_painting_observe_hard_batch },
 };
 
 const vg_system vg_com2_painting_system = { 18, 25, 4, vg_com2_painting_modes };

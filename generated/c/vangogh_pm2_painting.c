@@ -21,6 +21,18 @@ static int vg_all_finite(const double *v, int n) {
 static inline double vg_min(double a, double b) { return (a < b || a != a) ? a : b; }
 static inline double vg_max(double a, double b) { return (a > b || a != a) ? a : b; }
 
+/* The _batch kernels: the points of a chunk of VG_BATCH_CHUNK go through the libm calls (sin, cos) in
+   one scalar loop, then through the rest of the kernel in a second loop, which the compiler vectorises
+   across points. On x86-64 Linux with GCC an AVX2 clone of each is chosen when the library is loaded
+   (AVX2 without FMA: no contraction, so bit for bit the values of the scalar kernel). */
+#define VG_BATCH_CHUNK 32
+#if defined(__GNUC__) && __GNUC__ >= 6 && !defined(__clang__) && defined(__x86_64__) && defined(__linux__) \
+    && !defined(VG_NO_TARGET_CLONES)
+#define VG_BATCH_CLONES __attribute__((target_clones("avx2", "default")))
+#else
+#define VG_BATCH_CLONES
+#endif
+
 /* pm2_painting_flow_approach: dy/dt in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
@@ -209,6 +221,76 @@ int pm2_painting_observe_approach_checked(const double *y, const double *p, doub
     if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_observe_approach(y, p, out);
     return 0;
+}
+
+/* pm2_painting_observe_approach at n points: point i reads ys + i * y_stride and writes outs + i * out_stride
+   (p shared); the same values as n calls of pm2_painting_observe_approach */
+VG_BATCH_CLONES
+void pm2_painting_observe_approach_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
+    double calls[4][VG_BATCH_CHUNK];
+    int b, i;
+    for (b = 0; b < n; b += VG_BATCH_CHUNK) {
+        const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            calls[0][i] = cos(y[0]);
+            calls[1][i] = cos(y[1]);
+            calls[2][i] = sin(y[0]);
+            calls[3][i] = sin(y[1]);
+        }
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            double *out = outs + (size_t)(b + i) * out_stride;
+            const double c_q1 = calls[0][i];
+            const double c_q2 = calls[1][i];
+            const double s_q1 = calls[2][i];
+            const double s_q2 = calls[3][i];
+            const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double t0 = p[1]*c_q1_q2;
+            const double t1 = p[0]*c_q1 + t0;
+            const double t2 = p[0]*s_q1;
+            const double t3 = p[1]*s_q1_q2;
+            const double t4 = t2 + t3;
+            const double t5 = t1 - p[15];
+            const double t6 = p[7] + t5;
+            const double t7 = -y[4]/p[9] + 1;
+            const double t8 = p[19] + t6*(p[20] - p[19])/p[7];
+            const double t9 = pow(p[1], 2)*p[3];
+            const double t10 = y[2]*y[3];
+            const double t11 = p[0]*p[1]*c_q2*p[3];
+            const double t12 = pow(y[2], 2);
+            const double t13 = (1.0/2.0)*t12;
+            const double t14 = pow(p[0], 2)*t13;
+            out[0] = t1;
+            out[1] = t4;
+            out[2] = -y[2]*t4 - y[3]*t3;
+            out[3] = y[2]*t1 + y[3]*t0;
+            out[4] = t6;
+            out[5] = 0;
+            out[6] = 0;
+            out[7] = 0;
+            out[8] = 0;
+            out[9] = 0;
+            out[10] = 0;
+            out[11] = 0;
+            out[12] = 0;
+            out[13] = p[16] + t7*(-p[16] + p[17]);
+            out[14] = p[22] + t7*(-p[22] + p[21]);
+            out[15] = t8;
+            out[16] = p[8]*t8;
+            out[17] = 0;
+            out[18] = p[23];
+            out[19] = p[24];
+            out[20] = vg_min(p[28], vg_max(p[54], p[28]*(-p[14] - t5)/p[55]));
+            out[21] = p[35];
+            out[22] = (1.0/2.0)*pow(y[3], 2)*t9 + p[2]*t14 + p[3]*t14 + t10*t11 + t10*t9 + t11*t12 + t13*t9;
+            out[23] = p[6]*p[2]*t2 + p[6]*p[3]*t4;
+            out[24] = 0;
+            (void)y;
+            (void)p;
+        }
+    }
 }
 
 /* pm2_painting_flow_spring: dy/dt in mode spring
@@ -521,6 +603,100 @@ int pm2_painting_observe_spring_checked(const double *y, const double *p, double
     if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_observe_spring(y, p, out);
     return 0;
+}
+
+/* pm2_painting_observe_spring at n points: point i reads ys + i * y_stride and writes outs + i * out_stride
+   (p shared); the same values as n calls of pm2_painting_observe_spring */
+VG_BATCH_CLONES
+void pm2_painting_observe_spring_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
+    double calls[4][VG_BATCH_CHUNK];
+    int b, i;
+    for (b = 0; b < n; b += VG_BATCH_CHUNK) {
+        const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            calls[0][i] = cos(y[0]);
+            calls[1][i] = cos(y[1]);
+            calls[2][i] = sin(y[0]);
+            calls[3][i] = sin(y[1]);
+        }
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            double *out = outs + (size_t)(b + i) * out_stride;
+            const double c_q1 = calls[0][i];
+            const double c_q2 = calls[1][i];
+            const double s_q1 = calls[2][i];
+            const double s_q2 = calls[3][i];
+            const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double t0 = p[1]*c_q1_q2;
+            const double t1 = p[0]*c_q1 + t0;
+            const double t2 = p[0]*s_q1;
+            const double t3 = p[1]*s_q1_q2;
+            const double t4 = t2 + t3;
+            const double t5 = -t4;
+            const double t6 = -y[2]*t5 + y[3]*t3;
+            const double t7 = y[2]*t1 + y[3]*t0;
+            const double t8 = t1 - p[15];
+            const double t9 = p[7] + t8;
+            const double t10 = p[10]*t9;
+            const double t11 = -y[4]/p[9] + 1;
+            const double t12 = p[16] + t11*(-p[16] + p[17]);
+            const double t13 = p[22] + t11*(-p[22] + p[21]);
+            const double t14 = p[19] + t9*(p[20] - p[19])/p[7];
+            const double t15 = p[8]*t14;
+            const double t16 = p[18]*t13*t15;
+            const double t17 = t16/vg_max(0.001, t7);
+            const double t18 = pow(p[1], 2)*p[3];
+            const double t19 = p[0]*p[1]*c_q2*p[3];
+            const double t20 = t3/t5;
+            const double t21 = -p[35];
+            const double t22 = -p[42] + t17;
+            const double t23 = 1.0/p[53];
+            const double t24 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t23*(-y[10] - t22) - p[43]*t22));
+            const double t25 = -p[35] + vg_min(p[50], vg_max(p[49], -t21 - t24));
+            const double t26 = -p[41]*t25 + t21 + t7;
+            const double t27 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t23*(-y[9] - t26) - p[36]*t26))/(t0 + t1*t20);
+            const double t28 = t27*(t18 + t19);
+            const double t29 = pow(p[0], 2);
+            const double t30 = p[2]*t29;
+            const double t31 = p[3]*t29;
+            const double t32 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t24)));
+            const double t33 = vg_min(t32, vg_max(p[54], t32*(-p[14] - t8)/p[55]));
+            const double t34 = t33 + t6;
+            const double t35 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[31]*t23*(-y[8] + t34) + p[29]*t34 + t10));
+            const double t36 = y[2]*y[3];
+            const double t37 = pow(y[2], 2);
+            const double t38 = (1.0/2.0)*t37;
+            out[0] = t1;
+            out[1] = t4;
+            out[2] = -t6;
+            out[3] = t7;
+            out[4] = t9;
+            out[5] = t10;
+            out[6] = 0;
+            out[7] = t10;
+            out[8] = t12*fabs(t7);
+            out[9] = 0;
+            out[10] = 0;
+            out[11] = 0;
+            out[12] = t16;
+            out[13] = t12;
+            out[14] = t13;
+            out[15] = t14;
+            out[16] = t15;
+            out[17] = t17;
+            out[18] = t20*t27*(t18 + 2*t19 + t30 + t31) + t28 + t35*t5 + p[23];
+            out[19] = t18*t27 + t20*t28 - t3*t35 + p[24];
+            out[20] = t33;
+            out[21] = p[41]*t25 + p[35];
+            out[22] = (1.0/2.0)*pow(y[3], 2)*t18 + t18*t36 + t18*t38 + t19*t36 + t19*t37 + t30*t38 + t31*t38;
+            out[23] = p[6]*p[2]*t2 + p[6]*p[3]*t4;
+            out[24] = (1.0/2.0)*p[10]*pow(t9, 2);
+            (void)y;
+            (void)p;
+        }
+    }
 }
 
 /* pm2_painting_flow_snubber: dy/dt in mode snubber
@@ -847,6 +1023,104 @@ int pm2_painting_observe_snubber_checked(const double *y, const double *p, doubl
     if (!vg_all_finite(p, 56)) return 2;
     pm2_painting_observe_snubber(y, p, out);
     return 0;
+}
+
+/* pm2_painting_observe_snubber at n points: point i reads ys + i * y_stride and writes outs + i * out_stride
+   (p shared); the same values as n calls of pm2_painting_observe_snubber */
+VG_BATCH_CLONES
+void pm2_painting_observe_snubber_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
+    double calls[4][VG_BATCH_CHUNK];
+    int b, i;
+    for (b = 0; b < n; b += VG_BATCH_CHUNK) {
+        const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            calls[0][i] = cos(y[0]);
+            calls[1][i] = cos(y[1]);
+            calls[2][i] = sin(y[0]);
+            calls[3][i] = sin(y[1]);
+        }
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            double *out = outs + (size_t)(b + i) * out_stride;
+            const double c_q1 = calls[0][i];
+            const double c_q2 = calls[1][i];
+            const double s_q1 = calls[2][i];
+            const double s_q2 = calls[3][i];
+            const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double t0 = p[1]*c_q1_q2;
+            const double t1 = p[0]*c_q1 + t0;
+            const double t2 = p[0]*s_q1;
+            const double t3 = p[1]*s_q1_q2;
+            const double t4 = t2 + t3;
+            const double t5 = -t4;
+            const double t6 = -y[2]*t5 + y[3]*t3;
+            const double t7 = -t6;
+            const double t8 = y[2]*t1 + y[3]*t0;
+            const double t9 = t1 - p[15];
+            const double t10 = p[7] + t9;
+            const double t11 = p[10]*t10;
+            const double t12 = -p[13] + t10;
+            const double t13 = p[11]*t12;
+            const double t14 = p[12]*t7 + t13;
+            const double t15 = -y[4]/p[9] + 1;
+            const double t16 = p[16] + t15*(-p[16] + p[17]);
+            const double t17 = p[22] + t15*(-p[22] + p[21]);
+            const double t18 = p[19] + t10*(p[20] - p[19])/p[7];
+            const double t19 = p[8]*t18;
+            const double t20 = p[18]*t17*t19;
+            const double t21 = t20/vg_max(0.001, t8);
+            const double t22 = pow(p[1], 2)*p[3];
+            const double t23 = p[0]*p[1]*c_q2*p[3];
+            const double t24 = t3/t5;
+            const double t25 = -p[35];
+            const double t26 = -p[42] + t21;
+            const double t27 = 1.0/p[53];
+            const double t28 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t27*(-y[10] - t26) - p[43]*t26));
+            const double t29 = -p[35] + vg_min(p[50], vg_max(p[49], -t25 - t28));
+            const double t30 = -p[41]*t29 + t25 + t8;
+            const double t31 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t27*(-y[9] - t30) - p[36]*t30))/(t0 + t1*t24);
+            const double t32 = t31*(t22 + t23);
+            const double t33 = pow(p[0], 2);
+            const double t34 = p[2]*t33;
+            const double t35 = p[3]*t33;
+            const double t36 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t28)));
+            const double t37 = vg_min(t36, vg_max(p[54], t36*(-p[14] - t9)/p[55]));
+            const double t38 = t37 + t6;
+            const double t39 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*t37 + p[31]*t27*(-y[8] + t38) + p[29]*t38 + t11 + t13));
+            const double t40 = y[2]*y[3];
+            const double t41 = pow(y[2], 2);
+            const double t42 = (1.0/2.0)*t41;
+            out[0] = t1;
+            out[1] = t4;
+            out[2] = t7;
+            out[3] = t8;
+            out[4] = t10;
+            out[5] = t11;
+            out[6] = t14;
+            out[7] = t11 + t14;
+            out[8] = t16*fabs(t8);
+            out[9] = 0;
+            out[10] = 0;
+            out[11] = 0;
+            out[12] = t20;
+            out[13] = t16;
+            out[14] = t17;
+            out[15] = t18;
+            out[16] = t19;
+            out[17] = t21;
+            out[18] = t24*t31*(t22 + 2*t23 + t34 + t35) + t32 + t39*t5 + p[23];
+            out[19] = t22*t31 + t24*t32 - t3*t39 + p[24];
+            out[20] = t37;
+            out[21] = p[41]*t29 + p[35];
+            out[22] = (1.0/2.0)*pow(y[3], 2)*t22 + t22*t40 + t22*t42 + t23*t40 + t23*t41 + t34*t42 + t35*t42;
+            out[23] = p[6]*p[2]*t2 + p[6]*p[3]*t4;
+            out[24] = (1.0/2.0)*p[10]*pow(t10, 2) + (1.0/2.0)*p[11]*pow(t12, 2);
+            (void)y;
+            (void)p;
+        }
+    }
 }
 
 /* pm2_painting_flow_hard: dy/dt in mode hard
@@ -1259,6 +1533,129 @@ int pm2_painting_observe_hard_checked(const double *y, const double *p, double *
     return 0;
 }
 
+/* pm2_painting_observe_hard at n points: point i reads ys + i * y_stride and writes outs + i * out_stride
+   (p shared); the same values as n calls of pm2_painting_observe_hard */
+VG_BATCH_CLONES
+void pm2_painting_observe_hard_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
+    double calls[4][VG_BATCH_CHUNK];
+    int b, i;
+    for (b = 0; b < n; b += VG_BATCH_CHUNK) {
+        const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            calls[0][i] = cos(y[0]);
+            calls[1][i] = cos(y[1]);
+            calls[2][i] = sin(y[0]);
+            calls[3][i] = sin(y[1]);
+        }
+        for (i = 0; i < nb; ++i) {
+            const double *y = ys + (size_t)(b + i) * y_stride;
+            double *out = outs + (size_t)(b + i) * out_stride;
+            const double c_q1 = calls[0][i];
+            const double c_q2 = calls[1][i];
+            const double s_q1 = calls[2][i];
+            const double s_q2 = calls[3][i];
+            const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double t0 = p[0]*c_q1;
+            const double t1 = p[1]*c_q1_q2;
+            const double t2 = t0 + t1;
+            const double t3 = p[0]*s_q1;
+            const double t4 = p[1]*s_q1_q2;
+            const double t5 = t3 + t4;
+            const double t6 = -t5;
+            const double t7 = -y[2]*t6 + y[3]*t4;
+            const double t8 = -t7;
+            const double t9 = y[3]*t1;
+            const double t10 = y[2]*t2 + t9;
+            const double t11 = p[7] + t2 - p[15];
+            const double t12 = p[10]*t11;
+            const double t13 = -p[13] + t11;
+            const double t14 = p[11]*t13;
+            const double t15 = p[12]*t8 + t14;
+            const double t16 = t12 + t15;
+            const double t17 = -y[4]/p[9] + 1;
+            const double t18 = p[16] + t17*(-p[16] + p[17]);
+            const double t19 = pow(p[1], 2);
+            const double t20 = p[3]*t19;
+            const double t21 = p[0]*p[1]*p[3];
+            const double t22 = c_q2*t21;
+            const double t23 = t20 + t22;
+            const double t24 = pow(p[0], 2);
+            const double t25 = p[2]*t24;
+            const double t26 = p[3]*t24;
+            const double t27 = t20 + 2*t22 + t25 + t26;
+            const double t28 = 1.0/t27;
+            const double t29 = t28*t6;
+            const double t30 = -t23*t29 - t4;
+            const double t31 = 1.0/(t20 - pow(t23, 2)*t28);
+            const double t32 = t31*t4;
+            const double t33 = t23*t31;
+            const double t34 = y[2]*t1 + t9;
+            const double t35 = p[6]*p[3];
+            const double t36 = t1*t35;
+            const double t37 = pow(y[2], 2);
+            const double t38 = s_q2*t21;
+            const double t39 = -t18;
+            const double t40 = -t16;
+            const double t41 = p[54] + t7;
+            const double t42 = 1.0/p[53];
+            const double t43 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*p[54] + p[31]*t42*(-y[8] + t41) + p[29]*t41 + t12 + t14));
+            const double t44 = t4*t43;
+            const double t45 = 1.0/t6;
+            const double t46 = t4*t45;
+            const double t47 = 1.0/(t1 + t2*t46);
+            const double t48 = -p[35];
+            const double t49 = p[22] + t17*(-p[22] + p[21]);
+            const double t50 = p[19] + t11*(p[20] - p[19])/p[7];
+            const double t51 = p[8]*t50;
+            const double t52 = p[18]*t49*t51;
+            const double t53 = t52/vg_max(0.001, t10);
+            const double t54 = -p[42] + t53;
+            const double t55 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t42*(-y[10] - t54) - p[43]*t54)) - t48));
+            const double t56 = -p[41]*t55 + t10 + t48;
+            const double t57 = vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t42*(-y[9] - t56) - p[36]*t56));
+            const double t58 = p[6]*p[2];
+            const double t59 = pow(y[3], 2);
+            const double t60 = y[2]*y[3];
+            const double t61 = p[34]*t47*t57;
+            const double t62 = t23*t61;
+            const double t63 = t27*t46*t61 + t43*t6 + t62 + p[23];
+            const double t64 = -p[25]*y[2] - t0*t35 - t0*t58 + t10*t2*t39 - t36 + t38*t59 + 2*t38*t60 + t40*t6 + t63;
+            const double t65 = p[1]*c_q1_q2*t10*t39 + p[1]*s_q1_q2*p[34]*t23*t45*t47*t57 - p[25]*y[3] + p[3]*p[34]*t19*t47*t57 - t23*t28*t64 - t36 - t37*t38 - t4*t40 - t44 + p[24];
+            const double t66 = (y[2]*(-y[2]*t0 - t34) - y[3]*t34 + t29*(-t33*t65 + t64) - t32*t65)/(t28*t6*(-t30*t33 - t5) - t30*t32);
+            const double t67 = (1.0/2.0)*t37;
+            out[0] = t2;
+            out[1] = t5;
+            out[2] = t8;
+            out[3] = t10;
+            out[4] = t11;
+            out[5] = t12;
+            out[6] = t15;
+            out[7] = t16;
+            out[8] = t18*fabs(t10);
+            out[9] = t66;
+            out[10] = t66;
+            out[11] = 0;
+            out[12] = t52;
+            out[13] = t18;
+            out[14] = t49;
+            out[15] = t50;
+            out[16] = t51;
+            out[17] = t53;
+            out[18] = t63;
+            out[19] = t20*t61 - t44 + t46*t62 + p[24];
+            out[20] = p[54];
+            out[21] = p[41]*t55 + p[35];
+            out[22] = (1.0/2.0)*t20*t59 + t20*t60 + t20*t67 + t22*t37 + t22*t60 + t25*t67 + t26*t67;
+            out[23] = t3*t58 + t35*t5;
+            out[24] = (1.0/2.0)*p[10]*pow(t11, 2) + (1.0/2.0)*p[11]*pow(t13, 2);
+            (void)y;
+            (void)p;
+        }
+    }
+}
+
 /* pm2_painting_project_hard: projection onto mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
@@ -1481,13 +1878,13 @@ static const vg_guard vg_pm2_painting_guards_hard[3] = {
 
 static const vg_mode vg_pm2_painting_modes[4] = {
     { "approach", pm2_painting_flow_approach, pm2_painting_guards_approach, 1, vg_pm2_painting_guards_approach,
-      NULL, pm2_painting_observe_approach, pm2_painting_flow_guards_approach },
+      NULL, pm2_painting_observe_approach, pm2_painting_flow_guards_approach, pm2_painting_observe_approach_batch },
     { "spring", pm2_painting_flow_spring, pm2_painting_guards_spring, 4, vg_pm2_painting_guards_spring,
-      NULL, pm2_painting_observe_spring, pm2_painting_flow_guards_spring },
+      NULL, pm2_painting_observe_spring, pm2_painting_flow_guards_spring, pm2_painting_observe_spring_batch },
     { "snubber", pm2_painting_flow_snubber, pm2_painting_guards_snubber, 4, vg_pm2_painting_guards_snubber,
-      NULL, pm2_painting_observe_snubber, pm2_painting_flow_guards_snubber },
+      NULL, pm2_painting_observe_snubber, pm2_painting_flow_guards_snubber, pm2_painting_observe_snubber_batch },
     { "hard", pm2_painting_flow_hard, pm2_painting_guards_hard, 3, vg_pm2_painting_guards_hard,
-      pm2_painting_project_hard, pm2_painting_observe_hard, pm2_painting_flow_guards_hard },
+      pm2_painting_project_hard, pm2_painting_observe_hard, pm2_painting_flow_guards_hard, pm2_painting_observe_hard_batch },
 };
 
 const vg_system vg_pm2_painting_system = { 18, 25, 4, vg_pm2_painting_modes };

@@ -45,6 +45,9 @@ int pm2_painting_flow_guards_approach_checked(const double *y, const double *p, 
 void pm2_painting_observe_approach(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int pm2_painting_observe_approach_checked(const double *y, const double *p, double *out);
+/* Same at n points: point i reads ys + i * y_stride and writes outs + i * out_stride,
+ * the other inputs shared; bit for bit the values of n calls. */
+void pm2_painting_observe_approach_batch(int n, const double *ys, int y_stride, const double *p, double *outs, int out_stride);
 
 /* pm2_painting_flow_spring: dy/dt in mode spring
  * out: 18 x 1, row-major (18 doubles)
@@ -81,6 +84,9 @@ int pm2_painting_flow_guards_spring_checked(const double *y, const double *p, do
 void pm2_painting_observe_spring(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int pm2_painting_observe_spring_checked(const double *y, const double *p, double *out);
+/* Same at n points: point i reads ys + i * y_stride and writes outs + i * out_stride,
+ * the other inputs shared; bit for bit the values of n calls. */
+void pm2_painting_observe_spring_batch(int n, const double *ys, int y_stride, const double *p, double *outs, int out_stride);
 
 /* pm2_painting_flow_snubber: dy/dt in mode snubber
  * out: 18 x 1, row-major (18 doubles)
@@ -117,6 +123,9 @@ int pm2_painting_flow_guards_snubber_checked(const double *y, const double *p, d
 void pm2_painting_observe_snubber(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int pm2_painting_observe_snubber_checked(const double *y, const double *p, double *out);
+/* Same at n points: point i reads ys + i * y_stride and writes outs + i * out_stride,
+ * the other inputs shared; bit for bit the values of n calls. */
+void pm2_painting_observe_snubber_batch(int n, const double *ys, int y_stride, const double *p, double *outs, int out_stride);
 
 /* pm2_painting_flow_hard: dy/dt in mode hard
  * out: 18 x 1, row-major (18 doubles)
@@ -153,6 +162,9 @@ int pm2_painting_flow_guards_hard_checked(const double *y, const double *p, doub
 void pm2_painting_observe_hard(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int pm2_painting_observe_hard_checked(const double *y, const double *p, double *out);
+/* Same at n points: point i reads ys + i * y_stride and writes outs + i * out_stride,
+ * the other inputs shared; bit for bit the values of n calls. */
+void pm2_painting_observe_hard_batch(int n, const double *ys, int y_stride, const double *p, double *outs, int out_stride);
 
 /* pm2_painting_project_hard: projection onto mode hard
  * out: 18 x 1, row-major (18 doubles)

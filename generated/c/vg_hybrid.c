@@ -70,6 +70,7 @@ typedef struct {
     double t0;
     long grid_k;      /* index of the next output grid time t0 + grid_k * dt_out */
     int cur_sampled;  /* the last sample written is exactly the current (t, y, mode) */
+    int obs_done;     /* samples [0, obs_done) have their observables */
     double ev_tol;    /* effective event time tolerance */
 } vg_ctx;
 
@@ -160,6 +161,41 @@ static void dense_eval(const vg_dense *d, int ny, double tau, double *y)
         y[i] = d->r1[i] + th * (d->r2[i] + th1 * (d->r3[i] + th * (d->r4[i] + th1 * d->r5[i])));
 }
 
+/* The observables of samples [obs_done, n_samples), by runs of one mode through its batch kernel. */
+static void observe_pending(vg_ctx *c)
+{
+    vg_output *o = c->out;
+    const int ny = c->ny, nobs = c->sys->n_obs, w = 2 + ny + nobs;
+    while (c->obs_done < o->n_samples) {
+        const int k0 = c->obs_done;
+        const int mode = o->rows ? (int)o->rows[(size_t)k0 * w + 1] : o->mode[k0];
+        const vg_mode *m = &c->sys->modes[mode];
+        const double *ys;
+        double *os;
+        int k1 = k0 + 1, ystride, ostride, k;
+        if (o->rows) {
+            while (k1 < o->n_samples && (int)o->rows[(size_t)k1 * w + 1] == mode) k1++;
+            ys = o->rows + (size_t)k0 * w + 2;
+            os = o->rows + (size_t)k0 * w + 2 + ny;
+            ystride = ostride = w;
+        } else {
+            while (k1 < o->n_samples && o->mode[k1] == mode) k1++;
+            ys = o->y + (size_t)k0 * ny;
+            os = o->obs + (size_t)k0 * nobs;
+            ystride = ny;
+            ostride = nobs;
+        }
+        if (nobs > 0) {
+            if (m->observe_batch)
+                m->observe_batch(k1 - k0, ys, ystride, c->p, os, ostride);
+            else
+                for (k = 0; k < k1 - k0; ++k) m->observe(ys + (size_t)k * ystride, c->p, os + (size_t)k * ostride);
+        }
+        c->obs_done = k1;
+    }
+}
+
+/* Write a sample's time, mode and state; its observables follow in chunks (observe_pending). */
 static int record_sample(vg_ctx *c, double t, const double *y, int mode)
 {
     vg_output *o = c->out;
@@ -172,14 +208,13 @@ static int record_sample(vg_ctx *c, double t, const double *y, int mode)
         row[0] = t;
         row[1] = (double)mode;
         memcpy(row + 2, y, (size_t)ny * sizeof(double));
-        if (nobs > 0) c->sys->modes[mode].observe(y, c->p, row + 2 + ny);
     } else {
         o->t[k] = t;
         memcpy(o->y + k * (size_t)ny, y, (size_t)ny * sizeof(double));
-        if (nobs > 0) c->sys->modes[mode].observe(y, c->p, o->obs + k * (size_t)nobs);
         o->mode[k] = mode;
     }
     o->n_samples++;
+    if (o->n_samples - c->obs_done >= VG_OBS_CHUNK) observe_pending(c);
     return 0;
 }
 
@@ -448,6 +483,7 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
            recorded state is the one it ends in */
         if (gd->reset && recorded_here) {
             c->out->n_samples--;
+            if (c->obs_done > c->out->n_samples) c->obs_done = c->out->n_samples;
             if (record_sample(c, te, y, *mode) != 0) {
                 set_end(c, te, y, *mode);
                 return VG_ERR_CAPACITY;
@@ -461,10 +497,10 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
     return -1;
 }
 
-int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, const double *p,
-                  const vg_options *opt, vg_output *out)
+/* The run itself (vg_hybrid_run adds the observables of the last samples). */
+static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y0, int mode0, const double *p,
+                     const vg_options *opt, vg_output *out)
 {
-    vg_ctx c;
     vg_dense d;
     double y[VG_MAX_NY], ynew[VG_MAX_NY], yt[VG_MAX_NY];
     /* stages: the flow, then (with a flow_guards kernel) the guards at the stage's state */
@@ -489,18 +525,19 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
     if (!check_args(sys, t0, y0, mode0, opt, out)) return VG_ERR_ARGS;
 
     ny = sys->ny;
-    c.sys = sys;
-    c.p = p;
-    c.opt = opt;
-    c.out = out;
-    c.ny = ny;
-    c.t0 = t0;
-    c.grid_k = 1;
-    c.cur_sampled = 0;
-    c.ev_tol = fmax(opt->event_tol, EVENT_TOL_FLOOR);
+    c->sys = sys;
+    c->p = p;
+    c->opt = opt;
+    c->out = out;
+    c->ny = ny;
+    c->t0 = t0;
+    c->grid_k = 1;
+    c->cur_sampled = 0;
+    c->obs_done = 0;
+    c->ev_tol = fmax(opt->event_tol, EVENT_TOL_FLOOR);
     memcpy(y, y0, (size_t)ny * sizeof(double));
     memset(out->y_end, 0, sizeof(out->y_end));
-    set_end(&c, t0, y, mode0);
+    set_end(c, t0, y, mode0);
     t = t0;
     t_entry = t0;
     mode = mode0;
@@ -514,34 +551,34 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
 
         if (entering) {
             int fire;
-            if (!finite_vec(y, ny) || !call_project(&c, m, y, y)) {
-                set_end(&c, t, y, mode);
+            if (!finite_vec(y, ny) || !call_project(c, m, y, y)) {
+                set_end(c, t, y, mode);
                 return VG_ERR_NONFINITE;
             }
-            if (record_sample(&c, t, y, mode) != 0) {
-                set_end(&c, t, y, mode);
+            if (record_sample(c, t, y, mode) != 0) {
+                set_end(c, t, y, mode);
                 return VG_ERR_CAPACITY;
             }
-            c.cur_sampled = 1;
-            if (!call_stage_guards(&c, m, y, f, gs[0])) {
-                set_end(&c, t, y, mode);
+            c->cur_sampled = 1;
+            if (!call_stage_guards(c, m, y, f, gs[0])) {
+                set_end(c, t, y, mode);
                 return VG_ERR_NONFINITE;
             }
-            fire = entry_guards(&c, m, y, f, gs[0], initial, thr);
+            fire = entry_guards(c, m, y, f, gs[0], initial, thr);
             initial = 0;
             if (fire >= 0) {
-                rc = transition(&c, t, y, &mode, fire, &t_entry, &n_zero);
+                rc = transition(c, t, y, &mode, fire, &t_entry, &n_zero);
                 if (rc >= 0) return rc;
                 continue;
             }
-            h = (opt->h_init > 0.0) ? opt->h_init : initial_step(&c, m, t, y, f);
+            h = (opt->h_init > 0.0) ? opt->h_init : initial_step(c, m, t, y, f);
             rejected_last = 0;
             nf_rejects = 0;
             entering = 0;
         }
 
-        if (t >= opt->t_max) return finish(&c, VG_OK_TMAX, opt->t_max, y, mode);
-        if (out->n_steps + out->n_rejected >= opt->max_steps) return finish(&c, VG_ERR_STEP, t, y, mode);
+        if (t >= opt->t_max) return finish(c, VG_OK_TMAX, opt->t_max, y, mode);
+        if (out->n_steps + out->n_rejected >= opt->max_steps) return finish(c, VG_ERR_STEP, t, y, mode);
 
         /* one Dormand-Prince trial step of size hh */
         hh = h;
@@ -552,20 +589,20 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
         }
         /* the stages, unchecked: their finiteness is tested once, below */
         for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * C_A21 * f[i];
-        stage(&c, m, yt, k2);
+        stage(c, m, yt, k2);
         for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A31 * f[i] + C_A32 * k2[i]);
-        stage(&c, m, yt, k3);
+        stage(c, m, yt, k3);
         for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A41 * f[i] + C_A42 * k2[i] + C_A43 * k3[i]);
-        stage(&c, m, yt, k4);
+        stage(c, m, yt, k4);
         for (i = 0; i < ny; ++i)
             yt[i] = y[i] + hh * (C_A51 * f[i] + C_A52 * k2[i] + C_A53 * k3[i] + C_A54 * k4[i]);
-        stage(&c, m, yt, k5);
+        stage(c, m, yt, k5);
         for (i = 0; i < ny; ++i)
             yt[i] = y[i] + hh * (C_A61 * f[i] + C_A62 * k2[i] + C_A63 * k3[i] + C_A64 * k4[i] + C_A65 * k5[i]);
-        stage(&c, m, yt, k6);
+        stage(c, m, yt, k6);
         for (i = 0; i < ny; ++i)
             ynew[i] = y[i] + hh * (C_A71 * f[i] + C_A73 * k3[i] + C_A74 * k4[i] + C_A75 * k5[i] + C_A76 * k6[i]);
-        stage(&c, m, ynew, k7);
+        stage(c, m, ynew, k7);
         {
             /* two loops: the first (independent components, divisions) vectorises; the sum keeps
              * its order */
@@ -593,8 +630,8 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             out->n_rejected++;
             rejected_last = 1;
             h = FAC_MIN * hh;
-            if (++nf_rejects > MAX_NONFINITE_REJECTS || h < hmin_at(&c, t))
-                return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            if (++nf_rejects > MAX_NONFINITE_REJECTS || h < hmin_at(c, t))
+                return finish(c, VG_ERR_NONFINITE, t, y, mode);
             continue;
         }
         nf_rejects = 0;
@@ -605,7 +642,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             if (fac < FAC_MIN) fac = FAC_MIN;
             if (fac > 1.0) fac = 1.0;
             h = hh * fac;
-            if (h < hmin_at(&c, t)) return finish(&c, VG_ERR_STEP, t, y, mode);
+            if (h < hmin_at(c, t)) return finish(c, VG_ERR_STEP, t, y, mode);
             continue;
         }
 
@@ -635,10 +672,10 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
              * evaluation and the dense output stays within the integration error of the manifold */
             int moved = 0;
             memcpy(yt, ynew, (size_t)ny * sizeof(double));
-            if (!call_project(&c, m, ynew, ynew)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            if (!call_project(c, m, ynew, ynew)) return finish(c, VG_ERR_NONFINITE, t, y, mode);
             for (i = 0; i < ny; ++i)
                 moved |= fabs(ynew[i] - yt[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i]));
-            if (moved && !call_stage(&c, m, ynew, k7)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            if (moved && !call_stage(c, m, ynew, k7)) return finish(c, VG_ERR_NONFINITE, t, y, mode);
             project_samples = moved;
         }
 
@@ -651,8 +688,8 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             int check = !screen || CHECK_EVERY_STEP, have_mid = 0;
             if (screen)
                 memcpy(gs[N_INTERIOR + 1], k7 + ny, (size_t)ng * sizeof(double));
-            else if (!call_guards(&c, m, ynew, gs[N_INTERIOR + 1]))
-                return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+            else if (!call_guards(c, m, ynew, gs[N_INTERIOR + 1]))
+                return finish(c, VG_ERR_NONFINITE, t, y, mode);
             tj[0] = t;
             tj[N_INTERIOR + 1] = tnew;
             for (j = 1; j <= N_INTERIOR; ++j) tj[j] = t + hh * THETA[j - 1];
@@ -679,7 +716,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
                 }
                 if (!check && near) {
                     dense_eval(&d, ny, tj[SCREEN_DENSE], yt);
-                    if (!call_guards(&c, m, yt, gs[SCREEN_DENSE])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+                    if (!call_guards(c, m, yt, gs[SCREEN_DENSE])) return finish(c, VG_ERR_NONFINITE, t, y, mode);
                     have_mid = 1;
                     for (i = 0; i < ng; ++i) check |= gs[SCREEN_DENSE][i] >= 0.0;
                 }
@@ -688,7 +725,7 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
                 for (j = 1; j <= N_INTERIOR; ++j) {
                     if (have_mid && j == SCREEN_DENSE) continue;
                     dense_eval(&d, ny, tj[j], yt);
-                    if (!call_guards(&c, m, yt, gs[j])) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+                    if (!call_guards(c, m, yt, gs[j])) return finish(c, VG_ERR_NONFINITE, t, y, mode);
                 }
             }
             /* per guard, the first sub-interval where g - thr goes from < 0 to >= 0 (thr drops to 0
@@ -715,9 +752,9 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
                     const int jj = best_j;
                     double ti;
                     if (cj[i] != jj) continue;
-                    if (locate(&c, m, &d, i, cth[i], tj[jj - 1], gs[jj - 1][i] - cth[i], tj[jj],
+                    if (locate(c, m, &d, i, cth[i], tj[jj - 1], gs[jj - 1][i] - cth[i], tj[jj],
                                gs[jj][i] - cth[i], &ti) != 0)
-                        return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+                        return finish(c, VG_ERR_NONFINITE, t, y, mode);
                     if (best_i < 0 || ti < best_t) {
                         best_i = i;
                         best_t = ti;
@@ -730,23 +767,23 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             int at_end;
             const double te = best_t;
             double ye[VG_MAX_NY];
-            rc = emit_grid(&c, m, mode, &d, tnew, ynew, te, 0, project_samples, &at_end);
+            rc = emit_grid(c, m, mode, &d, tnew, ynew, te, 0, project_samples, &at_end);
             if (rc != 0) {
-                set_end(&c, t, y, mode);
+                set_end(c, t, y, mode);
                 return rc;
             }
-            while (c.t0 + (double)c.grid_k * opt->dt_out <= te) c.grid_k++;  /* te itself: event samples */
+            while (c->t0 + (double)c->grid_k * opt->dt_out <= te) c->grid_k++;  /* te itself: event samples */
             if (te >= tnew) {
                 memcpy(ye, ynew, (size_t)ny * sizeof(double));
             } else {
                 dense_eval(&d, ny, te, ye);
-                if (!call_project(&c, m, ye, ye)) return finish(&c, VG_ERR_NONFINITE, t, y, mode);
+                if (!call_project(c, m, ye, ye)) return finish(c, VG_ERR_NONFINITE, t, y, mode);
             }
-            c.cur_sampled = 0;
+            c->cur_sampled = 0;
             t = te;
             memcpy(y, ye, (size_t)ny * sizeof(double));
-            set_end(&c, t, y, mode);
-            rc = transition(&c, te, y, &mode, best_i, &t_entry, &n_zero);
+            set_end(c, t, y, mode);
+            rc = transition(c, te, y, &mode, best_i, &t_entry, &n_zero);
             if (rc >= 0) return rc;
             entering = 1;
             continue;
@@ -754,12 +791,12 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
 
         {
             int at_end;
-            rc = emit_grid(&c, m, mode, &d, tnew, ynew, tnew, 1, project_samples, &at_end);
+            rc = emit_grid(c, m, mode, &d, tnew, ynew, tnew, 1, project_samples, &at_end);
             if (rc != 0) {
-                set_end(&c, t, y, mode);
+                set_end(c, t, y, mode);
                 return rc;
             }
-            c.cur_sampled = at_end;
+            c->cur_sampled = at_end;
         }
         t = tnew;
         memcpy(y, ynew, (size_t)ny * sizeof(double));
@@ -769,6 +806,17 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
             memcpy(thr, thr_next, (size_t)ng * sizeof(double));
         }
         h = hnext;
-        set_end(&c, t, y, mode);
+        set_end(c, t, y, mode);
     }
+}
+
+int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, const double *p,
+                  const vg_options *opt, vg_output *out)
+{
+    vg_ctx c;
+    int rc;
+    c.out = NULL;
+    rc = integrate(&c, sys, t0, y0, mode0, p, opt, out);
+    if (c.out) observe_pending(&c);
+    return rc;
 }

@@ -50,10 +50,14 @@ extern "C" {
 #endif
 
 typedef void (*vg_kernel)(const double *y, const double *p, double *out);
+/* A kernel at n points: point i reads ys + i * y_stride and writes outs + i * out_stride (p shared). */
+typedef void (*vg_batch_kernel)(int n, const double *ys, int y_stride, const double *p, double *outs,
+                                int out_stride);
 
 /* Size limits of the integrator's stack work arrays (a larger system is rejected with VG_ERR_ARGS). */
 #define VG_MAX_NY 64         /* state dimension (also the size of vg_output.y_end) */
 #define VG_MAX_GUARDS 64     /* guards per mode */
+#define VG_OBS_CHUNK 32      /* samples whose observables are computed in one go */
 
 /* One guard of a mode: fires when value crosses from < 0 to >= 0. */
 typedef struct {
@@ -77,6 +81,11 @@ typedef struct {
                               same values as flow and guards (NULL = call them one by one). With it,
                               the stages of every step give the guards at their abscissae for free
                               and screen the interior guard checks (see vg_hybrid.c) */
+    vg_batch_kernel observe_batch; /* optional: observe at n points, the same values as n calls (NULL
+                                      = call observe point by point). Samples get their observables
+                                      in chunks: during the run, a sample's state and time are written
+                                      at once, its observables within VG_OBS_CHUNK samples and by the
+                                      time the run returns */
 } vg_mode;
 
 typedef struct {

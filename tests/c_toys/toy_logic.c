@@ -24,7 +24,7 @@ static void clock_obs(const double *y, const double *p, double *o)
     o[0] = y[0];
 }
 static const vg_guard window_gt[] = {{VG_TERMINAL_USER, NULL}};
-static const vg_mode window_modes[] = {{"clock", clock_flow, window_guards, 1, window_gt, NULL, clock_obs, NULL}};
+static const vg_mode window_modes[] = {{"clock", clock_flow, window_guards, 1, window_gt, NULL, clock_obs, NULL, NULL}};
 static const vg_system window_sys = {1, 1, 1, window_modes};
 int toy_window_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {
@@ -37,7 +37,7 @@ static void clock_flow_guards(const double *y, const double *p, double *o)
     window_guards(y, p, o + 1);
 }
 static const vg_mode window_fused_modes[] = {
-    {"clock", clock_flow, window_guards, 1, window_gt, NULL, clock_obs, clock_flow_guards}};
+    {"clock", clock_flow, window_guards, 1, window_gt, NULL, clock_obs, clock_flow_guards, NULL}};
 static const vg_system window_fused_sys = {1, 1, 1, window_fused_modes};
 int toy_window_fused_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt,
                          vg_output *out)
@@ -78,12 +78,12 @@ static const vg_guard chain_to3[] = {{3, chain_count}};
 static const vg_guard chain_to4[] = {{4, chain_count}};
 static const vg_guard chain_to5[] = {{5, chain_count}};
 static const vg_mode chain_modes[] = {
-    {"c0", chain_flow, chain_guards, 1, chain_to1, NULL, chain_obs, NULL},
-    {"c1", chain_flow, chain_guards, 1, chain_to2, NULL, chain_obs, NULL},
-    {"c2", chain_flow, chain_guards, 1, chain_to3, NULL, chain_obs, NULL},
-    {"c3", chain_flow, NULL, 0, NULL, NULL, chain_obs, NULL},
-    {"z4", chain_flow, chain_guards, 1, chain_to5, NULL, chain_obs, NULL},
-    {"z5", chain_flow, chain_guards, 1, chain_to4, NULL, chain_obs, NULL},
+    {"c0", chain_flow, chain_guards, 1, chain_to1, NULL, chain_obs, NULL, NULL},
+    {"c1", chain_flow, chain_guards, 1, chain_to2, NULL, chain_obs, NULL, NULL},
+    {"c2", chain_flow, chain_guards, 1, chain_to3, NULL, chain_obs, NULL, NULL},
+    {"c3", chain_flow, NULL, 0, NULL, NULL, chain_obs, NULL, NULL},
+    {"z4", chain_flow, chain_guards, 1, chain_to5, NULL, chain_obs, NULL, NULL},
+    {"z5", chain_flow, chain_guards, 1, chain_to4, NULL, chain_obs, NULL, NULL},
 };
 static const vg_system chain_sys = {2, 1, 6, chain_modes};
 int toy_chain_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
@@ -118,8 +118,8 @@ static void nan_obs(const double *y, const double *p, double *o)
 }
 static const vg_guard nan_gt[] = {{VG_TERMINAL_USER, NULL}};
 static const vg_mode nan_modes[] = {
-    {"nan_flow", nan_flow, NULL, 0, NULL, NULL, nan_obs, NULL},
-    {"nan_guard", nan_flow_ok, nan_guards, 1, nan_gt, NULL, nan_obs, NULL},
+    {"nan_flow", nan_flow, NULL, 0, NULL, NULL, nan_obs, NULL, NULL},
+    {"nan_guard", nan_flow_ok, nan_guards, 1, nan_gt, NULL, nan_obs, NULL, NULL},
 };
 static const vg_system nan_sys = {2, 1, 2, nan_modes};
 int toy_nan_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
@@ -134,7 +134,7 @@ static void big_flow(const double *y, const double *p, double *o)
     UNUSED(p);
     for (i = 0; i < 65; ++i) o[i] = -y[i];
 }
-static const vg_mode big_modes[] = {{"big", big_flow, NULL, 0, NULL, NULL, NULL, NULL}};
+static const vg_mode big_modes[] = {{"big", big_flow, NULL, 0, NULL, NULL, NULL, NULL, NULL}};
 static const vg_system big_sys = {65, 0, 1, big_modes};
 int toy_big_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {

@@ -16,7 +16,7 @@ static void osc_obs(const double *y, const double *p, double *o)
 {
     o[0] = 0.5 * (y[1] * y[1] + p[0] * p[0] * y[0] * y[0]);
 }
-static const vg_mode osc_modes[] = {{"free", osc_flow, NULL, 0, NULL, NULL, osc_obs, NULL}};
+static const vg_mode osc_modes[] = {{"free", osc_flow, NULL, 0, NULL, NULL, osc_obs, NULL, NULL}};
 static const vg_system osc_sys = {2, 1, 1, osc_modes};
 int toy_osc_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {
@@ -44,7 +44,7 @@ static void ball_obs(const double *y, const double *p, double *o)
     o[0] = 0.5 * y[1] * y[1] + p[0] * y[0];
 }
 static const vg_guard ball_gt[] = {{0, ball_reset}};
-static const vg_mode ball_modes[] = {{"flight", ball_flow, ball_guards, 1, ball_gt, NULL, ball_obs, NULL}};
+static const vg_mode ball_modes[] = {{"flight", ball_flow, ball_guards, 1, ball_gt, NULL, ball_obs, NULL, NULL}};
 static const vg_system ball_sys = {2, 1, 1, ball_modes};
 int toy_ball_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {
@@ -55,8 +55,15 @@ static void ball_flow_guards(const double *y, const double *p, double *o)
     ball_flow(y, p, o);
     ball_guards(y, p, o + 2);
 }
+/* observe at n points (strided), as the generated _batch kernels */
+static void ball_obs_batch(int n, const double *ys, int y_stride, const double *p, double *outs, int out_stride)
+{
+    int i;
+    for (i = 0; i < n; ++i) ball_obs(ys + (size_t)i * y_stride, p, outs + (size_t)i * out_stride);
+}
+/* the same system with a fused stage kernel and a batch observe */
 static const vg_mode ball_fused_modes[] = {
-    {"flight", ball_flow, ball_guards, 1, ball_gt, NULL, ball_obs, ball_flow_guards}};
+    {"flight", ball_flow, ball_guards, 1, ball_gt, NULL, ball_obs, ball_flow_guards, ball_obs_batch}};
 static const vg_system ball_fused_sys = {2, 1, 1, ball_fused_modes};
 int toy_ball_fused_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt,
                        vg_output *out)
@@ -99,8 +106,8 @@ static void wall_contact_obs(const double *y, const double *p, double *o)
 static const vg_guard wall_free_gt[] = {{1, NULL}};
 static const vg_guard wall_contact_gt[] = {{0, NULL}};
 static const vg_mode wall_modes[] = {
-    {"free", wall_free_flow, wall_free_guards, 1, wall_free_gt, NULL, wall_free_obs, NULL},
-    {"contact", wall_contact_flow, wall_contact_guards, 1, wall_contact_gt, NULL, wall_contact_obs, NULL},
+    {"free", wall_free_flow, wall_free_guards, 1, wall_free_gt, NULL, wall_free_obs, NULL, NULL},
+    {"contact", wall_contact_flow, wall_contact_guards, 1, wall_contact_gt, NULL, wall_contact_obs, NULL, NULL},
 };
 static const vg_system wall_sys = {2, 1, 2, wall_modes};
 int toy_wall_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
@@ -123,7 +130,7 @@ static void slide_obs(const double *y, const double *p, double *o)
     o[0] = p[1] * y[1] * y[1];  /* dissipated power */
 }
 static const vg_guard slide_gt[] = {{VG_TERMINAL_DRY, NULL}};
-static const vg_mode slide_modes[] = {{"slide", slide_flow, slide_guards, 1, slide_gt, NULL, slide_obs, NULL}};
+static const vg_mode slide_modes[] = {{"slide", slide_flow, slide_guards, 1, slide_gt, NULL, slide_obs, NULL, NULL}};
 static const vg_system slide_sys = {2, 1, 1, slide_modes};
 int toy_slide_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {
@@ -156,7 +163,7 @@ static void circle_obs(const double *y, const double *p, double *o)
 }
 static const vg_guard circle_gt[] = {{0, NULL}};
 static const vg_mode circle_modes[] = {
-    {"circle", circle_flow, circle_guards, 1, circle_gt, circle_project, circle_obs, NULL}};
+    {"circle", circle_flow, circle_guards, 1, circle_gt, circle_project, circle_obs, NULL, NULL}};
 static const vg_system circle_sys = {2, 1, 1, circle_modes};
 int toy_circle_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)
 {

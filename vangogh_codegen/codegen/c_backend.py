@@ -3,7 +3,8 @@
 Each kernel becomes ``void name(const double *in1, ..., double *out)``, row-major, with its argument
 order documented in a comment, one CSE per kernel, nothing beyond libm. A ``name_checked`` twin
 returns 1 + the index of the first argument holding a non-finite value (0 when all are finite), so
-the Python loader checks inputs at no cost.
+the Python loader checks inputs at no cost. A kernel marked ``batch`` also gets ``name_batch``, the
+same values on n points in two loops: the libm calls, then the rest, which the compiler vectorises.
 """
 
 from __future__ import annotations
@@ -58,6 +59,8 @@ class CKernelView:
     out_shape: tuple[int, int]
     temporaries: tuple[tuple[str, str], ...]
     outputs: tuple[str, ...]
+    batch: bool = False  # emit the ``_batch`` twin too
+    n_calls: int = 0  # the first n_calls temporaries are libm calls (the batch twin's scalar loop)
 
 
 def _substitute(expr: sp.Expr, subs: dict) -> sp.Expr:
@@ -132,6 +135,8 @@ def view(kernel: Kernel) -> CKernelView:
     ck = cse_kernel(dataclasses.replace(kernel, output=sp.Matrix(*kernel.shape, renamed)))
     symbol_map = {s: f"{a.name}[{i}]" for a in kernel.inputs for i, s in enumerate(a.symbols)}
     printer = KernelPrinter(symbol_map)
+    n_calls = sum(1 for _, e in prelude if isinstance(e, (sp.sin, sp.cos)))
+    assert all(isinstance(e, (sp.sin, sp.cos)) for _, e in prelude[:n_calls]), "the prelude's calls lead"
     return CKernelView(
         name=kernel.name,
         doc=kernel.doc,
@@ -140,6 +145,8 @@ def view(kernel: Kernel) -> CKernelView:
         out_shape=kernel.shape,
         temporaries=tuple((str(t), printer.doprint(e)) for t, e in (*prelude, *ck.temporaries)),
         outputs=tuple(printer.doprint(e) for e in ck.outputs),
+        batch=kernel.batch,
+        n_calls=n_calls,
     )
 
 

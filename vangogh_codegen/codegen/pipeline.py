@@ -42,6 +42,7 @@ def _painting_system(model: str) -> dict:
             guard_fn=f"{pre}_guards_{m.name}",
             flow_guards=f"{pre}_flow_guards_{m.name}",
             observe=f"{pre}_observe_{m.name}",
+            observe_batch=f"{pre}_observe_{m.name}_batch",
             project=f"{pre}_project_{m.name}" if m.project is not None else None,
             guards=[dict(target=target(g.target), reset=f"{pre}_reset_{g.reset}" if g.reset else None, doc=g.doc)
                     for g in m.guards],

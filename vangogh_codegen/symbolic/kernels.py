@@ -33,6 +33,9 @@ class Kernel:
     inputs: tuple[Arg, ...]
     output: sp.Matrix  # printed row-major
     doc: str
+    #: also emit ``<name>_batch``, the kernel on n points at once (the first input varies, the others are
+    #: shared), for outputs the integrator collects in bulk: the observables of its samples
+    batch: bool = False
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -135,7 +138,8 @@ def painting_kernels(model: str) -> list[Kernel]:
         # force, which the flow computes anyway) come almost free with every stage
         out.append(Kernel(f"{pre}_flow_guards_{mode.name}", args, mode.flow.col_join(guards),
                           f"(dy/dt, guards) in mode {mode.name}: flow_{mode.name} then guards_{mode.name}"))
-        out.append(Kernel(f"{pre}_observe_{mode.name}", args, mode.observe, f"observables in mode {mode.name}"))
+        out.append(Kernel(f"{pre}_observe_{mode.name}", args, mode.observe, f"observables in mode {mode.name}",
+                          batch=True))
         if mode.project is not None:
             out.append(Kernel(f"{pre}_project_{mode.name}", args, mode.project, f"projection onto mode {mode.name}"))
     for name, expr in pm.resets.items():

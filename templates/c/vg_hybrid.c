@@ -193,26 +193,39 @@ static void observe_pending(vg_ctx *c)
     }
 }
 
-/* Write a sample's time, mode and state; its observables follow in chunks (observe_pending). */
-static int record_sample(vg_ctx *c, double t, const double *y, int mode)
+/* The next sample's state slot, its time and mode written (NULL when the buffer is full); the sample
+ * counts once commit_sample() is called, so a slot whose state fails is simply not committed. */
+static double *sample_slot(vg_ctx *c, double t, int mode)
 {
     vg_output *o = c->out;
-    const int ny = c->ny, nobs = c->sys->n_obs;
-    size_t k;
-    if (o->n_samples >= o->cap_samples) return VG_ERR_CAPACITY;
-    k = (size_t)o->n_samples;
+    const int ny = c->ny;
+    const size_t k = (size_t)o->n_samples;
+    if (o->n_samples >= o->cap_samples) return NULL;
     if (o->rows) { /* one row per sample: t, mode, y, observables */
-        double *row = o->rows + k * (size_t)(2 + ny + nobs);
+        double *row = o->rows + k * (size_t)(2 + ny + c->sys->n_obs);
         row[0] = t;
         row[1] = (double)mode;
-        memcpy(row + 2, y, (size_t)ny * sizeof(double));
-    } else {
-        o->t[k] = t;
-        memcpy(o->y + k * (size_t)ny, y, (size_t)ny * sizeof(double));
-        o->mode[k] = mode;
+        return row + 2;
     }
+    o->t[k] = t;
+    o->mode[k] = mode;
+    return o->y + k * (size_t)ny;
+}
+
+/* Count the sample in its slot; its observables follow in chunks (observe_pending). */
+static void commit_sample(vg_ctx *c)
+{
+    vg_output *o = c->out;
     o->n_samples++;
     if (o->n_samples - c->obs_done >= VG_OBS_CHUNK) observe_pending(c);
+}
+
+static int record_sample(vg_ctx *c, double t, const double *y, int mode)
+{
+    double *slot = sample_slot(c, t, mode);
+    if (!slot) return VG_ERR_CAPACITY;
+    memcpy(slot, y, (size_t)c->ny * sizeof(double));
+    commit_sample(c);
     return 0;
 }
 
@@ -390,22 +403,21 @@ static int emit_grid(vg_ctx *c, const vg_mode *m, int mode, const vg_dense *d, d
                      const double *yend, double limit, int inclusive, int project, int *at_end)
 {
     const double stop = c->opt->t_max - 1e-9 * c->opt->dt_out;
-    double ys[VG_MAX_NY];
     *at_end = 0;
     for (;;) {
         const double tk = c->t0 + (double)c->grid_k * c->opt->dt_out;
-        int rc;
         if (tk >= stop) break;
         if (inclusive ? tk > limit : tk >= limit) break;
         if (tk == tend) {
-            rc = record_sample(c, tk, yend, mode);
-            if (rc == 0) *at_end = 1;
-        } else {
+            if (record_sample(c, tk, yend, mode) != 0) return VG_ERR_CAPACITY;
+            *at_end = 1;
+        } else { /* the dense output straight into the sample's slot */
+            double *ys = sample_slot(c, tk, mode);
+            if (!ys) return VG_ERR_CAPACITY;
             dense_eval(d, c->ny, tk, ys);
             if (project && !call_project(c, m, ys, ys)) return VG_ERR_NONFINITE;
-            rc = record_sample(c, tk, ys, mode);
+            commit_sample(c);
         }
-        if (rc != 0) return rc;
         c->grid_k++;
     }
     return 0;

@@ -5,7 +5,8 @@
  * Hand-written runtime core of vangogh-codegen; the robot-specific kernels and the mode table are
  * generated. C99, depends on libm only.
  *
- * Every kernel has the flat ABI  void k(const double *y, const double *p, double *out).
+ * Every kernel has the flat ABI  void k(const double *y, const double *p, double *out)  (and the
+ * optional observe_batch, the same at n points: see vg_mode).
  *
  * Integration: Dormand-Prince 5(4) with adaptive steps (mixed rtol/atol error norm, FSAL), its
  * 4th-order continuous extension as dense output, guards located on the dense output (sign change

@@ -120,7 +120,10 @@ def quality_cv(series: np.ndarray, bin_length: float = QUALITY_BIN) -> tuple[flo
     if not np.any(mask):
         return None, "paint quality CV undefined: no stroke (no contact samples)"
     # the samples that bound contact intervals, in order: s_len is non-decreasing along them
-    idx = np.unique(np.concatenate([np.flatnonzero(mask), np.flatnonzero(mask) + 1]))
+    bounds = np.zeros(len(series), dtype=bool)
+    bounds[:-1] |= mask
+    bounds[1:] |= mask
+    idx = np.flatnonzero(bounds)
     s_len = np.asarray(series["s_len"], dtype=float)[idx]
     V = np.asarray(series["V"], dtype=float)[idx]
     ok = np.isfinite(s_len) & np.isfinite(V)

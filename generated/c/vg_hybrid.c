@@ -514,11 +514,12 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
                      const vg_options *opt, vg_output *out)
 {
     vg_dense d;
-    double y[VG_MAX_NY], ynew[VG_MAX_NY], yt[VG_MAX_NY];
+    /* y and ynew, f and k7 (FSAL) trade their buffers at every accepted step */
+    double ya[VG_MAX_NY], yb[VG_MAX_NY], yt[VG_MAX_NY], *y = ya, *ynew = yb, *swap;
     /* stages: the flow, then (with a flow_guards kernel) the guards at the stage's state */
-    double f[VG_MAX_NY + VG_MAX_GUARDS], k2[VG_MAX_NY + VG_MAX_GUARDS], k3[VG_MAX_NY + VG_MAX_GUARDS],
+    double fa[VG_MAX_NY + VG_MAX_GUARDS], k2[VG_MAX_NY + VG_MAX_GUARDS], k3[VG_MAX_NY + VG_MAX_GUARDS],
         k4[VG_MAX_NY + VG_MAX_GUARDS], k5[VG_MAX_NY + VG_MAX_GUARDS], k6[VG_MAX_NY + VG_MAX_GUARDS],
-        k7[VG_MAX_NY + VG_MAX_GUARDS];
+        k7a[VG_MAX_NY + VG_MAX_GUARDS], *f = fa, *k7 = k7a;
     double gs[N_INTERIOR + 2][VG_MAX_GUARDS];  /* guards at the step start, interior points, step end */
     double thr[VG_MAX_GUARDS], thr_next[VG_MAX_GUARDS], cth[VG_MAX_GUARDS];
     int cj[VG_MAX_GUARDS];
@@ -810,15 +811,15 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
             }
             c->cur_sampled = at_end;
         }
+        /* (out's end state is written by every exit, not per step) */
         t = tnew;
-        memcpy(y, ynew, (size_t)ny * sizeof(double));
-        memcpy(f, k7, (size_t)ny * sizeof(double));
+        swap = y, y = ynew, ynew = swap;
+        swap = f, f = k7, k7 = swap;
         if (ng > 0) {
             memcpy(gs[0], gs[N_INTERIOR + 1], (size_t)ng * sizeof(double));
             memcpy(thr, thr_next, (size_t)ng * sizeof(double));
         }
         h = hnext;
-        set_end(c, t, y, mode);
     }
 }
 

@@ -22,8 +22,11 @@ from ..paths import cache_dir
 from .errors import BuildError
 
 # -O3 rather than -O2: it vectorises the integrator's stage loops (7 % of an s6 stroke); the kernels
-# and results are the same (no fast-math: IEEE semantics, no reassociation, no FMA contraction)
-CFLAGS = ("-std=c99", "-O3", "-fPIC", "-Wall", "-Wextra", "-Werror", "-pedantic")
+# and results are the same (no fast-math: IEEE semantics, no reassociation). -ffp-contract=off says
+# what -std=c99 already means for GCC, for every compiler and target (clang contracts a * b + c into
+# an FMA by default where the target has one), so the vectorised _batch kernels round like the scalar
+# ones everywhere.
+CFLAGS = ("-std=c99", "-O3", "-ffp-contract=off", "-fPIC", "-Wall", "-Wextra", "-Werror", "-pedantic")
 SUFFIX = ".dylib" if sys.platform == "darwin" else ".so"
 
 

@@ -220,8 +220,8 @@ def test_invariants_hold_on_random_scenarios():
 @pytest.mark.parametrize("name, overrides", cases())
 def test_every_sample_has_the_observables_of_its_state(results, name, overrides):
     """The integrator writes a sample's state at once and its observables in chunks, through the
-    generated _batch kernels (vg_hybrid.c): each row must hold, bit for bit, what the scalar observe
-    kernel of its mode gives at its state, up to the last row (the dry reset rewrites it)."""
+    generated _batch kernels (vg_hybrid.c): every row, the last one too (the dry reset rewrites it),
+    must hold bit for bit what the scalar observe kernel of its mode gives at its state."""
     import ctypes
 
     from vangogh_codegen.runtime.library import c_library

@@ -137,17 +137,21 @@ static int call_stage_guards(vg_ctx *c, const vg_mode *m, const double *y, doubl
     return call_guards(c, m, y, g);
 }
 
+/* yout = k(yin) (yout may be yin); returns 0, leaving yout as it was, on a nonfinite result. */
+static int apply_map(vg_ctx *c, vg_kernel k, const double *yin, double *yout)
+{
+    double tmp[VG_MAX_NY];
+    k(yin, c->p, tmp);
+    if (!finite_vec(tmp, c->ny)) return 0;
+    memcpy(yout, tmp, (size_t)c->ny * sizeof(double));
+    return 1;
+}
+
 /* yout = project(yin) (or a copy without a projection); returns 0 on a nonfinite result. */
 static int call_project(vg_ctx *c, const vg_mode *m, const double *yin, double *yout)
 {
-    double tmp[VG_MAX_NY];
-    if (!m->project) {
-        if (yout != yin) memcpy(yout, yin, (size_t)c->ny * sizeof(double));
-        return 1;
-    }
-    m->project(yin, c->p, tmp);
-    if (!finite_vec(tmp, c->ny)) return 0;
-    memcpy(yout, tmp, (size_t)c->ny * sizeof(double));
+    if (m->project) return apply_map(c, m->project, yin, yout);
+    if (yout != yin) memcpy(yout, yin, (size_t)c->ny * sizeof(double));
     return 1;
 }
 
@@ -263,6 +267,15 @@ static int finish(vg_ctx *c, int status, double t, const double *y, int mode)
         }
     }
     return status;
+}
+
+/* Step-size factor SAFETY err^(-1/5) for the error norm err, clamped to [FAC_MIN, fac_max]. */
+static double step_factor(double err, double fac_max)
+{
+    double fac = (err > 0.0) ? SAFETY * pow(err, -0.2) : FAC_MAX;
+    if (fac < FAC_MIN) fac = FAC_MIN;
+    if (fac > fac_max) fac = fac_max;
+    return fac;
 }
 
 static double hmin_at(const vg_ctx *c, double t)
@@ -457,7 +470,6 @@ static int check_args(const vg_system *sys, double t0, const double *y0, int mod
 static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double *t_entry, int *n_zero)
 {
     const vg_guard *gd = &c->sys->modes[*mode].guard_table[gi];
-    double yr[VG_MAX_NY];
     if (te - *t_entry <= 4.0 * c->ev_tol) {
         if (++*n_zero > c->opt->max_zero_time_events) {
             set_end(c, te, y, *mode);
@@ -479,13 +491,9 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
         set_end(c, te, y, *mode);
         return VG_ERR_CAPACITY;
     }
-    if (gd->reset) {
-        gd->reset(y, c->p, yr);
-        if (!finite_vec(yr, c->ny)) {
-            set_end(c, te, y, *mode);
-            return VG_ERR_NONFINITE;
-        }
-        memcpy(y, yr, (size_t)c->ny * sizeof(double));
+    if (gd->reset && !apply_map(c, gd->reset, y, y)) {
+        set_end(c, te, y, *mode);
+        return VG_ERR_NONFINITE;
     }
     c->cur_sampled = 0;
     if (gd->target < 0) {
@@ -519,7 +527,7 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
         k4[VG_MAX_NY + VG_MAX_GUARDS], k5[VG_MAX_NY + VG_MAX_GUARDS], k6[VG_MAX_NY + VG_MAX_GUARDS],
         k7a[VG_MAX_NY + VG_MAX_GUARDS], *f = fa, *k7 = k7a;
     double gs[N_INTERIOR + 2][VG_MAX_GUARDS];  /* guards at the step start, interior points, step end */
-    double thr[VG_MAX_GUARDS], thr_next[VG_MAX_GUARDS], cth[VG_MAX_GUARDS];
+    double thr[VG_MAX_GUARDS];
     int cj[VG_MAX_GUARDS];
     double t, h = 0.0, t_entry;
     int ny, mode, i, j, rc, entering = 1, initial = 1, rejected_last = 0, nf_rejects = 0, n_zero = 0;
@@ -548,7 +556,6 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
     c->ev_tol = fmax(opt->event_tol, EVENT_TOL_FLOOR);
     memcpy(y, y0, (size_t)ny * sizeof(double));
     memset(out->y_end, 0, sizeof(out->y_end));
-    set_end(c, t0, y, mode0);
     t = t0;
     t_entry = t0;
     mode = mode0;
@@ -556,7 +563,7 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
     for (;;) {
         const vg_mode *m = &sys->modes[mode];
         const int ng = m->n_guards;
-        double hh, err, fac, hnext, tnew, tj[N_INTERIOR + 2];
+        double hh, err, hnext, tnew, tj[N_INTERIOR + 2];
         int last = 0, ok, best_j, best_i, project_samples = m->project != NULL;
         double best_t;
 
@@ -649,10 +656,7 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
         if (!(err <= 1.0)) {
             out->n_rejected++;
             rejected_last = 1;
-            fac = SAFETY * pow(err, -0.2);
-            if (fac < FAC_MIN) fac = FAC_MIN;
-            if (fac > 1.0) fac = 1.0;
-            h = hh * fac;
+            h = hh * step_factor(err, 1.0);
             if (h < hmin_at(c, t)) return finish(c, VG_ERR_STEP, t, y, mode);
             continue;
         }
@@ -660,10 +664,7 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
         /* accepted */
         out->n_steps++;
         tnew = last ? opt->t_max : t + hh;
-        fac = (err > 0.0) ? SAFETY * pow(err, -0.2) : FAC_MAX;
-        if (fac < FAC_MIN) fac = FAC_MIN;
-        if (fac > (rejected_last ? 1.0 : FAC_MAX)) fac = rejected_last ? 1.0 : FAC_MAX;
-        hnext = hh * fac;
+        hnext = hh * step_factor(err, rejected_last ? 1.0 : FAC_MAX);
         if (last && hnext < h) hnext = h;  /* a step cut short by t_max says nothing about h */
         rejected_last = 0;
 
@@ -752,19 +753,18 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
                     }
                 }
                 if (!cj[i] && gs[N_INTERIOR + 1][i] < 0.0) th = 0.0;
-                cth[i] = th;
-                thr_next[i] = th;
+                thr[i] = th;  /* the threshold for the rest of the step and the next one */
                 if (cj[i] && cj[i] < best_j) best_j = cj[i];
             }
             if (!check) /* every value was < 0: no crossing, and every threshold drops to 0 */
-                for (i = 0; i < ng; ++i) thr_next[i] = 0.0;
+                for (i = 0; i < ng; ++i) thr[i] = 0.0;
             if (best_j <= N_INTERIOR + 1) {
                 for (i = 0; i < ng; ++i) {
                     const int jj = best_j;
                     double ti;
                     if (cj[i] != jj) continue;
-                    if (locate(c, m, &d, i, cth[i], tj[jj - 1], gs[jj - 1][i] - cth[i], tj[jj],
-                               gs[jj][i] - cth[i], &ti) != 0)
+                    if (locate(c, m, &d, i, thr[i], tj[jj - 1], gs[jj - 1][i] - thr[i], tj[jj],
+                               gs[jj][i] - thr[i], &ti) != 0)
                         return finish(c, VG_ERR_NONFINITE, t, y, mode);
                     if (best_i < 0 || ti < best_t) {
                         best_i = i;
@@ -793,7 +793,6 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
             c->cur_sampled = 0;
             t = te;
             memcpy(y, ye, (size_t)ny * sizeof(double));
-            set_end(c, t, y, mode);
             rc = transition(c, te, y, &mode, best_i, &t_entry, &n_zero);
             if (rc >= 0) return rc;
             entering = 1;
@@ -813,10 +812,7 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
         t = tnew;
         swap = y, y = ynew, ynew = swap;
         swap = f, f = k7, k7 = swap;
-        if (ng > 0) {
-            memcpy(gs[0], gs[N_INTERIOR + 1], (size_t)ng * sizeof(double));
-            memcpy(thr, thr_next, (size_t)ng * sizeof(double));
-        }
+        if (ng > 0) memcpy(gs[0], gs[N_INTERIOR + 1], (size_t)ng * sizeof(double));
         h = hnext;
     }
 }

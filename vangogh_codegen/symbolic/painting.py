@@ -102,7 +102,11 @@ class PaintingModel:
         delta = x + w["L_b"] - w["x_c"]
         c, sn, hd = f.contact, f.snubber, f.hard
         F_spring = c * w["k1"] * delta
-        F_snub = sn * (w["k2"] * (delta - w["a"]) + w["b2"] * dx)
+
+        def snubber(rate):  # the snubber's spring and damper at deflection rate `rate`
+            return sn * (w["k2"] * (delta - w["a"]) + w["b2"] * rate)
+
+        F_snub = snubber(dx)
         F_brush = F_spring + F_snub
         gV = 1 - s["V"] / w["V_max"]
         sigma = (w["mu"] - w["alpha"]) * gV + w["alpha"]
@@ -138,12 +142,12 @@ class PaintingModel:
         if hd:
             rate_d = w["def_land"]
         else:
-            to_go = (self.w["L_b"] - self.w["h"] - delta) / w["def_ramp"]
+            to_go = (self.delta_hard - delta) / w["def_ramp"]
             rate_d = sp.Min(rate_d, sp.Max(w["def_land"], rate_d * to_go))
         e_def = rate_d - dx
         # feedforward of the brush's own resistance at the desired rate (the model's spring, snubber and
         # damper), so the PID only corrects the arm's dynamics and can stay gentle (not stiff)
-        F_ff = F_spring + sn * (w["k2"] * (delta - w["a"]) + w["b2"] * rate_d)
+        F_ff = F_spring + snubber(rate_d)
         u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", c * w["def_on"], F_ff)
         tau_def = arm.A.T * u_def
         # painting-speed PID: a y acceleration command, tau = M J^-1 (0, a_y) leaves x's acceleration alone

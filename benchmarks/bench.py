@@ -437,9 +437,9 @@ def stroke_setup(name: str):
 
 
 def run_raw_kwargs(sc) -> dict:
-    sim = sc.sim  # exactly what simulate() passes to run_raw
-    return dict(t_max=sim.t_max, rtol=sim.rtol, atol=sim.atol, dt_out=sim.dt_out,
-                h_max=getattr(sim, "h_max", 0.0) or 0.0, event_tol=getattr(sim, "event_tol", 1e-12))
+    from vangogh_codegen.runtime.simulate import run_raw_options
+
+    return run_raw_options(sc)  # exactly what simulate() passes to run_raw
 
 
 class _TimedRun:
@@ -716,8 +716,7 @@ def compare_reference(name: str, d: dict) -> dict:
             rows.append(dict(quantity=key_rt, runtime=a, reference=b, rel_diff=None, ok=good))
         # event sequences: (t, from, to) with names on both sides; the runtime's start event skipped
         rt_ev = [(float(e.t), e.from_phase, e.phase) for e in res.events if not e.is_start]
-        names = getattr(importlib.import_module("reference_sim"), "MODE_NAMES",
-                        {0: "approach", 1: "spring", 2: "snubber", 3: "hard"})
+        names = importlib.import_module("reference_sim").MODE_NAMES
         ref_ev = [(float(t), names.get(a, str(a)), b if isinstance(b, str) else names.get(b, str(b)))
                   for t, a, b in ref.get("events", [])]
         same_seq = [e[1:] for e in rt_ev] == [e[1:] for e in ref_ev]
@@ -766,13 +765,8 @@ def run_sweep_section(cfg: dict) -> dict:
             simulate(sc.with_overrides(o), check=False)
         t = pc() - t0
     out["serial_loop"] = dict(strokes=n_serial, wall_s=t, strokes_per_s=n_serial / t)
-    try:
-        mod = importlib.import_module("vangogh_codegen.sweep")
-        run_sweep = mod.run_sweep
-    except Exception as exc:
-        out["reason"] = ("vangogh_codegen/sweep.py does not exist yet" if isinstance(exc, ModuleNotFoundError)
-                         and "vangogh_codegen.sweep" in str(exc) else f"import failed: {err_text(exc)}")
-        return out
+    from vangogh_codegen.sweep import run_sweep
+
     out["available"] = True
     for workers in (1, 2):
         walls, err, got = {}, None, {}
@@ -784,10 +778,7 @@ def run_sweep_section(cfg: dict) -> dict:
                     t0 = pc()
                     res = run_sweep(sc, sweep_overrides(n), workers=workers, progress=False)
                     walls[n] = pc() - t0
-                try:
-                    got[n] = dict(rows=len(res), failed=getattr(res, "n_failed", None))
-                except TypeError:
-                    got[n] = None
+                got[n] = dict(rows=len(res), failed=res.n_failed)
             except Exception as exc:
                 err = err_text(exc)
                 break

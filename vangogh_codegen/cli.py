@@ -18,14 +18,13 @@ import argparse
 import contextlib
 import importlib
 import json
-import math
 import os
 import sys
-import tempfile
 import warnings
 from pathlib import Path
 from typing import Any, Iterator, Sequence
 
+from vangogh_codegen.paths import generated_dir
 from vangogh_codegen.scenario import KEYS, Scenario, ScenarioError, key_rows
 
 PROG = "vangogh"
@@ -77,12 +76,6 @@ def _warnings_to_stderr() -> Iterator[None]:
 # ----------------------------------------------------------------------------------------------
 
 
-def _default_generated_dir() -> Path:
-    from vangogh_codegen import paths
-
-    return paths.REPO_DIR / "generated"
-
-
 def _load_pipeline() -> Any:
     try:
         return importlib.import_module("vangogh_codegen.codegen.pipeline")
@@ -96,12 +89,9 @@ class _Unavailable(Exception):
 
 def _cmd_generate(args: argparse.Namespace) -> int:
     pipeline = _load_pipeline()
-    out = Path(args.out) if args.out else _default_generated_dir()
+    out = Path(args.out) if args.out else generated_dir()  # the tree the runtime loads
     if args.check:
-        if hasattr(pipeline, "check"):
-            diff = pipeline.check(out)
-        else:  # pragma: no cover - older pipelines without check()
-            diff = _diff_by_regenerating(pipeline, out)
+        diff = pipeline.check(out)
         if diff:
             sys.stdout.write(diff if diff.endswith("\n") else diff + "\n")
             _error(f"{out} is out of date; run '{PROG} generate"
@@ -113,31 +103,6 @@ def _cmd_generate(args: argparse.Namespace) -> int:
     count = f"{len(written)} files" if isinstance(written, (list, tuple)) else "the generated tree"
     print(f"wrote {count} to {out}")
     return EXIT_OK
-
-
-def _diff_by_regenerating(pipeline: Any, out: Path) -> str:  # pragma: no cover - fallback
-    import difflib
-
-    def tree(root: Path) -> dict[str, Path]:
-        return {str(p.relative_to(root)): p for p in sorted(root.rglob("*")) if p.is_file()} \
-            if root.is_dir() else {}
-
-    def lines(p: Path | None) -> list[str]:
-        if p is None:
-            return []
-        try:
-            return p.read_text().splitlines(keepends=True)
-        except UnicodeDecodeError:
-            return [f"<binary {p.stat().st_size} bytes>\n"]
-
-    with tempfile.TemporaryDirectory(prefix="vangogh-check-") as tmp:
-        pipeline.generate(Path(tmp))
-        a, b = tree(out), tree(Path(tmp))
-        chunks: list[str] = []
-        for rel in sorted(set(a) | set(b)):
-            chunks += difflib.unified_diff(lines(a.get(rel)), lines(b.get(rel)),
-                                           f"generated/{rel}", f"regenerated/{rel}")
-        return "".join(chunks)
 
 
 # ----------------------------------------------------------------------------------------------
@@ -193,9 +158,12 @@ def _scenario_from_args(args: argparse.Namespace) -> Scenario:
     elif args.preset:
         scenario = Scenario.preset(args.preset)
     else:
-        raise _UsageError(f"simulate needs a scenario: give SCENARIO.toml or --preset NAME "
-                          f"(see '{PROG} presets')")
+        raise _no_scenario(args)
     return scenario.with_overrides(overrides) if overrides else scenario
+
+
+def _no_scenario(args: argparse.Namespace) -> _UsageError:
+    return _UsageError(f"{args.command} needs a scenario: give SCENARIO.toml or --preset NAME (see '{PROG} presets')")
 
 
 def _fmt(value: Any) -> str:
@@ -204,7 +172,7 @@ def _fmt(value: Any) -> str:
     if isinstance(value, bool):
         return "yes" if value else "no"
     if isinstance(value, float):
-        return f"{value:.6g}" if math.isfinite(value) else str(value)
+        return f"{value:.6g}"
     return str(value)
 
 
@@ -290,7 +258,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     from vangogh_codegen import sweep
 
     if not args.scenario and not args.preset:
-        raise _UsageError(f"sweep needs a scenario: give SCENARIO.toml or --preset NAME (see '{PROG} presets')")
+        raise _no_scenario(args)
     if args.workers is not None and args.workers < 1:
         raise _UsageError(f"--workers {args.workers}: give a whole number >= 1")
     if args.workers is not None and args.scheduler:

@@ -72,7 +72,7 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 from .report.outputs import OUTPUT_KEYS
-from .runtime.errors import BuildError, SimulationError, VangoghError
+from .runtime.errors import BuildError, VangoghError
 from .scenario import Scenario, ScenarioError, key
 from .scenario.scenario import flatten_overrides
 
@@ -374,10 +374,6 @@ def _run_one(base: Scenario, overrides: Mapping[str, Any]) -> tuple[str, str, di
         result = simulate(scenario, check=False)
     except BuildError:
         raise  # the environment, not this run: stops the sweep
-    except SimulationError as exc:
-        if exc.result is None:
-            return "error", _one_line(exc), None
-        result = exc.result
     except Exception as exc:  # a failed run is a row, whatever went wrong
         return "error", _one_line(f"{type(exc).__name__}: {exc}"), None
     try:

@@ -100,7 +100,7 @@ class Dynamics:
     def _c_kernel(self, name, quantity, args, shape):
         ext = python_extension()
         if ext is not None:
-            call = _extension_call(getattr(ext, name), quantity, args, shape)
+            call = _extension_call(getattr(ext, name), quantity, args)
         else:
             ffi, lib = c_kernels_ffi()
             call = _cffi_call(ffi, getattr(lib, f"{name}_checked"), quantity, args, shape)
@@ -110,9 +110,9 @@ class Dynamics:
     def _checked_numpy(self, name, quantity, args, shape, evaluate):
         def call(*values):
             arrs = _arrays(values, quantity, args)
-            for (a, _), arr in zip(args, arrs):
+            for i, arr in enumerate(arrs, 1):
                 if not np.all(np.isfinite(arr)):
-                    raise ValueError(f"{quantity}: argument {a} holds a non-finite value: {arr}")
+                    raise _non_finite(quantity, args, arrs, i)
             return np.asarray(evaluate(arrs), dtype=np.float64).reshape(shape)
 
         call.__doc__ = self.kernels[name]["doc"]
@@ -145,7 +145,7 @@ def _non_finite(quantity: str, args, arrs, bad: int) -> ValueError:
     return ValueError(f"{quantity}: argument {args[bad - 1][0]} holds a non-finite value: {arrs[bad - 1]}")
 
 
-def _extension_call(fn, quantity: str, args, shape):
+def _extension_call(fn, quantity: str, args):
     """The 'c' backend through the generated CPython extension: the C function returns the output
     array for float64 C-contiguous arrays of the right shapes, None for anything else (then the
     arguments are converted, checked and passed again), or the 1-based index of a non-finite one."""

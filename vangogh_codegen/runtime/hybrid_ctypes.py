@@ -20,7 +20,6 @@ MAX_GUARDS = 64  # VG_MAX_GUARDS: guards per mode
 TERMINAL_DRY = -1
 TERMINAL_SINGULAR = -2
 TERMINAL_USER = -3
-TERMINAL_NAMES = {TERMINAL_DRY: "dry", TERMINAL_SINGULAR: "singular", TERMINAL_USER: "user"}
 
 # status of a run
 OK_TERMINAL = 0
@@ -232,12 +231,15 @@ class HybridRun:
         return self.events.ev_guard
 
 
-def bind(lib: ctypes.CDLL, name: str):
-    """The run wrapper ``name`` of ``lib`` with its argument and result types set."""
-    fn = getattr(lib, name)
+def _declare(fn):
     fn.argtypes = RUN_ARGTYPES
     fn.restype = ctypes.c_int
     return fn
+
+
+def bind(lib: ctypes.CDLL, name: str):
+    """The run wrapper ``name`` of ``lib`` with its argument and result types set."""
+    return _declare(getattr(lib, name))
 
 
 def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
@@ -276,14 +278,14 @@ def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
 
 def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: int, cap_events: int,
         copy: bool = True, rows: bool = False) -> HybridRun:
-    """Call the compiled run wrapper ``fn`` and return its result as NumPy copies.
+    """Call the compiled run wrapper ``fn`` and return its result as NumPy copies (views into the
+    buffers with ``copy=False``).
 
     Errors of the run are reported in ``status`` (nothing is raised for them); what was computed
     before an error is in the arrays.
     """
     if fn.argtypes is None:
-        fn.argtypes = RUN_ARGTYPES
-        fn.restype = ctypes.c_int
+        _declare(fn)
     y0 = np.ascontiguousarray(y0, dtype=float).ravel()
     if y0.size != ny:
         raise ValueError(f"y0 has {y0.size} entries, expected ny = {ny}")

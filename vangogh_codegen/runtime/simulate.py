@@ -13,13 +13,12 @@ from functools import cache
 
 import numpy as np
 
-from ..report.result import SERIES_FIELDS, Event, SimulationResult, series_from_block
+from ..report.result import SERIES_FIELDS, TERMINAL_PHASES, Event, SimulationResult, series_from_block
 from . import hybrid_ctypes as hc
 from .errors import SimulationError
 from .library import c_library, kernel_index
 
 MODEL_PREFIX = {"point_mass": "pm", "centre_of_mass": "com"}
-TERMINAL = {-1: "dry", -2: "singular"}
 #: mode switches one run may record (a run that chatters past it stops with a clear message)
 CAP_EVENTS = 10000
 
@@ -37,14 +36,13 @@ def painting_system(model: str) -> dict:
 
 def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: float, atol: float,
             dt_out: float, h_max: float = 0.0, event_tol: float = 1e-12, mode0: int = 0,
-            max_steps: int = 2_000_000, cap_events: int | None = None):
+            max_steps: int = 2_000_000, cap_events: int = CAP_EVENTS):
     """The compiled run, as the ctypes layer returns it (no result object)."""
     sysm = painting_system(model)
-    cap_events = CAP_EVENTS if cap_events is None else cap_events
     cap_samples = int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16
-    # every vg_options field given, so no dict to validate: h_init 0 (automatic), Zeno guard 20
-    options = hc.VgOptions(t_max=t_max, rtol=rtol, atol=atol, h_init=0.0, h_max=h_max, dt_out=dt_out,
-                           event_tol=event_tol, max_steps=int(max_steps), max_zero_time_events=20)
+    # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
+    options = hc.VgOptions(**{**hc.DEFAULT_OPTIONS, "t_max": t_max, "rtol": rtol, "atol": atol, "h_max": h_max,
+                              "dt_out": dt_out, "event_tol": event_tol, "max_steps": int(max_steps)})
     return hc.run(sysm["run"], 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   np.ascontiguousarray(P, dtype=float), options, len(sysm["state"]),
                   len(sysm["observables"]), cap_samples, cap_events, copy=False, rows=True)
@@ -59,17 +57,21 @@ def simulate(scenario, *, check: bool = True, dt_out: float | None = None) -> Si
     """
     P = np.asarray(scenario.hybrid_parameters(), dtype=float)
     y0 = np.asarray(scenario.initial_state(), dtype=float)
-    sim = scenario.sim
     sysm = painting_system(scenario.model)
     t0 = time.perf_counter()
-    raw = run_raw(scenario.model, P, y0, t_max=sim.t_max, rtol=sim.rtol, atol=sim.atol,
-                  dt_out=dt_out or sim.dt_out, h_max=getattr(sim, "h_max", 0.0) or 0.0,
-                  event_tol=getattr(sim, "event_tol", 1e-12))
+    raw = run_raw(scenario.model, P, y0, **run_raw_options(scenario, dt_out))
     wall = time.perf_counter() - t0
     result = _result(scenario, sysm, P, raw, wall)
     if check and not result.ok:
         raise SimulationError(result.message, result)
     return result
+
+
+def run_raw_options(scenario, dt_out: float | None = None) -> dict:
+    """The integrator settings ``simulate`` passes to ``run_raw`` for ``scenario``."""
+    sim = scenario.sim
+    return dict(t_max=sim.t_max, rtol=sim.rtol, atol=sim.atol, dt_out=dt_out or sim.dt_out, h_max=sim.h_max,
+                event_tol=sim.event_tol)
 
 
 def _result(scenario, sysm: dict, P: np.ndarray, raw, wall: float) -> SimulationResult:
@@ -79,7 +81,7 @@ def _result(scenario, sysm: dict, P: np.ndarray, raw, wall: float) -> Simulation
     series = series_from_block(raw.rows)
 
     def name_of(m: int) -> str:
-        return TERMINAL.get(int(m), "?") if m < 0 else modes[int(m)]
+        return TERMINAL_PHASES.get(int(m), "?") if m < 0 else modes[int(m)]
 
     events = [Event.start(0.0, modes[0])]
     for t, a, b, g in zip(raw.ev_t.tolist(), raw.ev_from.tolist(), raw.ev_to.tolist(), raw.ev_guard.tolist()):

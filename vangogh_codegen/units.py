@@ -74,6 +74,17 @@ The same factor converts the integral gain (cm/s)/(mL/cm s) and the derivative g
 M2_PER_ML_PER_CM2_PER_ML: float = M2_PER_CM2 / M3_PER_ML
 """cm^2/mL -> m^2/m^3 (paint consumption in reports; 1e2)."""
 
+# Report factors, the other way: thesis unit per SI unit (``value_report = value_si * ...``)
+
+ML_PER_CM_PER_M3_PER_M: float = 1.0 / M3_PER_M_PER_ML_PER_CM
+"""m^3/m -> mL/cm (paint quality phi): 1 m^3/m = 1e6 mL / 100 cm = 1e4 mL/cm."""
+
+NS_PER_CM_PER_NS_PER_M: float = 1.0 / NS_PER_M_PER_NS_PER_CM
+"""N s/m -> N s/cm (viscous coefficients sigma, alpha, mu, b2)."""
+
+ML_PER_CM2_PER_M: float = M2_PER_CM2 / M3_PER_ML
+"""m^3/m^2 -> mL/cm^2 (paint deposited per unit area)."""
+
 
 # ----------------------------------------------------------------------------------------------
 # Unit registry

@@ -44,7 +44,9 @@ from matplotlib.figure import Figure
 
 from vangogh_codegen.units import M_PER_CM, M_PER_MM
 
-from .outputs import ML_PER_CM2_PER_M, contact_intervals
+from vangogh_codegen.units import ML_PER_CM2_PER_M
+
+from .outputs import contact_intervals
 from .result import SimulationResult
 
 CANVAS_MARGIN_MM = 5.0

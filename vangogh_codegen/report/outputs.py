@@ -30,20 +30,9 @@ from typing import Any, Sequence
 
 import numpy as np
 
-from vangogh_codegen.units import (
-    M2_PER_CM2,
-    M3_PER_M_PER_ML_PER_CM,
-    M3_PER_ML,
-    M_PER_CM,
-    NS_PER_M_PER_NS_PER_CM,
-)
+from vangogh_codegen.units import M2_PER_CM2, M3_PER_ML, M_PER_CM, ML_PER_CM_PER_M3_PER_M
 
-#: m^3/m -> mL/cm (paint quality phi): 1 m^3/m = 1e6 mL / 100 cm = 1e4 mL/cm.
-ML_PER_CM_PER_M3_PER_M = 1.0 / M3_PER_M_PER_ML_PER_CM
-#: N s/m -> N s/cm (viscous coefficients sigma, alpha, mu, b2).
-NS_PER_CM_PER_NS_PER_M = 1.0 / NS_PER_M_PER_NS_PER_CM
-#: m^3/m^2 -> mL/cm^2 (paint deposited per unit area).
-ML_PER_CM2_PER_M = M2_PER_CM2 / M3_PER_ML
+from .result import CONTACT_NAMES, is_contact, phase_index
 
 #: The keys of ``compute_outputs``, in report order.
 OUTPUT_KEYS: tuple[str, ...] = (
@@ -60,9 +49,7 @@ OUTPUT_KEYS: tuple[str, ...] = (
     "t_dry_s",
 )
 
-_CONTACT_NAMES = ("spring", "snubber", "hard")
-_CONTACT_INDICES = (1, 2, 3)
-_HARD_INDEX = 3
+_HARD_INDEX = phase_index("hard")
 
 
 def _finite(v: Any) -> float | None:
@@ -99,7 +86,7 @@ def contact_intervals(series: np.ndarray) -> np.ndarray:
     outcome (a last sample recorded as dry/singular closes the stroke).
     """
     ph = np.asarray(series["phase"])
-    c = np.isin(ph, _CONTACT_INDICES)
+    c = is_contact(ph)
     return c[:-1] & (c[1:] | (ph[1:] < 0))
 
 
@@ -149,9 +136,8 @@ def compute_outputs_with_notes(
     """:func:`compute_outputs` plus one short note per reason an output is None."""
     notes: list[str] = []
     out: dict[str, Any] = {k: None for k in OUTPUT_KEYS}
-    out["reached_hard_point"] = False
 
-    t_contact = event_time(events, _CONTACT_NAMES)
+    t_contact = event_time(events, CONTACT_NAMES)
     t_hard = event_time(events, ("hard",))
     out["t_contact_s"] = t_contact
     out["t_hard_point_s"] = t_hard

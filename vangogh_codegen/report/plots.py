@@ -16,10 +16,9 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from matplotlib.patches import Patch
 
-from vangogh_codegen.units import M3_PER_ML, M_PER_CM
+from vangogh_codegen.units import M3_PER_ML, M_PER_CM, ML_PER_CM_PER_M3_PER_M, NS_PER_CM_PER_NS_PER_M
 
-from .outputs import ML_PER_CM_PER_M3_PER_M, NS_PER_CM_PER_NS_PER_M
-from .result import CONTACT_PHASES, PHASES, SimulationResult, is_contact, phase_index
+from .result import CONTACT_PHASES, PHASES, SimulationResult, first_sample, is_contact, phase_index
 
 #: Background colour of each phase.
 PHASE_COLOURS: dict[str, str] = {
@@ -218,11 +217,6 @@ def _setpoint(ax, result: SimulationResult, name: str, label: str) -> None:
         ax.plot(result.series["t"], v, ls="--", lw=1.2, color="k", label=label)
 
 
-def _first_sample(result: SimulationResult, phases: tuple[int, ...]) -> int | None:
-    idx = np.flatnonzero(np.isin(result.series["phase"], phases))
-    return int(idx[0]) if idx.size else None
-
-
 def _geometry(result: SimulationResult) -> dict[str, float | None]:
     """Canvas lines in the arm tip's x (m): first touch, snubber start, hard point."""
     x_c, L_b = result.canvas_x, result.brush_len
@@ -272,10 +266,10 @@ def _fig_trajectory(result: SimulationResult, path: Path) -> Path:
         xc = g["x_c"] * _CM
         ax.axvline(xc, color="saddlebrown", lw=3, label="canvas plane x_c")
         ax.axvspan(xc, xc + 1.5, color="saddlebrown", alpha=0.15, hatch="//", lw=0)
-    i_c = _first_sample(result, CONTACT_PHASES)
+    i_c = first_sample(result.series, CONTACT_PHASES)
     if i_c is not None:
         ax.plot(x[i_c], y[i_c], "^", color="C2", ms=8, mec="k", label=f"contact (t = {s['t'][i_c]:.3g} s)")
-    i_h = _first_sample(result, (phase_index("hard"),))
+    i_h = first_sample(result.series, (phase_index("hard"),))
     if i_h is not None:
         ax.plot(x[i_h], y[i_h], "D", color="C3", ms=7, mec="k", label=f"hard point (t = {s['t'][i_h]:.3g} s)")
     ax.set_aspect("equal", adjustable="datalim")

@@ -35,8 +35,10 @@ from typing import Any, Callable, Iterable, Mapping, Sequence
 
 import numpy as np
 
-from .outputs import ML_PER_CM_PER_M3_PER_M, OUTPUT_KEYS
-from .result import CONTACT_PHASES, SimulationResult, is_contact
+from vangogh_codegen.units import M_PER_S_PER_CM_PER_S, ML_PER_CM_PER_M3_PER_M
+
+from .outputs import OUTPUT_KEYS
+from .result import CONTACT_NAMES, CONTACT_PHASES, SimulationResult, first_sample, is_contact
 
 # ----------------------------------------------------------------------------------------------
 # The thesis's numbers (copied from thesis.txt, chapter 5)
@@ -563,7 +565,7 @@ def _thesis_quality(row: str, records: Mapping[str, RunRecord]) -> float | None:
 def _contact_losses(rec: RunRecord) -> int:
     if rec.result is None:
         return 0
-    return sum(1 for e in rec.result.events if e.phase == "approach" and e.from_phase in ("spring", "snubber", "hard"))
+    return sum(1 for e in rec.result.events if e.phase == "approach" and e.from_phase in CONTACT_NAMES)
 
 
 def _losses_text(losses: int) -> str:
@@ -674,11 +676,10 @@ def _first_contact_speed(rec: RunRecord | None) -> float | None:
     if rec is None or rec.result is None:
         return None
     s = rec.result.series
-    idx = np.flatnonzero(np.isin(s["phase"], CONTACT_PHASES))
-    if not idx.size:
+    i = first_sample(s, CONTACT_PHASES)
+    if i is None:
         return None
-    i = int(idx[0])
-    return _finite(math.hypot(float(s["dx"][i]), float(s["dy"][i])) * 100.0)
+    return _finite(math.hypot(float(s["dx"][i]), float(s["dy"][i])) / M_PER_S_PER_CM_PER_S)
 
 
 def _check_approach(recs: Mapping[str, RunRecord]) -> str:

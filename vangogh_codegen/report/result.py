@@ -36,6 +36,8 @@ PHASES: tuple[str, ...] = ("approach", "spring", "snubber", "hard")
 TERMINAL_PHASES: dict[int, str] = {-1: "dry", -2: "singular"}
 #: Mode indices in which the brush touches the canvas (friction and paint transfer active).
 CONTACT_PHASES: tuple[int, ...] = (1, 2, 3)
+#: ... and their names.
+CONTACT_NAMES: tuple[str, ...] = tuple(PHASES[i] for i in CONTACT_PHASES)
 #: The ``phase`` of the start event's ``from_phase``.
 START = "start"
 #: Allowed values of ``SimulationResult.status``.
@@ -76,6 +78,12 @@ def phase_names(phase: np.ndarray) -> list[str]:
 def is_contact(phase: np.ndarray) -> np.ndarray:
     """Boolean mask of samples in a contact mode (spring, snubber, hard)."""
     return np.isin(np.asarray(phase), CONTACT_PHASES)
+
+
+def first_sample(series: np.ndarray, phases: Iterable[int]) -> int | None:
+    """Index of the first sample whose phase is one of ``phases`` (None if none is)."""
+    idx = np.flatnonzero(np.isin(series["phase"], tuple(phases)))
+    return int(idx[0]) if idx.size else None
 
 
 # ----------------------------------------------------------------------------------------------
@@ -238,7 +246,7 @@ def _json_safe(value: Any) -> Any:
 
 
 def _fmt(v: float) -> str:
-    return repr(float(v)) if math.isfinite(v) else ("nan" if math.isnan(v) else ("inf" if v > 0 else "-inf"))
+    return repr(float(v))  # 'nan', 'inf' and '-inf' too
 
 
 @dataclass
@@ -348,16 +356,13 @@ class SimulationResult:
 
     @property
     def reached_hard_point(self) -> bool:
-        if any(e.phase == "hard" for e in self.events):
-            return True
-        return bool(np.any(np.asarray(self.series["phase"]) == _NAME_TO_INDEX["hard"]))
+        return bool(self.outputs["reached_hard_point"])
 
     def _computed(self) -> tuple[dict[str, Any], list[str]]:
         if "outputs" not in self._cache:
             from .outputs import compute_outputs_with_notes
 
             out, notes = compute_outputs_with_notes(self.series, self.events, self.V_max)
-            out["reached_hard_point"] = self.reached_hard_point
             self._cache["outputs"] = out
             self._cache["notes"] = notes
         return self._cache["outputs"], self._cache["notes"]
@@ -429,7 +434,3 @@ class SimulationResult:
                 w.writerow([i, _fmt(e.t), e.phase, e.from_phase, int(e.guard)])
         return paths
 
-
-def events_from_rows(rows: Iterable[tuple[str, float, str, int]]) -> list[Event]:
-    """Events from (phase, t, from_phase, guard) tuples."""
-    return [Event(str(p), float(t), str(f), int(g)) for p, t, f, g in rows]

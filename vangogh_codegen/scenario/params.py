@@ -11,7 +11,7 @@ alpha = 0.05, mu = 0.2, eta = 0.2, tau = (3.0, 2.6) N m, damping 0.9, all contro
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from typing import Literal
 
 import numpy as np
@@ -50,14 +50,6 @@ class ArmParameters:
     g0: float = 9.81
     """Gravity along -y (m/s^2)."""
 
-    @classmethod
-    def from_table(cls, robot: str, model: str = "centre_of_mass") -> "ArmParameters":
-        """The Table 4.5 row ``robot`` (``"quanser"`` or ``"generic"``) with link model ``model``."""
-        return ARMS[robot].with_model(model)
-
-    def with_model(self, model: str) -> "ArmParameters":
-        return replace(self, model=model)
-
     def vector(self) -> np.ndarray:
         """``p = (L1, L2, m1, m2, I1, I2, g0)`` (MODEL.md section 1)."""
         return np.array([self.L1, self.L2, self.m1, self.m2, self.I1, self.I2, self.g0], dtype=float)
@@ -89,10 +81,6 @@ class BrushSize:
     capacity: float = 1.28e-5
     """Paint capacity V_max (m^3); thesis mL."""
 
-    @classmethod
-    def from_table(cls, name: str) -> "BrushSize":
-        return BRUSH_SIZES[name]
-
 
 #: Table 4.1, SI.
 BRUSH_SIZES: dict[str, BrushSize] = {
@@ -122,12 +110,6 @@ class BrushType:
     """Hard part of the brush (m), L_b/5; the hard point is at deformation L_b - h."""
     a: float = 0.025
     """Deformation at which the snubber engages (m), L_b/2."""
-
-    @classmethod
-    def from_table(cls, name: str, length: float) -> "BrushType":
-        """Table 4.2 row ``name`` for a brush of ``length`` (m): h = L/5, a = L/2."""
-        k1, k2, b2 = BRUSH_TYPES[name]
-        return cls(name, k1, k2, b2, length * H_FRACTION, length * A_FRACTION)
 
 
 #: Table 4.2 (k1, k2 in N/m; b2 in N s/m).

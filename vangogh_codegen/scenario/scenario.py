@@ -62,6 +62,7 @@ from .params import (
     RobotInput,
     SimSettings,
     hybrid_parameter_dict,
+    hybrid_parameter_vector,
     initial_state_vector,
 )
 
@@ -948,7 +949,8 @@ class Scenario:
 
     def hybrid_parameters(self) -> np.ndarray:
         """P, the 56 SI entries in MODEL.md order."""
-        return np.array(list(self.hybrid_parameter_dict().values()), dtype=float)
+        return hybrid_parameter_vector(self.arm, self.brush_size, self.brush_type, self.canvas, self.paint,
+                                       self.robot, self.control, self.sim)
 
     def arm_parameters(self) -> np.ndarray:
         """p = (L1, L2, m1, m2, I1, I2, g0), SI."""

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vangogh_codegen import load_dynamics, quanser_parameters
-from conftest import ARMS, HAVE_CC, random_states
+from conftest import ARMS, needs_cc, random_states
 
 QUANTITIES = {
     "M": ("q", "p"), "C": ("q", "dq", "p"), "c": ("q", "dq", "p"), "g": ("q", "p"), "fk": ("q", "p"),
@@ -23,7 +23,7 @@ def close(a, b, rtol=1e-12):
 
 
 @pytest.mark.parametrize("model, links", ARMS)
-@pytest.mark.parametrize("other", ["casadi", pytest.param("c", marks=pytest.mark.skipif(not HAVE_CC, reason="no C compiler"))])
+@pytest.mark.parametrize("other", ["casadi", pytest.param("c", marks=needs_cc)])
 def test_backends_agree_to_1e_12(model, links, other):
     ref, dyn = load_dynamics(model, "sympy", links), load_dynamics(model, other, links)
     for q, dq, tau, p in random_states(21, links, 6):
@@ -53,7 +53,7 @@ def pinocchio_model(model: str, p: np.ndarray, links: int):
 
 
 @pytest.mark.parametrize("model, links", ARMS)
-@pytest.mark.parametrize("backend", ["casadi", pytest.param("c", marks=pytest.mark.skipif(not HAVE_CC, reason="no C compiler"))])
+@pytest.mark.parametrize("backend", ["casadi", pytest.param("c", marks=needs_cc)])
 def test_pinocchio_agrees_on_M_c_g(model, links, backend):
     dyn = load_dynamics(model, backend, links)
     for q, dq, _, p in random_states(31, links, 6):
@@ -71,7 +71,7 @@ def test_quanser_parameters_are_table_4_5():
     np.testing.assert_array_equal(quanser_parameters(), [0.343, 0.267, 1.51, 0.873, 0.0392, 0.00808, 9.81])
 
 
-@pytest.mark.parametrize("backend", ["sympy", "casadi", pytest.param("c", marks=pytest.mark.skipif(not HAVE_CC, reason="no C compiler"))])
+@pytest.mark.parametrize("backend", ["sympy", "casadi", pytest.param("c", marks=needs_cc)])
 def test_bad_arguments_name_the_argument(backend):
     dyn = load_dynamics("centre_of_mass", backend)
     p = quanser_parameters()
@@ -98,7 +98,7 @@ def test_unknown_names_are_value_errors():
         load_dynamics("point_mass", "casadi").Q
 
 
-@pytest.mark.skipif(not HAVE_CC, reason="no C compiler")
+@needs_cc
 def test_casadi_backend_compiled_external_and_saved_functions_agree():
     """CasADi's own C code generation loaded with casadi.external, and the Function.save'd SX."""
     from vangogh_codegen.runtime.library import casadi_function
@@ -133,7 +133,7 @@ def test_without_a_c_compiler_the_c_backend_says_so_and_casadi_still_works(tmp_p
     assert "CASADI 0.28" in proc.stdout
 
 
-@pytest.mark.skipif(not HAVE_CC, reason="no C compiler")
+@needs_cc
 def test_cffi_fallback_of_the_c_backend_agrees():
     """Where the CPython extension cannot be built (no Python headers), cffi calls the same C."""
     from vangogh_codegen.runtime.dynamics import _cffi_call

@@ -1,39 +1,35 @@
 """The generic hybrid integrator (templates/c/vg_hybrid.c) against closed-form solutions.
 
-vg_hybrid.c and the toy systems of tests/c_toys/ are compiled into one shared library per session and
-driven through the ctypes mirror vangogh_codegen.runtime.hybrid_ctypes.
+vg_hybrid.c and the toy systems of tests/c_toys/ are compiled into one shared library (cached like the
+generated C) and driven through the ctypes mirror vangogh_codegen.runtime.hybrid_ctypes.
 """
 
 from __future__ import annotations
 
 import ctypes
 import math
-import shutil
-import subprocess
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from vangogh_codegen.runtime import hybrid_ctypes as hc
+from vangogh_codegen.runtime.build import build_shared_library
+from conftest import HAVE_CC
 
 REPO = Path(__file__).resolve().parents[1]
 C_DIR = REPO / "templates" / "c"
 TOYS = REPO / "tests" / "c_toys"
-CFLAGS = ["-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O2", "-shared", "-fPIC"]
 
 
 @pytest.fixture(scope="session")
-def lib(tmp_path_factory):
-    cc = shutil.which("gcc") or shutil.which("cc") or shutil.which("clang")
-    if cc is None:
+def lib():
+    """vg_hybrid.c and the toys, built like the generated C (the project's flags, the kernel cache);
+    a compile error fails the tests."""
+    if not HAVE_CC:
         pytest.skip("no C compiler (gcc/cc/clang) on PATH: cannot build vg_hybrid.c")
-    out = tmp_path_factory.mktemp("vg_hybrid") / "libtoys.so"
-    sources = [C_DIR / "vg_hybrid.c", *sorted(TOYS.glob("*.c"))]
-    cmd = [cc, *CFLAGS, f"-I{C_DIR}", *map(str, sources), "-o", str(out), "-lm"]
-    proc = subprocess.run(cmd, capture_output=True, text=True)
-    assert proc.returncode == 0, f"compile failed:\n{' '.join(cmd)}\n{proc.stderr}"
-    return ctypes.CDLL(str(out))
+    path = build_shared_library("vg_hybrid_toys", [C_DIR / "vg_hybrid.c", *sorted(TOYS.glob("*.c"))])
+    return ctypes.CDLL(str(path))
 
 
 def _run(lib, name, y0, p, mode0=0, t0=0.0, n_obs=1, cap_samples=20000, cap_events=1000, **options):

@@ -31,12 +31,6 @@ CM, ML = 1e-2, 1e-6  # m per cm, m^3 per mL (hand conversions, independent of un
 # ----------------------------------------------------------------------------------------------
 
 
-def _cumtrapz(y: np.ndarray, t: np.ndarray) -> np.ndarray:
-    out = np.zeros_like(y)
-    out[1:] = np.cumsum(0.5 * (y[1:] + y[:-1]) * np.diff(t))
-    return out
-
-
 def _contact_series(t, phase, vy, sw, vdot, V, **extra):
     """Series whose s_len/area integrate |v_y| and s_w |v_y| over contact samples."""
     contact = np.isin(phase, (1, 2, 3)).astype(float)

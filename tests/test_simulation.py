@@ -53,23 +53,40 @@ def results():
     return get
 
 
+def check_invariants(r, ctx=None) -> np.ndarray:
+    """Paint only decreases and stays >= 0, the deformation stops at the hard point, the tip stays on
+    it in mode hard, and the outputs are finite or None; returns the hard-mode mask."""
+    s, P = r.series, r.params
+    assert np.all(s["V"] >= 0.0), ctx
+    assert np.all(np.diff(s["V"]) <= 1e-18), ("paint volume increased", ctx)
+    delta_hard = P["L_b"] - P["h"]
+    assert s["deformation"].max() <= delta_hard + 1e-9, ctx
+    hard = s["phase"] == 3
+    if hard.any():
+        x_hard = P["x_c"] - P["L_b"] + delta_hard
+        assert np.abs(s["x"][hard] - x_hard).max() < 1e-9, ctx
+    # outputs are finite numbers (no NaN in the table)
+    for k, v in r.outputs.items():
+        assert v is None or isinstance(v, bool) or np.isfinite(v), (k, ctx)
+    return hard
+
+
+def check_energy_balance(s, ctx=None) -> None:
+    """Work of the joint torques = change of kinetic, gravity and spring energy + energy dissipated by
+    joint damping, the snubber's damper, friction and the impact, to 1e-6 relative."""
+    stored = (s["E_kin"] + s["E_pot"] + s["E_spring"]) - (s["E_kin"][0] + s["E_pot"][0] + s["E_spring"][0])
+    dissipated = s["E_damp"] + s["E_snub"] + s["E_fric"] + s["E_impact"]
+    residual = s["W_tau"] - stored - dissipated
+    scale = np.abs(s["W_tau"]).max() + np.abs(dissipated).max()
+    assert np.abs(residual).max() < 1e-6 * scale, ctx
+
+
 @pytest.mark.parametrize("name, overrides", cases())
 def test_invariants(results, name, overrides):
     r = results(name, overrides)
     assert r.status in ("dry", "t_max"), r.message
-    s, P = r.series, r.params
-    assert np.all(s["V"] >= 0.0)
-    assert np.all(np.diff(s["V"]) <= 1e-18), "paint volume increased"
-    delta_hard = P["L_b"] - P["h"]
-    assert s["deformation"].max() <= delta_hard + 1e-9
-    hard = s["phase"] == 3
-    if hard.any():
-        x_hard = P["x_c"] - P["L_b"] + delta_hard
-        assert np.abs(s["x"][hard] - x_hard).max() < 1e-9
-        assert np.all(s["lambda_"][hard] >= -1e-9)
-    # outputs are finite numbers (no NaN in the table)
-    for k, v in r.outputs.items():
-        assert v is None or isinstance(v, bool) or np.isfinite(v), k
+    hard = check_invariants(r)
+    assert np.all(r.series["lambda_"][hard] >= -1e-9)
 
 
 @pytest.mark.parametrize("name, overrides", cases())
@@ -98,14 +115,7 @@ def test_events_are_located_and_ordered(results, name, overrides):
 
 @pytest.mark.parametrize("name, overrides", cases())
 def test_energy_balance(results, name, overrides):
-    """Work of the joint torques = change of kinetic, gravity and spring energy + energy dissipated by
-    joint damping, the snubber's damper, friction and the impact, to 1e-6 relative."""
-    s = results(name, overrides).series
-    stored = (s["E_kin"] + s["E_pot"] + s["E_spring"]) - (s["E_kin"][0] + s["E_pot"][0] + s["E_spring"][0])
-    dissipated = s["E_damp"] + s["E_snub"] + s["E_fric"] + s["E_impact"]
-    residual = s["W_tau"] - stored - dissipated
-    scale = np.abs(s["W_tau"]).max() + np.abs(dissipated).max()
-    assert np.abs(residual).max() < 1e-6 * scale
+    check_energy_balance(results(name, overrides).series)
 
 
 def _peak_approach_speed(r) -> float:
@@ -201,19 +211,9 @@ def test_invariants_hold_on_random_scenarios():
             continue
         r = simulate(scenario, check=False)
         outcomes.add(r.status)
-        s, P = r.series, r.params
         assert r.status in ("dry", "t_max", "singular", "error"), r.message
-        assert np.all(s["V"] >= 0) and np.all(np.diff(s["V"]) <= 1e-18), overrides
-        assert s["deformation"].max() <= P["L_b"] - P["h"] + 1e-9, overrides
-        hard = s["phase"] == 3
-        if hard.any():
-            assert np.abs(s["x"][hard] - (P["x_c"] - P["h"])).max() < 1e-9, overrides
-        stored = (s["E_kin"] + s["E_pot"] + s["E_spring"]) - (s["E_kin"][0] + s["E_pot"][0] + s["E_spring"][0])
-        dissipated = s["E_damp"] + s["E_snub"] + s["E_fric"] + s["E_impact"]
-        scale = np.abs(s["W_tau"]).max() + np.abs(dissipated).max()
-        assert np.abs(s["W_tau"] - stored - dissipated).max() < 1e-6 * scale, overrides
-        for k, v in r.outputs.items():
-            assert v is None or isinstance(v, bool) or np.isfinite(v), (k, overrides)
+        check_invariants(r, overrides)
+        check_energy_balance(r.series, overrides)
     assert {"dry", "t_max"} <= outcomes
 
 

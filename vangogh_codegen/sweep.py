@@ -71,7 +71,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-from .report.outputs import OUTPUT_KEYS
+from .report.outputs import OUTPUT_COLUMNS, OUTPUT_KEYS
 from .runtime.errors import BuildError, VangoghError
 from .scenario import Scenario, ScenarioError, key
 from .scenario.scenario import flatten_overrides
@@ -87,19 +87,7 @@ INVALID = "invalid"
 MAX_WARNINGS = 10
 
 #: Output key -> Markdown header (with its unit).
-OUTPUT_HEADERS: dict[str, str] = {
-    "total_time_s": "total time (s)",
-    "stroke_length_cm": "stroke length (cm)",
-    "average_painting_speed_cm_s": "avg painting speed (cm/s)",
-    "paint_area_cm2": "paint area (cm^2)",
-    "paint_consumption_cm2_per_mL": "paint consumption (cm^2/mL)",
-    "paint_quality_mL_per_cm": "paint quality (mL/cm)",
-    "paint_quality_cv": "quality CV (1)",
-    "reached_hard_point": "hard point reached",
-    "t_contact_s": "t contact (s)",
-    "t_hard_point_s": "t hard point (s)",
-    "t_dry_s": "t dry (s)",
-}
+OUTPUT_HEADERS: dict[str, str] = {c.key: c.header for c in OUTPUT_COLUMNS}
 
 
 class SweepError(VangoghError):

@@ -26,6 +26,7 @@ Unit constants come from ``vangogh_codegen.units``.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 from typing import Any, Sequence
 
 import numpy as np
@@ -34,20 +35,40 @@ from vangogh_codegen.units import M2_PER_CM2, M3_PER_ML, M_PER_CM, ML_PER_CM_PER
 
 from .result import CONTACT_NAMES, is_contact, phase_index
 
-#: The keys of ``compute_outputs``, in report order.
-OUTPUT_KEYS: tuple[str, ...] = (
-    "total_time_s",
-    "stroke_length_cm",
-    "average_painting_speed_cm_s",
-    "paint_area_cm2",
-    "paint_consumption_cm2_per_mL",
-    "paint_quality_mL_per_cm",
-    "paint_quality_cv",
-    "reached_hard_point",
-    "t_contact_s",
-    "t_hard_point_s",
-    "t_dry_s",
+@dataclass(frozen=True)
+class OutputColumn:
+    """One output of a run: its key (with its unit in the name), label, display unit and digits."""
+
+    key: str
+    label: str
+    unit: str  # the display unit ("" for a flag)
+    digits: int | None = 2  # decimals in tables; None for a flag
+
+    @property
+    def header(self) -> str:
+        """``total time (s)``: the label with its unit, for tables."""
+        return f"{self.label} ({self.unit})" if self.unit else self.label
+
+
+#: THE table of output columns (Table 4.6 and the contact times), in report order: the outputs, the
+#: sweep's CSV and Markdown and the reproduction report all read it
+OUTPUT_COLUMNS: tuple[OutputColumn, ...] = (
+    OutputColumn("total_time_s", "total time", "s"),
+    OutputColumn("stroke_length_cm", "stroke length", "cm"),
+    OutputColumn("average_painting_speed_cm_s", "avg painting speed", "cm/s"),
+    OutputColumn("paint_area_cm2", "paint area", "cm^2"),
+    OutputColumn("paint_consumption_cm2_per_mL", "paint consumption", "cm^2/mL"),
+    OutputColumn("paint_quality_mL_per_cm", "paint quality", "mL/cm", 3),
+    OutputColumn("paint_quality_cv", "quality CV", "1"),
+    OutputColumn("reached_hard_point", "hard point reached", "", None),
+    OutputColumn("t_contact_s", "t contact", "s", 3),
+    OutputColumn("t_hard_point_s", "t hard point", "s", 3),
+    OutputColumn("t_dry_s", "t dry", "s", 3),
 )
+#: The keys of ``compute_outputs``, in report order.
+OUTPUT_KEYS: tuple[str, ...] = tuple(c.key for c in OUTPUT_COLUMNS)
+#: key -> its column
+OUTPUT_COLUMN: dict[str, OutputColumn] = {c.key: c for c in OUTPUT_COLUMNS}
 
 _HARD_INDEX = phase_index("hard")
 

@@ -1,0 +1,307 @@
+"""The layout of a painting model: one declaration of its states, parameters, observables, modes and
+terminals, from which everything else is derived.
+
+``painting.py`` builds its SymPy symbols from it, ``scenario`` packs the parameter vector P as a list
+comprehension over it (each entry names the scenario key that sets it), the series dtype and the CSV
+headers with their units, ``kernels.json``, the C system table and docs/MODEL.md's tables (checked by a
+test) come from it. No code outside this module indexes P, the state or the observables by number.
+
+The arm's part is derived from the number of links (``q1..qn``, ``dq1..dqn``; ``L1..Ln, m1..mn, I1..In,
+g0``), so a painting model for another arm gets its own layout from the same declaration.
+SymPy-free and NumPy-free: every layer may import it.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+from . import naming
+
+
+@dataclass(frozen=True)
+class Quantity:
+    """A named entry of a vector: a state, a parameter or an observable."""
+
+    name: str
+    unit: str  # SI, as printed in docs ("m^3", "rad/s", "N s/m"); "" for dimensionless
+    doc: str
+
+    @property
+    def csv_suffix(self) -> str:
+        """The unit as a column-name suffix: ``rad/s`` -> ``rad_s``, ``m^3`` -> ``m3``."""
+        return self.unit.replace("^", "").replace("/", "_").replace(" ", "_")
+
+
+@dataclass(frozen=True)
+class Parameter(Quantity):
+    """An entry of P; ``key`` is the scenario key that sets it (docs: ``vangogh presets --keys``)."""
+
+    key: str = ""
+
+
+@dataclass(frozen=True)
+class ModeSpec:
+    """A mode of the automaton: which parts of the contact model are on in it."""
+
+    name: str
+    contact: bool  # the brush touches the canvas: spring, friction, paint, speed and quality loops
+    snubber: bool  # snubber spring and damper engaged
+    hard: bool  # holonomic constraint x = x_hard
+    doc: str = ""
+
+
+@dataclass(frozen=True)
+class Terminal:
+    """An outcome that ends the run: a guard's target (its code is < 0, as in vg_hybrid.h)."""
+
+    name: str
+    code: int
+    doc: str = ""
+
+    @property
+    def c_name(self) -> str:
+        return f"VG_TERMINAL_{self.name.upper()}"
+
+
+def _arm_states(links: int) -> tuple[Quantity, ...]:
+    return (*(Quantity(f"q{i}", "rad", f"angle of joint {i}") for i in range(1, links + 1)),
+            *(Quantity(f"dq{i}", "rad/s", f"rate of joint {i}") for i in range(1, links + 1)))
+
+
+#: the painting model's states after the arm's (q1..qn, dq1..dqn)
+WORLD_STATES: tuple[Quantity, ...] = (
+    Quantity("V", "m^3", "paint volume on the brush"),
+    Quantity("I_def", "m", "integral of the deformation-rate error"),
+    Quantity("I_spd", "m", "integral of the painting-speed error"),
+    Quantity("I_q", "m^2/s", "integral of the quality error (m^3/m s)"),
+    Quantity("f_def", "m/s", "derivative filter state, deformation-rate PID"),
+    Quantity("f_spd", "m/s", "derivative filter state, painting-speed PID"),
+    Quantity("f_q", "m^3/m", "derivative filter state, quality PID"),
+    Quantity("W_tau", "J", "work of all joint torques (input + control)"),
+    Quantity("E_damp", "J", "energy dissipated by joint damping"),
+    Quantity("E_snub", "J", "energy dissipated by the snubber damper"),
+    Quantity("E_fric", "J", "energy dissipated by friction"),
+    Quantity("E_impact", "J", "kinetic energy lost in impacts (jumps at resets)"),
+    Quantity("s_len", "m", "stroke length, integral of |v_y| over the contact modes"),
+    Quantity("area", "m^2", "paint area, integral of s_w |v_y| over the contact modes"),
+)
+
+
+def _arm_parameters(links: int) -> tuple[Parameter, ...]:
+    r = range(1, links + 1)
+    return (
+        *(Parameter(f"L{i}", "m", f"length of link {i}", f"arm.L{i}") for i in r),
+        *(Parameter(f"m{i}", "kg", f"mass of link {i}", f"arm.m{i}") for i in r),
+        *(Parameter(f"I{i}", "kg m^2", f"inertia of link {i} about its centre of mass", f"arm.I{i}") for i in r),
+        Parameter("g0", "m/s^2", "gravity, along -y", "arm.g0"),
+    )
+
+
+_D, _S, _Q = "control.deformation", "control.speed", "control.quality"
+
+#: the painting model's parameters after the arm's, in P order (SI; the key's unit is the thesis's)
+WORLD_PARAMETERS: tuple[Parameter, ...] = (
+    Parameter("L_b", "m", "brush length", "brush.length"),
+    Parameter("b_w", "m", "brush width", "brush.width"),
+    Parameter("V_max", "m^3", "brush capacity (initial paint volume)", "brush.capacity"),
+    Parameter("k1", "N/m", "brush spring constant", "brush.k1"),
+    Parameter("k2", "N/m", "snubber spring constant", "brush.k2"),
+    Parameter("b2", "N s/m", "snubber damper constant", "brush.b2"),
+    Parameter("a", "m", "deformation at which the snubber engages", "brush.a"),
+    Parameter("h", "m", "hard part of the brush (hard point at L_b - h)", "brush.h"),
+    Parameter("x_c", "m", "canvas plane x = x_c", "canvas.x"),
+    Parameter("alpha", "N s/m", "wet-brush viscous friction coefficient", "canvas.alpha"),
+    Parameter("mu", "N s/m", "dry-brush viscous friction coefficient", "canvas.mu"),
+    Parameter("eta", "m^2/s", "absorption coefficient", "canvas.eta"),
+    Parameter("z_min", "", "stroke width / brush width without deformation", "brush.z_min"),
+    Parameter("z_max", "", "stroke width / brush width at full deformation", "brush.z_max"),
+    Parameter("beta_min", "", "deposition factor of a dry brush", "brush.beta_min"),
+    Parameter("beta_max", "", "deposition factor of a wet brush", "brush.beta_max"),
+    Parameter("tau1", "N m", "constant torque on joint 1", "robot.tau1"),
+    Parameter("tau2", "N m", "constant torque on joint 2", "robot.tau2"),
+    Parameter("d", "N m s/rad", "joint viscous damping, both joints", "robot.damping"),
+    Parameter("sing_eps", "", "singularity guard threshold on |sin q2|", "sim.sing_eps"),
+    Parameter("def_on", "", "deformation-rate PID on (0/1)", f"{_D}.enabled"),
+    Parameter("def_rate", "m/s", "desired deformation rate d(delta)/dt", f"{_D}.rate_mm_s"),
+    Parameter("def_kp", "N s/m", "deformation-rate PID, proportional gain", f"{_D}.kp"),
+    Parameter("def_ki", "N/m", "deformation-rate PID, integral gain", f"{_D}.ki"),
+    Parameter("def_kd", "N s^2/m", "deformation-rate PID, derivative gain", f"{_D}.kd"),
+    Parameter("def_umax", "N", "deformation-rate PID, force saturation", f"{_D}.umax"),
+    Parameter("def_kaw", "m/(N s)", "deformation-rate PID, back-calculation gain", f"{_D}.kaw"),
+    Parameter("spd_on", "", "painting-speed PID on (0/1)", f"{_S}.enabled"),
+    Parameter("spd_vy", "m/s", "desired painting speed v_y", f"{_S}.vy_cm_s"),
+    Parameter("spd_kp", "1/s", "painting-speed PID, proportional gain", f"{_S}.kp"),
+    Parameter("spd_ki", "1/s^2", "painting-speed PID, integral gain", f"{_S}.ki"),
+    Parameter("spd_kd", "", "painting-speed PID, derivative gain", f"{_S}.kd"),
+    Parameter("spd_umax", "m/s^2", "painting-speed PID, acceleration saturation", f"{_S}.umax"),
+    Parameter("spd_kaw", "s", "painting-speed PID, back-calculation gain", f"{_S}.kaw"),
+    Parameter("q_on", "", "quality loop on (0/1)", f"{_Q}.enabled"),
+    Parameter("q_phi", "m^3/m", "desired quality phi", f"{_Q}.phi_ml_cm"),
+    Parameter("q_kp", "(m/s)/(m^3/m)", "quality PID, proportional gain", f"{_Q}.kp"),
+    Parameter("q_ki", "(m/s)/(m^3/m s)", "quality PID, integral gain", f"{_Q}.ki"),
+    Parameter("q_kd", "(m/s) s/(m^3/m)", "quality PID, derivative gain", f"{_Q}.kd"),
+    Parameter("q_umax", "m/s", "saturation of the quality loop's output u_q", f"{_Q}.umax_cm_s"),
+    Parameter("q_kaw", "(m^3/m)/(m/s)", "quality PID, back-calculation gain", f"{_Q}.kaw"),
+    Parameter("q_def_gain", "", "share of u_q added to the deformation-rate setpoint", f"{_Q}.def_gain"),
+    Parameter("vy_min", "m/s", "lowest painting-speed setpoint", f"{_Q}.vy_min_cm_s"),
+    Parameter("vy_max", "m/s", "highest painting-speed setpoint", f"{_Q}.vy_max_cm_s"),
+    Parameter("def_rate_min", "m/s", "lowest deformation-rate setpoint", f"{_Q}.rate_min_mm_s"),
+    Parameter("def_rate_max", "m/s", "highest deformation-rate setpoint", f"{_Q}.rate_max_mm_s"),
+    Parameter("t_f", "s", "derivative filter time constant of all PIDs", "control.t_f"),
+    Parameter("def_land", "m/s", "landing deformation rate on the hard point", f"{_D}.land_mm_s"),
+    Parameter("def_ramp", "m", "landing distance before the hard point", f"{_D}.ramp_mm"),
+)
+
+#: recorded with every sample, after the state (docs/MODEL.md "Observables")
+OBSERVABLES: tuple[Quantity, ...] = (
+    Quantity("x", "m", "brush-holder (arm tip) x"),
+    Quantity("y", "m", "arm tip y"),
+    Quantity("dx", "m/s", "tip x velocity (= deformation rate)"),
+    Quantity("dy", "m/s", "tip y velocity v_y (painting speed)"),
+    Quantity("deformation", "m", "brush deformation delta = x + L_b - x_c"),
+    Quantity("F_spring", "N", "brush spring force k1 delta"),
+    Quantity("F_snubber", "N", "snubber force k2 (delta - a) + b2 dx"),
+    Quantity("F_brush", "N", "F_spring + F_snubber"),
+    Quantity("F_friction", "N", "friction force magnitude sigma |v_y|"),
+    Quantity("lambda_", "N", "Lagrange multiplier of the hard point (3.17)"),
+    Quantity("F_tip_x", "N", "tip force (3.19), x"),
+    Quantity("F_tip_y", "N", "tip force (3.19), y"),
+    Quantity("Vdot", "m^3/s", "paint deposition rate s_w eta beta"),
+    Quantity("sigma", "N s/m", "viscous friction coefficient"),
+    Quantity("beta", "", "deposition factor"),
+    Quantity("z", "", "stroke width / brush width"),
+    Quantity("stroke_width", "m", "stroke width s_w = b_w z"),
+    Quantity("phi", "m^3/m", "stroke quality Vdot / v_y"),
+    Quantity("tau1", "N m", "torque on joint 1 (input + control)"),
+    Quantity("tau2", "N m", "torque on joint 2 (input + control)"),
+    Quantity("rate_d", "m/s", "deformation-rate setpoint"),
+    Quantity("vy_d", "m/s", "painting-speed setpoint"),
+    Quantity("E_kin", "J", "kinetic energy"),
+    Quantity("E_pot", "J", "potential energy (gravity)"),
+    Quantity("E_spring", "J", "energy stored in the brush spring and snubber"),
+)
+
+#: the modes, in index order (index 0 is where a run starts)
+MODES: tuple[ModeSpec, ...] = (
+    ModeSpec("approach", False, False, False, "free arm"),
+    ModeSpec("spring", True, False, False, "+ brush spring, friction, paint"),
+    ModeSpec("snubber", True, True, False, "+ snubber"),
+    ModeSpec("hard", True, True, True, "+ holonomic constraint x = x_hard (lambda)"),
+)
+
+#: the outcomes that end a run (besides t_max, which is a status)
+TERMINALS: tuple[Terminal, ...] = (
+    Terminal("dry", -1, "the paint volume reached 0"),
+    Terminal("singular", -2, "|sin q2| < sing_eps: the arm reached a singular configuration"),
+)
+
+
+@dataclass(frozen=True)
+class PaintingLayout:
+    """The layout of one painting model (one link model, one number of links)."""
+
+    model: str
+    links: int
+    states: tuple[Quantity, ...]
+    parameters: tuple[Parameter, ...]
+    observables: tuple[Quantity, ...]
+    modes: tuple[ModeSpec, ...]
+    terminals: tuple[Terminal, ...]
+
+    # -- names and indices ------------------------------------------------------------------------
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return tuple(q.name for q in self.states)
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        return tuple(q.name for q in self.parameters)
+
+    @property
+    def observable_names(self) -> tuple[str, ...]:
+        return tuple(q.name for q in self.observables)
+
+    @property
+    def mode_names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.modes)
+
+    @property
+    def n_arm_parameters(self) -> int:
+        return 3 * self.links + 1
+
+    @property
+    def arm_parameters(self) -> tuple[Parameter, ...]:
+        return self.parameters[: self.n_arm_parameters]
+
+    @property
+    def world_parameters(self) -> tuple[Parameter, ...]:
+        return self.parameters[self.n_arm_parameters :]
+
+    @property
+    def world_states(self) -> tuple[Quantity, ...]:
+        return self.states[2 * self.links :]
+
+    def state(self, name: str) -> int:
+        return _index(self.state_names, name, "state")
+
+    def parameter(self, name: str) -> int:
+        return _index(self.parameter_names, name, "parameter")
+
+    def observable(self, name: str) -> int:
+        return _index(self.observable_names, name, "observable")
+
+    def mode(self, name: str) -> int:
+        return _index(self.mode_names, name, "mode")
+
+    def terminal(self, name: str) -> Terminal:
+        for t in self.terminals:
+            if t.name == name:
+                return t
+        raise KeyError(f"{name!r} is not a terminal of the {self.model} painting model")
+
+    @property
+    def contact_modes(self) -> tuple[int, ...]:
+        """Indices of the modes in which the brush touches the canvas."""
+        return tuple(i for i, m in enumerate(self.modes) if m.contact)
+
+    # -- the sample layout: t, phase (the mode index), the states, the observables -------------------
+    @property
+    def series_columns(self) -> tuple[tuple[str, str | None], ...]:
+        """(field, CSV unit suffix; None for ``phase``), in the compiled run's row layout."""
+        return (("t", "s"), ("phase", None),
+                *((q.name, q.csv_suffix) for q in (*self.states, *self.observables)))
+
+    # -- generated names ----------------------------------------------------------------------------
+    @property
+    def unit(self) -> str:
+        return naming.painting_unit(self.model, self.links)
+
+    @property
+    def system(self) -> str:
+        return naming.painting_system(self.model, self.links)
+
+    def kernel(self, what: str, mode: str | None = None) -> str:
+        return naming.painting_kernel(self.model, self.links, what, mode)
+
+
+def _index(names: tuple[str, ...], name: str, what: str) -> int:
+    try:
+        return names.index(name)
+    except ValueError:
+        raise KeyError(f"{name!r} is not a {what} (one of {', '.join(names)})") from None
+
+
+@cache
+def painting_layout(model: str = "centre_of_mass", links: int = 2) -> PaintingLayout:
+    """The layout of the painting model on the ``links``-link arm of link model ``model``."""
+    naming.check_model(model)
+    return PaintingLayout(
+        model=model,
+        links=links,
+        states=(*_arm_states(links), *WORLD_STATES),
+        parameters=(*_arm_parameters(links), *WORLD_PARAMETERS),
+        observables=OBSERVABLES,
+        modes=MODES,
+        terminals=TERMINALS,
+    )

@@ -128,7 +128,7 @@ def test_repository_layout():
 
 def test_scenario_layer_and_generated_automaton_agree_on_P_and_the_state():
     """The scenario layer packs P without SymPy; its order must be the generated kernels' order."""
-    from vangogh_codegen.report.result import SERIES_FIELDS
+    from vangogh_codegen.results import SERIES_FIELDS
     from vangogh_codegen.scenario.params import HYBRID_PARAMETER_NAMES, STATE_NAMES
 
     for unit in json.loads((GEN / "kernels.json").read_text())["painting"].values():

@@ -14,7 +14,7 @@ import pytest
 
 from conftest import needs_cc
 from vangogh_codegen import Scenario
-from vangogh_codegen.report.outputs import OUTPUT_KEYS
+from vangogh_codegen.results import OUTPUT_KEYS
 from vangogh_codegen.scenario import ScenarioError
 from vangogh_codegen.sweep import SweepResult, grid, parse_varies, parse_vary, run_sweep
 

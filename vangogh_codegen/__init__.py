@@ -23,7 +23,7 @@ _LAZY = {
     "Scenario": ("vangogh_codegen.scenario", "Scenario"),
     "ScenarioError": ("vangogh_codegen.scenario", "ScenarioError"),
     "simulate": ("vangogh_codegen.runtime.simulate", "simulate"),
-    "SimulationResult": ("vangogh_codegen.report.result", "SimulationResult"),
+    "SimulationResult": ("vangogh_codegen.results", "SimulationResult"),
     "SimulationError": ("vangogh_codegen.runtime.errors", "SimulationError"),
     "BuildError": ("vangogh_codegen.runtime.errors", "BuildError"),
 }

@@ -21,7 +21,7 @@ Overrides and values
 Rows
     ``SweepResult.rows`` has one dict per run, in input order: ``run`` (index), the override values
     (as given), ``status``, ``message``, then the outputs (``SimulationResult.outputs``, keys
-    ``report.outputs.OUTPUT_KEYS``). ``status`` is the simulator's (``dry`` is a finished stroke;
+    ``results.OUTPUT_KEYS``). ``status`` is the simulator's (``dry`` is a finished stroke;
     ``t_max``, ``singular``, ``error`` are failed runs and keep the outputs of what was computed)
     or ``invalid`` for an override the scenario layer rejects (e.g. a value out of its allowed
     range); ``message`` is the error text of a failed run (the output notes of a good one).
@@ -71,7 +71,7 @@ from functools import lru_cache
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-from .report.outputs import OUTPUT_COLUMNS, OUTPUT_KEYS
+from .results import OUTPUT_COLUMNS, OUTPUT_KEYS
 from .runtime.errors import BuildError, VangoghError
 from .scenario import Scenario, ScenarioError, key
 from .scenario.scenario import flatten_overrides

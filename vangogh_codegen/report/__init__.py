@@ -1,4 +1,5 @@
-"""Result and report layer: NumPy in, tables, JSON, CSV, figures and canvas images out.
+"""Report layer: plots, the stroke on canvas and the thesis reproduction, drawn from ``results``
+(re-exported here for convenience).
 
 No SymPy and no C here. ``plots`` and ``canvas`` import matplotlib (Agg backend) only when used.
 """
@@ -7,9 +8,9 @@ from __future__ import annotations
 
 from typing import Any
 
-from .outputs import OUTPUT_KEYS, compute_outputs, compute_outputs_with_notes
-from .result import (
+from ..results import (
     CONTACT_PHASES,
+    OUTPUT_KEYS,
     PHASES,
     SERIES_DTYPE,
     SERIES_FIELDS,
@@ -19,6 +20,8 @@ from .result import (
     TERMINAL_PHASES,
     Event,
     SimulationResult,
+    compute_outputs,
+    compute_outputs_with_notes,
     csv_column_name,
     empty_series,
     is_contact,

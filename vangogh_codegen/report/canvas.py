@@ -46,8 +46,8 @@ from vangogh_codegen.units import M_PER_CM, M_PER_MM
 
 from vangogh_codegen.units import ML_PER_CM2_PER_M
 
-from .outputs import contact_intervals
-from .result import SimulationResult
+from ..results.outputs import contact_intervals
+from ..results import SimulationResult
 
 CANVAS_MARGIN_MM = 5.0
 MARGIN_LEFT = 80

@@ -18,7 +18,7 @@ from matplotlib.patches import Patch
 
 from vangogh_codegen.units import M3_PER_ML, M_PER_CM, ML_PER_CM_PER_M3_PER_M, NS_PER_CM_PER_NS_PER_M
 
-from .result import CONTACT_PHASES, PHASES, SimulationResult, first_sample, is_contact, phase_index
+from ..results import CONTACT_PHASES, PHASES, SimulationResult, first_sample, is_contact, phase_index
 
 #: Background colour of each phase.
 PHASE_COLOURS: dict[str, str] = {

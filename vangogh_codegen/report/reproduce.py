@@ -37,8 +37,8 @@ import numpy as np
 
 from vangogh_codegen.units import M_PER_S_PER_CM_PER_S, ML_PER_CM_PER_M3_PER_M
 
-from .outputs import OUTPUT_KEYS
-from .result import CONTACT_NAMES, CONTACT_PHASES, SimulationResult, first_sample, is_contact
+from ..results import OUTPUT_KEYS
+from ..results import CONTACT_NAMES, CONTACT_PHASES, SimulationResult, first_sample, is_contact
 
 # ----------------------------------------------------------------------------------------------
 # The thesis's numbers (copied from thesis.txt, chapter 5)

@@ -13,7 +13,7 @@ from functools import cache
 
 import numpy as np
 
-from ..report.result import SERIES_FIELDS, TERMINAL_PHASES, Event, SimulationResult, series_from_block
+from ..results import SERIES_FIELDS, TERMINAL_PHASES, Event, SimulationResult, series_from_block
 from . import hybrid_ctypes as hc
 from .errors import SimulationError
 from .library import c_library, kernel_index
@@ -29,7 +29,7 @@ def painting_system(model: str) -> dict:
     unit = f"vangogh_{MODEL_PREFIX[model]}2_painting"
     meta = dict(kernel_index()["painting"][unit])
     if SERIES_FIELDS != ("t", "phase", *meta["state"], *meta["observables"]):  # rows = the series layout
-        raise RuntimeError("generated/kernels.json and report.result.SERIES_COLUMNS disagree: run `make generate`")
+        raise RuntimeError("generated/kernels.json and results.SERIES_COLUMNS disagree: run `make generate`")
     meta["run"] = hc.bind(c_library(), f"{meta['system']}_run")
     return meta
 

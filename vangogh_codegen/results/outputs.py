@@ -33,7 +33,7 @@ import numpy as np
 
 from vangogh_codegen.units import M2_PER_CM2, M3_PER_ML, M_PER_CM, ML_PER_CM_PER_M3_PER_M
 
-from .result import CONTACT_NAMES, is_contact, phase_index
+from .series import CONTACT_NAMES, is_contact, phase_index
 
 @dataclass(frozen=True)
 class OutputColumn:

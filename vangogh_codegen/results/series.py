@@ -1,0 +1,185 @@
+"""The sample table of a run and the names of its phases (mode indices), all SI.
+
+``series`` is a NumPy structured array with one row per recorded sample and the fields of
+``SERIES_FIELDS`` (all float64; ``phase`` holds the mode index). At a mode switch the simulator may
+record two rows with the same ``t`` (before and after the reset); nothing here assumes strictly
+increasing time.
+"""
+
+from __future__ import annotations
+
+from typing import Any, Iterable, Mapping
+
+import numpy as np
+
+# ----------------------------------------------------------------------------------------------
+# Phases
+# ----------------------------------------------------------------------------------------------
+
+#: Mode index -> phase name (MODEL.md section 2, "Modes").
+PHASES: tuple[str, ...] = ("approach", "spring", "snubber", "hard")
+#: Terminal outcomes, as negative mode indices (they may appear in the last sample's ``phase``).
+TERMINAL_PHASES: dict[int, str] = {-1: "dry", -2: "singular"}
+#: Mode indices in which the brush touches the canvas (friction and paint transfer active).
+CONTACT_PHASES: tuple[int, ...] = (1, 2, 3)
+#: ... and their names.
+CONTACT_NAMES: tuple[str, ...] = tuple(PHASES[i] for i in CONTACT_PHASES)
+#: The ``phase`` of the start event's ``from_phase``.
+START = "start"
+#: Allowed values of ``SimulationResult.status``.
+STATUSES: tuple[str, ...] = ("dry", "t_max", "singular", "error")
+
+_NAME_TO_INDEX: dict[str, int] = {name: i for i, name in enumerate(PHASES)}
+_NAME_TO_INDEX.update({name: i for i, name in TERMINAL_PHASES.items()})
+
+
+def phase_name(index: int) -> str:
+    """Name of a mode index (0..3) or terminal index (-1 dry, -2 singular)."""
+    i = int(index)
+    if 0 <= i < len(PHASES):
+        return PHASES[i]
+    if i in TERMINAL_PHASES:
+        return TERMINAL_PHASES[i]
+    raise ValueError(
+        f"phase index {index!r} is not a mode (0..{len(PHASES) - 1}) or a terminal "
+        f"outcome ({sorted(TERMINAL_PHASES)})"
+    )
+
+
+def phase_index(name: str) -> int:
+    """Mode index of a phase name; inverse of :func:`phase_name`."""
+    try:
+        return _NAME_TO_INDEX[name]
+    except KeyError:
+        raise ValueError(
+            f"phase name {name!r} is not one of {sorted(_NAME_TO_INDEX, key=_NAME_TO_INDEX.get)}"
+        ) from None
+
+
+def phase_names(phase: np.ndarray) -> list[str]:
+    """Phase names of an array of mode indices (e.g. ``series['phase']``)."""
+    return [phase_name(i) for i in np.asarray(phase).tolist()]
+
+
+def is_contact(phase: np.ndarray) -> np.ndarray:
+    """Boolean mask of samples in a contact mode (spring, snubber, hard)."""
+    return np.isin(np.asarray(phase), CONTACT_PHASES)
+
+
+def first_sample(series: np.ndarray, phases: Iterable[int]) -> int | None:
+    """Index of the first sample whose phase is one of ``phases`` (None if none is)."""
+    idx = np.flatnonzero(np.isin(series["phase"], tuple(phases)))
+    return int(idx[0]) if idx.size else None
+
+
+# ----------------------------------------------------------------------------------------------
+# The sample table
+# ----------------------------------------------------------------------------------------------
+
+#: (field, SI unit suffix used in ``timeseries.csv``; "" for dimensionless, None for ``phase``).
+#: The order is the compiled run's sample layout: t, phase, the 18 states, then the observables
+#: (MODEL.md), so a whole run's samples are one contiguous float64 block viewed as this dtype.
+SERIES_COLUMNS: tuple[tuple[str, str | None], ...] = (
+    ("t", "s"),
+    ("phase", None),
+    # the hybrid state (MODEL.md "State vector y")
+    ("q1", "rad"),
+    ("q2", "rad"),
+    ("dq1", "rad_s"),
+    ("dq2", "rad_s"),
+    ("V", "m3"),
+    ("I_def", "m"),
+    ("I_spd", "m"),
+    ("I_q", "m2_s"),
+    ("f_def", "m_s"),
+    ("f_spd", "m_s"),
+    ("f_q", "m3_m"),
+    ("W_tau", "J"),
+    ("E_damp", "J"),
+    ("E_snub", "J"),
+    ("E_fric", "J"),
+    ("E_impact", "J"),
+    ("s_len", "m"),
+    ("area", "m2"),
+    # the observables (MODEL.md "Observables")
+    ("x", "m"),
+    ("y", "m"),
+    ("dx", "m_s"),
+    ("dy", "m_s"),
+    ("deformation", "m"),
+    ("F_spring", "N"),
+    ("F_snubber", "N"),
+    ("F_brush", "N"),
+    ("F_friction", "N"),
+    ("lambda_", "N"),
+    ("F_tip_x", "N"),
+    ("F_tip_y", "N"),
+    ("Vdot", "m3_s"),
+    ("sigma", "N_s_m"),
+    ("beta", ""),
+    ("z", ""),
+    ("stroke_width", "m"),
+    ("phi", "m3_m"),
+    ("tau1", "N_m"),
+    ("tau2", "N_m"),
+    ("rate_d", "m_s"),
+    ("vy_d", "m_s"),
+    ("E_kin", "J"),
+    ("E_pot", "J"),
+    ("E_spring", "J"),
+)
+SERIES_FIELDS: tuple[str, ...] = tuple(name for name, _ in SERIES_COLUMNS)
+SERIES_UNITS: dict[str, str | None] = dict(SERIES_COLUMNS)
+#: every field float64 (``phase`` holds the mode index as a float), so the compiled run's buffers are
+#: turned into a series with one copy and no per-field work
+SERIES_DTYPE = np.dtype([(name, np.float64) for name in SERIES_FIELDS])
+
+
+def series_from_block(block: np.ndarray) -> np.ndarray:
+    """View a C-contiguous (n, len(SERIES_FIELDS)) float64 array as a series (no copy)."""
+    block = np.ascontiguousarray(block, dtype=np.float64)
+    if block.ndim != 2 or block.shape[1] != len(SERIES_FIELDS):
+        raise ValueError(f"a series block has shape (n, {len(SERIES_FIELDS)}), got {block.shape}")
+    return block.view(SERIES_DTYPE).reshape(-1)
+
+
+def csv_column_name(name: str) -> str:
+    """Header of a series field in ``timeseries.csv``: ``x`` -> ``x_m``, ``lambda_`` -> ``lambda_N``."""
+    unit = SERIES_UNITS[name]
+    base = name.rstrip("_")
+    return base if not unit else f"{base}_{unit}"
+
+
+def empty_series(n: int) -> np.ndarray:
+    """A series of ``n`` rows, every float field NaN and ``phase`` 0 (approach)."""
+    s = np.zeros(int(n), dtype=SERIES_DTYPE)
+    for name in SERIES_FIELDS:
+        if name != "phase":
+            s[name] = np.nan
+    return s
+
+
+def series_from_columns(columns: Mapping[str, Any], fill: float = float("nan")) -> np.ndarray:
+    """Build a series from a mapping field -> 1-D array (or scalar); missing fields get ``fill``.
+
+    ``phase`` may be given as indices or as phase names. Unknown keys raise ``ValueError``.
+    """
+    unknown = sorted(set(columns) - set(SERIES_FIELDS))
+    if unknown:
+        raise ValueError(f"unknown series fields {unknown}; allowed: {list(SERIES_FIELDS)}")
+    if "t" not in columns:
+        raise ValueError("series_from_columns needs the time column 't'")
+    t = np.atleast_1d(np.asarray(columns["t"], dtype=float))
+    s = np.zeros(t.shape[0], dtype=SERIES_DTYPE)
+    for name in SERIES_FIELDS:
+        if name == "phase":
+            ph = columns.get("phase", 0)
+            ph_arr = np.asarray(ph)
+            if ph_arr.dtype.kind in "US":
+                ph_arr = np.array([phase_index(str(p)) for p in np.atleast_1d(ph_arr)])
+            s["phase"] = np.broadcast_to(ph_arr, t.shape)
+        elif name in columns:
+            s[name] = np.broadcast_to(np.asarray(columns[name], dtype=float), t.shape)
+        else:
+            s[name] = fill
+    return s

@@ -465,7 +465,7 @@ def breakdown_once(sc) -> dict:
 
     kw = run_raw_kwargs(sc)
     sysm = S.painting_system(sc.model)  # the cached dict run_raw itself looks up
-    real = sysm["run"]
+    real = sysm.run
     shim = _TimedRun(real)
     gc_on = gc.isenabled()
     gc.disable()
@@ -474,11 +474,11 @@ def breakdown_once(sc) -> dict:
         P = np.ascontiguousarray(sc.hybrid_parameters(), dtype=float)
         y0 = np.ascontiguousarray(sc.initial_state(), dtype=float)
         t1 = pc()
-        sysm["run"] = shim
+        sysm.run = shim
         try:
             raw = S.run_raw(sc.model, P, y0, **kw)
         finally:
-            sysm["run"] = real
+            sysm.run = real
         t2 = pc()
         res = S._result(sc, sysm, P, raw, t2 - t1)
         t3 = pc()
@@ -487,7 +487,7 @@ def breakdown_once(sc) -> dict:
     finally:
         if gc_on:
             gc.enable()
-    c_run = shim.last  # None if run_raw no longer calls sysm["run"]
+    c_run = shim.last  # None if run_raw no longer calls sysm.run
     return {"prepare P, y0 (Scenario)": t1 - t0,
             "run_raw: the C run (integrator + kernels)": c_run,
             "run_raw: Python side (options, buffers, collect)": None if c_run is None else t2 - t1 - c_run,
@@ -511,13 +511,13 @@ def diagnostics_setup(sc) -> dict:
     cap = int(math.ceil(kw["t_max"] / kw["dt_out"])) + 2 * cap_events + 16
     opt = hc.make_options(dict(t_max=kw["t_max"], rtol=kw["rtol"], atol=kw["atol"], h_max=kw["h_max"],
                                dt_out=kw["dt_out"], event_tol=kw["event_tol"], max_steps=2_000_000))
-    buf = hc.allocate_output(len(sysm["state"]), len(sysm["observables"]), cap, cap_events)
+    buf = hc.allocate_output(len(sysm.layout.states), len(sysm.layout.observables), cap, cap_events)
     args = (0.0, y0.ctypes.data_as(dp), 0, P.ctypes.data_as(dp), ctypes.byref(opt), ctypes.byref(buf.out))
-    sysm["run"](*args)  # touch the buffers
+    sysm.run(*args)  # touch the buffers
     kw10 = dict(kw, dt_out=10 * kw["dt_out"])
 
     def warm():
-        return sysm["run"](*args), buf, P, y0  # keep the buffers alive
+        return sysm.run(*args), buf, P, y0  # keep the buffers alive
 
     def coarse():
         return S.run_raw(sc.model, P, y0, **kw10)

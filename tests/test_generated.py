@@ -83,19 +83,20 @@ def test_batch_kernels_give_the_scalar_kernels_values_bit_for_bit(model):
     from vangogh_codegen.runtime.library import c_library
     from vangogh_codegen.runtime.simulate import painting_system
 
-    sysm = painting_system(model)
-    ny, nobs = len(sysm["state"]), len(sysm["observables"])
+    L = painting_system(model).layout
+    ny, nobs = len(L.states), len(L.observables)
     rng = np.random.default_rng(5)
     P = np.asarray(Scenario.preset("s6-quality-control").with_overrides({"arm.model": model}).hybrid_parameters())
     P = np.ascontiguousarray(P * rng.uniform(0.9, 1.1, P.size))
     n = 77  # two chunks of 32 and a partial one
-    Y = rng.normal(size=(n, ny)) * np.r_[2.0, 2.0, 3.0, 3.0, 1e-6, np.full(ny - 5, 0.1)]
-    Y[5, 0] = Y[40, 3] = Y[76, 4] = np.nan
+    scale = np.full(ny, 0.1)
+    scale[[L.state(q) for q in ("q1", "q2", "dq1", "dq2", "V")]] = (2.0, 2.0, 3.0, 3.0, 1e-6)
+    Y = rng.normal(size=(n, ny)) * scale
+    Y[5, L.state("q1")] = Y[40, L.state("dq2")] = Y[76, L.state("V")] = np.nan
     dp = ctypes.POINTER(ctypes.c_double)
-    prefix = sysm["system"].removeprefix("vg_")
     lib = c_library()
-    for mode in sysm["modes"]:
-        scalar, batch = getattr(lib, f"{prefix}_observe_{mode}"), getattr(lib, f"{prefix}_observe_{mode}_batch")
+    for mode in L.mode_names:
+        scalar, batch = getattr(lib, L.kernel("observe", mode)), getattr(lib, L.kernel("observe", mode) + "_batch")
         batch.argtypes = [ctypes.c_int, dp, ctypes.c_int, dp, dp, ctypes.c_int]
         want = np.empty((n, nobs))
         for i in range(n):
@@ -113,12 +114,13 @@ def test_batch_kernels_give_the_scalar_kernels_values_bit_for_bit(model):
 
 def test_a_new_kernel_is_one_entry_in_one_list():
     """Every arm kernel in generated/kernels.json comes from one entry of ARM_QUANTITIES."""
-    from vangogh_codegen.symbolic.kernels import ARM_QUANTITIES, ARMS, arm_prefix
+    from vangogh_codegen.model.naming import arm_kernel
+    from vangogh_codegen.symbolic.kernels import ARM_QUANTITIES, ARMS
 
     index = json.loads((GEN / "kernels.json").read_text())["arms"]
     for model, links in ARMS:
-        names = set(index[f"vangogh_{arm_prefix(model, links)}"])
-        assert names == {f"{arm_prefix(model, links)}_{q.name}" for q in ARM_QUANTITIES}
+        names = set(index[model][str(links)]["kernels"])
+        assert names == {arm_kernel(model, links, q.name) for q in ARM_QUANTITIES}
 
 
 def test_repository_layout():
@@ -126,15 +128,23 @@ def test_repository_layout():
         assert (REPO_DIR / name).exists(), name
 
 
-def test_scenario_layer_and_generated_automaton_agree_on_P_and_the_state():
-    """The scenario layer packs P without SymPy; its order must be the generated kernels' order."""
+def test_the_generated_automata_carry_the_painting_layout():
+    """kernels.json's painting entries are their layout (names and units), and the series is its rows."""
+    from vangogh_codegen.model import painting_layout
     from vangogh_codegen.results import SERIES_FIELDS
-    from vangogh_codegen.scenario.params import HYBRID_PARAMETER_NAMES, STATE_NAMES
 
-    for unit in json.loads((GEN / "kernels.json").read_text())["painting"].values():
-        assert tuple(unit["parameters"]) == HYBRID_PARAMETER_NAMES
-        assert tuple(unit["state"]) == STATE_NAMES
-        assert SERIES_FIELDS == ("t", "phase", *unit["state"], *unit["observables"])
+    checked = 0
+    for model, by_links in json.loads((GEN / "kernels.json").read_text())["painting"].items():
+        for links, entry in by_links.items():
+            L = painting_layout(model, int(links))
+            assert entry["parameters"] == [[p.name, p.unit] for p in L.parameters]
+            assert entry["state"] == [[q.name, q.unit] for q in L.states]
+            assert entry["observables"] == [[q.name, q.unit] for q in L.observables]
+            assert entry["modes"] == [[m.name, m.contact] for m in L.modes]
+            assert entry["system"] == L.system and entry["unit"] == L.unit
+            assert SERIES_FIELDS == ("t", "phase", *L.state_names, *L.observable_names)
+            checked += 1
+    assert checked == 2
 
 
 @pytest.mark.slow

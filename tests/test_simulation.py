@@ -228,16 +228,15 @@ def test_every_sample_has_the_observables_of_its_state(results, name, overrides)
     from vangogh_codegen.runtime.simulate import painting_system
 
     r, scenario = results(name, overrides), Scenario.preset(name).with_overrides(overrides or {})
-    sysm = painting_system(scenario.model)
-    state, obs_names = sysm["state"], sysm["observables"]
+    L = painting_system(scenario.model).layout
+    state, obs_names = L.state_names, L.observable_names
     s, P = r.series, np.ascontiguousarray(scenario.hybrid_parameters(), dtype=float)
     Y = np.ascontiguousarray(np.column_stack([s[k] for k in state]))
     got = np.column_stack([s[k] for k in obs_names])
     want = np.empty_like(got)
     dp = ctypes.POINTER(ctypes.c_double)
-    prefix = sysm["system"].removeprefix("vg_")
-    for m, mode in enumerate(sysm["modes"]):
-        fn = getattr(c_library(), f"{prefix}_observe_{mode}")
+    for m, mode in enumerate(L.mode_names):
+        fn = getattr(c_library(), L.kernel("observe", mode))
         for i in np.flatnonzero(s["phase"] == m):
             fn(Y[i].ctypes.data_as(dp), P.ctypes.data_as(dp), want[i].ctypes.data_as(dp))
     np.testing.assert_array_equal(got, want)
@@ -259,8 +258,8 @@ def test_guard_screening_changes_no_run():
     from vangogh_codegen.runtime.simulate import painting_system
     from vangogh_codegen.scenario import ScenarioError
 
-    sysm = painting_system("centre_of_mass")
-    name = f"{sysm['system']}_run"
+    L = painting_system("centre_of_mass").layout
+    name = f"{L.system}_run"
     unscreened = ctypes.CDLL(str(build_shared_library(
         "vangogh_kernels_check_every_step", sorted((generated_dir() / "c").glob("*.c")),
         extra_flags=("-DVG_CHECK_EVERY_STEP", "-DVG_NO_TARGET_CLONES"))))
@@ -278,8 +277,8 @@ def test_guard_screening_changes_no_run():
     for sc in scenarios:
         if sc.model != "centre_of_mass":
             continue
-        a, b = (hc.run(fn, 0.0, sc.initial_state(), 0, sc.hybrid_parameters(), options, len(sysm["state"]),
-                       len(sysm["observables"]), 30000, 1000) for fn in runs)
+        a, b = (hc.run(fn, 0.0, sc.initial_state(), 0, sc.hybrid_parameters(), options, len(L.states),
+                       len(L.observables), 30000, 1000) for fn in runs)
         assert (a.status, a.n_steps, a.n_rejected, a.n_events) == (b.status, b.n_steps, b.n_rejected, b.n_events), sc.name
         np.testing.assert_array_equal(a.ev_t, b.ev_t)
         np.testing.assert_array_equal(a.ev_to, b.ev_to)

@@ -16,7 +16,7 @@ from pathlib import Path
 import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
-from ..symbolic.kernels import Kernel
+from ..symbolic.kernels import HybridSpec, Kernel
 from .cse import cse_kernel
 from .templates import environment
 
@@ -49,18 +49,44 @@ class KernelPrinter(C99CodePrinter):
 
 
 @dataclass(frozen=True)
+class CArg:
+    """A pointer argument of a kernel, as the templates print it."""
+
+    name: str
+    length: int
+    doc: str
+    symbols: tuple[str, ...]  # the symbol of each entry, in order (empty for a signature only)
+
+
+@dataclass(frozen=True)
+class CTemp:
+    """A temporary of a kernel's body: ``const double name = expr;``."""
+
+    name: str
+    expr: str
+
+
+@dataclass(frozen=True)
 class CKernelView:
     """What the templates need of one kernel."""
 
     name: str
     doc: str
-    args: tuple[tuple[str, int, str, tuple[str, ...]], ...]  # (name, length, doc, symbol names)
+    args: tuple[CArg, ...]
     out_len: int
     out_shape: tuple[int, int]
-    temporaries: tuple[tuple[str, str], ...]
+    temporaries: tuple[CTemp, ...]
     outputs: tuple[str, ...]
     batch: bool = False  # emit the ``_batch`` twin too
     n_calls: int = 0  # the first n_calls temporaries are libm calls (the batch twin's scalar loop)
+
+    @property
+    def rows(self) -> int:
+        return self.out_shape[0]
+
+    @property
+    def cols(self) -> int:
+        return self.out_shape[1]
 
 
 def _substitute(expr: sp.Expr, subs: dict) -> sp.Expr:
@@ -140,17 +166,18 @@ def view(kernel: Kernel) -> CKernelView:
     return CKernelView(
         name=kernel.name,
         doc=kernel.doc,
-        args=tuple((a.name, len(a.symbols), a.doc, tuple(str(s) for s in a.symbols)) for a in kernel.inputs),
+        args=tuple(CArg(a.name, len(a.symbols), a.doc, tuple(str(s) for s in a.symbols)) for a in kernel.inputs),
         out_len=kernel.size,
         out_shape=kernel.shape,
-        temporaries=tuple((str(t), printer.doprint(e)) for t, e in (*prelude, *ck.temporaries)),
+        temporaries=tuple(CTemp(str(t), printer.doprint(e)) for t, e in (*prelude, *ck.temporaries)),
         outputs=tuple(printer.doprint(e) for e in ck.outputs),
         batch=kernel.batch,
         n_calls=n_calls,
     )
 
 
-def render_unit(unit: str, title: str, kernels: list[Kernel], out_dir: Path, system: dict | None = None) -> list[Path]:
+def render_unit(unit: str, title: str, kernels: list[Kernel], out_dir: Path,
+                system: HybridSpec | None = None) -> list[Path]:
     """Render ``<unit>.h`` and ``<unit>.c`` (and the automaton's mode table when ``system`` is given)."""
     env = environment()
     views = [view(k) for k in kernels]
@@ -181,7 +208,7 @@ def view_signature(kernel: Kernel) -> CKernelView:
     return CKernelView(
         name=kernel.name,
         doc=kernel.doc,
-        args=tuple((a.name, len(a.symbols), a.doc, ()) for a in kernel.inputs),
+        args=tuple(CArg(a.name, len(a.symbols), a.doc, ()) for a in kernel.inputs),
         out_len=kernel.size,
         out_shape=kernel.shape,
         temporaries=(),

@@ -18,51 +18,25 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from ..model import naming
+from ..model.layout import painting_layout
 from ..paths import generated_dir, templates_dir
 from ..symbolic import kernels as K
-from ..symbolic.painting import MODE_FLAGS, OBSERVABLES, STATE, WORLD_PARAMETERS
 from . import c_backend
 
 #: files copied verbatim (with a preamble) from templates/c into generated/c: the hybrid integrator
 RUNTIME_C = ("vg_hybrid.h", "vg_hybrid.c")
 
 
-def _painting_system(model: str) -> dict:
-    pm = K.painting(model)
-    pre = f"{K.arm_prefix(model, 2)}_painting"
-    names = list(MODE_FLAGS)
-
-    def target(t):
-        return f"VG_TERMINAL_{'DRY' if t == -1 else 'SINGULAR'}" if isinstance(t, int) else str(names.index(t))
-
-    modes = [
-        dict(
-            name=m.name,
-            flow=f"{pre}_flow_{m.name}",
-            guard_fn=f"{pre}_guards_{m.name}",
-            flow_guards=f"{pre}_flow_guards_{m.name}",
-            observe=f"{pre}_observe_{m.name}",
-            observe_batch=f"{pre}_observe_{m.name}_batch",
-            project=f"{pre}_project_{m.name}" if m.project is not None else None,
-            guards=[dict(target=target(g.target), reset=f"{pre}_reset_{g.reset}" if g.reset else None, doc=g.doc)
-                    for g in m.guards],
-        )
-        for m in pm.modes
-    ]
-    return dict(name=f"vg_{pre}", modes=modes, mode_names=names, n_modes=len(names), ny=len(STATE),
-                n_obs=len(OBSERVABLES), n_p=7 + len(WORLD_PARAMETERS))
-
-
-def units() -> list[tuple[str, str, list, dict | None]]:
+def units() -> list[tuple[str, str, list, K.HybridSpec | None]]:
     """(unit name, title, kernels, system) for every C translation unit."""
-    out = []
+    out: list[tuple[str, str, list, K.HybridSpec | None]] = []
     for model, links in K.ARMS:
-        pre = K.arm_prefix(model, links)
-        out.append((f"vangogh_{pre}", f"{links}-link {model} arm kernels", K.arm_kernels(model, links), None))
+        out.append((naming.arm_unit(model, links), f"{links}-link {model} arm kernels", K.arm_kernels(model, links),
+                    None))
     for model in K.PAINTING_MODELS:
-        pre = K.arm_prefix(model, 2)
-        out.append((f"vangogh_{pre}_painting", f"painting automaton kernels, 2-link {model} arm",
-                    K.painting_kernels(model), _painting_system(model)))
+        out.append((naming.painting_unit(model), f"painting automaton kernels, 2-link {model} arm",
+                    K.painting_kernels(model), K.painting_system(model)))
     return out
 
 
@@ -102,31 +76,35 @@ def generate(out_dir: Path | str | None = None, *, casadi: bool = True) -> list[
 
 
 def _write_kernel_index(out: Path) -> Path:
-    """``kernels.json``: every kernel's name, C unit, inputs and output shape, for the runtime (which
-    never imports SymPy) and for readers."""
+    """``kernels.json``: every kernel's name, C unit, inputs and output shape, keyed by link model and
+    number of links, for the runtime (which never imports SymPy) and for readers; the painting models
+    carry their layout (state, parameters, observables with units, modes, terminals)."""
+
+    def entries(unit: str, kernels: list) -> dict:
+        return {k.name: {"unit": unit, "inputs": [[a.name, len(a.symbols)] for a in k.inputs],
+                         "shape": list(k.shape), "doc": k.doc} for k in kernels}
+
+    def quantities(qs) -> list:
+        return [[q.name, q.unit] for q in qs]
+
     index: dict = {"arms": {}, "painting": {}}
-    for unit, _title, kernels, system in units():
-        entries = {
-            k.name: {
-                "unit": unit,
-                "inputs": [[a.name, len(a.symbols)] for a in k.inputs],
-                "shape": list(k.shape),
-                "doc": k.doc,
-            }
-            for k in kernels
+    for model, links in K.ARMS:
+        unit = naming.arm_unit(model, links)
+        index["arms"].setdefault(model, {})[str(links)] = {
+            "unit": unit, "kernels": entries(unit, K.arm_kernels(model, links))}
+    for model in K.PAINTING_MODELS:
+        system, L = K.painting_system(model), painting_layout(model)
+        index["painting"].setdefault(model, {})[str(L.links)] = {
+            "unit": L.unit,
+            "system": system.name,
+            "modes": [[m.name, m.contact] for m in L.modes],
+            "terminals": {t.name: t.code for t in L.terminals},
+            "state": quantities(L.states),
+            "parameters": quantities(L.parameters),
+            "observables": quantities(L.observables),
+            "guards": {m.name: [g.doc for g in m.guards] for m in system.modes},
+            "kernels": entries(L.unit, K.painting_kernels(model)),
         }
-        if system is None:
-            index["arms"][unit] = entries
-        else:
-            index["painting"][unit] = {
-                "system": system["name"],
-                "modes": system["mode_names"],
-                "state": list(STATE),
-                "parameters": ["L1", "L2", "m1", "m2", "I1", "I2", "g0", *WORLD_PARAMETERS],
-                "observables": list(OBSERVABLES),
-                "guards": {m["name"]: [g["doc"] for g in m["guards"]] for m in system["modes"]},
-                "kernels": entries,
-            }
     path = out / "kernels.json"
     path.write_text(json.dumps(index, indent=1, sort_keys=True) + "\n")
     return path

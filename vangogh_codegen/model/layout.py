@@ -64,7 +64,8 @@ class Terminal:
         return f"VG_TERMINAL_{self.name.upper()}"
 
 
-def _arm_states(links: int) -> tuple[Quantity, ...]:
+def arm_states(links: int) -> tuple[Quantity, ...]:
+    """The arm's states: ``q1..qn`` then ``dq1..dqn``."""
     return (*(Quantity(f"q{i}", "rad", f"angle of joint {i}") for i in range(1, links + 1)),
             *(Quantity(f"dq{i}", "rad/s", f"rate of joint {i}") for i in range(1, links + 1)))
 
@@ -88,7 +89,8 @@ WORLD_STATES: tuple[Quantity, ...] = (
 )
 
 
-def _arm_parameters(links: int) -> tuple[Parameter, ...]:
+def arm_parameters(links: int) -> tuple[Parameter, ...]:
+    """The arm's parameters ``p = (L1..Ln, m1..mn, I1..In, g0)`` (docs/MODEL.md section 1)."""
     r = range(1, links + 1)
     return (
         *(Parameter(f"L{i}", "m", f"length of link {i}", f"arm.L{i}") for i in r),
@@ -299,8 +301,8 @@ def painting_layout(model: str = "centre_of_mass", links: int = 2) -> PaintingLa
     return PaintingLayout(
         model=model,
         links=links,
-        states=(*_arm_states(links), *WORLD_STATES),
-        parameters=(*_arm_parameters(links), *WORLD_PARAMETERS),
+        states=(*arm_states(links), *WORLD_STATES),
+        parameters=(*arm_parameters(links), *WORLD_PARAMETERS),
         observables=OBSERVABLES,
         modes=MODES,
         terminals=TERMINALS,

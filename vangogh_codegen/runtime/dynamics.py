@@ -17,11 +17,13 @@ from functools import cache
 
 import numpy as np
 
-from .library import c_kernels_ffi, casadi_function, kernel_index, python_extension
+from ..model import naming
+from ..model.layout import arm_parameters
+from ..model.naming import MODELS
+from .index import arm_entry
+from .library import c_kernels_ffi, casadi_function, python_extension
 
 BACKENDS = ("sympy", "casadi", "c")
-MODELS = ("point_mass", "centre_of_mass")
-MODEL_PREFIX = {"point_mass": "pm", "centre_of_mass": "com"}
 
 #: short names of the thesis's symbols -> kernel quantity
 ALIASES = {
@@ -61,9 +63,10 @@ class Dynamics:
         if links not in (2, 3):
             raise ValueError(f"links = {links!r} is not available: the generated arms have 2 or 3 links")
         self.model, self.backend, self.links = model, backend, links
-        self.prefix = f"{MODEL_PREFIX[model]}{links}"
-        self.unit = f"vangogh_{self.prefix}"
-        self.kernels: dict[str, dict] = kernel_index()["arms"][self.unit]
+        self.prefix = naming.arm_prefix(model, links)
+        entry = arm_entry(model, links)
+        self.unit = entry["unit"]
+        self.kernels: dict[str, dict] = entry["kernels"]
         self.quantities = tuple(name[len(self.prefix) + 1 :] for name in self.kernels)
         self._lens = {"q": links, "dq": links, "tau": links, "p": 3 * links + 1}
         self._fns: dict[str, Callable] = {}
@@ -73,9 +76,7 @@ class Dynamics:
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
-        n = self.links
-        return (*(f"L{i}" for i in range(1, n + 1)), *(f"m{i}" for i in range(1, n + 1)),
-                *(f"I{i}" for i in range(1, n + 1)), "g0")  # fmt: skip
+        return tuple(p.name for p in arm_parameters(self.links))
 
     def __getattr__(self, attr: str):
         quantity = ALIASES.get(attr, attr)
@@ -184,9 +185,9 @@ def _cffi_call(ffi, cfn, quantity: str, args, shape):
 def _lambdified(model: str, links: int, quantity: str):
     import sympy as sp
 
-    from ..symbolic.kernels import arm_kernels, arm_prefix
+    from ..symbolic.kernels import arm_kernels
 
-    kernel = {k.name: k for k in arm_kernels(model, links)}[f"{arm_prefix(model, links)}_{quantity}"]
+    kernel = {k.name: k for k in arm_kernels(model, links)}[naming.arm_kernel(model, links, quantity)]
     arrays = [sp.Matrix(a.symbols) for a in kernel.inputs]
     return sp.lambdify(arrays, kernel.output, modules="numpy", cse=True)
 

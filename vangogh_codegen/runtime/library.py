@@ -44,11 +44,13 @@ def python_extension():
     if not include or not (Path(include) / "Python.h").is_file():
         return None
     src = generated_dir() / "pyext" / "_vangogh_pyext.c"
-    arm_units = [generated_dir() / "c" / f"{unit}.c" for unit in kernel_index()["arms"]]
+    from .index import arm_units
+
+    units = [generated_dir() / "c" / f"{unit}.c" for unit in arm_units()]
     flags = (f"-I{include}", f"-I{np.get_include()}", "-Wno-error", "-Wno-pedantic",
              f"-DVG_PY_TAG={sysconfig.get_config_var('SOABI') or 'py'}")
     try:
-        path = build_shared_library("vangogh_pyext", [src, *arm_units], extra_flags=flags)
+        path = build_shared_library("vangogh_pyext", [src, *units], extra_flags=flags)
     except BuildError:
         return None
     loader = importlib.machinery.ExtensionFileLoader("_vangogh_pyext", str(path))
@@ -64,12 +66,13 @@ def c_kernels_ffi():
     passed without copies through ``ffi.from_buffer``)."""
     import cffi
 
+    from .index import arm_kernels
+
     ffi = cffi.FFI()
     decls = []
-    for unit in kernel_index()["arms"].values():
-        for name, meta in unit.items():
-            args = ", ".join(f"void *{a}" for a, _ in meta["inputs"])
-            decls.append(f"int {name}_checked({args}, void *out);")
+    for name, meta in arm_kernels().items():
+        args = ", ".join(f"void *{a}" for a, _ in meta["inputs"])
+        decls.append(f"int {name}_checked({args}, void *out);")
     ffi.cdef("\n".join(decls))
     lib = ffi.dlopen(str(c_library_path()))
     return ffi, lib

@@ -9,29 +9,45 @@ from __future__ import annotations
 
 import math
 import time
+from dataclasses import dataclass
 from functools import cache
+from typing import Any
 
 import numpy as np
 
-from ..results import SERIES_FIELDS, TERMINAL_PHASES, Event, SimulationResult, series_from_block
+from ..model.layout import PaintingLayout, painting_layout
+from ..results import SERIES_FIELDS, Event, SimulationResult, series_from_block
+from ..units import from_si
 from . import hybrid_ctypes as hc
-from .errors import SimulationError
-from .library import c_library, kernel_index
-
-MODEL_PREFIX = {"point_mass": "pm", "centre_of_mass": "com"}
+from .errors import BuildError, SimulationError
+from .index import painting_entry
+from .library import c_library
 #: mode switches one run may record (a run that chatters past it stops with a clear message)
 CAP_EVENTS = 10000
 
 
+@dataclass
+class PaintingSystem:
+    """A compiled painting automaton: its layout, its generated kernels (kernels.json) and its entry point."""
+
+    layout: PaintingLayout
+    kernels: dict[str, dict]
+    run: Any  # the C entry point <system>_run
+
+
 @cache
-def painting_system(model: str) -> dict:
-    """The automaton's metadata (modes, state, parameters, observables) and its C entry point."""
-    unit = f"vangogh_{MODEL_PREFIX[model]}2_painting"
-    meta = dict(kernel_index()["painting"][unit])
-    if SERIES_FIELDS != ("t", "phase", *meta["state"], *meta["observables"]):  # rows = the series layout
-        raise RuntimeError("generated/kernels.json and results.SERIES_COLUMNS disagree: run `make generate`")
-    meta["run"] = hc.bind(c_library(), f"{meta['system']}_run")
-    return meta
+def painting_system(model: str) -> PaintingSystem:
+    """The automaton of link model ``model``, checked against its layout."""
+    layout = painting_layout(model)
+    meta = painting_entry(model, layout.links)
+    generated = tuple(n for n, _ in (*meta["state"], *meta["observables"], *meta["parameters"]))
+    if meta["system"] != layout.system or generated != (
+            *layout.state_names, *layout.observable_names, *layout.parameter_names):
+        raise BuildError("generated/kernels.json disagrees with the painting layout (model/layout.py): "
+                         "run `make generate`")
+    if SERIES_FIELDS != ("t", "phase", *layout.state_names, *layout.observable_names):  # rows = the series
+        raise BuildError("the series layout (results.SERIES_COLUMNS) is not the painting layout's")
+    return PaintingSystem(layout, meta["kernels"], hc.bind(c_library(), f"{layout.system}_run"))
 
 
 def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: float, atol: float,
@@ -43,9 +59,10 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
     # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
     options = hc.VgOptions(**{**hc.DEFAULT_OPTIONS, "t_max": t_max, "rtol": rtol, "atol": atol, "h_max": h_max,
                               "dt_out": dt_out, "event_tol": event_tol, "max_steps": int(max_steps)})
-    return hc.run(sysm["run"], 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
-                  np.ascontiguousarray(P, dtype=float), options, len(sysm["state"]),
-                  len(sysm["observables"]), cap_samples, cap_events, copy=False, rows=True)
+    layout = sysm.layout
+    return hc.run(sysm.run, 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
+                  np.ascontiguousarray(P, dtype=float), options, len(layout.states),
+                  len(layout.observables), cap_samples, cap_events, copy=False, rows=True)
 
 
 def simulate(scenario, *, check: bool = True, dt_out: float | None = None) -> SimulationResult:
@@ -74,38 +91,41 @@ def run_raw_options(scenario, dt_out: float | None = None) -> dict:
                 event_tol=sim.event_tol)
 
 
-def _result(scenario, sysm: dict, P: np.ndarray, raw, wall: float) -> SimulationResult:
-    modes = sysm["modes"]
+def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> SimulationResult:
+    layout = sysm.layout
+    modes = layout.mode_names
+    terminals = {t.code: t.name for t in layout.terminals}
     # the C run wrote its samples as rows in the series layout (checked in painting_system): view them,
     # no copy, no per-field work
     series = series_from_block(raw.rows)
 
     def name_of(m: int) -> str:
-        return TERMINAL_PHASES.get(int(m), "?") if m < 0 else modes[int(m)]
+        return terminals.get(int(m), "?") if m < 0 else modes[int(m)]
 
     events = [Event.start(0.0, modes[0])]
     for t, a, b, g in zip(raw.ev_t.tolist(), raw.ev_from.tolist(), raw.ev_to.tolist(), raw.ev_guard.tolist()):
         events.append(Event(phase=name_of(b), t=t, from_phase=name_of(a), guard=g))
-    status, message = _status(raw, events, scenario)
-    params = dict(zip(sysm["parameters"], P.tolist()))
+    status, message = _status(raw, events, scenario, layout)
+    params = dict(zip(layout.parameter_names, P.tolist()))
     return SimulationResult(
-        series=series, events=events, status=status, message=message, V_max=float(P[9]),
+        series=series, events=events, status=status, message=message, V_max=params["V_max"],
         scenario_name=getattr(scenario, "name", ""), params=params,
         stats=dict(steps=int(raw.n_steps), rejected=int(raw.n_rejected), flow_evals=int(raw.n_flow_evals),
                    wall_time_s=wall, samples=int(len(raw.t))),
-        x_canvas=float(P[15]), brush_length=float(P[7]),
+        x_canvas=params["x_c"], brush_length=params["L_b"],
     )
 
 
-def _status(raw, events: list[Event], scenario) -> tuple[str, str]:
+def _status(raw, events: list[Event], scenario, layout) -> tuple[str, str]:
     touched = any(e.phase == "spring" for e in events)
     t_end = float(raw.t_end)
     if raw.status == hc.OK_TERMINAL:
-        if raw.final_mode == hc.TERMINAL_DRY:
+        if raw.final_mode == layout.terminal("dry").code:
             return "dry", ""
-        if raw.final_mode == hc.TERMINAL_SINGULAR:
+        if raw.final_mode == layout.terminal("singular").code:
+            q2 = math.remainder(raw.y_end[layout.state("q2")], 2 * math.pi)
             return "singular", (
-                f"the arm reached a singular configuration (q2 = {math.degrees(math.remainder(raw.y_end[1], 2 * math.pi)):.2f} deg, "
+                f"the arm reached a singular configuration (q2 = {from_si(q2, 'deg'):.2f} deg, "
                 f"|sin q2| < sim.sing_eps) at t = {t_end:.4f} s; the stroke is cut there"
             )
     if raw.status == hc.OK_TMAX:
@@ -116,7 +136,7 @@ def _status(raw, events: list[Event], scenario) -> tuple[str, str]:
             )
         return "t_max", (
             f"the brush was not dry at sim.t_max = {scenario.sim.t_max:g} s "
-            f"({1e6 * raw.y_end[4]:.2f} mL of paint left); raise sim.t_max"
+            f"({from_si(raw.y_end[layout.state('V')], 'mL'):.2f} mL of paint left); raise sim.t_max"
         )
     if raw.status == hc.ERR_CAPACITY and raw.n_events >= CAP_EVENTS:
         return "error", (

@@ -19,18 +19,14 @@ from functools import cached_property
 
 import sympy as sp
 
+from ..model.layout import arm_parameters
+from ..model.naming import MODELS
 from .lagrange import LagrangianSystem, euler_lagrange
-
-MODELS = ("point_mass", "centre_of_mass")
-#: short prefixes used in kernel names: ``com2_mass_matrix`` is the 2-link centre-of-mass mass matrix
-MODEL_PREFIX = {"point_mass": "pm", "centre_of_mass": "com"}
 
 
 def parameter_names(n: int) -> list[str]:
-    """Names of the numeric parameter vector p, in order."""
-    return [f"L{i}" for i in range(1, n + 1)] + [f"m{i}" for i in range(1, n + 1)] + [
-        f"I{i}" for i in range(1, n + 1)
-    ] + ["g0"]
+    """Names of the numeric parameter vector p, in order (from the model's layout)."""
+    return [p.name for p in arm_parameters(n)]
 
 
 @dataclass(frozen=True)

@@ -1,9 +1,9 @@
 """The list of kernels: every function the emitters print, with its inputs, output and doc.
 
 Adding an arm kernel is one entry in ``ARM_QUANTITIES``; the painting automaton's kernels come from
-its mode table (``painting_kernels``). Kernel names follow one scheme, ``<model><links>_<quantity>``
-with model ``pm`` (point masses) or ``com`` (centre of mass): ``com2_mass_matrix`` is the 2-link
-centre-of-mass mass matrix, ``com2_painting_flow_hard`` the painting model's flow in the hard mode.
+its mode table (``painting_kernels``), and ``painting_system`` is the automaton as the C backend prints
+it (modes, guards with their targets and resets, projections), every name built once by
+``model/naming.py``.
 """
 
 from __future__ import annotations
@@ -14,7 +14,9 @@ from functools import cache
 
 import sympy as sp
 
-from .arm import MODEL_PREFIX, MODELS, PlanarArm
+from ..model import naming
+from ..model.naming import MODELS
+from .arm import PlanarArm
 from .painting import PaintingModel
 
 
@@ -92,10 +94,6 @@ _ARG_DOCS = {
 }
 
 
-def arm_prefix(model: str, links: int) -> str:
-    return f"{MODEL_PREFIX[model]}{links}"
-
-
 @cache
 def arm(model: str, links: int) -> PlanarArm:
     return PlanarArm(links, model)
@@ -111,7 +109,7 @@ def arm_kernels(model: str, links: int) -> list[Kernel]:
     syms = {"q": a.q, "dq": a.dq, "tau": a.tau, "p": a.p}
     return [
         Kernel(
-            name=f"{arm_prefix(model, links)}_{qty.name}",
+            name=naming.arm_kernel(model, links, qty.name),
             inputs=tuple(Arg(i, tuple(syms[i]), _ARG_DOCS[i]) for i in qty.inputs),
             output=sp.Matrix(qty.expr(a)),
             doc=qty.doc,
@@ -123,25 +121,98 @@ def arm_kernels(model: str, links: int) -> list[Kernel]:
 def painting_kernels(model: str) -> list[Kernel]:
     """Per mode: flow, guards, both fused (flow_guards), observe (and project); plus the resets."""
     pm = painting(model)
-    pre = f"{arm_prefix(model, 2)}_painting"
+    name = pm.layout.kernel
     args = (
         Arg("y", tuple(pm.y), _ARG_DOCS["y"]),
         Arg("p", tuple(pm.P), "painting parameters P (docs/MODEL.md)"),
     )
     out: list[Kernel] = []
     for mode in pm.modes:
-        out.append(Kernel(f"{pre}_flow_{mode.name}", args, mode.flow, f"dy/dt in mode {mode.name}"))
+        out.append(Kernel(name("flow", mode.name), args, mode.flow, f"dy/dt in mode {mode.name}"))
         gdoc = "; ".join(f"[{i}] {g.doc}" for i, g in enumerate(mode.guards))
         guards = sp.Matrix([g.expr for g in mode.guards])
-        out.append(Kernel(f"{pre}_guards_{mode.name}", args, guards, gdoc))
+        out.append(Kernel(name("guards", mode.name), args, guards, gdoc))
         # the integrator's stage kernel: one CSE over both, so the guards (in mode hard the contact
         # force, which the flow computes anyway) come almost free with every stage
-        out.append(Kernel(f"{pre}_flow_guards_{mode.name}", args, mode.flow.col_join(guards),
+        out.append(Kernel(name("flow_guards", mode.name), args, mode.flow.col_join(guards),
                           f"(dy/dt, guards) in mode {mode.name}: flow_{mode.name} then guards_{mode.name}"))
-        out.append(Kernel(f"{pre}_observe_{mode.name}", args, mode.observe, f"observables in mode {mode.name}",
+        out.append(Kernel(name("observe", mode.name), args, mode.observe, f"observables in mode {mode.name}",
                           batch=True))
         if mode.project is not None:
-            out.append(Kernel(f"{pre}_project_{mode.name}", args, mode.project, f"projection onto mode {mode.name}"))
-    for name, expr in pm.resets.items():
-        out.append(Kernel(f"{pre}_reset_{name}", args, expr, f"reset '{name}' at a transition"))
+            out.append(Kernel(name("project", mode.name), args, mode.project, f"projection onto mode {mode.name}"))
+    for reset, expr in pm.resets.items():
+        out.append(Kernel(name("reset", reset), args, expr, f"reset '{reset}' at a transition"))
     return out
+
+
+# ---- the automaton as the C backend prints it --------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class GuardSpec:
+    """A guard of a mode: it fires when its value crosses from < 0 to >= 0 (``direction``)."""
+
+    target: str  # C: a mode index, or a terminal's code name (VG_TERMINAL_DRY)
+    reset: str | None  # the reset kernel's name
+    doc: str
+    direction: str = "rising"
+
+
+@dataclass(frozen=True)
+class ModeKernels:
+    """A mode and the names of its kernels."""
+
+    name: str
+    flow: str
+    guard_fn: str
+    flow_guards: str
+    observe: str
+    observe_batch: str
+    project: str | None
+    guards: tuple[GuardSpec, ...]
+
+
+@dataclass(frozen=True)
+class HybridSpec:
+    """The painting automaton as one C hybrid system (``templates/c/kernels.c.jinja``'s mode table)."""
+
+    name: str  # the system (its entry point is <name>_run)
+    modes: tuple[ModeKernels, ...]
+    ny: int
+    n_obs: int
+    n_p: int
+
+    @property
+    def mode_names(self) -> tuple[str, ...]:
+        return tuple(m.name for m in self.modes)
+
+    @property
+    def n_modes(self) -> int:
+        return len(self.modes)
+
+
+@cache
+def painting_system(model: str) -> HybridSpec:
+    pm = painting(model)
+    L, name = pm.layout, pm.layout.kernel
+    terminals = {t.name: t.c_name for t in L.terminals}
+
+    def target(t: str) -> str:
+        return terminals[t] if t in terminals else str(L.mode(t))
+
+    modes = tuple(
+        ModeKernels(
+            name=m.name,
+            flow=name("flow", m.name),
+            guard_fn=name("guards", m.name),
+            flow_guards=name("flow_guards", m.name),
+            observe=name("observe", m.name),
+            observe_batch=name("observe", m.name) + "_batch",
+            project=name("project", m.name) if m.project is not None else None,
+            guards=tuple(GuardSpec(target(g.target), name("reset", g.reset) if g.reset else None, g.doc)
+                         for g in m.guards),
+        )
+        for m in pm.modes
+    )
+    return HybridSpec(name=L.system, modes=modes, ny=len(L.states), n_obs=len(L.observables),
+                      n_p=len(L.parameters))

@@ -1,9 +1,10 @@
 """The painting robot's hybrid model (thesis 3.15-3.31 and chapter 5's controllers) as a hybrid
 automaton: modes with flows, guards, resets, a manifold projection and observables, all symbolic.
 
-docs/MODEL.md is the specification of this module: state vector, parameter vector, modes, guards.
-The emitters print each mode's pieces as kernels; a generic integrator (templates/c/vg_hybrid.c)
-runs the automaton. Nothing here knows about files or numbers.
+docs/MODEL.md is the specification of this module; its state vector, parameter vector, observables,
+modes and terminals are those of ``model/layout.py``, whose names the symbols here carry. The emitters
+print each mode's pieces as kernels (``kernels.painting_system`` names them); a generic hybrid
+integrator runs the automaton. Nothing here knows about files or numbers.
 """
 
 from __future__ import annotations
@@ -13,48 +14,30 @@ from functools import cached_property
 
 import sympy as sp
 
+from ..model.layout import ModeSpec, PaintingLayout, painting_layout
 from .arm import PlanarArm
-
-STATE = (
-    "q1", "q2", "dq1", "dq2", "V",
-    "I_def", "I_spd", "I_q", "f_def", "f_spd", "f_q",
-    "W_tau", "E_damp", "E_snub", "E_fric", "E_impact", "s_len", "area",
-)  # fmt: skip
-
-#: hybrid parameters after the arm's 7 (L1, L2, m1, m2, I1, I2, g0), in P order (docs/MODEL.md)
-WORLD_PARAMETERS = (
-    "L_b", "b_w", "V_max", "k1", "k2", "b2", "a", "h", "x_c", "alpha", "mu", "eta",
-    "z_min", "z_max", "beta_min", "beta_max", "tau1", "tau2", "d", "sing_eps",
-    "def_on", "def_rate", "def_kp", "def_ki", "def_kd", "def_umax", "def_kaw",
-    "spd_on", "spd_vy", "spd_kp", "spd_ki", "spd_kd", "spd_umax", "spd_kaw",
-    "q_on", "q_phi", "q_kp", "q_ki", "q_kd", "q_umax", "q_kaw", "q_def_gain",
-    "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f", "def_land", "def_ramp",
-)  # fmt: skip
-
-#: observables recorded with every sample, after the state
-OBSERVABLES = (
-    "x", "y", "dx", "dy", "deformation", "F_spring", "F_snubber", "F_brush", "F_friction",
-    "lambda_", "F_tip_x", "F_tip_y", "Vdot", "sigma", "beta", "z", "stroke_width", "phi",
-    "tau1", "tau2", "rate_d", "vy_d", "E_kin", "E_pot", "E_spring",
-)  # fmt: skip
 
 #: the painting speed below which phi = Vdot / v_y is evaluated at this floor (m/s)
 VY_FLOOR = 1e-3
 
-DRY, SINGULAR = -1, -2  # terminal codes (vg_hybrid.h)
-
 
 @dataclass(frozen=True)
 class ModeFlags:
+    """A mode's switches as 0/1 factors of the equations (from the layout's ``ModeSpec``)."""
+
     contact: int  # brush touches the canvas: spring, friction, paint, speed and quality loops
     snubber: int  # snubber spring and damper engaged
     hard: int  # holonomic constraint x = x_hard
+
+    @classmethod
+    def of(cls, mode: ModeSpec) -> "ModeFlags":
+        return cls(int(mode.contact), int(mode.snubber), int(mode.hard))
 
 
 @dataclass(frozen=True)
 class Guard:
     expr: sp.Expr  # fires when it crosses from < 0 to >= 0
-    target: str | int  # mode name, or a terminal code
+    target: str  # a mode's or a terminal's name (the layout's)
     reset: str | None = None  # name of a reset in PaintingModel.resets
     doc: str = ""
 
@@ -69,28 +52,31 @@ class Mode:
     project: sp.Matrix | None = None
 
 
-MODE_FLAGS = {
-    "approach": ModeFlags(0, 0, 0),
-    "spring": ModeFlags(1, 0, 0),
-    "snubber": ModeFlags(1, 1, 0),
-    "hard": ModeFlags(1, 1, 1),
-}
-
-
 def _clip(x: sp.Expr, lo: sp.Expr, hi: sp.Expr) -> sp.Expr:
     return sp.Min(sp.Max(x, lo), hi)
 
 
 class PaintingModel:
-    """The 2-link painting robot (thesis chapter 3) with its brush, friction, paint and controllers."""
+    """The 2-link painting robot (thesis chapter 3) with its brush, friction, paint and controllers.
 
-    def __init__(self, model: str):
-        self.arm = PlanarArm(2, model)
+    Its state, parameters, observables and modes are those of its layout (``model/layout.py``): the
+    symbols are built from the layout's names, and the flows, guards and observables are checked to
+    have the layout's lengths."""
+
+    def __init__(self, model: str, links: int = 2):
+        self.layout: PaintingLayout = painting_layout(model, links)
+        self.arm = PlanarArm(links, model)
         self.model = model
-        self.y = sp.Matrix([*self.arm.q, *self.arm.dq, *sp.symbols(" ".join(STATE[4:]), real=True)])
-        self.P = sp.Matrix([*self.arm.p, *sp.symbols(" ".join(WORLD_PARAMETERS), real=True)])
-        self.s = dict(zip(STATE, self.y))
-        self.w = dict(zip(WORLD_PARAMETERS, self.P[7:]))
+        L = self.layout
+        world_states = sp.symbols([q.name for q in L.world_states], real=True)
+        world_parameters = sp.symbols([p.name for p in L.world_parameters], real=True)
+        self.y = sp.Matrix([*self.arm.q, *self.arm.dq, *world_states])
+        self.P = sp.Matrix([*self.arm.p, *world_parameters])
+        if tuple(map(str, self.y)) != L.state_names or tuple(map(str, self.P)) != L.parameter_names:
+            raise AssertionError("the arm's symbols disagree with the painting layout")
+        self.s = dict(zip(L.state_names, self.y))
+        self.w = dict(zip(L.parameter_names[L.n_arm_parameters :], world_parameters))
+        self.flags = {m.name: ModeFlags.of(m) for m in L.modes}
 
     # --- the shared physics, for given mode flags -------------------------------------------------
     def _terms(self, f: ModeFlags) -> dict[str, sp.Expr]:
@@ -200,11 +186,11 @@ class PaintingModel:
             stroke_width=t["s_w"], phi=t["phi"], tau1=t["tau"][0], tau2=t["tau"][1], rate_d=t["rate_d"],
             vy_d=t["vy_d"], E_kin=t["E_kin"], E_pot=t["E_pot"], E_spring=t["E_spring"],
         )  # fmt: skip
-        return sp.Matrix([vals[k] for k in OBSERVABLES])
+        return sp.Matrix([vals[k] for k in self.layout.observable_names])
 
     @cached_property
     def terms(self) -> dict[str, dict[str, sp.Expr]]:
-        return {name: self._terms(f) for name, f in MODE_FLAGS.items()}
+        return {name: self._terms(f) for name, f in self.flags.items()}
 
     @property
     def delta_hard(self) -> sp.Expr:
@@ -220,15 +206,15 @@ class PaintingModel:
         T_plus = T.subs(dict(zip(arm.dq, dq_plus)), simultaneous=True)
         impact = sp.Matrix(y)
         impact[2], impact[3] = dq_plus[0], dq_plus[1]
-        impact[STATE.index("E_impact")] = self.s["E_impact"] + T - T_plus
+        impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus
         # first touch: derivative filters start at the current errors (no derivative kick)
         ts = self.terms["spring"]
         contact = sp.Matrix(y)
         for st, e in (("f_def", "e_def"), ("f_spd", "e_spd"), ("f_q", "e_q")):
-            contact[STATE.index(st)] = ts[e]
+            contact[self.layout.state(st)] = ts[e]
         # dry brush: the event is located just past V = 0; the brush is dry, so V is exactly 0
         dry = sp.Matrix(y)
-        dry[STATE.index("V")] = 0
+        dry[self.layout.state("V")] = 0
         return {"impact": impact, "contact": contact, "dry": dry}
 
     @cached_property
@@ -247,10 +233,10 @@ class PaintingModel:
     @cached_property
     def modes(self) -> tuple[Mode, ...]:
         w, s = self.w, self.s
-        sing = Guard(w["sing_eps"] ** 2 - sp.sin(self.arm.q[1]) ** 2, SINGULAR, doc="|sin q2| < sing_eps")
-        dry = Guard(-s["V"], DRY, "dry", doc="paint volume reaches 0")
+        sing = Guard(w["sing_eps"] ** 2 - sp.sin(self.arm.q[1]) ** 2, "singular", doc="|sin q2| < sing_eps")
+        dry = Guard(-s["V"], "dry", "dry", doc="paint volume reaches 0")
         t = self.terms
-        d = {name: t[name]["delta"] for name in MODE_FLAGS}
+        d = {name: t[name]["delta"] for name in self.flags}
         guards = {
             "approach": (Guard(d["approach"], "spring", "contact", "first touch: delta = 0"),),
             "spring": (
@@ -271,7 +257,7 @@ class PaintingModel:
                 sing,
             ),
         }
-        return tuple(
+        modes = tuple(
             Mode(
                 name=name,
                 flags=f,
@@ -280,8 +266,12 @@ class PaintingModel:
                 observe=self._observe(t[name]),
                 project=self.hard_projection if f.hard else None,
             )
-            for name, f in MODE_FLAGS.items()
+            for name, f in self.flags.items()
         )
-
-    def mode_index(self, name: str) -> int:
-        return list(MODE_FLAGS).index(name)
+        L, targets = self.layout, {*self.layout.mode_names, *(t.name for t in self.layout.terminals)}
+        for m in modes:
+            if m.flow.shape != (len(L.states), 1) or m.observe.shape != (len(L.observables), 1):
+                raise AssertionError(f"mode {m.name}: flow or observables disagree with the painting layout")
+            if any(g.target not in targets for g in m.guards):
+                raise AssertionError(f"mode {m.name}: a guard targets neither a mode nor a terminal")
+        return modes

@@ -399,3 +399,36 @@ def test_terminal_last_sample_closes_the_stroke():
     assert r.phase_names()[-1] == "dry"
     st = canvas._stroke(r, 10e3)
     assert np.sum(st.density * (st.width / CM) * 0.01) == pytest.approx(10.0, rel=1e-6)
+
+
+# ----------------------------------------------------------------------------------------------
+# The result's parameters and repr
+# ----------------------------------------------------------------------------------------------
+
+
+def test_result_parameters_read_params():
+    """V_max, x_canvas and brush_length are read from params (layout names); the keywords fill them."""
+    from vangogh_codegen.model import painting_layout
+    from vangogh_codegen.results.result import RESULT_PARAMETERS
+
+    assert set(RESULT_PARAMETERS) <= set(painting_layout().parameter_names)
+    r = uniform_run()
+    assert (r.V_max, r.x_canvas, r.brush_length) == (10 * ML, 0.408, 0.05)
+    r.params["x_c"] = 0.5
+    assert r.x_canvas == 0.5  # one value, not a copy
+    s = r.series
+    r2 = SimulationResult(series=s, events=r.events, status="dry", V_max=1e-5, x_canvas=0.4, brush_length=0.06,
+                          params={"L_b": 0.05, "a": 0.02})
+    assert r2.params == {"L_b": 0.06, "a": 0.02, "V_max": 1e-5, "x_c": 0.4}
+    assert r2.param("a") == 0.02 and r2.param("h") is None
+    r3 = SimulationResult(series=s, events=r.events, status="dry")
+    assert math.isnan(r3.V_max) and r3.x_canvas is None and r3.brush_length is None and r3.params == {}
+
+
+def test_result_repr_is_short():
+    r = realistic_run()
+    text = repr(r)
+    assert len(text) < 300 and "no control" in text and "approach > spring > snubber > hard > dry" in text
+    many = [Event.start(0.0)] + [Event(PHASES[i % 2], 0.1 * i, PHASES[1 - i % 2], 0) for i in range(1, 200)]
+    r2 = SimulationResult(series=r.series, events=many, status="t_max")
+    assert len(repr(r2)) < 300 and "more" in repr(r2)

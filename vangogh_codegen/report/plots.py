@@ -219,8 +219,8 @@ def _setpoint(ax, result: SimulationResult, name: str, label: str) -> None:
 
 def _geometry(result: SimulationResult) -> dict[str, float | None]:
     """Canvas lines in the arm tip's x (m): first touch, snubber start, hard point."""
-    x_c, L_b = result.canvas_x, result.brush_len
-    a, h = result._param("a"), result._param("h")
+    x_c, L_b = result.x_canvas, result.brush_length
+    a, h = result.param("a"), result.param("h")
     touch = None if x_c is None or L_b is None else x_c - L_b
     return {
         "x_c": x_c,

@@ -20,7 +20,7 @@ import csv
 import io
 import json
 import math
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any, Iterable, Mapping
 
@@ -88,46 +88,95 @@ def _fmt(v: float) -> str:
     return repr(float(v))  # 'nan', 'inf' and '-inf' too
 
 
-@dataclass
+def _number(value: Any) -> float | None:
+    """``value`` as a finite float, else None."""
+    try:
+        f = float(value)
+    except (TypeError, ValueError):
+        return None
+    return f if math.isfinite(f) else None
+
+
+#: the scenario parameters a result reads by name (SI, named as in model/layout.py's parameters)
+RESULT_PARAMETERS: tuple[str, ...] = ("V_max", "x_c", "L_b")
+
+
 class SimulationResult:
     """One run of the hybrid simulation (all SI).
 
-    ``params`` holds the scenario's key values for reports (SI, names as in MODEL.md's P table,
-    e.g. ``x_c``, ``L_b``, ``b_w``, ``V_max``, ``a``, ``h``). ``x_canvas`` (m) and ``brush_length``
-    (m) are used by the trajectory plot; when left ``None`` they are looked up in ``params``
-    (``x_c``/``x_canvas``, ``L_b``/``brush_length``). ``stats`` holds solver statistics
-    (``steps``, ``rejected``, ``flow_evals``, ``wall_time_s``).
+    ``params`` holds the scenario's parameter values (SI, names as in model/layout.py, e.g. ``x_c``,
+    ``L_b``, ``b_w``, ``V_max``, ``a``, ``h``); ``V_max``, ``x_canvas`` and ``brush_length`` read it.
+    The keywords ``V_max``, ``x_canvas`` and ``brush_length`` are accepted for compatibility: a finite
+    value given fills ``params["V_max"]``, ``params["x_c"]``, ``params["L_b"]``. ``stats`` holds
+    solver statistics (``steps``, ``rejected``, ``flow_evals``, ``wall_time_s``).
 
     ``outputs`` is computed once and cached; call :meth:`invalidate` after editing ``series``.
     """
 
-    series: np.ndarray
-    events: list[Event]
-    status: str
-    message: str = ""
-    V_max: float = float("nan")
-    scenario_name: str = ""
-    params: dict[str, Any] = field(default_factory=dict)
-    stats: dict[str, Any] = field(default_factory=dict)
-    x_canvas: float | None = None
-    brush_length: float | None = None
-    _cache: dict[str, Any] = field(default_factory=dict, init=False, repr=False, compare=False)
-
-    def __post_init__(self) -> None:
-        if self.status not in STATUSES:
-            raise ValueError(f"status {self.status!r} is not one of {STATUSES}")
-        names = getattr(getattr(self.series, "dtype", None), "names", None)
+    def __init__(
+        self,
+        series: np.ndarray,
+        events: Iterable[Event],
+        status: str,
+        message: str = "",
+        V_max: float | None = None,
+        scenario_name: str = "",
+        params: Mapping[str, Any] | None = None,
+        stats: Mapping[str, Any] | None = None,
+        x_canvas: float | None = None,
+        brush_length: float | None = None,
+    ) -> None:
+        if status not in STATUSES:
+            raise ValueError(f"status {status!r} is not one of {STATUSES}")
+        names = getattr(getattr(series, "dtype", None), "names", None)
         if names is None:
             raise ValueError("series must be a NumPy structured array (see SERIES_DTYPE)")
         missing = [] if names == SERIES_FIELDS else [f for f in SERIES_FIELDS if f not in names]
         if missing:
             raise ValueError(f"series lacks the fields {missing} (see SERIES_FIELDS)")
-        if "\n" in self.message:
+        if "\n" in message:
             raise ValueError("message must be one line")
-        self.events = list(self.events)
-        if not math.isfinite(float(self.V_max)) and "V_max" in self.params:
-            self.V_max = float(self.params["V_max"])
-        self.V_max = float(self.V_max)
+        self.series = series
+        self.events: list[Event] = list(events)
+        self.status = status
+        self.message = message
+        self.scenario_name = scenario_name
+        self.params: dict[str, Any] = dict(params or {})
+        self.stats: dict[str, Any] = dict(stats or {})
+        for name, value in zip(RESULT_PARAMETERS, (V_max, x_canvas, brush_length)):
+            f = _number(value)
+            if f is not None:
+                self.params[name] = f
+        self._cache: dict[str, Any] = {}
+
+    def __repr__(self) -> str:
+        t_end = float(self.series["t"][-1]) if len(self.series) else None
+        phases = [e.phase for e in self.events]
+        if len(phases) > 12:
+            phases = [*phases[:5], f"... {len(phases) - 10} more ...", *phases[-5:]]
+        return (f"SimulationResult(scenario={self.scenario_name!r}, status={self.status!r}, "
+                f"samples={len(self.series)}, t_end={t_end!r}, phases={' > '.join(phases)!r})")
+
+    # -- scenario parameters ------------------------------------------------------------------
+    def param(self, name: str) -> float | None:
+        """The parameter ``name`` (SI, a model/layout.py name) from ``params``; None when unknown."""
+        return _number(self.params.get(name))
+
+    @property
+    def V_max(self) -> float:
+        """Brush capacity V_max (m^3) from ``params``; NaN when unknown."""
+        f = self.param("V_max")
+        return float("nan") if f is None else f
+
+    @property
+    def x_canvas(self) -> float | None:
+        """Canvas plane x_c (m) from ``params``; None when unknown."""
+        return self.param("x_c")
+
+    @property
+    def brush_length(self) -> float | None:
+        """Brush length L_b (m) from ``params``; None when unknown."""
+        return self.param("L_b")
 
     # -- phases -------------------------------------------------------------------------------
     @staticmethod
@@ -164,29 +213,6 @@ class SimulationResult:
         if len(self.series):
             return phase_name(self.series["phase"][0])
         return PHASES[0]
-
-    # -- canvas geometry ----------------------------------------------------------------------
-    def _param(self, *keys: str) -> float | None:
-        for k in keys:
-            v = self.params.get(k)
-            if v is not None:
-                try:
-                    f = float(v)
-                except (TypeError, ValueError):
-                    continue
-                if math.isfinite(f):
-                    return f
-        return None
-
-    @property
-    def canvas_x(self) -> float | None:
-        """Canvas plane x_c (m), from ``x_canvas`` or ``params``."""
-        return self.x_canvas if self.x_canvas is not None else self._param("x_c", "x_canvas")
-
-    @property
-    def brush_len(self) -> float | None:
-        """Brush length L_b (m), from ``brush_length`` or ``params``."""
-        return self.brush_length if self.brush_length is not None else self._param("L_b", "brush_length")
 
     # -- outputs ------------------------------------------------------------------------------
     @property

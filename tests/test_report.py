@@ -432,3 +432,12 @@ def test_result_repr_is_short():
     many = [Event.start(0.0)] + [Event(PHASES[i % 2], 0.1 * i, PHASES[1 - i % 2], 0) for i in range(1, 200)]
     r2 = SimulationResult(series=r.series, events=many, status="t_max")
     assert len(repr(r2)) < 300 and "more" in repr(r2)
+
+
+def test_result_is_one_class_everywhere():
+    """``vangogh_codegen.SimulationResult`` and the report's re-exports are the results' own."""
+    import vangogh_codegen
+    from vangogh_codegen import report, results
+
+    assert vangogh_codegen.SimulationResult is results.SimulationResult is report.SimulationResult
+    assert report.Event is results.Event and report.compute_outputs is results.compute_outputs

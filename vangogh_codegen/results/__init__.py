@@ -1,7 +1,7 @@
 """Results as data: the sample table, events, the result of a run and its outputs table.
 
-Below ``runtime`` (which returns these) and below ``report`` (which draws and writes them). NumPy and
-``units`` only: no SymPy, no C, no matplotlib.
+Below ``runtime`` (which returns these) and below ``report`` (which draws and writes them). NumPy,
+``model`` and ``units`` only: no SymPy, no C, no matplotlib (tests/test_architecture.py checks it).
 """
 
 from __future__ import annotations

@@ -135,6 +135,45 @@ def test_hybrid_parameters_are_si():
     assert s.hybrid_parameter_dict()["x_c"] == 0.408
 
 
+@pytest.mark.parametrize("name", [*PRESETS, "s1+point_mass"])
+def test_values_si_pack_the_layouts_parameters_bit_for_bit(name):
+    from vangogh_codegen.model import painting_layout
+
+    s = Scenario.preset(name.split("+")[0])
+    if name.endswith("+point_mass"):
+        s = s.with_overrides({"arm.model": "point_mass", "arm.robot": "generic"})
+    values_si = s.values_si()
+    packed = np.array([float(values_si[p.key]) for p in painting_layout(s.model).parameters])
+    assert packed.tobytes() == s.hybrid_parameters().tobytes()
+
+
+def test_values_si_is_read_only_typed_and_cached():
+    s = Scenario.preset("s6-quality-control")
+    si = s.values_si()
+    assert si is s.values_si() and list(si) == [k.name for k in KEYS]
+    with pytest.raises(TypeError):
+        si["canvas.eta"] = 1.0  # type: ignore[index]
+    assert si["canvas.eta"] == s.canvas.eta == s.get_si("canvas.eta") == 2e-4
+    assert si["control.quality.enabled"] is True and si["brush.size"] == "long"
+    assert all(type(si[k.name]) is {"float": float, "bool": bool, "choice": str}[k.kind] for k in KEYS)
+    assert pickle.loads(pickle.dumps(s)).values_si() == si
+
+
+def test_a_key_without_a_target_reaches_values_si_only(monkeypatch):
+    from vangogh_codegen.scenario import KEY_INDEX, Key
+    from vangogh_codegen.scenario import scenario as scenario_module
+
+    extra = Key(name="brush.extra", kind="float", target=None, doc="a parameter of the model only",
+                unit="mm", default=2.5)
+    monkeypatch.setattr(scenario_module, "KEYS", (*KEYS, extra))
+    monkeypatch.setitem(KEY_INDEX, extra.name, extra)
+    s = Scenario()
+    assert s.values_si()["brush.extra"] == pytest.approx(2.5e-3, rel=1e-15)
+    assert s.get("brush.extra") == 2.5
+    assert (s.brush_size, s.brush_type, s.paint) == (Scenario().brush_size, Scenario().brush_type,
+                                                      Scenario().paint)
+
+
 def test_initial_state():
     for name, q in (("s1", (-90, 15)), ("s2", (-75, 30))):
         y0 = Scenario.preset(name).initial_state()

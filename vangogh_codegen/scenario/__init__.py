@@ -6,7 +6,10 @@
     y0 = s.initial_state()         # 18 entries
 
 Values in files and overrides are in the thesis's units (N/cm, mm, mL, deg, ...); the dataclasses in
-``params`` hold SI. ``KEYS`` is the one table of keys (unit, range, studied range, doc).
+``params`` hold SI. Modules: ``keys`` (``KEYS``, the one table of keys: unit, range, studied range,
+default, doc; its ranges in ``ranges``), ``files`` (TOML, ``extends``, presets), ``scenario`` (the
+Scenario object), ``params`` (the typed SI views), ``text`` (errors and message helpers); imports
+point text <- ranges <- keys <- files <- scenario.
 """
 
 from __future__ import annotations
@@ -33,20 +36,10 @@ from .params import (
     RobotInput,
     SimSettings,
 )
-from .scenario import (
-    KEY_INDEX,
-    KEYS,
-    PRESET_DIR,
-    SECTIONS,
-    Key,
-    Scenario,
-    ScenarioError,
-    ScenarioWarning,
-    key,
-    key_rows,
-    keys_markdown,
-    preset_names,
-)
+from .files import PRESET_DIR, preset_names
+from .keys import KEY_INDEX, KEYS, SECTIONS, Key, key, key_rows, keys_markdown
+from .scenario import Scenario
+from .text import ScenarioError, ScenarioWarning
 
 __all__ = [
     "ARMS",

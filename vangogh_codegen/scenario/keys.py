@@ -1,0 +1,462 @@
+"""The scenario keys: one table, :data:`KEYS`, of every key a scenario file or override may set.
+
+Each :class:`Key` holds its name (``section.key``), the thesis unit it is written in, its converter to
+SI, the allowed range (constants or other keys: ``brush.a`` in ``(0, brush.length - brush.h)``), the
+range the thesis studied (outside it warns), its default and its doc. Parsing, validation,
+``Scenario.to_toml`` and ``vangogh presets --keys`` all read this table.
+
+Defaults: the selectors ``arm.robot`` (Table 4.5), ``brush.size`` (Table 4.1) and ``brush.type``
+(Table 4.2) fill in the values of their table row (``brush.h`` = L/5 and ``brush.a`` = L/2 of the
+brush length); a key set explicitly always wins over its selector. Every other key defaults to the
+SI dataclass default of ``params.py`` (the thesis's chapter 5 base run), converted to thesis units.
+
+A key's ``target`` names the typed-view dataclass field it fills (``"brush_type.k1"``); a key without
+a target fills none and reaches the model only by its name, through :meth:`Scenario.values_si`.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from dataclasses import MISSING, dataclass, field, fields
+from typing import Any, Callable, Iterable, Mapping
+
+from vangogh_codegen.units import UNITS, from_si, to_si
+
+from .params import (
+    ARMS,
+    A_FRACTION,
+    BRUSH_SIZES,
+    BRUSH_TYPES,
+    H_FRACTION,
+    LINK_MODELS,
+    ArmParameters,
+    BrushSize,
+    BrushType,
+    CanvasPaint,
+    ControlConfig,
+    DeformationRateControl,
+    PaintingSpeedControl,
+    PaintTransfer,
+    QualityControl,
+    RobotInput,
+    SimSettings,
+)
+from .ranges import Bound, Interval
+from .text import ScenarioError, closest, num_text, show, suggest, with_unit
+
+
+def _tip_plus_brush(values: Mapping[str, Any]) -> float:
+    """x of the brush tip at the initial joint angles (m): link tip x + brush length."""
+    q1 = to_si(float(values["robot.q1"]), "deg")
+    q2 = to_si(float(values["robot.q2"]), "deg")
+    x = float(values["arm.L1"]) * math.cos(q1) + float(values["arm.L2"]) * math.cos(q1 + q2)
+    return x + to_si(float(values["brush.length"]), "mm")
+
+
+_CANVAS_OFF_START = Interval(
+    Bound(label="tip x at (robot.q1, robot.q2) + brush.length", fn=_tip_plus_brush),
+    Bound(const=math.inf),
+    True,
+    True,
+    "the brush must start off the canvas",
+)
+
+# ----------------------------------------------------------------------------------------------
+# The key table
+# ----------------------------------------------------------------------------------------------
+
+_FIELD_DEFAULT = object()
+
+#: Group name of ``Key.target`` -> the SI dataclass it fills.
+GROUPS: dict[str, type] = {
+    "arm": ArmParameters,
+    "brush_size": BrushSize,
+    "brush_type": BrushType,
+    "canvas": CanvasPaint,
+    "paint": PaintTransfer,
+    "robot": RobotInput,
+    "control": ControlConfig,
+    "control.deformation": DeformationRateControl,
+    "control.speed": PaintingSpeedControl,
+    "control.quality": QualityControl,
+    "sim": SimSettings,
+}
+
+
+@dataclass(frozen=True)
+class Key:
+    """One scenario key: how it is written (thesis units), checked, converted and documented."""
+
+    name: str
+    """``section.key`` as in the TOML file, e.g. ``"brush.k1"``."""
+    kind: str
+    """``"float"``, ``"bool"`` or ``"choice"``."""
+    target: str | None
+    """``group.field`` of the SI dataclass it fills (see :data:`GROUPS`), e.g. ``"brush_type.k1"``;
+    ``None`` if it fills none (it then needs an explicit default)."""
+    doc: str
+    unit: str = ""
+    """The thesis unit (a :data:`vangogh_codegen.units.UNITS` symbol); ``""`` if dimensionless."""
+    allowed: tuple[Interval, ...] = ()
+    studied: tuple[float, float] | None = None
+    """The range the thesis studied; a value outside it warns."""
+    studied_doc: str = ""
+    choices: tuple[str, ...] = ()
+    aliases: tuple[tuple[str, str], ...] = ()
+    default: Any = field(default=_FIELD_DEFAULT, compare=False)
+    """A constant, a callable of the values resolved so far, or the dataclass field default."""
+    default_doc: str = ""
+
+    @property
+    def section(self) -> str:
+        return self.name.rsplit(".", 1)[0]
+
+    @property
+    def leaf(self) -> str:
+        return self.name.rsplit(".", 1)[1]
+
+    @property
+    def si_unit(self) -> str:
+        return UNITS[self.unit].si_symbol
+
+    def to_si(self, value: Any) -> Any:
+        return to_si(float(value), self.unit) if self.kind == "float" else value
+
+    def from_si(self, value: Any) -> Any:
+        return from_si(float(value), self.unit) if self.kind == "float" else value
+
+    # -- parsing --------------------------------------------------------------------------------
+    def _bad(self, value: Any, must: str) -> ScenarioError:
+        unit = self.unit if self.kind == "float" and isinstance(value, (int, float)) else ""
+        unit = unit if not isinstance(value, bool) else ""
+        return ScenarioError(f"{self.name} = {with_unit(show(value), unit)} is not allowed: {must}")
+
+    def allowed_text(self, values: Mapping[str, Any] | None = None) -> str:
+        if self.kind == "bool":
+            return "true or false"
+        if self.kind == "choice":
+            return "one of " + ", ".join(json.dumps(c) for c in self.choices)
+        if not self.allowed:
+            return "any finite number"
+        if values is None:
+            return " and ".join(iv.text() for iv in self.allowed)
+        return " and ".join(iv.describe(values, self.unit) for iv in self.allowed)
+
+    def coerce(self, value: Any, *, from_text: bool = False) -> Any:
+        """Check the type of a user value (TOML or, with ``from_text``, a CLI string); no ranges."""
+        if self.kind == "choice":
+            if not isinstance(value, str):
+                raise self._bad(value, f"it must be {self.allowed_text()}")
+            text = value.strip().strip("'\"") if from_text else value
+            text = dict(self.aliases).get(text, text)
+            if text not in self.choices:
+                aliases = dict(self.aliases)
+                match = closest(text, self.choices + tuple(aliases))
+                hint = f" (did you mean {json.dumps(aliases.get(match, match))}?)" if match else ""
+                raise self._bad(value, f"it must be {self.allowed_text()}{hint}")
+            return text
+        if self.kind == "bool":
+            if isinstance(value, bool):
+                return value
+            if from_text and isinstance(value, str):
+                t = value.strip().lower()
+                if t in ("true", "yes", "on", "1"):
+                    return True
+                if t in ("false", "no", "off", "0"):
+                    return False
+            raise self._bad(value, "it must be true or false")
+        # float
+        if self.allowed:
+            must = f"it must be a number in {with_unit(self.allowed_text(), self.unit)}"
+        else:
+            must = "it must be a finite number" + (f" ({self.unit})" if self.unit else "")
+        if isinstance(value, bool):
+            raise self._bad(value, must)
+        if isinstance(value, str):
+            if not from_text:
+                raise self._bad(value, must + ", not a string")
+            try:
+                value = float(value.strip())
+            except ValueError:
+                raise self._bad(value, must) from None
+        if not isinstance(value, (int, float)):
+            raise self._bad(value, must)
+        v = float(value)
+        if not math.isfinite(v):
+            raise self._bad(v, must.replace("a number", "a finite number"))
+        return v
+
+    def check(self, value: Any, values: Mapping[str, Any], *, constant: bool) -> None:
+        """Check the allowed ranges (the constant ones, or those referring to other keys)."""
+        if self.kind != "float":
+            return
+        for iv in self.allowed:
+            if iv.is_constant != constant:
+                continue
+            if not iv.contains(float(value), values):
+                reason = f" ({iv.reason})" if iv.reason else ""
+                raise self._bad(value, f"it must be in {iv.describe(values, self.unit)}{reason}")
+
+    def studied_warning(self, value: Any) -> str | None:
+        if self.studied is None or self.kind != "float":
+            return None
+        lo, hi = self.studied
+        if lo <= float(value) <= hi:
+            return None
+        src = f" ({self.studied_doc})" if self.studied_doc else ""
+        return (f"{self.name} = {with_unit(num_text(float(value)), self.unit)} is outside the range "
+                f"the thesis studied, {num_text(lo)} to {with_unit(num_text(hi), self.unit)}{src}")
+
+    # -- defaults -------------------------------------------------------------------------------
+    def default_value(self, values: Mapping[str, Any]) -> Any:
+        if self.default is _FIELD_DEFAULT:
+            assert self.target is not None, f"{self.name}: a key without a target needs a default"
+            group, attr = self.target.rsplit(".", 1)
+            f = {f.name: f for f in fields(GROUPS[group])}[attr]
+            si = f.default if f.default is not MISSING else f.default_factory()  # type: ignore[misc]
+            return self.from_si(si)
+        if callable(self.default):
+            return self.default(values)
+        return self.default
+
+    def default_text(self) -> str:
+        if self.default_doc:
+            return self.default_doc
+        return show(self.default_value({}))
+
+
+def _iv(*specs: str | tuple[str, str]) -> tuple[Interval, ...]:
+    return tuple(Interval.parse(s) if isinstance(s, str) else Interval.parse(*s) for s in specs)
+
+
+def _num(name: str, unit: str, target: str | None, allowed: tuple[Interval, ...], doc: str, **kw: Any) -> Key:
+    return Key(name=name, kind="float", target=target, doc=doc, unit=unit, allowed=allowed, **kw)
+
+
+def _flag(name: str, target: str | None, doc: str, **kw: Any) -> Key:
+    return Key(name=name, kind="bool", target=target, doc=doc, **kw)
+
+
+def _choice(name: str, target: str | None, choices: Iterable[str], doc: str, **kw: Any) -> Key:
+    return Key(name=name, kind="choice", target=target, doc=doc, choices=tuple(choices), **kw)
+
+
+#: The selector tables: arm.robot -> Table 4.5, brush.size -> Table 4.1, brush.type -> Table 4.2.
+_TABLES: dict[str, Mapping[str, Any]] = {"arm": ARMS, "size": BRUSH_SIZES, "type": BRUSH_TYPES}
+
+
+def _row(table: str, selector: str, pick: Callable[[Any], float], unit: str) -> Callable:
+    """Default from the selector's table row, in the key's thesis unit."""
+
+    def default(values: Mapping[str, Any]) -> float:
+        return from_si(float(pick(_TABLES[table][values[selector]])), unit)
+
+    return default
+
+
+_POS = _iv("(0, inf)")
+_NONNEG = _iv("[0, inf)")
+_ANY: tuple[Interval, ...] = ()
+
+
+def _arm(attr: str, unit: str, allowed: tuple[Interval, ...], doc: str) -> Key:
+    return _num(f"arm.{attr}", unit, f"arm.{attr}", allowed, doc,
+                default=_row("arm", "arm.robot", lambda r: getattr(r, attr), unit),
+                default_doc="from arm.robot (Table 4.5)")
+
+
+def _size(attr: str, unit: str, doc: str) -> Key:
+    return _num(f"brush.{attr}", unit, f"brush_size.{attr}", _POS, doc,
+                default=_row("size", "brush.size", lambda r: getattr(r, attr), unit),
+                default_doc="from brush.size (Table 4.1)")
+
+
+def _stiff(attr: str, i: int, unit: str, doc: str) -> Key:
+    return _num(f"brush.{attr}", unit, f"brush_type.{attr}", _NONNEG, doc,
+                default=_row("type", "brush.type", lambda r: r[i], unit),
+                default_doc="from brush.type (Table 4.2)")
+
+
+_D, _S, _Q = "control.deformation", "control.speed", "control.quality"
+
+#: Every scenario key, in file order. The single source for parsing, validation, docs and listings.
+KEYS: tuple[Key, ...] = (
+    # [arm] (Table 4.5)
+    _choice("arm.model", "arm.model", LINK_MODELS,
+            "link model: masses at the link ends, or at mid-link with inertia (MODEL.md 1)",
+            aliases=(("center_of_mass", "centre_of_mass"), ("com", "centre_of_mass"),
+                     ("pointmass", "point_mass")), default="centre_of_mass"),
+    _choice("arm.robot", "arm.robot", tuple(ARMS), "Table 4.5 row that fills arm.L1 .. arm.I2",
+            default="quanser"),
+    _arm("L1", "m", _POS, "length of link 1"),
+    _arm("L2", "m", _POS, "length of link 2"),
+    _arm("m1", "kg", _POS, "mass of link 1"),
+    _arm("m2", "kg", _POS, "mass of link 2"),
+    _arm("I1", "kg m^2", _NONNEG, "inertia of link 1 about its centre of mass (centre_of_mass only)"),
+    _arm("I2", "kg m^2", _NONNEG, "inertia of link 2 about its centre of mass (centre_of_mass only)"),
+    _num("arm.g0", "m/s^2", "arm.g0", _NONNEG, "gravity, along -y"),
+    # [brush] (Tables 4.1, 4.2; 3.27-3.31)
+    _choice("brush.size", "brush_size.name", tuple(BRUSH_SIZES),
+            "Table 4.1 row that fills brush.length, width, thickness, capacity",
+            aliases=(("large", "long"), ("small", "short")), default="long"),
+    _choice("brush.type", "brush_type.name", tuple(BRUSH_TYPES),
+            "Table 4.2 row that fills brush.k1, k2, b2", default="hard"),
+    _size("length", "mm", "brush length L_b"),
+    _size("width", "mm", "brush width b_w (stroke width s_w = b_w z)"),
+    _size("thickness", "mm", "brush thickness (not used by the planar model)"),
+    _size("capacity", "mL", "paint capacity V_max (initial paint volume)"),
+    _stiff("k1", 0, "N/cm", "spring constant, F_spring = k1 delta"),
+    _stiff("k2", 1, "N/cm", "snubber spring constant, F_snubber = k2 (delta - a) + b2 dx"),
+    _stiff("b2", 2, "N s/cm", "snubber damper constant"),
+    _num("brush.h", "mm", "brush_type.h", _iv("(0, brush.length)"),
+         "hard part of the brush; the hard point is at deformation brush.length - brush.h",
+         default=lambda v: v["brush.length"] * H_FRACTION, default_doc="brush.length / 5 (Table 4.2)"),
+    _num("brush.a", "mm", "brush_type.a",
+         _iv("(0, brush.length)",
+             ("(0, brush.length - brush.h)", "the snubber must engage before the hard point")),
+         "deformation at which the snubber engages",
+         default=lambda v: v["brush.length"] * A_FRACTION, default_doc="brush.length / 2 (Table 4.2)"),
+    _num("brush.z_min", "", "paint.z_min", _iv("[1, inf)"),
+         "stroke width / brush width without deformation (3.28)"),
+    _num("brush.z_max", "", "paint.z_max", _iv("[brush.z_min, inf)"),
+         "stroke width / brush width at full deformation (3.28, thesis 5.1.4)"),
+    _num("brush.beta_min", "", "paint.beta_min", _iv("(0, 1]"),
+         "deposition factor of a dry brush (3.30, thesis 5.1.5)"),
+    _num("brush.beta_max", "", "paint.beta_max", _iv("[brush.beta_min, inf)"),
+         "deposition factor of a wet brush (3.30)"),
+    # [canvas] (Table 4.3; MODEL_NOTES.md 4)
+    _num("canvas.x", "m", "canvas.x", (_CANVAS_OFF_START,),
+         "canvas plane x = x_c (MODEL_NOTES.md 4: 29 cm / 8 cm from the brush tip in S1 / S2)"),
+    _num("canvas.alpha", "N s/cm", "canvas.alpha", _iv("[0, canvas.mu]"),
+         "minimum (wet-brush) viscous friction coefficient (3.26)",
+         studied=(0.05, 0.2), studied_doc="Table 4.3; thesis 5.1.6 settles on 0.05-0.1"),
+    _num("canvas.mu", "N s/cm", "canvas.mu", _NONNEG, "dry viscous friction coefficient (3.26)",
+         studied=(0.1, 0.6), studied_doc="Table 4.3: 0.1-0.5; thesis 5.1.6 uses up to 0.6"),
+    _num("canvas.eta", "mL/(mm s)", "canvas.eta", _NONNEG,
+         "absorption coefficient, Vdot = s_w eta beta (3.31)",
+         studied=(0.1, 0.6), studied_doc="Table 4.3"),
+    # [robot] (Table 4.4, thesis 5.1.1)
+    _num("robot.tau1", "N m", "robot.tau1", _ANY, "constant torque on joint 1",
+         studied=(1.0, 5.0), studied_doc="Table 4.4"),
+    _num("robot.tau2", "N m", "robot.tau2", _ANY, "constant torque on joint 2",
+         studied=(1.0, 5.0), studied_doc="Table 4.4"),
+    _num("robot.damping", "N m s/rad", "robot.damping", _NONNEG,
+         "joint viscous damping d (both joints)", studied=(0.5, 1.0), studied_doc="Table 4.4"),
+    _num("robot.q1", "deg", "robot.q1", _ANY, "initial angle of joint 1"),
+    _num("robot.q2", "deg", "robot.q2", _ANY, "initial angle of joint 2"),
+    _num("robot.dq1", "deg/s", "robot.dq1", _ANY, "initial rate of joint 1"),
+    _num("robot.dq2", "deg/s", "robot.dq2", _ANY, "initial rate of joint 2"),
+    # [control] (thesis 5.1.4, 5.2, 5.3; MODEL.md P 27-53)
+    _num("control.t_f", "s", "control.t_f", _POS, "derivative filter time constant of all PIDs"),
+    _flag(f"{_D}.enabled", f"{_D}.enabled", "deformation-rate PID on (thesis 5.1.4)"),
+    _num(f"{_D}.rate_mm_s", "mm/s", f"{_D}.rate", _ANY, "desired deformation rate d(delta)/dt"),
+    _num(f"{_D}.kp", "N s/m", f"{_D}.kp", _NONNEG, "proportional gain (force per rate error)"),
+    _num(f"{_D}.ki", "N/m", f"{_D}.ki", _NONNEG, "integral gain"),
+    _num(f"{_D}.kd", "N s^2/m", f"{_D}.kd", _NONNEG, "derivative gain"),
+    _num(f"{_D}.umax", "N", f"{_D}.umax", _POS, "force saturation"),
+    _num(f"{_D}.kaw", "m/(N s)", f"{_D}.kaw", _NONNEG, "back-calculation anti-windup gain"),
+    _num(f"{_D}.land_mm_s", "mm/s", f"{_D}.land", _NONNEG,
+         "landing rate: within ramp_mm of the hard point the setpoint falls linearly to it"),
+    _num(f"{_D}.ramp_mm", "mm", f"{_D}.ramp", _POS, "landing distance before the hard point"),
+    _flag(f"{_S}.enabled", f"{_S}.enabled", "painting-speed PID on (thesis 5.2)"),
+    _num(f"{_S}.vy_cm_s", "cm/s", f"{_S}.vy", _ANY, "desired painting speed v_y"),
+    _num(f"{_S}.kp", "1/s", f"{_S}.kp", _NONNEG, "proportional gain (thesis 5.2: Kp = 50)"),
+    _num(f"{_S}.ki", "1/s^2", f"{_S}.ki", _NONNEG, "integral gain"),
+    _num(f"{_S}.kd", "", f"{_S}.kd", _NONNEG, "derivative gain"),
+    _num(f"{_S}.umax", "m/s^2", f"{_S}.umax", _POS, "saturation of the y-acceleration command"),
+    _num(f"{_S}.kaw", "s", f"{_S}.kaw", _NONNEG, "back-calculation anti-windup gain"),
+    _flag(f"{_Q}.enabled", f"{_Q}.enabled", "stroke-quality loop on (thesis 5.3)"),
+    _num(f"{_Q}.phi_ml_cm", "mL/cm", f"{_Q}.phi", _POS, "desired stroke quality phi = Vdot / v_y"),
+    _num(f"{_Q}.kp", "(cm/s)/(mL/cm)", f"{_Q}.kp", _NONNEG,
+         "proportional gain (thesis 5.3: Kp = 100)"),
+    _num(f"{_Q}.ki", "(cm/s)/(mL/cm s)", f"{_Q}.ki", _NONNEG, "integral gain"),
+    _num(f"{_Q}.kd", "(cm/s) s/(mL/cm)", f"{_Q}.kd", _NONNEG, "derivative gain"),
+    _num(f"{_Q}.umax_cm_s", "cm/s", f"{_Q}.umax", _POS, "saturation of the loop's output u_q"),
+    _num(f"{_Q}.kaw", "(mL/cm)/(cm/s)", f"{_Q}.kaw", _NONNEG, "back-calculation anti-windup gain"),
+    _num(f"{_Q}.def_gain", "", f"{_Q}.def_gain", _NONNEG,
+         "share of u_q added to the deformation-rate setpoint"),
+    _num(f"{_Q}.vy_min_cm_s", "cm/s", f"{_Q}.vy_min", _NONNEG, "lowest painting-speed setpoint"),
+    _num(f"{_Q}.vy_max_cm_s", "cm/s", f"{_Q}.vy_max", _iv(f"[{_Q}.vy_min_cm_s, inf)"),
+         "highest painting-speed setpoint"),
+    _num(f"{_Q}.rate_min_mm_s", "mm/s", f"{_Q}.rate_min", _ANY, "lowest deformation-rate setpoint"),
+    _num(f"{_Q}.rate_max_mm_s", "mm/s", f"{_Q}.rate_max", _iv(f"[{_Q}.rate_min_mm_s, inf)"),
+         "highest deformation-rate setpoint"),
+    # [sim]
+    _num("sim.t_max", "s", "sim.t_max", _POS, "end time (the run ends earlier when the brush is dry)"),
+    _num("sim.rtol", "", "sim.rtol", _iv("(0, 1)"), "relative tolerance of the integrator"),
+    _num("sim.atol", "", "sim.atol", _POS, "absolute tolerance of the integrator (state units)"),
+    _num("sim.dt_out", "s", "sim.dt_out", _iv("(0, sim.t_max]"), "sample interval of the output"),
+    _num("sim.h_max", "s", "sim.h_max", _NONNEG, "largest integrator step (0 = unlimited)"),
+    _num("sim.event_tol", "s", "sim.event_tol", _POS, "time tolerance of event location"),
+    _num("sim.sing_eps", "", "sim.sing_eps", _iv("(0, 1)"),
+         "singularity guard: the run stops when |sin q2| < sing_eps in contact"),
+)
+
+#: Key name -> :class:`Key`.
+KEY_INDEX: dict[str, Key] = {k.name: k for k in KEYS}
+#: Section names (``arm``, ``brush``, ..., ``control.deformation``).
+SECTIONS: tuple[str, ...] = tuple(dict.fromkeys(k.section for k in KEYS))
+
+
+def _check_table() -> None:
+    assert len(KEY_INDEX) == len(KEYS), "duplicate key"
+    targets = [k.target for k in KEYS if k.target is not None]
+    assert len(set(targets)) == len(targets), "two keys fill one field"
+    known = {f"{group}.{f.name}" for group, cls in GROUPS.items() for f in fields(cls)}
+    for k in KEYS:
+        assert k.target is None or k.target in known, f"{k.name}: no field {k.target}"
+        assert k.target is not None or k.default is not _FIELD_DEFAULT, f"{k.name}: no default"
+    for group, cls in GROUPS.items():
+        for f in fields(cls):
+            nested = f"{group}.{f.name}" in GROUPS
+            assert nested or f"{group}.{f.name}" in targets, f"no key fills {group}.{f.name}"
+    for k in KEYS:
+        assert k.unit in UNITS, f"{k.name}: unknown unit {k.unit!r}"
+        for iv in k.allowed:
+            for b in (iv.lo, iv.hi):
+                for ref in b.references():
+                    assert ref in KEY_INDEX and KEY_INDEX[ref].unit == k.unit, (k.name, ref)
+
+
+_check_table()
+
+
+def key(name: str) -> Key:
+    """The :class:`Key` called ``name``; unknown names raise ScenarioError with a suggestion."""
+    try:
+        return KEY_INDEX[name]
+    except KeyError:
+        raise ScenarioError(f"unknown key {json.dumps(name)}{suggest(name, KEY_INDEX)}; "
+                            "'vangogh presets --keys' lists the keys") from None
+
+
+def key_rows() -> list[dict[str, str]]:
+    """One row per key (key, unit, default, allowed, studied, doc), for listings and docs."""
+    rows = []
+    for k in KEYS:
+        studied = ""
+        if k.studied is not None:
+            studied = f"{num_text(k.studied[0])}-{num_text(k.studied[1])}"
+        rows.append({
+            "key": k.name,
+            "unit": k.unit or ("-" if k.kind == "float" else k.kind),
+            "default": k.default_text(),
+            "allowed": k.allowed_text(),
+            "studied": studied,
+            "doc": k.doc,
+        })
+    return rows
+
+
+def keys_markdown() -> str:
+    """The key table as Markdown (for the docs)."""
+    cols = ("key", "unit", "default", "allowed", "studied", "doc")
+    lines = ["| " + " | ".join(cols) + " |", "|" + "---|" * len(cols)]
+    for r in key_rows():
+        lines.append("| " + " | ".join(f"`{r['key']}`" if c == "key" else r[c].replace("|", "\\|")
+                                       for c in cols) + " |")
+    return "\n".join(lines) + "\n"
+
+
+__all__ = ["GROUPS", "KEYS", "KEY_INDEX", "Key", "SECTIONS", "key", "key_rows", "keys_markdown"]

@@ -1,7 +1,7 @@
 """Typed parameter sets, one per thesis table, all in SI (docs/MODEL.md).
 
 The dataclasses hold SI values; the thesis's units (N/cm, mm, mL, ...) exist only in scenario files
-and overrides (``scenario.py``), converted by ``vangogh_codegen.units``. Defaults are the values of the
+and overrides (``keys.py``), converted by ``vangogh_codegen.units``. Defaults are the values of the
 thesis's chapter 5 base run (S1, thesis 5.1.1): Quanser arm, centre-of-mass links, large hard brush,
 alpha = 0.05, mu = 0.2, eta = 0.2, tau = (3.0, 2.6) N m, damping 0.9, all controllers off.
 

@@ -3,8 +3,19 @@ the runtime finds a model's kernels and its painting layout by the model, never 
 
 from __future__ import annotations
 
+import json
+from functools import cache
+
+from ..paths import generated_dir
 from .errors import BuildError
-from .library import kernel_index
+
+
+@cache
+def kernel_index() -> dict:
+    path = generated_dir() / "kernels.json"
+    if not path.is_file():
+        raise BuildError(f"{path} is missing: run `make generate`")
+    return json.loads(path.read_text())
 
 
 def _entry(kind: str, model: str, links: int) -> dict:

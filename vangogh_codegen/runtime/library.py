@@ -3,21 +3,13 @@
 from __future__ import annotations
 
 import ctypes
-import json
 from functools import cache
 from pathlib import Path
 
 from ..paths import generated_dir
 from .build import build_shared_library
 from .errors import BuildError
-
-
-@cache
-def kernel_index() -> dict:
-    path = generated_dir() / "kernels.json"
-    if not path.is_file():
-        raise BuildError(f"{path} is missing: run `make generate`")
-    return json.loads(path.read_text())
+from .index import arm_kernels, arm_units
 
 
 @cache
@@ -44,8 +36,6 @@ def python_extension():
     if not include or not (Path(include) / "Python.h").is_file():
         return None
     src = generated_dir() / "pyext" / "_vangogh_pyext.c"
-    from .index import arm_units
-
     units = [generated_dir() / "c" / f"{unit}.c" for unit in arm_units()]
     flags = (f"-I{include}", f"-I{np.get_include()}", "-Wno-error", "-Wno-pedantic",
              f"-DVG_PY_TAG={sysconfig.get_config_var('SOABI') or 'py'}")
@@ -65,8 +55,6 @@ def c_kernels_ffi():
     """(ffi, lib): the arm kernels through cffi, whose calls cost a fraction of ctypes' (buffers are
     passed without copies through ``ffi.from_buffer``)."""
     import cffi
-
-    from .index import arm_kernels
 
     ffi = cffi.FFI()
     decls = []

@@ -63,8 +63,11 @@ def test_generated_files_say_they_are_generated():
 @needs_cc
 @pytest.mark.parametrize("source", sorted(p.name for p in (GEN / "c").glob("*.c")))
 def test_generated_c_compiles_with_strict_flags(source, tmp_path):
-    cmd = ["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1", "-c", str(GEN / "c" / source),
-           "-o", str(tmp_path / "out.o")]
+    """(with the hand-written runtime's vg_hybrid.h on the include path, as the library build has it)"""
+    from vangogh_codegen.runtime.build import RUNTIME_C_DIR
+
+    cmd = ["cc", "-std=c99", "-Wall", "-Wextra", "-Werror", "-pedantic", "-O1", f"-I{RUNTIME_C_DIR}", "-c",
+           str(GEN / "c" / source), "-o", str(tmp_path / "out.o")]
     proc = subprocess.run(cmd, capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr
 
@@ -124,6 +127,8 @@ def test_a_new_kernel_is_one_entry_in_one_list():
 def test_repository_layout():
     for name in ("pyproject.toml", "README.md", "Makefile", "vangogh_codegen", "generated", "templates", "tests"):
         assert (REPO_DIR / name).exists(), name
+    # templates/ holds templates only (the hand-written C runtime is vangogh_codegen/runtime/c/)
+    assert [p.name for p in (REPO_DIR / "templates").rglob("*") if p.is_file() and p.suffix != ".jinja"] == []
 
 
 def test_scenario_layer_and_generated_automaton_agree_on_P_and_the_state():
@@ -142,6 +147,8 @@ def test_the_wheel_carries_the_generated_artefacts(tmp_path):
     """`pip install .` (non-editable) works because generated/ travels inside the wheel."""
     import zipfile
 
+    from vangogh_codegen.runtime.build import RUNTIME_C_DIR
+
     proc = subprocess.run([sys.executable, "-m", "pip", "wheel", "--no-deps", "-q", "-w", str(tmp_path), str(REPO_DIR)],
                           capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-2000:]
@@ -150,6 +157,8 @@ def test_the_wheel_carries_the_generated_artefacts(tmp_path):
     for rel in manifest_files():
         assert f"vangogh_codegen/_generated/{rel}" in names, rel
     assert "vangogh_codegen/_generated/manifest.json" in names
+    for path in RUNTIME_C_DIR.glob("*.[ch]"):  # the hand-written C runtime
+        assert f"vangogh_codegen/runtime/c/{path.name}" in names, path.name
     assert any(n.startswith("vangogh_codegen/scenario/presets/") for n in names)
 
 

@@ -1,4 +1,4 @@
-"""The generic hybrid integrator (templates/c/vg_hybrid.c) against closed-form solutions.
+"""The generic hybrid integrator (vangogh_codegen/runtime/c/vg_hybrid.c) against closed-form solutions.
 
 vg_hybrid.c and the toy systems of tests/c_toys/ are compiled into one shared library (cached like the
 generated C) and driven through the ctypes mirror vangogh_codegen.runtime.hybrid_ctypes.
@@ -14,11 +14,10 @@ import numpy as np
 import pytest
 
 from vangogh_codegen.runtime import hybrid_ctypes as hc
-from vangogh_codegen.runtime.build import build_shared_library
+from vangogh_codegen.runtime.build import RUNTIME_C_DIR, build_shared_library
 from conftest import HAVE_CC
 
 REPO = Path(__file__).resolve().parents[1]
-C_DIR = REPO / "templates" / "c"
 TOYS = REPO / "tests" / "c_toys"
 
 
@@ -28,7 +27,7 @@ def lib():
     a compile error fails the tests."""
     if not HAVE_CC:
         pytest.skip("no C compiler (gcc/cc/clang) on PATH: cannot build vg_hybrid.c")
-    path = build_shared_library("vg_hybrid_toys", [C_DIR / "vg_hybrid.c", *sorted(TOYS.glob("*.c"))])
+    path = build_shared_library("vg_hybrid_toys", [RUNTIME_C_DIR / "vg_hybrid.c", *sorted(TOYS.glob("*.c"))])
     return ctypes.CDLL(str(path))
 
 

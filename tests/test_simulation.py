@@ -224,7 +224,7 @@ def test_every_sample_has_the_observables_of_its_state(results, name, overrides)
     must hold bit for bit what the scalar observe kernel of its mode gives at its state."""
     import ctypes
 
-    from vangogh_codegen.runtime.library import c_library
+    from vangogh_codegen.runtime.library import c_library, c_library_sources
     from vangogh_codegen.runtime.simulate import painting_system
 
     r, scenario = results(name, overrides), Scenario.preset(name).with_overrides(overrides or {})
@@ -245,24 +245,23 @@ def test_every_sample_has_the_observables_of_its_state(results, name, overrides)
 
 @pytest.mark.slow
 def test_guard_screening_changes_no_run():
-    """The stages' guard values screen the interior guard checks (templates/c/vg_hybrid.c). The same
+    """The stages' guard values screen the interior guard checks (runtime/c/vg_hybrid.c). The same
     generated C built with -DVG_CHECK_EVERY_STEP recomputes them on the dense output at every step, and
     with -DVG_NO_TARGET_CLONES observes its samples without the AVX2 clones of the batch kernels: on the
     presets and seeded random scenarios every run must come out bit for bit the same."""
     import ctypes
     import random
 
-    from vangogh_codegen.paths import generated_dir
     from vangogh_codegen.runtime import hybrid_ctypes as hc
     from vangogh_codegen.runtime.build import build_shared_library
-    from vangogh_codegen.runtime.library import c_library
+    from vangogh_codegen.runtime.library import c_library, c_library_sources
     from vangogh_codegen.runtime.simulate import painting_system
     from vangogh_codegen.scenario import ScenarioError
 
     sysm = painting_system("centre_of_mass")
     name = f"{sysm['system']}_run"
     unscreened = ctypes.CDLL(str(build_shared_library(
-        "vangogh_kernels_check_every_step", sorted((generated_dir() / "c").glob("*.c")),
+        "vangogh_kernels_check_every_step", c_library_sources(),
         extra_flags=("-DVG_CHECK_EVERY_STEP", "-DVG_NO_TARGET_CLONES"))))
     runs = [hc.bind(c_library(), name), hc.bind(unscreened, name)]
     rng = random.Random(11)

@@ -21,6 +21,10 @@ from pathlib import Path
 from ..paths import cache_dir
 from .errors import BuildError
 
+#: the hand-written C runtime (vg_hybrid.{h,c}, the hybrid integrator): always on the include path,
+#: since the generated painting units include vg_hybrid.h
+RUNTIME_C_DIR = Path(__file__).resolve().parent / "c"
+
 # -O3 rather than -O2: it vectorises the integrator's stage loops (7 % of an s6 stroke); the kernels
 # and results are the same (no fast-math: IEEE semantics, no reassociation). -ffp-contract=off says
 # what -std=c99 already means for GCC, for every compiler and target (clang contracts a * b + c into
@@ -44,14 +48,20 @@ def find_compiler() -> str:
     )
 
 
+def include_dirs(sources: list[Path]) -> list[Path]:
+    """The folders on the include path (-I): every source's folder and RUNTIME_C_DIR."""
+    return sorted({Path(s).parent.resolve() for s in sources} | {RUNTIME_C_DIR})
+
+
 def library_key(sources: list[Path], extra_flags: tuple[str, ...] = ()) -> str:
+    """The sources, every header of the include folders, the compiler command and the platform."""
     h = hashlib.sha256()
     cc = find_compiler()
     for part in (cc, *CFLAGS, *extra_flags, platform.machine(), platform.system()):
         h.update(part.encode() + b"\0")
     for src in sorted(sources, key=lambda p: p.name):
         h.update(src.name.encode() + b"\0" + src.read_bytes() + b"\0")
-    for hdr in sorted({h2 for s in sources for h2 in s.parent.glob("*.h")}, key=lambda p: p.name):
+    for hdr in sorted((h2 for d in include_dirs(sources) for h2 in d.glob("*.h")), key=lambda p: (p.name, str(p))):
         h.update(hdr.name.encode() + b"\0" + hdr.read_bytes() + b"\0")
     return h.hexdigest()[:20]
 
@@ -81,7 +91,7 @@ def build_shared_library(name: str, sources: list[Path], extra_flags: tuple[str,
         cc = find_compiler()
         fd, tmp = tempfile.mkstemp(prefix=f".{name}-", suffix=SUFFIX, dir=out_dir)
         os.close(fd)
-        include = sorted({f"-I{s.parent}" for s in sources})
+        include = [f"-I{d}" for d in include_dirs(sources)]
         cmd = [*shlex.split(cc), *CFLAGS, *extra_flags, "-shared", *include, *map(str, sources), "-o", tmp, "-lm"]
         try:
             proc = subprocess.run(cmd, capture_output=True, text=True)

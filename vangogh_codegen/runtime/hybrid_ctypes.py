@@ -1,4 +1,4 @@
-"""ctypes mirror of ``templates/c/vg_hybrid.h``: the option and output structs, the status and terminal
+"""ctypes mirror of ``runtime/c/vg_hybrid.h``: the option and output structs, the status and terminal
 codes, buffer allocation and a ``run`` helper that calls a compiled system's run wrapper.
 
 The wrapper the code generator emits per system (and the test toys) has the C signature

@@ -8,7 +8,7 @@ from functools import cache
 from pathlib import Path
 
 from ..paths import generated_dir
-from .build import build_shared_library
+from .build import RUNTIME_C_DIR, build_shared_library
 from .errors import BuildError
 
 
@@ -22,7 +22,7 @@ def kernel_index() -> dict:
 
 @cache
 def c_library() -> ctypes.CDLL:
-    """All generated C (arm kernels, painting automata, the hybrid integrator) in one shared library."""
+    """All generated C (arm kernels, painting automata) and the hybrid integrator in one shared library."""
     path = c_library_path()
     try:
         return ctypes.CDLL(str(path))
@@ -75,9 +75,15 @@ def c_kernels_ffi():
     return ffi, lib
 
 
+def c_library_sources() -> list[Path]:
+    """The C of the simulator's library: the generated units (generated/c) and the hand-written hybrid
+    integrator (runtime/c/vg_hybrid.c)."""
+    return [*sorted((generated_dir() / "c").glob("*.c")), *sorted(RUNTIME_C_DIR.glob("*.c"))]
+
+
 @cache
 def c_library_path() -> Path:
-    return build_shared_library("vangogh_kernels", sorted((generated_dir() / "c").glob("*.c")))
+    return build_shared_library("vangogh_kernels", c_library_sources())
 
 
 @cache

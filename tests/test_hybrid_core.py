@@ -57,12 +57,31 @@ def _on_grid(t, t0, dt):
 
 
 def test_struct_layout_matches_header(lib):
-    vals = (ctypes.c_long * 64)()
-    n = lib.toy_abi_layout(vals, 64)
-    got = list(vals[:n])
-    mine = [ctypes.sizeof(hc.VgOptions)] + [getattr(hc.VgOptions, f).offset for f, _ in hc.VgOptions._fields_]
-    mine += [ctypes.sizeof(hc.VgOutput)] + [getattr(hc.VgOutput, f).offset for f, _ in hc.VgOutput._fields_]
-    assert got == mine
+    """The ctypes structs and constants agree with what the library reports (vg_abi) and the header."""
+    abi = hc.library_abi(lib)
+    hc.check_abi(lib)
+    assert abi["vg_output.y_end"][1] == hc.MAX_NY * ctypes.sizeof(ctypes.c_double)
+    assert {name: abi[name][0] for name in hc.ABI_CONSTANTS} == {name: hc.header_constants()[name]
+                                                                   for name in hc.ABI_CONSTANTS}
+    statuses = {v for k, v in hc.header_constants().items() if k.startswith(("VG_OK_", "VG_ERR_"))}
+    assert set(hc.STATUS_NAMES) == statuses
+
+
+def test_a_wrong_structure_is_refused_naming_the_field(lib):
+    """A ctypes mirror that differs from the C struct (here n_steps as an int, not a long) is a BuildError
+    that names the field, not a run that writes past it."""
+    from vangogh_codegen.runtime.errors import BuildError
+
+    fields = [(n, ctypes.c_int if n == "n_steps" else t) for n, t in hc.VgOutput._fields_]
+    wrong = type("WrongOutput", (ctypes.Structure,), {"_c_name_": "vg_output", "_fields_": fields})
+    with pytest.raises(BuildError, match=r"ABI mismatch in vg_output\.n_steps: .* size 4, .* size 8"):
+        hc.check_structures(hc.library_abi(lib), (hc.VgOptions, wrong))
+    short = type("ShortOptions", (ctypes.Structure,),
+                 {"_c_name_": "vg_options", "_fields_": hc.VgOptions._fields_[:-1]})
+    with pytest.raises(BuildError, match=r"vg_options\.max_zero_time_events: .*no such field"):
+        hc.check_structures(hc.library_abi(lib), (short,))
+    with pytest.raises(BuildError, match=r"ABI mismatch in VG_MAX_NY: .* 32, .* 64"):
+        hc.check_constants(hc.library_abi(lib), {**hc.header_constants(), "VG_MAX_NY": 32})
 
 
 # ------------------------------------------------------------------------------------------ accuracy

@@ -140,28 +140,3 @@ int toy_big_run(double t0, const double *y0, int mode0, const double *p, const v
 {
     return vg_hybrid_run(&big_sys, t0, y0, mode0, p, opt, out);
 }
-
-/* ---- struct layout, for the ctypes mirror: sizes and offsets in a fixed order ---- */
-int toy_abi_layout(long *o, int n)
-{
-    const long v[] = {
-        (long)sizeof(vg_options),
-        (long)offsetof(vg_options, t_max), (long)offsetof(vg_options, rtol), (long)offsetof(vg_options, atol),
-        (long)offsetof(vg_options, h_init), (long)offsetof(vg_options, h_max), (long)offsetof(vg_options, dt_out),
-        (long)offsetof(vg_options, event_tol), (long)offsetof(vg_options, max_steps),
-        (long)offsetof(vg_options, max_zero_time_events),
-        (long)sizeof(vg_output),
-        (long)offsetof(vg_output, cap_samples), (long)offsetof(vg_output, t), (long)offsetof(vg_output, y),
-        (long)offsetof(vg_output, obs), (long)offsetof(vg_output, mode), (long)offsetof(vg_output, cap_events),
-        (long)offsetof(vg_output, ev_t), (long)offsetof(vg_output, ev_from), (long)offsetof(vg_output, ev_to),
-        (long)offsetof(vg_output, ev_guard), (long)offsetof(vg_output, n_samples),
-        (long)offsetof(vg_output, n_events), (long)offsetof(vg_output, final_mode),
-        (long)offsetof(vg_output, n_steps), (long)offsetof(vg_output, n_rejected),
-        (long)offsetof(vg_output, n_flow_evals), (long)offsetof(vg_output, t_end),
-        (long)offsetof(vg_output, y_end), (long)offsetof(vg_output, rows),
-    };
-    const int nv = (int)(sizeof(v) / sizeof(v[0]));
-    int i;
-    for (i = 0; i < n && i < nv; ++i) o[i] = v[i];
-    return nv;
-}

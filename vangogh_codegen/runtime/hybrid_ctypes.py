@@ -1,6 +1,10 @@
 """ctypes mirror of ``runtime/c/vg_hybrid.h``: the option and output structs, the status and terminal
 codes, buffer allocation and a ``run`` helper that calls a compiled system's run wrapper.
 
+The constants are read from the header (its ``#define VG_*`` lines); the structs are checked against the
+layout the compiled library exports (``vg_abi``) when a run wrapper is bound (``check_abi``): a field
+whose offset or size differs is a BuildError naming it, never a silently corrupted run.
+
 The wrapper the code generator emits per system (and the test toys) has the C signature
 ``int fn(double t0, const double *y0, int mode0, const double *p, const vg_options *opt, vg_output *out)``.
 NumPy and ctypes only.
@@ -9,26 +13,41 @@ NumPy and ctypes only.
 from __future__ import annotations
 
 import ctypes
+import re
 from dataclasses import dataclass, field
+from functools import cache
+from pathlib import Path
 
 import numpy as np
 
-MAX_NY = 64  # VG_MAX_NY: largest state dimension (size of vg_output.y_end)
-MAX_GUARDS = 64  # VG_MAX_GUARDS: guards per mode
+from .errors import BuildError
+
+HEADER = Path(__file__).resolve().parent / "c" / "vg_hybrid.h"
+
+
+def header_constants(path: Path = HEADER) -> dict[str, int]:
+    """The integer constants ``#define VG_NAME value`` (or ``(value)``) of the header."""
+    pattern = re.compile(r"^#define (VG_\w+) \(?(-?\d+)\)?", re.M)
+    return {m[1]: int(m[2]) for m in pattern.finditer(path.read_text())}
+
+
+_VG = header_constants()
+MAX_NY = _VG["VG_MAX_NY"]  # largest state dimension (size of vg_output.y_end)
+MAX_GUARDS = _VG["VG_MAX_GUARDS"]  # guards per mode
 
 # terminal codes (a guard's target < 0; also the run's final_mode)
-TERMINAL_DRY = -1
-TERMINAL_SINGULAR = -2
-TERMINAL_USER = -3
+TERMINAL_DRY = _VG["VG_TERMINAL_DRY"]
+TERMINAL_SINGULAR = _VG["VG_TERMINAL_SINGULAR"]
+TERMINAL_USER = _VG["VG_TERMINAL_USER"]
 
 # status of a run
-OK_TERMINAL = 0
-OK_TMAX = 1
-ERR_CAPACITY = 2
-ERR_STEP = 3
-ERR_NONFINITE = 4
-ERR_ZENO = 5
-ERR_ARGS = 6
+OK_TERMINAL = _VG["VG_OK_TERMINAL"]
+OK_TMAX = _VG["VG_OK_TMAX"]
+ERR_CAPACITY = _VG["VG_ERR_CAPACITY"]
+ERR_STEP = _VG["VG_ERR_STEP"]
+ERR_NONFINITE = _VG["VG_ERR_NONFINITE"]
+ERR_ZENO = _VG["VG_ERR_ZENO"]
+ERR_ARGS = _VG["VG_ERR_ARGS"]
 STATUS_NAMES = {
     OK_TERMINAL: "terminal",
     OK_TMAX: "t_max",
@@ -38,6 +57,8 @@ STATUS_NAMES = {
     ERR_ZENO: "zeno",
     ERR_ARGS: "args",
 }
+#: the header's constants the library's vg_abi reports too (checked by check_abi)
+ABI_CONSTANTS = ("VG_MAX_NY", "VG_MAX_GUARDS", *(k for k in _VG if k.startswith(("VG_TERMINAL_", "VG_OK_", "VG_ERR_"))))
 
 _dp = ctypes.POINTER(ctypes.c_double)
 _ip = ctypes.POINTER(ctypes.c_int)
@@ -46,6 +67,7 @@ _ip = ctypes.POINTER(ctypes.c_int)
 class VgOptions(ctypes.Structure):
     """``vg_options``."""
 
+    _c_name_ = "vg_options"
     _fields_ = [
         ("t_max", ctypes.c_double),
         ("rtol", ctypes.c_double),
@@ -62,6 +84,7 @@ class VgOptions(ctypes.Structure):
 class VgOutput(ctypes.Structure):
     """``vg_output``: caller-allocated buffers plus what the run fills in."""
 
+    _c_name_ = "vg_output"
     _fields_ = [
         ("cap_samples", ctypes.c_int),
         ("t", _dp),
@@ -231,6 +254,63 @@ class HybridRun:
         return self.events.ev_guard
 
 
+class _AbiEntry(ctypes.Structure):
+    """``vg_abi_entry``."""
+
+    _fields_ = [("name", ctypes.c_char_p), ("value", ctypes.c_long), ("size", ctypes.c_long)]
+
+
+def library_abi(lib: ctypes.CDLL) -> dict[str, tuple[int, int]]:
+    """``vg_abi()`` of ``lib``: {name: (value, size)} (see vg_hybrid.h)."""
+    try:
+        fn = lib.vg_abi
+    except AttributeError as exc:
+        raise BuildError(f"{lib._name} does not export vg_abi: it was not built with runtime/c/vg_hybrid.c") from exc
+    fn.argtypes, fn.restype = [], ctypes.POINTER(_AbiEntry)
+    table, abi, k = fn(), {}, 0
+    while table[k].name is not None:
+        abi[table[k].name.decode()] = (int(table[k].value), int(table[k].size))
+        k += 1
+    return abi
+
+
+def _mismatch(what: str, mine, theirs) -> BuildError:
+    return BuildError(f"ABI mismatch in {what}: runtime/hybrid_ctypes.py has {mine}, the C library (vg_abi of "
+                      f"runtime/c/vg_hybrid.c) {theirs}")
+
+
+def check_structures(abi: dict[str, tuple[int, int]], structures=(VgOptions, VgOutput)) -> None:
+    """Every ctypes Structure (its ``_c_name_``) has the C struct's size and exactly its fields, at the
+    same offsets with the same sizes; else a BuildError naming the first field that differs."""
+    def show(v):
+        return "no such field" if v is None else f"offset {v[0]}, size {v[1]}"
+
+    for st in structures:
+        cname = st._c_name_
+        mine = {f"{cname}.{name}": (getattr(st, name).offset, getattr(st, name).size) for name, *_ in st._fields_}
+        theirs = {k: v for k, v in abi.items() if k.startswith(cname + ".")}
+        for key in [*mine, *(k for k in theirs if k not in mine)]:
+            if mine.get(key) != theirs.get(key):
+                raise _mismatch(key, show(mine.get(key)), show(theirs.get(key)))
+        if cname not in abi or ctypes.sizeof(st) != abi[cname][1]:
+            raise _mismatch(f"sizeof({cname})", ctypes.sizeof(st), abi.get(cname, (0, "nothing"))[1])
+
+
+def check_constants(abi: dict[str, tuple[int, int]], constants: dict[str, int] = _VG) -> None:
+    """The header's constants (as read here) are the library's; else a BuildError naming the first."""
+    for name in ABI_CONSTANTS:
+        if name not in abi or abi[name][0] != constants[name]:
+            raise _mismatch(name, constants[name], abi.get(name, ("nothing",))[0])
+
+
+@cache
+def check_abi(lib: ctypes.CDLL) -> None:
+    """The library's vg_abi against this module's structs and constants (once per library)."""
+    abi = library_abi(lib)
+    check_structures(abi)
+    check_constants(abi)
+
+
 def _declare(fn):
     fn.argtypes = RUN_ARGTYPES
     fn.restype = ctypes.c_int
@@ -238,7 +318,9 @@ def _declare(fn):
 
 
 def bind(lib: ctypes.CDLL, name: str):
-    """The run wrapper ``name`` of ``lib`` with its argument and result types set."""
+    """The run wrapper ``name`` of ``lib`` with its argument and result types set, once the library's
+    ABI is checked against this module's (``check_abi``)."""
+    check_abi(lib)
     return _declare(getattr(lib, name))
 
 

@@ -827,3 +827,32 @@ int vg_hybrid_run(const vg_system *sys, double t0, const double *y0, int mode0, 
     if (c.out) observe_pending(&c);
     return rc;
 }
+
+#define ABI_STRUCT(s) {#s, 0L, (long)sizeof(s)}
+#define ABI_FIELD(s, f) {#s "." #f, (long)offsetof(s, f), (long)sizeof(((s *)0)->f)}
+#define ABI_CONST(c) {#c, (long)(c), 0L}
+
+const vg_abi_entry *vg_abi(void)
+{
+    static const vg_abi_entry table[] = {
+        ABI_STRUCT(vg_options),
+        ABI_FIELD(vg_options, t_max), ABI_FIELD(vg_options, rtol), ABI_FIELD(vg_options, atol),
+        ABI_FIELD(vg_options, h_init), ABI_FIELD(vg_options, h_max), ABI_FIELD(vg_options, dt_out),
+        ABI_FIELD(vg_options, event_tol), ABI_FIELD(vg_options, max_steps),
+        ABI_FIELD(vg_options, max_zero_time_events),
+        ABI_STRUCT(vg_output),
+        ABI_FIELD(vg_output, cap_samples), ABI_FIELD(vg_output, t), ABI_FIELD(vg_output, y),
+        ABI_FIELD(vg_output, obs), ABI_FIELD(vg_output, mode), ABI_FIELD(vg_output, cap_events),
+        ABI_FIELD(vg_output, ev_t), ABI_FIELD(vg_output, ev_from), ABI_FIELD(vg_output, ev_to),
+        ABI_FIELD(vg_output, ev_guard), ABI_FIELD(vg_output, n_samples), ABI_FIELD(vg_output, n_events),
+        ABI_FIELD(vg_output, final_mode), ABI_FIELD(vg_output, n_steps), ABI_FIELD(vg_output, n_rejected),
+        ABI_FIELD(vg_output, n_flow_evals), ABI_FIELD(vg_output, t_end), ABI_FIELD(vg_output, y_end),
+        ABI_FIELD(vg_output, rows),
+        ABI_CONST(VG_MAX_NY), ABI_CONST(VG_MAX_GUARDS),
+        ABI_CONST(VG_TERMINAL_DRY), ABI_CONST(VG_TERMINAL_SINGULAR), ABI_CONST(VG_TERMINAL_USER),
+        ABI_CONST(VG_OK_TERMINAL), ABI_CONST(VG_OK_TMAX), ABI_CONST(VG_ERR_CAPACITY), ABI_CONST(VG_ERR_STEP),
+        ABI_CONST(VG_ERR_NONFINITE), ABI_CONST(VG_ERR_ZENO), ABI_CONST(VG_ERR_ARGS),
+        {NULL, 0L, 0L},
+    };
+    return table;
+}

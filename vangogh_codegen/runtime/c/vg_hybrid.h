@@ -134,11 +134,22 @@ typedef struct {
     int final_mode;      /* mode at the end, or the terminal code */
     long n_steps, n_rejected, n_flow_evals;
     double t_end;
-    double y_end[64];    /* state at the end (ny <= 64) */
+    double y_end[VG_MAX_NY]; /* state at the end (ny <= VG_MAX_NY) */
     /* optional [cap_samples * (2 + ny + n_obs)]: when not NULL, each sample is written here as one
        row (t, mode, y[ny], obs[n_obs]) and t, y, obs, mode are not used (they may be NULL) */
     double *rows;
 } vg_output;
+
+/* The ABI, for bindings to check theirs against (runtime/hybrid_ctypes.py does at load): one entry per
+ * struct (value 0, size its sizeof), per struct field, named "struct.field" (value its offsetof, size
+ * its sizeof), and per constant (VG_MAX_NY, VG_MAX_GUARDS, the terminal and status codes: value the
+ * constant, size 0); the table ends with a NULL name. */
+typedef struct {
+    const char *name;
+    long value, size;
+} vg_abi_entry;
+
+const vg_abi_entry *vg_abi(void);
 
 /* Integrate from (t0, y0) in mode0 until a terminal guard fires, t_max is reached, or an error.
  * Returns the status (VG_OK_* or VG_ERR_*). Whatever was computed before an error stays in out. */

@@ -515,23 +515,384 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
     return -1;
 }
 
-/* The run itself (vg_hybrid_run adds the observables of the last samples). */
-static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y0, int mode0, const double *p,
-                     const vg_options *opt, vg_output *out)
-{
-    vg_dense d;
+/* The state of a run between the steps of integrate(). */
+typedef struct {
     /* y and ynew, f and k7 (FSAL) trade their buffers at every accepted step */
-    double ya[VG_MAX_NY], yb[VG_MAX_NY], yt[VG_MAX_NY], *y = ya, *ynew = yb, *swap;
+    double ya[VG_MAX_NY], yb[VG_MAX_NY], yt[VG_MAX_NY], *y, *ynew;
     /* stages: the flow, then (with a flow_guards kernel) the guards at the stage's state */
     double fa[VG_MAX_NY + VG_MAX_GUARDS], k2[VG_MAX_NY + VG_MAX_GUARDS], k3[VG_MAX_NY + VG_MAX_GUARDS],
         k4[VG_MAX_NY + VG_MAX_GUARDS], k5[VG_MAX_NY + VG_MAX_GUARDS], k6[VG_MAX_NY + VG_MAX_GUARDS],
-        k7a[VG_MAX_NY + VG_MAX_GUARDS], *f = fa, *k7 = k7a;
+        k7a[VG_MAX_NY + VG_MAX_GUARDS], *f, *k7;
     double gs[N_INTERIOR + 2][VG_MAX_GUARDS];  /* guards at the step start, interior points, step end */
-    double thr[VG_MAX_GUARDS];
-    int cj[VG_MAX_GUARDS];
-    double t, h = 0.0, t_entry;
-    int ny, mode, i, j, rc, entering = 1, initial = 1, rejected_last = 0, nf_rejects = 0, n_zero = 0;
+    double tj[N_INTERIOR + 2];                 /* ... and their times */
+    double thr[VG_MAX_GUARDS];                 /* firing thresholds (see entry_guards) */
+    int cj[VG_MAX_GUARDS];                     /* per guard, the sub-interval of its crossing (0: none) */
+    vg_dense d;                                /* the accepted step's dense output */
+    double t, h, t_entry;                      /* time, next step size, time of the last mode entry */
+    int mode, entering, initial, rejected_last, nf_rejects, n_zero;
+    /* the current step */
+    double hh, err, tnew, hnext;               /* its size, error norm, end time, the size after it */
+    int last, project_samples;                 /* cut short by t_max; samples projected */
+    int best_i;                                /* the guard of its earliest crossing (< 0: none) ... */
+    double best_t;                             /* ... and its time */
+} vg_run;
 
+/* What a step of integrate() returns besides a final status (>= 0). */
+#define STEP_ON (-1)     /* go on with the next step of this iteration */
+#define STEP_AGAIN (-2)  /* start the next iteration (in a new mode, or the step retried smaller) */
+
+static void start(vg_ctx *c, vg_run *s, const vg_system *sys, double t0, const double *y0, int mode0,
+                  const double *p, const vg_options *opt, vg_output *out)
+{
+    c->sys = sys;
+    c->p = p;
+    c->opt = opt;
+    c->out = out;
+    c->ny = sys->ny;
+    c->t0 = t0;
+    c->grid_k = 1;
+    c->cur_sampled = 0;
+    c->obs_done = 0;
+    c->ev_tol = fmax(opt->event_tol, EVENT_TOL_FLOOR);
+    s->y = s->ya;
+    s->ynew = s->yb;
+    s->f = s->fa;
+    s->k7 = s->k7a;
+    memcpy(s->y, y0, (size_t)sys->ny * sizeof(double));
+    memset(out->y_end, 0, sizeof(out->y_end));
+    s->t = t0;
+    s->h = 0.0;
+    s->t_entry = t0;
+    s->mode = mode0;
+    s->entering = 1;
+    s->initial = 1;
+    s->rejected_last = 0;
+    s->nf_rejects = 0;
+    s->n_zero = 0;
+}
+
+/* Entering the mode (and t0): the projection, the entry sample, the entry guards (a guard firing at
+ * once -> its transition, STEP_AGAIN), the first step size. */
+static int enter_mode(vg_ctx *c, vg_run *s, const vg_mode *m)
+{
+    int fire, rc;
+    if (!finite_vec(s->y, c->ny) || !call_project(c, m, s->y, s->y)) {
+        set_end(c, s->t, s->y, s->mode);
+        return VG_ERR_NONFINITE;
+    }
+    if (record_sample(c, s->t, s->y, s->mode) != 0) {
+        set_end(c, s->t, s->y, s->mode);
+        return VG_ERR_CAPACITY;
+    }
+    c->cur_sampled = 1;
+    if (!call_stage_guards(c, m, s->y, s->f, s->gs[0])) {
+        set_end(c, s->t, s->y, s->mode);
+        return VG_ERR_NONFINITE;
+    }
+    fire = entry_guards(c, m, s->y, s->f, s->gs[0], s->initial, s->thr);
+    s->initial = 0;
+    if (fire >= 0) {
+        rc = transition(c, s->t, s->y, &s->mode, fire, &s->t_entry, &s->n_zero);
+        return rc >= 0 ? rc : STEP_AGAIN;
+    }
+    s->h = (c->opt->h_init > 0.0) ? c->opt->h_init : initial_step(c, m, s->t, s->y, s->f);
+    s->rejected_last = 0;
+    s->nf_rejects = 0;
+    s->entering = 0;
+    return STEP_ON;
+}
+
+/* One Dormand-Prince trial step of size hh (h, cut to h_max and to t_max) from (t, y): the stages, ynew
+ * and the error norm err. Returns whether the step is finite (its stages' guard values too). */
+static int trial_step(vg_ctx *c, vg_run *s, const vg_mode *m)
+{
+    const vg_options *opt = c->opt;
+    const int ny = c->ny, ng = m->n_guards;
+    const double *y = s->y, *f = s->f;
+    double *yt = s->yt, *ynew = s->ynew, *k2 = s->k2, *k3 = s->k3, *k4 = s->k4, *k5 = s->k5, *k6 = s->k6,
+           *k7 = s->k7;
+    double hh = s->h, err;
+    int i, ok;
+    s->last = 0;
+    if (opt->h_max > 0.0 && hh > opt->h_max) hh = opt->h_max;
+    if (hh >= opt->t_max - s->t) {
+        hh = opt->t_max - s->t;
+        s->last = 1;
+    }
+    /* the stages, unchecked: their finiteness is tested once, below */
+    for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * C_A21 * f[i];
+    stage(c, m, yt, k2);
+    for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A31 * f[i] + C_A32 * k2[i]);
+    stage(c, m, yt, k3);
+    for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A41 * f[i] + C_A42 * k2[i] + C_A43 * k3[i]);
+    stage(c, m, yt, k4);
+    for (i = 0; i < ny; ++i)
+        yt[i] = y[i] + hh * (C_A51 * f[i] + C_A52 * k2[i] + C_A53 * k3[i] + C_A54 * k4[i]);
+    stage(c, m, yt, k5);
+    for (i = 0; i < ny; ++i)
+        yt[i] = y[i] + hh * (C_A61 * f[i] + C_A62 * k2[i] + C_A63 * k3[i] + C_A64 * k4[i] + C_A65 * k5[i]);
+    stage(c, m, yt, k6);
+    for (i = 0; i < ny; ++i)
+        ynew[i] = y[i] + hh * (C_A71 * f[i] + C_A73 * k3[i] + C_A74 * k4[i] + C_A75 * k5[i] + C_A76 * k6[i]);
+    stage(c, m, ynew, k7);
+    {
+        /* two loops: the first (independent components, divisions) vectorises; the sum keeps
+         * its order */
+        double es[VG_MAX_NY];
+        for (i = 0; i < ny; ++i) {
+            const double sk = opt->atol + opt->rtol * max2(fabs(y[i]), fabs(ynew[i]));
+            const double e =
+                hh * (C_E1 * f[i] + C_E3 * k3[i] + C_E4 * k4[i] + C_E5 * k5[i] + C_E6 * k6[i] + C_E7 * k7[i]);
+            es[i] = (e / sk) * (e / sk);
+        }
+        err = 0.0;
+        for (i = 0; i < ny; ++i) err += es[i];
+    }
+    err = sqrt(err / ny);
+    s->hh = hh;
+    s->err = err;
+    /* every component of the error estimate weighs f and k3..k7 (nonzero weights; Inf and NaN
+     * propagate), so it is finite exactly when they are; k2 (weight 0) and the stages' guard
+     * values are tested directly */
+    ok = isfinite(err) && finite_vec(k2, ny);
+    if (ok && m->flow_guards) {
+        ok = finite_vec(k2 + ny, ng) && finite_vec(k3 + ny, ng) && finite_vec(k4 + ny, ng) &&
+             finite_vec(k5 + ny, ng) && finite_vec(k7 + ny, ng);
+    }
+    return ok;
+}
+
+/* The trial step rejected (NaN/Inf in it: shrunk, persistent -> nonfinite; err > 1: the step factor)
+ * -> STEP_AGAIN, or accepted: tnew and the next step size hnext. */
+static int accept_or_reject(vg_ctx *c, vg_run *s, int finite)
+{
+    vg_output *out = c->out;
+    const double hh = s->hh;
+    if (!finite) {
+        out->n_rejected++;
+        s->rejected_last = 1;
+        s->h = FAC_MIN * hh;
+        if (++s->nf_rejects > MAX_NONFINITE_REJECTS || s->h < hmin_at(c, s->t))
+            return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
+        return STEP_AGAIN;
+    }
+    s->nf_rejects = 0;
+    if (!(s->err <= 1.0)) {
+        out->n_rejected++;
+        s->rejected_last = 1;
+        s->h = hh * step_factor(s->err, 1.0);
+        if (s->h < hmin_at(c, s->t)) return finish(c, VG_ERR_STEP, s->t, s->y, s->mode);
+        return STEP_AGAIN;
+    }
+    out->n_steps++;
+    s->tnew = s->last ? c->opt->t_max : s->t + hh;
+    s->hnext = hh * step_factor(s->err, s->rejected_last ? 1.0 : FAC_MAX);
+    if (s->last && s->hnext < s->h) s->hnext = s->h;  /* a step cut short by t_max says nothing about h */
+    s->rejected_last = 0;
+    return STEP_ON;
+}
+
+/* The accepted step's dense output, then in a mode with a projection the projected end state. */
+static int accepted_end(vg_ctx *c, vg_run *s, const vg_mode *m)
+{
+    const vg_options *opt = c->opt;
+    const int ny = c->ny;
+    const double hh = s->hh, *y = s->y, *f = s->f, *k3 = s->k3, *k4 = s->k4, *k5 = s->k5, *k6 = s->k6,
+                 *k7 = s->k7;
+    double *ynew = s->ynew, *yt = s->yt;
+    vg_dense *d = &s->d;
+    int i;
+    d->t = s->t;
+    d->h = hh;
+    for (i = 0; i < ny; ++i) {
+        d->r1[i] = y[i];
+        d->r2[i] = ynew[i] - y[i];
+        d->r3[i] = hh * f[i] - d->r2[i];
+        d->r4[i] = d->r2[i] - hh * k7[i] - d->r3[i];
+        d->r5[i] = hh * (C_D1 * f[i] + C_D3 * k3[i] + C_D4 * k4[i] + C_D5 * k5[i] + C_D6 * k6[i] + C_D7 * k7[i]);
+    }
+    s->project_samples = m->project != NULL;
+    if (m->project) {
+        /* the flow (and guards) at the projected end, and projected samples, unless the projection
+         * moved the end by less than PROJECT_REEVAL of the error tolerance: the flow then keeps
+         * the state on the manifold (the usual case, a constrained flow), k7 is as good as a new
+         * evaluation and the dense output stays within the integration error of the manifold */
+        int moved = 0;
+        memcpy(yt, ynew, (size_t)ny * sizeof(double));
+        if (!call_project(c, m, ynew, ynew)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
+        for (i = 0; i < ny; ++i)
+            moved |= fabs(ynew[i] - yt[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i]));
+        if (moved && !call_stage(c, m, ynew, s->k7)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
+        s->project_samples = moved;
+    }
+    return STEP_ON;
+}
+
+/* The guard values of the accepted step: at the step end, and at the interior points of the
+ * (unprojected) dense output unless the stages' values screen them out; *check says whether the
+ * interior values were computed (else every value was < 0). */
+static int guard_values(vg_ctx *c, vg_run *s, const vg_mode *m, int *check)
+{
+    const int ny = c->ny, ng = m->n_guards;
+    const int screen = m->flow_guards != NULL;
+    const double t = s->t, hh = s->hh;
+    double(*gs)[VG_MAX_GUARDS] = s->gs;
+    int i, j, have_mid = 0;
+    *check = !screen || CHECK_EVERY_STEP;
+    if (screen)
+        memcpy(gs[N_INTERIOR + 1], s->k7 + ny, (size_t)ng * sizeof(double));
+    else if (!call_guards(c, m, s->ynew, gs[N_INTERIOR + 1]))
+        return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
+    s->tj[0] = t;
+    s->tj[N_INTERIOR + 1] = s->tnew;
+    for (j = 1; j <= N_INTERIOR; ++j) s->tj[j] = t + hh * THETA[j - 1];
+    if (screen) {
+        /* the stages' guard values at theta = 1/5, 3/10, 4/5, 8/9 and both ends: all < 0, and
+         * every guard far from 0 for its variation over them (FAR_MARGIN), means no crossing
+         * in this step; all < 0 with a guard near 0 takes one dense-output value at 11/20 (the
+         * gap between the stages) to decide */
+        const double *sg[4];
+        int near = 0;
+        sg[0] = s->k2 + ny;
+        sg[1] = s->k3 + ny;
+        sg[2] = s->k4 + ny;
+        sg[3] = s->k5 + ny;
+        for (i = 0; i < ng; ++i) {
+            double lo = min2(gs[0][i], gs[N_INTERIOR + 1][i]);
+            double hi = max2(gs[0][i], gs[N_INTERIOR + 1][i]);
+            for (j = 0; j < 4; ++j) {
+                lo = min2(lo, sg[j][i]);
+                hi = max2(hi, sg[j][i]);
+            }
+            *check |= hi >= 0.0;
+            near |= hi + FAR_MARGIN * (hi - lo) >= 0.0;
+        }
+        if (!*check && near) {
+            dense_eval(&s->d, ny, s->tj[SCREEN_DENSE], s->yt);
+            if (!call_guards(c, m, s->yt, gs[SCREEN_DENSE])) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
+            have_mid = 1;
+            for (i = 0; i < ng; ++i) *check |= gs[SCREEN_DENSE][i] >= 0.0;
+        }
+    }
+    if (*check) {
+        for (j = 1; j <= N_INTERIOR; ++j) {
+            if (have_mid && j == SCREEN_DENSE) continue;
+            dense_eval(&s->d, ny, s->tj[j], s->yt);
+            if (!call_guards(c, m, s->yt, gs[j])) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
+        }
+    }
+    return STEP_ON;
+}
+
+/* Per guard, the first sub-interval where g - thr goes from < 0 to >= 0 (thr drops to 0 once g has
+ * been < 0; the thresholds carry on to the next step); the earliest such sub-interval holds the
+ * earliest event, located there: best_i, best_t. */
+static int earliest_crossing(vg_ctx *c, vg_run *s, const vg_mode *m, int check)
+{
+    const int ng = m->n_guards;
+    const double(*gs)[VG_MAX_GUARDS] = (const double(*)[VG_MAX_GUARDS])s->gs;
+    double *thr = s->thr;
+    int *cj = s->cj;
+    int i, j, best_j = N_INTERIOR + 2;
+    for (i = 0; i < ng && check; ++i) {
+        double th = thr[i];
+        cj[i] = 0;
+        for (j = 1; j <= N_INTERIOR + 1; ++j) {
+            if (th > 0.0 && gs[j - 1][i] < 0.0) th = 0.0;
+            if (gs[j - 1][i] - th < 0.0 && gs[j][i] - th >= 0.0) {
+                cj[i] = j;
+                break;
+            }
+        }
+        if (!cj[i] && gs[N_INTERIOR + 1][i] < 0.0) th = 0.0;
+        thr[i] = th;  /* the threshold for the rest of the step and the next one */
+        if (cj[i] && cj[i] < best_j) best_j = cj[i];
+    }
+    if (!check) /* every value was < 0: no crossing, and every threshold drops to 0 */
+        for (i = 0; i < ng; ++i) thr[i] = 0.0;
+    if (best_j <= N_INTERIOR + 1) {
+        for (i = 0; i < ng; ++i) {
+            const int jj = best_j;
+            double ti;
+            if (cj[i] != jj) continue;
+            if (locate(c, m, &s->d, i, thr[i], s->tj[jj - 1], gs[jj - 1][i] - thr[i], s->tj[jj],
+                       gs[jj][i] - thr[i], &ti) != 0)
+                return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
+            if (s->best_i < 0 || ti < s->best_t) {
+                s->best_i = i;
+                s->best_t = ti;
+            }
+        }
+    }
+    return STEP_ON;
+}
+
+/* The event search of the accepted step: best_i (< 0: no crossing) at best_t. */
+static int find_event(vg_ctx *c, vg_run *s, const vg_mode *m)
+{
+    int check, rc;
+    s->best_i = -1;
+    s->best_t = s->tnew;
+    if (m->n_guards <= 0) return STEP_ON;
+    rc = guard_values(c, s, m, &check);
+    return rc == STEP_ON ? earliest_crossing(c, s, m, check) : rc;
+}
+
+/* The step up to its event at best_t: the grid samples before it, the (projected) pre-event state, the
+ * transition (-> STEP_AGAIN in the new mode, or the final status). */
+static int take_event(vg_ctx *c, vg_run *s, const vg_mode *m)
+{
+    const double te = s->best_t;
+    double ye[VG_MAX_NY];
+    int at_end, rc;
+    rc = emit_grid(c, m, s->mode, &s->d, s->tnew, s->ynew, te, 0, s->project_samples, &at_end);
+    if (rc != 0) {
+        set_end(c, s->t, s->y, s->mode);
+        return rc;
+    }
+    while (c->t0 + (double)c->grid_k * c->opt->dt_out <= te) c->grid_k++;  /* te itself: event samples */
+    if (te >= s->tnew) {
+        memcpy(ye, s->ynew, (size_t)c->ny * sizeof(double));
+    } else {
+        dense_eval(&s->d, c->ny, te, ye);
+        if (!call_project(c, m, ye, ye)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
+    }
+    c->cur_sampled = 0;
+    s->t = te;
+    memcpy(s->y, ye, (size_t)c->ny * sizeof(double));
+    rc = transition(c, te, s->y, &s->mode, s->best_i, &s->t_entry, &s->n_zero);
+    if (rc >= 0) return rc;
+    s->entering = 1;
+    return STEP_AGAIN;
+}
+
+/* The step without an event: the grid samples up to its end, then (t, y, f) = (tnew, ynew, k7). */
+static int advance(vg_ctx *c, vg_run *s, const vg_mode *m)
+{
+    double *swap;
+    int at_end, rc;
+    rc = emit_grid(c, m, s->mode, &s->d, s->tnew, s->ynew, s->tnew, 1, s->project_samples, &at_end);
+    if (rc != 0) {
+        set_end(c, s->t, s->y, s->mode);
+        return rc;
+    }
+    c->cur_sampled = at_end;
+    /* (out's end state is written by every exit, not per step) */
+    s->t = s->tnew;
+    swap = s->y, s->y = s->ynew, s->ynew = swap;
+    swap = s->f, s->f = s->k7, s->k7 = swap;
+    if (m->n_guards > 0) memcpy(s->gs[0], s->gs[N_INTERIOR + 1], (size_t)m->n_guards * sizeof(double));
+    s->h = s->hnext;
+    return STEP_ON;
+}
+
+/* The run itself (vg_hybrid_run adds the observables of the last samples): every iteration enters the
+ * mode when it has just begun, then takes one trial step; each step returns a final status (>= 0),
+ * STEP_ON or STEP_AGAIN. */
+static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y0, int mode0, const double *p,
+                     const vg_options *opt, vg_output *out)
+{
+    vg_run run, *s = &run;
     if (out) {
         out->n_samples = 0;
         out->n_events = 0;
@@ -542,278 +903,22 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
         out->final_mode = mode0;
     }
     if (!check_args(sys, t0, y0, mode0, opt, out)) return VG_ERR_ARGS;
-
-    ny = sys->ny;
-    c->sys = sys;
-    c->p = p;
-    c->opt = opt;
-    c->out = out;
-    c->ny = ny;
-    c->t0 = t0;
-    c->grid_k = 1;
-    c->cur_sampled = 0;
-    c->obs_done = 0;
-    c->ev_tol = fmax(opt->event_tol, EVENT_TOL_FLOOR);
-    memcpy(y, y0, (size_t)ny * sizeof(double));
-    memset(out->y_end, 0, sizeof(out->y_end));
-    t = t0;
-    t_entry = t0;
-    mode = mode0;
-
+    start(c, s, sys, t0, y0, mode0, p, opt, out);
     for (;;) {
-        const vg_mode *m = &sys->modes[mode];
-        const int ng = m->n_guards;
-        double hh, err, hnext, tnew, tj[N_INTERIOR + 2];
-        int last = 0, ok, best_j, best_i, project_samples = m->project != NULL;
-        double best_t;
-
-        if (entering) {
-            int fire;
-            if (!finite_vec(y, ny) || !call_project(c, m, y, y)) {
-                set_end(c, t, y, mode);
-                return VG_ERR_NONFINITE;
-            }
-            if (record_sample(c, t, y, mode) != 0) {
-                set_end(c, t, y, mode);
-                return VG_ERR_CAPACITY;
-            }
-            c->cur_sampled = 1;
-            if (!call_stage_guards(c, m, y, f, gs[0])) {
-                set_end(c, t, y, mode);
-                return VG_ERR_NONFINITE;
-            }
-            fire = entry_guards(c, m, y, f, gs[0], initial, thr);
-            initial = 0;
-            if (fire >= 0) {
-                rc = transition(c, t, y, &mode, fire, &t_entry, &n_zero);
-                if (rc >= 0) return rc;
-                continue;
-            }
-            h = (opt->h_init > 0.0) ? opt->h_init : initial_step(c, m, t, y, f);
-            rejected_last = 0;
-            nf_rejects = 0;
-            entering = 0;
-        }
-
-        if (t >= opt->t_max) return finish(c, VG_OK_TMAX, opt->t_max, y, mode);
-        if (out->n_steps + out->n_rejected >= opt->max_steps) return finish(c, VG_ERR_STEP, t, y, mode);
-
-        /* one Dormand-Prince trial step of size hh */
-        hh = h;
-        if (opt->h_max > 0.0 && hh > opt->h_max) hh = opt->h_max;
-        if (hh >= opt->t_max - t) {
-            hh = opt->t_max - t;
-            last = 1;
-        }
-        /* the stages, unchecked: their finiteness is tested once, below */
-        for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * C_A21 * f[i];
-        stage(c, m, yt, k2);
-        for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A31 * f[i] + C_A32 * k2[i]);
-        stage(c, m, yt, k3);
-        for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * (C_A41 * f[i] + C_A42 * k2[i] + C_A43 * k3[i]);
-        stage(c, m, yt, k4);
-        for (i = 0; i < ny; ++i)
-            yt[i] = y[i] + hh * (C_A51 * f[i] + C_A52 * k2[i] + C_A53 * k3[i] + C_A54 * k4[i]);
-        stage(c, m, yt, k5);
-        for (i = 0; i < ny; ++i)
-            yt[i] = y[i] + hh * (C_A61 * f[i] + C_A62 * k2[i] + C_A63 * k3[i] + C_A64 * k4[i] + C_A65 * k5[i]);
-        stage(c, m, yt, k6);
-        for (i = 0; i < ny; ++i)
-            ynew[i] = y[i] + hh * (C_A71 * f[i] + C_A73 * k3[i] + C_A74 * k4[i] + C_A75 * k5[i] + C_A76 * k6[i]);
-        stage(c, m, ynew, k7);
-        {
-            /* two loops: the first (independent components, divisions) vectorises; the sum keeps
-             * its order */
-            double es[VG_MAX_NY];
-            for (i = 0; i < ny; ++i) {
-                const double sk = opt->atol + opt->rtol * max2(fabs(y[i]), fabs(ynew[i]));
-                const double e =
-                    hh * (C_E1 * f[i] + C_E3 * k3[i] + C_E4 * k4[i] + C_E5 * k5[i] + C_E6 * k6[i] + C_E7 * k7[i]);
-                es[i] = (e / sk) * (e / sk);
-            }
-            err = 0.0;
-            for (i = 0; i < ny; ++i) err += es[i];
-        }
-        err = sqrt(err / ny);
-        /* every component of the error estimate weighs f and k3..k7 (nonzero weights; Inf and NaN
-         * propagate), so it is finite exactly when they are; k2 (weight 0) and the stages' guard
-         * values are tested directly */
-        ok = isfinite(err) && finite_vec(k2, ny);
-        if (ok && m->flow_guards) {
-            ok = finite_vec(k2 + ny, ng) && finite_vec(k3 + ny, ng) && finite_vec(k4 + ny, ng) &&
-                 finite_vec(k5 + ny, ng) && finite_vec(k7 + ny, ng);
-        }
-        if (!ok) {
-            /* NaN/Inf somewhere in the trial step: shrink it; persistent -> nonfinite */
-            out->n_rejected++;
-            rejected_last = 1;
-            h = FAC_MIN * hh;
-            if (++nf_rejects > MAX_NONFINITE_REJECTS || h < hmin_at(c, t))
-                return finish(c, VG_ERR_NONFINITE, t, y, mode);
-            continue;
-        }
-        nf_rejects = 0;
-        if (!(err <= 1.0)) {
-            out->n_rejected++;
-            rejected_last = 1;
-            h = hh * step_factor(err, 1.0);
-            if (h < hmin_at(c, t)) return finish(c, VG_ERR_STEP, t, y, mode);
-            continue;
-        }
-
-        /* accepted */
-        out->n_steps++;
-        tnew = last ? opt->t_max : t + hh;
-        hnext = hh * step_factor(err, rejected_last ? 1.0 : FAC_MAX);
-        if (last && hnext < h) hnext = h;  /* a step cut short by t_max says nothing about h */
-        rejected_last = 0;
-
-        d.t = t;
-        d.h = hh;
-        for (i = 0; i < ny; ++i) {
-            d.r1[i] = y[i];
-            d.r2[i] = ynew[i] - y[i];
-            d.r3[i] = hh * f[i] - d.r2[i];
-            d.r4[i] = d.r2[i] - hh * k7[i] - d.r3[i];
-            d.r5[i] = hh * (C_D1 * f[i] + C_D3 * k3[i] + C_D4 * k4[i] + C_D5 * k5[i] + C_D6 * k6[i] + C_D7 * k7[i]);
-        }
-        if (m->project) {
-            /* the flow (and guards) at the projected end, and projected samples, unless the projection
-             * moved the end by less than PROJECT_REEVAL of the error tolerance: the flow then keeps
-             * the state on the manifold (the usual case, a constrained flow), k7 is as good as a new
-             * evaluation and the dense output stays within the integration error of the manifold */
-            int moved = 0;
-            memcpy(yt, ynew, (size_t)ny * sizeof(double));
-            if (!call_project(c, m, ynew, ynew)) return finish(c, VG_ERR_NONFINITE, t, y, mode);
-            for (i = 0; i < ny; ++i)
-                moved |= fabs(ynew[i] - yt[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i]));
-            if (moved && !call_stage(c, m, ynew, k7)) return finish(c, VG_ERR_NONFINITE, t, y, mode);
-            project_samples = moved;
-        }
-
-        /* guards: step end and interior points of the (unprojected) dense output */
-        best_j = N_INTERIOR + 2;
-        best_i = -1;
-        best_t = tnew;
-        if (ng > 0) {
-            const int screen = m->flow_guards != NULL;
-            int check = !screen || CHECK_EVERY_STEP, have_mid = 0;
-            if (screen)
-                memcpy(gs[N_INTERIOR + 1], k7 + ny, (size_t)ng * sizeof(double));
-            else if (!call_guards(c, m, ynew, gs[N_INTERIOR + 1]))
-                return finish(c, VG_ERR_NONFINITE, t, y, mode);
-            tj[0] = t;
-            tj[N_INTERIOR + 1] = tnew;
-            for (j = 1; j <= N_INTERIOR; ++j) tj[j] = t + hh * THETA[j - 1];
-            if (screen) {
-                /* the stages' guard values at theta = 1/5, 3/10, 4/5, 8/9 and both ends: all < 0, and
-                 * every guard far from 0 for its variation over them (FAR_MARGIN), means no crossing
-                 * in this step; all < 0 with a guard near 0 takes one dense-output value at 11/20 (the
-                 * gap between the stages) to decide */
-                const double *sg[4];
-                int near = 0;
-                sg[0] = k2 + ny;
-                sg[1] = k3 + ny;
-                sg[2] = k4 + ny;
-                sg[3] = k5 + ny;
-                for (i = 0; i < ng; ++i) {
-                    double lo = min2(gs[0][i], gs[N_INTERIOR + 1][i]);
-                    double hi = max2(gs[0][i], gs[N_INTERIOR + 1][i]);
-                    for (j = 0; j < 4; ++j) {
-                        lo = min2(lo, sg[j][i]);
-                        hi = max2(hi, sg[j][i]);
-                    }
-                    check |= hi >= 0.0;
-                    near |= hi + FAR_MARGIN * (hi - lo) >= 0.0;
-                }
-                if (!check && near) {
-                    dense_eval(&d, ny, tj[SCREEN_DENSE], yt);
-                    if (!call_guards(c, m, yt, gs[SCREEN_DENSE])) return finish(c, VG_ERR_NONFINITE, t, y, mode);
-                    have_mid = 1;
-                    for (i = 0; i < ng; ++i) check |= gs[SCREEN_DENSE][i] >= 0.0;
-                }
-            }
-            if (check) {
-                for (j = 1; j <= N_INTERIOR; ++j) {
-                    if (have_mid && j == SCREEN_DENSE) continue;
-                    dense_eval(&d, ny, tj[j], yt);
-                    if (!call_guards(c, m, yt, gs[j])) return finish(c, VG_ERR_NONFINITE, t, y, mode);
-                }
-            }
-            /* per guard, the first sub-interval where g - thr goes from < 0 to >= 0 (thr drops to 0
-             * once g has been < 0); the earliest such sub-interval holds the earliest event */
-            for (i = 0; i < ng && check; ++i) {
-                double th = thr[i];
-                cj[i] = 0;
-                for (j = 1; j <= N_INTERIOR + 1; ++j) {
-                    if (th > 0.0 && gs[j - 1][i] < 0.0) th = 0.0;
-                    if (gs[j - 1][i] - th < 0.0 && gs[j][i] - th >= 0.0) {
-                        cj[i] = j;
-                        break;
-                    }
-                }
-                if (!cj[i] && gs[N_INTERIOR + 1][i] < 0.0) th = 0.0;
-                thr[i] = th;  /* the threshold for the rest of the step and the next one */
-                if (cj[i] && cj[i] < best_j) best_j = cj[i];
-            }
-            if (!check) /* every value was < 0: no crossing, and every threshold drops to 0 */
-                for (i = 0; i < ng; ++i) thr[i] = 0.0;
-            if (best_j <= N_INTERIOR + 1) {
-                for (i = 0; i < ng; ++i) {
-                    const int jj = best_j;
-                    double ti;
-                    if (cj[i] != jj) continue;
-                    if (locate(c, m, &d, i, thr[i], tj[jj - 1], gs[jj - 1][i] - thr[i], tj[jj],
-                               gs[jj][i] - thr[i], &ti) != 0)
-                        return finish(c, VG_ERR_NONFINITE, t, y, mode);
-                    if (best_i < 0 || ti < best_t) {
-                        best_i = i;
-                        best_t = ti;
-                    }
-                }
-            }
-        }
-
-        if (best_i >= 0) {
-            int at_end;
-            const double te = best_t;
-            double ye[VG_MAX_NY];
-            rc = emit_grid(c, m, mode, &d, tnew, ynew, te, 0, project_samples, &at_end);
-            if (rc != 0) {
-                set_end(c, t, y, mode);
-                return rc;
-            }
-            while (c->t0 + (double)c->grid_k * opt->dt_out <= te) c->grid_k++;  /* te itself: event samples */
-            if (te >= tnew) {
-                memcpy(ye, ynew, (size_t)ny * sizeof(double));
-            } else {
-                dense_eval(&d, ny, te, ye);
-                if (!call_project(c, m, ye, ye)) return finish(c, VG_ERR_NONFINITE, t, y, mode);
-            }
-            c->cur_sampled = 0;
-            t = te;
-            memcpy(y, ye, (size_t)ny * sizeof(double));
-            rc = transition(c, te, y, &mode, best_i, &t_entry, &n_zero);
+        const vg_mode *m = &sys->modes[s->mode];
+        int rc;
+        if (s->entering) {
+            rc = enter_mode(c, s, m);
+            if (rc == STEP_AGAIN) continue;
             if (rc >= 0) return rc;
-            entering = 1;
-            continue;
         }
-
-        {
-            int at_end;
-            rc = emit_grid(c, m, mode, &d, tnew, ynew, tnew, 1, project_samples, &at_end);
-            if (rc != 0) {
-                set_end(c, t, y, mode);
-                return rc;
-            }
-            c->cur_sampled = at_end;
-        }
-        /* (out's end state is written by every exit, not per step) */
-        t = tnew;
-        swap = y, y = ynew, ynew = swap;
-        swap = f, f = k7, k7 = swap;
-        if (ng > 0) memcpy(gs[0], gs[N_INTERIOR + 1], (size_t)ng * sizeof(double));
-        h = hnext;
+        if (s->t >= opt->t_max) return finish(c, VG_OK_TMAX, opt->t_max, s->y, s->mode);
+        if (out->n_steps + out->n_rejected >= opt->max_steps) return finish(c, VG_ERR_STEP, s->t, s->y, s->mode);
+        rc = accept_or_reject(c, s, trial_step(c, s, m));
+        if (rc == STEP_ON) rc = accepted_end(c, s, m);
+        if (rc == STEP_ON) rc = find_event(c, s, m);
+        if (rc == STEP_ON) rc = s->best_i >= 0 ? take_event(c, s, m) : advance(c, s, m);
+        if (rc >= 0) return rc;
     }
 }
 

@@ -212,7 +212,6 @@ def test_nothing_imports_the_cli():
 #: modules over the limit today, being split by other helpers (issue 10): remove after merging
 BEING_SPLIT = {
     "report/reproduce.py": "being split into a study package (runs-study helper, issue 10)",
-    "scenario/scenario.py": "being split (scenario-split helper, issue 10)",
     "sweep.py": "611 lines; runs-study helper is moving runs into runs.py (issue 10)",
 }
 
@@ -233,10 +232,7 @@ def test_module_is_small(path):
 
 
 #: non-template files in templates/ today, being moved (remove after merging)
-NOT_TEMPLATES_YET = {
-    "c/vg_hybrid.c": "moving to vangogh_codegen/runtime/c/ (c-runtime helper, issue 10)",
-    "c/vg_hybrid.h": "moving to vangogh_codegen/runtime/c/ (c-runtime helper, issue 10)",
-}
+NOT_TEMPLATES_YET: dict[str, str] = {}
 
 
 def _template_files() -> list:

@@ -51,27 +51,32 @@ def test_painting_speed_torque_does_not_disturb_x(runs):
 
     from vangogh_codegen.runtime.dynamics import load_dynamics
     from vangogh_codegen.runtime.library import c_library
-    from vangogh_codegen.scenario.params import STATE_NAMES
+    from vangogh_codegen.model import painting_layout
 
     r = runs["s5-speed-control"]
     s = r.series
     P_on = np.array(list(r.params.values()))
     P_off = P_on.copy()
-    P_off[list(r.params).index("spd_on")] = 0.0
+    L = painting_layout("centre_of_mass")
+    P_off[L.parameter("spd_on")] = 0.0
     flow = c_library().com2_painting_flow_snubber
     flow.argtypes = [ctypes.c_void_p] * 3
     dyn = load_dynamics("centre_of_mass", "c")
-    p_arm = P_on[:7]
-    for i in np.flatnonzero(s["phase"] == 2)[100::400]:
-        y = np.array([s[n][i] for n in STATE_NAMES])
-        q, dq = y[:2], y[2:4]
+    p_arm = P_on[: L.n_arm_parameters]
+    iq, idq = [L.state(n) for n in ("q1", "q2")], [L.state(n) for n in ("dq1", "dq2")]
+    checked = 0
+    for i in np.flatnonzero(s["phase"] == L.mode("snubber"))[100::400]:
+        y = np.array([s[n][i] for n in L.state_names])
+        q, dq = y[iq], y[idq]
         acc = []
         for P in (P_on, P_off):
-            dy = np.empty(18)
+            dy = np.empty(len(L.states))
             flow(y.ctypes.data, P.ctypes.data, dy.ctypes.data)
-            acc.append(dyn.J(q, p_arm) @ dy[2:4] + dyn.Jdot(q, dq, p_arm) @ dq)
+            acc.append(dyn.J(q, p_arm) @ dy[idq] + dyn.Jdot(q, dq, p_arm) @ dq)
+        checked += 1
         assert abs(acc[0][0] - acc[1][0]) < 1e-9 * (1 + abs(acc[1][0]))
         assert abs(acc[0][1] - acc[1][1]) > 1e-6  # the loop is acting along y
+    assert checked >= 3
 
 
 def test_quality_held_within_5_percent_over_90_percent_of_the_stroke(runs):

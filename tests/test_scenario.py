@@ -17,10 +17,7 @@ import pytest
 
 from vangogh_codegen import cli, units
 from vangogh_codegen.scenario import (
-    HYBRID_PARAMETER_INDEX,
-    HYBRID_PARAMETER_NAMES,
     KEYS,
-    STATE_NAMES,
     Scenario,
     ScenarioError,
     ScenarioWarning,
@@ -35,7 +32,7 @@ PRESETS = [
 
 
 def P(scenario: Scenario, name: str) -> float:
-    return float(scenario.hybrid_parameters()[HYBRID_PARAMETER_INDEX[name]])
+    return float(scenario.hybrid_parameters()[scenario.layout.parameter(name)])
 
 
 # ----------------------------------------------------------------------------------------------
@@ -118,8 +115,7 @@ def test_presets_share_the_thesis_base(name):
 def test_hybrid_parameters_are_si():
     s = Scenario.preset("s1")
     p = s.hybrid_parameters()
-    assert p.shape == (56,) and p.dtype == float
-    assert len(HYBRID_PARAMETER_NAMES) == 56
+    assert p.shape == (len(s.layout.parameters),) == (56,) and p.dtype == float
     expected = {
         "L1": 0.343, "L2": 0.267, "m1": 1.51, "m2": 0.873, "I1": 0.0392, "I2": 0.00808, "g0": 9.81,
         "L_b": 0.05, "b_w": 0.016, "V_max": 1.28e-5, "k1": 40.0, "k2": 50.0, "b2": 100.0,
@@ -131,20 +127,41 @@ def test_hybrid_parameters_are_si():
     for name, value in expected.items():
         assert P(s, name) == pytest.approx(value, rel=1e-15, abs=0), name
     assert P(s, "k1") == 40.0  # exact, not 40.00000000000001
-    np.testing.assert_array_equal(s.arm_parameters(), p[:7])
+    np.testing.assert_array_equal(s.arm_parameters(), p[: s.layout.n_arm_parameters])
     assert s.hybrid_parameter_dict()["x_c"] == 0.408
 
 
+#: P entries -> the typed SI view attribute that holds the same value (an independent route to P)
+TYPED_VIEW = {
+    **{n: f"arm.{n}" for n in ("L1", "L2", "m1", "m2", "I1", "I2", "g0")},
+    "L_b": "brush_size.length", "b_w": "brush_size.width", "V_max": "brush_size.capacity",
+    **{n: f"brush_type.{n}" for n in ("k1", "k2", "b2", "a", "h")},
+    "x_c": "canvas.x", **{n: f"canvas.{n}" for n in ("alpha", "mu", "eta")},
+    **{n: f"paint.{n}" for n in ("z_min", "z_max", "beta_min", "beta_max")},
+    "tau1": "robot.tau1", "tau2": "robot.tau2", "d": "robot.damping", "sing_eps": "sim.sing_eps",
+    "def_on": "control.deformation.enabled", "def_rate": "control.deformation.rate",
+    **{f"def_{n}": f"control.deformation.{n}" for n in ("kp", "ki", "kd", "umax", "kaw", "land", "ramp")},
+    "spd_on": "control.speed.enabled", "spd_vy": "control.speed.vy",
+    **{f"spd_{n}": f"control.speed.{n}" for n in ("kp", "ki", "kd", "umax", "kaw")},
+    "q_on": "control.quality.enabled", "q_phi": "control.quality.phi",
+    **{f"q_{n}": f"control.quality.{n}" for n in ("kp", "ki", "kd", "umax", "kaw", "def_gain")},
+    "vy_min": "control.quality.vy_min", "vy_max": "control.quality.vy_max",
+    "def_rate_min": "control.quality.rate_min", "def_rate_max": "control.quality.rate_max", "t_f": "control.t_f",
+}  # fmt: skip
+
+
 @pytest.mark.parametrize("name", [*PRESETS, "s1+point_mass"])
-def test_values_si_pack_the_layouts_parameters_bit_for_bit(name):
-    from vangogh_codegen.model import painting_layout
+def test_P_packed_by_key_holds_the_typed_views_values(name):
+    """P is packed from the scenario's SI values by each layout entry's key; the typed SI views are built
+    by the key table's targets: both routes give the same floats, bit for bit."""
+    import operator
 
     s = Scenario.preset(name.split("+")[0])
     if name.endswith("+point_mass"):
         s = s.with_overrides({"arm.model": "point_mass", "arm.robot": "generic"})
-    values_si = s.values_si()
-    packed = np.array([float(values_si[p.key]) for p in painting_layout(s.model).parameters])
-    assert packed.tobytes() == s.hybrid_parameters().tobytes()
+    assert set(TYPED_VIEW) == set(s.layout.parameter_names)
+    for (pname, value) in s.hybrid_parameter_dict().items():
+        assert value == float(operator.attrgetter(TYPED_VIEW[pname])(s)), pname
 
 
 def test_values_si_is_read_only_typed_and_cached():
@@ -177,10 +194,12 @@ def test_a_key_without_a_target_reaches_values_si_only(monkeypatch):
 def test_initial_state():
     for name, q in (("s1", (-90, 15)), ("s2", (-75, 30))):
         y0 = Scenario.preset(name).initial_state()
-        assert y0.shape == (18,) and len(STATE_NAMES) == 18
-        np.testing.assert_allclose(y0[:2], np.radians(q), rtol=1e-15)
-        assert y0[4] == 1.28e-5
-        assert not np.any(y0[[2, 3, *range(5, 18)]])
+        L = Scenario.preset(name).layout
+        y = dict(zip(L.state_names, y0))
+        assert y0.shape == (len(L.states),) == (18,)
+        np.testing.assert_allclose([y["q1"], y["q2"]], np.radians(q), rtol=1e-15)
+        assert y["V"] == 1.28e-5
+        assert not any(v for n, v in y.items() if n not in ("q1", "q2", "V"))
 
 
 def test_canvas_distance_matches_the_thesis():

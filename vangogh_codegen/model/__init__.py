@@ -9,10 +9,11 @@ from .layout import (
     PaintingLayout,
     Parameter,
     Quantity,
+    State,
     Terminal,
     painting_layout,
 )
 from .naming import MODEL_PREFIX, MODELS
 
-__all__ = ["MODELS", "MODEL_PREFIX", "ModeSpec", "PaintingLayout", "Parameter", "Quantity", "Terminal",
+__all__ = ["MODELS", "MODEL_PREFIX", "ModeSpec", "PaintingLayout", "Parameter", "Quantity", "State", "Terminal",
            "painting_layout"]

@@ -13,8 +13,10 @@ SymPy-free and NumPy-free: every layer may import it.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
+from typing import Any
 
 from . import naming
 
@@ -31,6 +33,13 @@ class Quantity:
     def csv_suffix(self) -> str:
         """The unit as a column-name suffix: ``rad/s`` -> ``rad_s``, ``m^3`` -> ``m3``."""
         return self.unit.replace("^", "").replace("/", "_").replace(" ", "_")
+
+
+@dataclass(frozen=True)
+class State(Quantity):
+    """An entry of the state; ``initial`` is the scenario key of its initial value ("" starts at 0)."""
+
+    initial: str = ""
 
 
 @dataclass(frozen=True)
@@ -64,28 +73,28 @@ class Terminal:
         return f"VG_TERMINAL_{self.name.upper()}"
 
 
-def arm_states(links: int) -> tuple[Quantity, ...]:
-    """The arm's states: ``q1..qn`` then ``dq1..dqn``."""
-    return (*(Quantity(f"q{i}", "rad", f"angle of joint {i}") for i in range(1, links + 1)),
-            *(Quantity(f"dq{i}", "rad/s", f"rate of joint {i}") for i in range(1, links + 1)))
+def arm_states(links: int) -> tuple[State, ...]:
+    """The arm's states: ``q1..qn`` then ``dq1..dqn``, starting at ``robot.q<i>``, ``robot.dq<i>``."""
+    return (*(State(f"q{i}", "rad", f"angle of joint {i}", f"robot.q{i}") for i in range(1, links + 1)),
+            *(State(f"dq{i}", "rad/s", f"rate of joint {i}", f"robot.dq{i}") for i in range(1, links + 1)))
 
 
 #: the painting model's states after the arm's (q1..qn, dq1..dqn)
-WORLD_STATES: tuple[Quantity, ...] = (
-    Quantity("V", "m^3", "paint volume on the brush"),
-    Quantity("I_def", "m", "integral of the deformation-rate error"),
-    Quantity("I_spd", "m", "integral of the painting-speed error"),
-    Quantity("I_q", "m^2/s", "integral of the quality error (m^3/m s)"),
-    Quantity("f_def", "m/s", "derivative filter state, deformation-rate PID"),
-    Quantity("f_spd", "m/s", "derivative filter state, painting-speed PID"),
-    Quantity("f_q", "m^3/m", "derivative filter state, quality PID"),
-    Quantity("W_tau", "J", "work of all joint torques (input + control)"),
-    Quantity("E_damp", "J", "energy dissipated by joint damping"),
-    Quantity("E_snub", "J", "energy dissipated by the snubber damper"),
-    Quantity("E_fric", "J", "energy dissipated by friction"),
-    Quantity("E_impact", "J", "kinetic energy lost in impacts (jumps at resets)"),
-    Quantity("s_len", "m", "stroke length, integral of |v_y| over the contact modes"),
-    Quantity("area", "m^2", "paint area, integral of s_w |v_y| over the contact modes"),
+WORLD_STATES: tuple[State, ...] = (
+    State("V", "m^3", "paint volume on the brush", "brush.capacity"),
+    State("I_def", "m", "integral of the deformation-rate error"),
+    State("I_spd", "m", "integral of the painting-speed error"),
+    State("I_q", "m^2/s", "integral of the quality error (m^3/m s)"),
+    State("f_def", "m/s", "derivative filter state, deformation-rate PID"),
+    State("f_spd", "m/s", "derivative filter state, painting-speed PID"),
+    State("f_q", "m^3/m", "derivative filter state, quality PID"),
+    State("W_tau", "J", "work of all joint torques (input + control)"),
+    State("E_damp", "J", "energy dissipated by joint damping"),
+    State("E_snub", "J", "energy dissipated by the snubber damper"),
+    State("E_fric", "J", "energy dissipated by friction"),
+    State("E_impact", "J", "kinetic energy lost in impacts (jumps at resets)"),
+    State("s_len", "m", "stroke length, integral of |v_y| over the contact modes"),
+    State("area", "m^2", "paint area, integral of s_w |v_y| over the contact modes"),
 )
 
 
@@ -205,7 +214,7 @@ class PaintingLayout:
 
     model: str
     links: int
-    states: tuple[Quantity, ...]
+    states: tuple[State, ...]
     parameters: tuple[Parameter, ...]
     observables: tuple[Quantity, ...]
     modes: tuple[ModeSpec, ...]
@@ -241,7 +250,7 @@ class PaintingLayout:
         return self.parameters[self.n_arm_parameters :]
 
     @property
-    def world_states(self) -> tuple[Quantity, ...]:
+    def world_states(self) -> tuple[State, ...]:
         return self.states[2 * self.links :]
 
     def state(self, name: str) -> int:
@@ -255,6 +264,15 @@ class PaintingLayout:
 
     def mode(self, name: str) -> int:
         return _index(self.mode_names, name, "mode")
+
+    # -- packing from a scenario's SI values (key -> value) ---------------------------------------------
+    def pack_parameters(self, values_si: Mapping[str, Any]) -> list[float]:
+        """P from a scenario's SI values: each entry read by its key (flags as 0/1)."""
+        return [float(values_si[p.key]) for p in self.parameters]
+
+    def pack_initial_state(self, values_si: Mapping[str, Any]) -> list[float]:
+        """y0 from a scenario's SI values: each state from its ``initial`` key, or 0."""
+        return [float(values_si[q.initial]) if q.initial else 0.0 for q in self.states]
 
     def terminal(self, name: str) -> Terminal:
         for t in self.terminals:

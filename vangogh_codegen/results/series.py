@@ -12,22 +12,27 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
+from ..model.layout import painting_layout
+
+#: the painting layout the series of a run follows (model/layout.py; both link models share it)
+LAYOUT = painting_layout()
+
 # ----------------------------------------------------------------------------------------------
 # Phases
 # ----------------------------------------------------------------------------------------------
 
 #: Mode index -> phase name (MODEL.md section 2, "Modes").
-PHASES: tuple[str, ...] = ("approach", "spring", "snubber", "hard")
+PHASES: tuple[str, ...] = LAYOUT.mode_names
 #: Terminal outcomes, as negative mode indices (they may appear in the last sample's ``phase``).
-TERMINAL_PHASES: dict[int, str] = {-1: "dry", -2: "singular"}
+TERMINAL_PHASES: dict[int, str] = {t.code: t.name for t in LAYOUT.terminals}
 #: Mode indices in which the brush touches the canvas (friction and paint transfer active).
-CONTACT_PHASES: tuple[int, ...] = (1, 2, 3)
+CONTACT_PHASES: tuple[int, ...] = LAYOUT.contact_modes
 #: ... and their names.
 CONTACT_NAMES: tuple[str, ...] = tuple(PHASES[i] for i in CONTACT_PHASES)
 #: The ``phase`` of the start event's ``from_phase``.
 START = "start"
-#: Allowed values of ``SimulationResult.status``.
-STATUSES: tuple[str, ...] = ("dry", "t_max", "singular", "error")
+#: Allowed values of ``SimulationResult.status``: a terminal outcome, t_max reached, or an error.
+STATUSES: tuple[str, ...] = (*(t.name for t in LAYOUT.terminals), "t_max", "error")
 
 _NAME_TO_INDEX: dict[str, int] = {name: i for i, name in enumerate(PHASES)}
 _NAME_TO_INDEX.update({name: i for i, name in TERMINAL_PHASES.items()})
@@ -79,55 +84,7 @@ def first_sample(series: np.ndarray, phases: Iterable[int]) -> int | None:
 #: (field, SI unit suffix used in ``timeseries.csv``; "" for dimensionless, None for ``phase``).
 #: The order is the compiled run's sample layout: t, phase, the 18 states, then the observables
 #: (MODEL.md), so a whole run's samples are one contiguous float64 block viewed as this dtype.
-SERIES_COLUMNS: tuple[tuple[str, str | None], ...] = (
-    ("t", "s"),
-    ("phase", None),
-    # the hybrid state (MODEL.md "State vector y")
-    ("q1", "rad"),
-    ("q2", "rad"),
-    ("dq1", "rad_s"),
-    ("dq2", "rad_s"),
-    ("V", "m3"),
-    ("I_def", "m"),
-    ("I_spd", "m"),
-    ("I_q", "m2_s"),
-    ("f_def", "m_s"),
-    ("f_spd", "m_s"),
-    ("f_q", "m3_m"),
-    ("W_tau", "J"),
-    ("E_damp", "J"),
-    ("E_snub", "J"),
-    ("E_fric", "J"),
-    ("E_impact", "J"),
-    ("s_len", "m"),
-    ("area", "m2"),
-    # the observables (MODEL.md "Observables")
-    ("x", "m"),
-    ("y", "m"),
-    ("dx", "m_s"),
-    ("dy", "m_s"),
-    ("deformation", "m"),
-    ("F_spring", "N"),
-    ("F_snubber", "N"),
-    ("F_brush", "N"),
-    ("F_friction", "N"),
-    ("lambda_", "N"),
-    ("F_tip_x", "N"),
-    ("F_tip_y", "N"),
-    ("Vdot", "m3_s"),
-    ("sigma", "N_s_m"),
-    ("beta", ""),
-    ("z", ""),
-    ("stroke_width", "m"),
-    ("phi", "m3_m"),
-    ("tau1", "N_m"),
-    ("tau2", "N_m"),
-    ("rate_d", "m_s"),
-    ("vy_d", "m_s"),
-    ("E_kin", "J"),
-    ("E_pot", "J"),
-    ("E_spring", "J"),
-)
+SERIES_COLUMNS: tuple[tuple[str, str | None], ...] = LAYOUT.series_columns
 SERIES_FIELDS: tuple[str, ...] = tuple(name for name, _ in SERIES_COLUMNS)
 SERIES_UNITS: dict[str, str | None] = dict(SERIES_COLUMNS)
 #: every field float64 (``phase`` holds the mode index as a float), so the compiled run's buffers are

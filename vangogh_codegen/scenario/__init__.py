@@ -2,8 +2,8 @@
 
     from vangogh_codegen.scenario import Scenario
     s = Scenario.preset("s2").with_overrides({"canvas.eta": 0.3})
-    P = s.hybrid_parameters()      # 56 SI entries, docs/MODEL.md order
-    y0 = s.initial_state()         # 18 entries
+    P = s.hybrid_parameters()      # SI, in the order of s.layout.parameters (model/layout.py)
+    y0 = s.initial_state()         # in the order of s.layout.states
 
 Values in files and overrides are in the thesis's units (N/cm, mm, mL, deg, ...); the dataclasses in
 ``params`` hold SI. Modules: ``keys`` (``KEYS``, the one table of keys: unit, range, studied range,
@@ -18,12 +18,7 @@ from .params import (
     ARMS,
     BRUSH_SIZES,
     BRUSH_TYPES,
-    HYBRID_PARAMETER_INDEX,
-    HYBRID_PARAMETER_NAMES,
     LINK_MODELS,
-    N_HYBRID_PARAMETERS,
-    N_STATES,
-    STATE_NAMES,
     ArmParameters,
     BrushSize,
     BrushType,
@@ -51,21 +46,16 @@ __all__ = [
     "CanvasPaint",
     "ControlConfig",
     "DeformationRateControl",
-    "HYBRID_PARAMETER_INDEX",
-    "HYBRID_PARAMETER_NAMES",
     "KEYS",
     "KEY_INDEX",
     "Key",
     "LINK_MODELS",
-    "N_HYBRID_PARAMETERS",
-    "N_STATES",
     "PRESET_DIR",
     "PaintTransfer",
     "PaintingSpeedControl",
     "QualityControl",
     "RobotInput",
     "SECTIONS",
-    "STATE_NAMES",
     "Scenario",
     "ScenarioError",
     "ScenarioWarning",

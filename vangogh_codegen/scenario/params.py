@@ -5,7 +5,8 @@ and overrides (``keys.py``), converted by ``vangogh_codegen.units``. Defaults ar
 thesis's chapter 5 base run (S1, thesis 5.1.1): Quanser arm, centre-of-mass links, large hard brush,
 alpha = 0.05, mu = 0.2, eta = 0.2, tau = (3.0, 2.6) N m, damping 0.9, all controllers off.
 
-:func:`hybrid_parameter_vector` packs them into the 56-entry vector P of MODEL.md, in its order.
+They are views for readers of a scenario; the parameter vector P and the initial state are packed from
+the scenario's SI values by the painting layout (``Scenario.hybrid_parameters``, ``model/layout.py``).
 """
 
 from __future__ import annotations
@@ -16,11 +17,13 @@ from typing import Literal
 
 import numpy as np
 
+from vangogh_codegen.model.naming import MODELS
+
 
 LinkModel = Literal["point_mass", "centre_of_mass"]
 
 #: The link models of MODEL.md section 1.
-LINK_MODELS: tuple[str, ...] = ("point_mass", "centre_of_mass")
+LINK_MODELS: tuple[str, ...] = MODELS
 
 # ----------------------------------------------------------------------------------------------
 # Table 4.5: arm
@@ -299,85 +302,6 @@ class SimSettings:
     """Singularity guard threshold on |sin q2| (1); also P entry 26."""
 
 
-# ----------------------------------------------------------------------------------------------
-# The hybrid parameter vector P (MODEL.md) and the state vector
-# ----------------------------------------------------------------------------------------------
-
-#: Names of the 56 entries of P, in MODEL.md order.
-HYBRID_PARAMETER_NAMES: tuple[str, ...] = (
-    "L1", "L2", "m1", "m2", "I1", "I2", "g0",
-    "L_b", "b_w", "V_max", "k1", "k2", "b2", "a", "h", "x_c",
-    "alpha", "mu", "eta", "z_min", "z_max", "beta_min", "beta_max",
-    "tau1", "tau2", "d", "sing_eps",
-    "def_on", "def_rate", "def_kp", "def_ki", "def_kd", "def_umax", "def_kaw",
-    "spd_on", "spd_vy", "spd_kp", "spd_ki", "spd_kd", "spd_umax", "spd_kaw",
-    "q_on", "q_phi", "q_kp", "q_ki", "q_kd", "q_umax", "q_kaw",
-    "q_def_gain", "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f", "def_land", "def_ramp",
-)  # fmt: skip
-#: Name -> index in P.
-HYBRID_PARAMETER_INDEX: dict[str, int] = {n: i for i, n in enumerate(HYBRID_PARAMETER_NAMES)}
-N_HYBRID_PARAMETERS = 56
-N_ARM_PARAMETERS = 7
-
-#: Names of the 18 state entries of the hybrid kernels (MODEL.md "State vector").
-STATE_NAMES: tuple[str, ...] = (
-    "q1", "q2", "dq1", "dq2", "V", "I_def", "I_spd", "I_q", "f_def", "f_spd", "f_q",
-    "W_tau", "E_damp", "E_snub", "E_fric", "E_impact", "s_len", "area",
-)  # fmt: skip
-N_STATES = 18
-
-assert len(HYBRID_PARAMETER_NAMES) == N_HYBRID_PARAMETERS
-assert len(STATE_NAMES) == N_STATES
-
-
-def hybrid_parameter_dict(
-    arm: ArmParameters,
-    brush_size: BrushSize,
-    brush_type: BrushType,
-    canvas: CanvasPaint,
-    paint: PaintTransfer,
-    robot: RobotInput,
-    control: ControlConfig,
-    sim: SimSettings,
-) -> dict[str, float]:
-    """P as a name -> SI value mapping (MODEL.md names), in MODEL.md order."""
-    d, s, q = control.deformation, control.speed, control.quality
-    values = {
-        "L1": arm.L1, "L2": arm.L2, "m1": arm.m1, "m2": arm.m2, "I1": arm.I1, "I2": arm.I2,
-        "g0": arm.g0,
-        "L_b": brush_size.length, "b_w": brush_size.width, "V_max": brush_size.capacity,
-        "k1": brush_type.k1, "k2": brush_type.k2, "b2": brush_type.b2,
-        "a": brush_type.a, "h": brush_type.h, "x_c": canvas.x,
-        "alpha": canvas.alpha, "mu": canvas.mu, "eta": canvas.eta,
-        "z_min": paint.z_min, "z_max": paint.z_max,
-        "beta_min": paint.beta_min, "beta_max": paint.beta_max,
-        "tau1": robot.tau1, "tau2": robot.tau2, "d": robot.damping, "sing_eps": sim.sing_eps,
-        "def_on": float(d.enabled), "def_rate": d.rate, "def_kp": d.kp, "def_ki": d.ki,
-        "def_kd": d.kd, "def_umax": d.umax, "def_kaw": d.kaw,
-        "spd_on": float(s.enabled), "spd_vy": s.vy, "spd_kp": s.kp, "spd_ki": s.ki,
-        "spd_kd": s.kd, "spd_umax": s.umax, "spd_kaw": s.kaw,
-        "q_on": float(q.enabled), "q_phi": q.phi, "q_kp": q.kp, "q_ki": q.ki, "q_kd": q.kd,
-        "q_umax": q.umax, "q_kaw": q.kaw,
-        "q_def_gain": q.def_gain, "vy_min": q.vy_min, "vy_max": q.vy_max,
-        "def_rate_min": q.rate_min, "def_rate_max": q.rate_max, "t_f": control.t_f,
-        "def_land": d.land, "def_ramp": d.ramp,
-    }  # fmt: skip
-    return {name: float(values[name]) for name in HYBRID_PARAMETER_NAMES}
-
-
-def hybrid_parameter_vector(*parts: object) -> np.ndarray:
-    """P (56 SI entries, MODEL.md order); same arguments as :func:`hybrid_parameter_dict`."""
-    return np.array(list(hybrid_parameter_dict(*parts).values()), dtype=float)  # type: ignore[arg-type]
-
-
-def initial_state_vector(robot: RobotInput, brush_size: BrushSize) -> np.ndarray:
-    """The 18-entry initial state: q0, dq0 (rad, rad/s), V = V_max, every integral 0."""
-    y = np.zeros(N_STATES)
-    y[0:4] = (robot.q1, robot.q2, robot.dq1, robot.dq2)
-    y[4] = brush_size.capacity
-    return y
-
-
 __all__ = [
     "ARMS",
     "A_FRACTION",
@@ -389,20 +313,11 @@ __all__ = [
     "CanvasPaint",
     "ControlConfig",
     "DeformationRateControl",
-    "HYBRID_PARAMETER_INDEX",
-    "HYBRID_PARAMETER_NAMES",
     "H_FRACTION",
     "LINK_MODELS",
-    "N_ARM_PARAMETERS",
-    "N_HYBRID_PARAMETERS",
-    "N_STATES",
     "PaintTransfer",
     "PaintingSpeedControl",
     "QualityControl",
     "RobotInput",
-    "STATE_NAMES",
     "SimSettings",
-    "hybrid_parameter_dict",
-    "hybrid_parameter_vector",
-    "initial_state_vector",
 ]

@@ -20,6 +20,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
+from vangogh_codegen.model.layout import PaintingLayout, painting_layout
 from vangogh_codegen.units import to_si
 
 from .files import load, load_named, parse_toml, preset_names, preset_path, read_toml, toml_value
@@ -36,9 +37,6 @@ from .params import (
     QualityControl,
     RobotInput,
     SimSettings,
-    hybrid_parameter_dict,
-    hybrid_parameter_vector,
-    initial_state_vector,
 )
 from .text import ScenarioError, ScenarioWarning, num_text, show
 
@@ -232,23 +230,27 @@ class Scenario:
         """Link model: ``"point_mass"`` or ``"centre_of_mass"``."""
         return self.arm.model
 
+    @property
+    def layout(self) -> PaintingLayout:
+        """The painting model's layout (``model/layout.py``): what P and the state hold, by name."""
+        return painting_layout(self.model)
+
     def hybrid_parameter_dict(self) -> dict[str, float]:
-        """P as MODEL.md name -> SI value (``L_b``, ``x_c``, ``V_max``, ...)."""
-        return hybrid_parameter_dict(self.arm, self.brush_size, self.brush_type, self.canvas,
-                                     self.paint, self.robot, self.control, self.sim)
+        """P as layout name -> SI value (``L_b``, ``x_c``, ``V_max``, ...), in P order."""
+        layout = self.layout
+        return dict(zip(layout.parameter_names, layout.pack_parameters(self._si)))
 
     def hybrid_parameters(self) -> np.ndarray:
-        """P, the 56 SI entries in MODEL.md order."""
-        return hybrid_parameter_vector(self.arm, self.brush_size, self.brush_type, self.canvas, self.paint,
-                                       self.robot, self.control, self.sim)
+        """P, the layout's parameters in order (SI), each read from its scenario key."""
+        return np.array(self.layout.pack_parameters(self._si), dtype=float)
 
     def arm_parameters(self) -> np.ndarray:
         """p = (L1, L2, m1, m2, I1, I2, g0), SI."""
         return self.arm.vector()
 
     def initial_state(self) -> np.ndarray:
-        """The 18-entry initial state: q0 (rad), dq0 (rad/s), V = V_max, integrals 0."""
-        return initial_state_vector(self.robot, self.brush_size)
+        """The layout's initial state: q0 (rad), dq0 (rad/s), V = V_max, every integral 0."""
+        return np.array(self.layout.pack_initial_state(self._si), dtype=float)
 
     # -- writing --------------------------------------------------------------------------------
     def to_dict(self) -> dict[str, Any]:

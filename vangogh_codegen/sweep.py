@@ -22,9 +22,9 @@ Rows
     ``SweepResult.rows`` has one dict per run, in input order: ``run`` (index), the override values
     (as given), ``status``, ``message``, then the outputs (``SimulationResult.outputs``, keys
     ``results.OUTPUT_KEYS``). ``status`` is the simulator's (``dry`` is a finished stroke;
-    ``t_max``, ``singular``, ``error`` are failed runs and keep the outputs of what was computed)
-    or ``invalid`` for an override the scenario layer rejects (e.g. a value out of its allowed
-    range); ``message`` is the error text of a failed run (the output notes of a good one).
+    ``t_max``, ``singular``, ``error``, ``os_error`` are failed runs and keep the outputs of what was
+    computed) or ``invalid`` for an override the scenario layer rejects (e.g. a value out of its
+    allowed range); ``message`` is the error text of a failed run (the output notes of a good one).
     Undefined outputs, and every output of a run that produced no result, are ``None`` (an empty
     CSV cell, ``-`` in Markdown): never NaN. A failed run never stops the sweep; only an
     environment problem does (no C compiler: ``BuildError``; Dask missing or unreachable:
@@ -36,17 +36,18 @@ Determinism
     ``scheduler`` (the CSV writes ``repr`` of each float, so it round-trips exactly). On Dask this
     holds when the workers run the same vangogh-codegen, compiler and platform as a local run.
 
-Local parallelism
-    ``concurrent.futures.ProcessPoolExecutor`` with the ``spawn`` start method; the parent builds
-    (or finds) the compiled kernels in the cache first, so the workers only load them. Runs travel
-    in chunks (``chunksize``, default ``ceil(n / (4 workers))`` capped at 16) so the per-task cost
-    stays small next to a few-ms stroke. ``workers=None`` is ``os.cpu_count()``; ``workers=1`` runs
-    in this process. A progress bar (tqdm, on stderr) shows when stderr is a terminal.
+Running
+    Each run is ``runs.run_one`` (its one error policy gives the statuses above), and the runs go
+    through ``runs.map_runs``: ``workers=1`` in this process, otherwise a ``spawn`` process pool (the
+    parent builds or finds the compiled kernels first, so the workers only load them), in chunks
+    (``chunksize``, default ``ceil(n / (4 workers))`` capped at 16) so the per-task cost stays small
+    next to a few-ms stroke. ``workers=None`` is ``os.cpu_count()``. A progress bar (tqdm, on stderr)
+    shows when stderr is a terminal.
 
 Dask (``scheduler="tcp://host:8786"``, the optional extra ``pip install vangogh-codegen[distributed]``)
     The chunks are ``client.map``-ed to the cluster. A task carries only plain data: the base
     scenario as TOML text (``Scenario.to_toml``, no ``extends``, no file paths) and the override
-    dicts; the task function is referenced by name (``vangogh_codegen.sweep``), so vangogh-codegen
+    dicts; the task function is referenced by name (``vangogh_codegen.sweep._sweep_run``), so vangogh-codegen
     must be installed on every worker. Each worker builds the kernels itself, from the generated C
     installed with the package (``paths.generated_dir()``: ``vangogh_codegen/_generated`` in a wheel)
     into its own cache (``VANGOGH_CACHE_DIR`` or ``~/.cache/vangogh-codegen`` *on the worker*), so no
@@ -59,47 +60,28 @@ from __future__ import annotations
 import csv
 import itertools
 import math
-import multiprocessing
-import os
-import sys
 import time
 import warnings
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
-from functools import lru_cache
+from functools import lru_cache, partial
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 from .results import OUTPUT_COLUMNS, OUTPUT_KEYS
-from .runtime.errors import BuildError, VangoghError
+from .runs import (ERROR, INVALID, MAX_AUTO_CHUNK, MAX_WARNINGS, RunOutcome, RunsError,  # noqa: F401
+                   SchedulerAddressError, map_runs, reemit_warnings, run_one)
 from .scenario import Scenario, ScenarioError, key
 from .scenario.scenario import flatten_overrides
 
 __all__ = ["SchedulerAddressError", "SweepError", "SweepResult", "grid", "parse_vary", "parse_varies", "run_sweep",
            "MAX_AUTO_CHUNK", "OUTPUT_HEADERS"]
 
-#: Largest automatic chunk (runs per task).
-MAX_AUTO_CHUNK = 16
-#: Status of a run whose overrides the scenario layer rejected.
-INVALID = "invalid"
-#: How many distinct warnings of the runs are re-emitted (the rest are counted in one more warning).
-MAX_WARNINGS = 10
-
 #: Output key -> Markdown header (with its unit).
 OUTPUT_HEADERS: dict[str, str] = {c.key: c.header for c in OUTPUT_COLUMNS}
 
 
-class SweepError(VangoghError):
-    """A sweep that could not run at all (Dask missing or unreachable, a worker that cannot run tasks)."""
-
-
-class SchedulerAddressError(SweepError, ValueError):
-    """``scheduler`` is not a Dask address (bad input, not a failed connection)."""
-
-
-def _one_line(text: Any) -> str:
-    return " ".join(str(text).split())
+#: A sweep that could not run at all (Dask missing or unreachable, a worker that cannot run tasks).
+SweepError = RunsError
 
 
 # ----------------------------------------------------------------------------------------------
@@ -318,29 +300,8 @@ def _plain(value: Any) -> Any:
     return value
 
 
-def _clean(value: Any) -> Any:
-    """Python builtins only, and no NaN/inf (they become None)."""
-    if value is None or isinstance(value, (bool, str)):
-        return value
-    try:
-        import numpy as np
-
-        if isinstance(value, np.bool_):
-            return bool(value)
-        if isinstance(value, np.integer):
-            return int(value)
-    except ImportError:  # pragma: no cover
-        pass
-    if isinstance(value, int):
-        return value
-    if isinstance(value, float) or hasattr(value, "__float__"):
-        f = float(value)
-        return f if math.isfinite(f) else None
-    return value
-
-
 # ----------------------------------------------------------------------------------------------
-# The task (runs in a worker process, a Dask worker, or here)
+# The task (runs in a worker process, a Dask worker, or here) and run_sweep
 # ----------------------------------------------------------------------------------------------
 
 
@@ -351,58 +312,14 @@ def _base_scenario(toml_text: str) -> Scenario:
         return Scenario.from_toml_text(toml_text, source="<sweep base scenario>")
 
 
-def _run_one(base: Scenario, overrides: Mapping[str, Any]) -> tuple[str, str, dict[str, Any] | None]:
-    from .runtime.simulate import simulate
-
-    try:
-        scenario = base.with_overrides(overrides)
-    except ScenarioError as exc:
-        return INVALID, _one_line(exc), None
-    try:
-        result = simulate(scenario, check=False)
-    except BuildError:
-        raise  # the environment, not this run: stops the sweep
-    except Exception as exc:  # a failed run is a row, whatever went wrong
-        return "error", _one_line(f"{type(exc).__name__}: {exc}"), None
-    try:
-        outputs = {str(k): _clean(v) for k, v in result.outputs.items()}
-        message = result.report_message if result.ok else (result.message or result.report_message)
-    except Exception as exc:
-        return "error", _one_line(f"computing the outputs failed: {type(exc).__name__}: {exc}"), None
-    return str(result.status), _one_line(message), outputs
+def _sweep_run(base_toml: str, overrides: Mapping[str, Any]) -> RunOutcome:
+    """One run of the sweep: only plain data goes in and out (no paths of the caller's machine, no
+    series), so it runs anywhere the package is installed."""
+    return run_one(_base_scenario(base_toml), overrides, keep_result=False)
 
 
-def _run_chunk(base_toml: str, items: list[tuple[int, dict[str, Any]]]) -> tuple[list[tuple], list[tuple[str, str]]]:
-    """Run ``items`` ((index, overrides) pairs) on the base scenario given as TOML text.
-
-    Returns ``([(index, status, message, outputs or None), ...], [distinct (category, text)])``
-    (category: the warning class's name). Only
-    plain data goes in and out (no paths of the caller's machine), so it runs anywhere the package
-    is installed.
-    """
-    base = _base_scenario(base_toml)
-    out = []
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        for index, overrides in items:
-            out.append((index, *_run_one(base, overrides)))
-    texts = list(dict.fromkeys((w.category.__name__, _one_line(w.message)) for w in caught))
-    return out, texts
-
-
-def _init_worker() -> None:
-    """Load the compiled library once per worker process (found in the cache the parent filled)."""
-    try:
-        from .runtime.library import c_library
-
-        c_library()
-    except Exception:  # the first task reports it
-        pass
-
-
-# ----------------------------------------------------------------------------------------------
-# run_sweep
-# ----------------------------------------------------------------------------------------------
+def _lost(overrides: Mapping[str, Any], message: str) -> RunOutcome:
+    return RunOutcome(ERROR, message)
 
 
 def _flatten(overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
@@ -412,21 +329,6 @@ def _flatten(overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
     except ScenarioError as exc:
         raise ScenarioError(f"{where}: {exc}") from None
     return {key(k).name: v for k, v in flat.items()}
-
-
-def _auto_chunksize(n: int, slots: int) -> int:
-    return max(1, min(MAX_AUTO_CHUNK, math.ceil(n / (4 * max(1, slots)))))
-
-
-def _chunks(items: list[tuple[int, dict[str, Any]]], size: int) -> list[list[tuple[int, dict[str, Any]]]]:
-    return [items[i:i + size] for i in range(0, len(items), size)]
-
-
-def _progress_bar(total: int, enabled: bool, desc: str) -> Any:
-    from tqdm import tqdm
-
-    disable = not enabled or not getattr(sys.stderr, "isatty", lambda: False)()
-    return tqdm(total=total, unit="run", desc=desc, disable=disable, file=sys.stderr, dynamic_ncols=True)
 
 
 def run_sweep(base: Scenario, overrides: Sequence[Mapping[str, Any]], workers: int | None = None,
@@ -450,162 +352,27 @@ def run_sweep(base: Scenario, overrides: Sequence[Mapping[str, Any]], workers: i
                                   or chunksize < 1):
         raise ScenarioError(f"run_sweep: chunksize = {chunksize!r} must be a whole number >= 1 (or None)")
     override_keys = list(dict.fromkeys(k for o in flat for k in o))
-    base_toml = base.to_toml()
-    items = list(enumerate(flat))
     t0 = time.perf_counter()
-    if scheduler is not None:
-        results, texts, n_workers = _run_dask(scheduler, base_toml, items, chunksize, progress)
-        sched_text = scheduler if isinstance(scheduler, str) else getattr(scheduler, "scheduler", None)
-        sched_text = str(getattr(sched_text, "address", sched_text)) if sched_text is not None else None
-    else:
-        n_workers = workers or os.cpu_count() or 1
-        results, texts, n_workers = _run_local(base_toml, items, n_workers, chunksize, progress)
-        sched_text = None
+    mapped = map_runs(partial(_sweep_run, base.to_toml()), flat, workers=workers, scheduler=scheduler,
+                      progress=progress, chunksize=chunksize, desc="sweep", lost=_lost, reemit=False)
     wall = time.perf_counter() - t0
+    outcomes: list[RunOutcome] = mapped.values
 
     output_keys = list(OUTPUT_KEYS)
-    for _, _, _, outputs in results:
-        for k in outputs or ():
+    for outcome in outcomes:
+        for k in outcome.outputs:
             if k not in output_keys:
                 output_keys.append(k)
     rows = []
-    for (index, status, message, outputs), o in zip(results, flat):
+    for index, (outcome, o) in enumerate(zip(outcomes, flat)):
         row: dict[str, Any] = {"run": index}
         row.update({k: _plain(o.get(k)) for k in override_keys})
-        row["status"] = status
-        row["message"] = message
-        row.update({k: (outputs or {}).get(k) for k in output_keys})
+        row["status"] = outcome.status
+        row["message"] = outcome.message
+        row.update({k: outcome.outputs.get(k) for k in output_keys})
         rows.append(row)
-    _reemit(texts)
+    texts = list(dict.fromkeys([*(w for outcome in outcomes for w in outcome.warnings), *mapped.warnings]))
+    reemit_warnings(texts, stacklevel=3)
     return SweepResult(rows=rows, override_keys=override_keys, output_keys=output_keys,
-                       scenario_name=base.name, warnings=[t for _, t in texts], workers=n_workers,
-                       scheduler=sched_text, wall_time_s=wall)
-
-
-def _reemit(texts: list[tuple[str, str]]) -> None:
-    import builtins
-
-    from .scenario import ScenarioWarning
-
-    for name, text in texts[:MAX_WARNINGS]:
-        category = ScenarioWarning if name == "ScenarioWarning" else getattr(builtins, name, UserWarning)
-        if not (isinstance(category, type) and issubclass(category, Warning)):
-            category = UserWarning
-        warnings.warn(text, category, stacklevel=3)
-    if len(texts) > MAX_WARNINGS:
-        warnings.warn(f"... and {len(texts) - MAX_WARNINGS} more distinct warnings from the runs "
-                      "(SweepResult.warnings lists them all)", stacklevel=3)
-
-
-def _collect(done: list[tuple[list[tuple], list[tuple[str, str]]]],
-             n: int) -> tuple[list[tuple], list[tuple[str, str]]]:
-    """Chunk outputs (in chunk order) -> results sorted by run index, distinct warnings in run order."""
-    results: list[tuple | None] = [None] * n
-    texts: list[tuple[str, str]] = []
-    for chunk_rows, chunk_texts in done:
-        for row in chunk_rows:
-            results[row[0]] = row
-        texts.extend(chunk_texts)
-    missing = [i for i, r in enumerate(results) if r is None]
-    if missing:  # pragma: no cover - every chunk reports every run
-        raise SweepError(f"the sweep lost {len(missing)} runs (first: run {missing[0]})")
-    return results, list(dict.fromkeys(texts))  # type: ignore[return-value]
-
-
-def _run_local(base_toml: str, items: list[tuple[int, dict[str, Any]]], workers: int,
-               chunksize: int | None, progress: bool) -> tuple[list[tuple], list[tuple[str, str]], int]:
-    from .runtime.library import c_library_path
-
-    c_library_path()  # build (or find) the kernels once, here: the workers only load them
-    n = len(items)
-    size = chunksize or _auto_chunksize(n, workers)
-    chunks = _chunks(items, size)
-    workers = max(1, min(workers, len(chunks)))
-    done: list[tuple[list[tuple], list[tuple[str, str]]] | None] = [None] * len(chunks)
-    with _progress_bar(n, progress, "sweep") as bar:
-        if workers == 1:
-            for ci, chunk in enumerate(chunks):
-                done[ci] = _run_chunk(base_toml, chunk)
-                bar.update(len(chunk))
-        else:
-            pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("spawn"),
-                                       initializer=_init_worker)
-            try:
-                futures = {pool.submit(_run_chunk, base_toml, chunk): ci for ci, chunk in enumerate(chunks)}
-                for fut in as_completed(futures):
-                    ci = futures[fut]
-                    try:
-                        done[ci] = fut.result()
-                    except BrokenProcessPool as exc:  # a worker died (e.g. a crash in C): rows, not a crash
-                        msg = _one_line(f"the worker process running this run died ({exc or 'BrokenProcessPool'})")
-                        done[ci] = ([(i, "error", msg, None) for i, _ in chunks[ci]], [])
-                    bar.update(len(chunks[ci]))
-            except BaseException:
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-            pool.shutdown(wait=True)
-    results, texts = _collect(done, n)  # type: ignore[arg-type]
-    return results, texts, workers
-
-
-def _dask() -> Any:
-    try:
-        import dask.distributed as dd
-    except ImportError as exc:
-        raise SweepError(f"sweeps on a Dask scheduler need dask.distributed, the optional extra: "
-                         f"pip install 'vangogh-codegen[distributed]' ({exc})") from None
-    return dd
-
-
-def _run_dask(scheduler: Any, base_toml: str, items: list[tuple[int, dict[str, Any]]],
-              chunksize: int | None, progress: bool) -> tuple[list[tuple], list[tuple[str, str]], int]:
-    dd = _dask()
-    own = isinstance(scheduler, str)
-    if own:
-        try:  # a malformed address would leave a half-made Client that hangs at exit: check it first
-            from distributed.comm import parse_address
-            from distributed.comm.registry import get_backend
-
-            get_backend(parse_address(scheduler)[0])
-        except (ValueError, TypeError) as exc:
-            raise SchedulerAddressError(f"{scheduler!r} is not a Dask scheduler address (e.g. tcp://host:8786): "
-                             f"{_one_line(exc)}") from None
-        except ImportError:  # pragma: no cover - internals moved: let Client check it
-            pass
-        try:
-            client = dd.Client(scheduler, set_as_default=False)
-        except (OSError, TimeoutError, ValueError) as exc:
-            raise SweepError(f"cannot connect to the Dask scheduler at {scheduler}: "
-                             f"{_one_line(exc) or type(exc).__name__}") from None
-    else:
-        client = scheduler
-    try:
-        slots = sum(client.nthreads().values()) or 1
-        n = len(items)
-        size = chunksize or _auto_chunksize(n, slots)
-        chunks = _chunks(items, size)
-        done: list[tuple[list[tuple], list[tuple[str, str]]] | None] = [None] * len(chunks)
-        futures = client.map(_run_chunk, [base_toml] * len(chunks), chunks, pure=False)
-        index = {f.key: ci for ci, f in enumerate(futures)}
-        with _progress_bar(n, progress, "sweep (dask)") as bar:
-            try:
-                for fut in dd.as_completed(futures, loop=client.loop):
-                    ci = index[fut.key]
-                    try:
-                        done[ci] = fut.result()
-                    except BuildError:
-                        raise
-                    except Exception as exc:
-                        raise SweepError(
-                            f"a sweep task failed on the Dask cluster: {type(exc).__name__}: {_one_line(exc)} "
-                            "(is the same vangogh-codegen, with a C compiler, installed on every worker?)"
-                        ) from exc
-                    bar.update(len(chunks[ci]))
-            except BaseException:
-                client.cancel(futures)
-                raise
-        results, texts = _collect(done, n)  # type: ignore[arg-type]
-        return results, texts, slots
-    finally:
-        if own:
-            client.close()
+                       scenario_name=base.name, warnings=[t for _, t in texts], workers=mapped.workers,
+                       scheduler=mapped.scheduler, wall_time_s=wall)

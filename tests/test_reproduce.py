@@ -14,7 +14,7 @@ from pathlib import Path
 import pytest
 
 from conftest import needs_cc
-from vangogh_codegen.report import reproduce as rp
+from vangogh_codegen.studies import thesis as rp
 
 pytestmark = needs_cc
 
@@ -104,7 +104,7 @@ def _check_runs_that_do_not_end_dry_are_reported(report: Path) -> None:
 @pytest.mark.slow
 def test_full_report(tmp_path: Path) -> None:
     """One full report (one test, so that pytest-xdist builds it once), checked from several sides."""
-    path = rp.reproduce(tmp_path, progress=False)
+    path = rp.reproduce(tmp_path, progress=False).report
     assert path == tmp_path / "REPORT.md"
     _check_report_tables_carry_the_thesis_numbers_and_deviations(path)
     _check_every_figure_exists_as_png(path)
@@ -114,10 +114,10 @@ def test_full_report(tmp_path: Path) -> None:
 
 def test_reproduce_survives_failed_and_empty_runs(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
     """A run that cannot run, one that never touches the canvas: no crash, no NaN, plain notes."""
-    import vangogh_codegen
+    from vangogh_codegen.runtime import simulate as simulate_mod
     from vangogh_codegen.runtime.errors import SimulationError
 
-    real = vangogh_codegen.simulate
+    real = simulate_mod.simulate
 
     def fake(scenario, **kw):
         if scenario.name == rp.S6:
@@ -128,9 +128,8 @@ def test_reproduce_survives_failed_and_empty_runs(tmp_path: Path, monkeypatch: p
 
     small = [rp.RunSpec(n, n) for n in (rp.S1, rp.S2, rp.S5, rp.S6)]
     small.append(rp.RunSpec("bad-override", rp.S2, (("canvas.eta", -1.0),)))
-    monkeypatch.setattr(vangogh_codegen, "simulate", fake)
-    monkeypatch.setattr(rp, "run_plan", lambda: small)
-    summary = rp._reproduce(tmp_path, progress=False, command="test")
+    monkeypatch.setattr(simulate_mod, "simulate", fake)
+    summary = rp.reproduce(tmp_path, progress=False, command="test", plan=small)
     text = summary.report.read_text(encoding="utf-8")
     assert summary.failed == [rp.S6, "bad-override"]
     assert "injected failure" in text and "could not run" in text

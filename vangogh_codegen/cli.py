@@ -290,7 +290,7 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
 
 def _cmd_reproduce(args: argparse.Namespace) -> int:
     try:
-        from vangogh_codegen.report import reproduce as reproduce_mod
+        from vangogh_codegen.studies import thesis
     except ImportError as exc:
         raise _Unavailable(f"the report is not available ({exc})") from None
     out = Path(args.out)
@@ -298,7 +298,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         raise _UsageError(f"--out {out} exists and is not a folder")
     command = f"{PROG} reproduce --out {args.out}" + (" --no-progress" if args.no_progress else "")
     try:
-        summary = reproduce_mod._reproduce(out, progress=not args.no_progress, command=command)
+        summary = thesis.reproduce(out, progress=not args.no_progress, command=command)
     except OSError as exc:  # the folder cannot be written (permissions, disk full, ...)
         _error(f"cannot write the report into {out}: {exc.strerror or exc}"
                + (f" ({exc.filename})" if getattr(exc, "filename", None) else ""))

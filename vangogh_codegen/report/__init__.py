@@ -1,4 +1,4 @@
-"""Report layer: plots, the stroke on canvas and the thesis reproduction, drawn from ``results``
+"""Report layer: plots and the stroke on canvas, drawn from ``results``
 (re-exported here for convenience).
 
 No SymPy and no C here. ``plots`` and ``canvas`` import matplotlib (Agg backend) only when used.

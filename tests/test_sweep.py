@@ -294,6 +294,50 @@ def test_dask_missing_is_a_clear_error(base, monkeypatch):
 
 
 # ----------------------------------------------------------------------------------------------
+# runs: run_one's error policy, map_runs's order
+# ----------------------------------------------------------------------------------------------
+
+
+@needs_cc
+@pytest.mark.parametrize("workers", [1, 2])
+def test_map_runs_keeps_input_order(workers):
+    from vangogh_codegen.runs import map_runs, one_line
+
+    items = [f" run  {i} " for i in range(7)]
+    mapped = map_runs(one_line, items, workers=workers, chunksize=2, progress=False)
+    assert mapped.values == [f"run {i}" for i in range(7)]
+    assert mapped.workers == workers
+
+
+@needs_cc
+def test_run_one_statuses(base, monkeypatch):
+    from vangogh_codegen.runs import INVALID, OS_ERROR, run_one
+    from vangogh_codegen.runtime import simulate as simulate_mod
+    from vangogh_codegen.runtime.errors import SimulationError
+
+    bad = run_one(base, {"canvas.eta": -1.0})
+    assert bad.status == INVALID and "canvas.eta" in bad.message and bad.result is None
+    assert all(v is None for v in bad.outputs.values())
+    real = simulate_mod.simulate
+    partial = real(base.with_overrides({"sim.t_max": 0.05}), check=False)  # stops before the canvas
+
+    def cannot_finish(scenario, **kw):
+        raise SimulationError("could not finish", partial)
+
+    monkeypatch.setattr(simulate_mod, "simulate", cannot_finish)
+    out = run_one(base)
+    assert out.status == partial.status and out.message == "could not finish" and out.result is partial
+    assert out.outputs["total_time_s"] == partial.outputs["total_time_s"]
+
+    def disk_full(scenario, **kw):
+        raise OSError(28, "No space left on device", "/x/y")
+
+    monkeypatch.setattr(simulate_mod, "simulate", disk_full)
+    out = run_one(base)
+    assert out.status == OS_ERROR and out.message == "OSError: No space left on device (/x/y)"
+
+
+# ----------------------------------------------------------------------------------------------
 # The kernel cache under concurrent builders
 # ----------------------------------------------------------------------------------------------
 

@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-from ...results import OUTPUT_COLUMN
-
 #: Table 5.1's outputs, in the thesis's column order (labels, units, digits: ``results.OUTPUT_COLUMNS``).
 TABLE_KEYS: tuple[str, ...] = ("total_time_s", "stroke_length_cm", "average_painting_speed_cm_s", "paint_area_cm2",
                                "paint_consumption_cm2_per_mL")

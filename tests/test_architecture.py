@@ -211,8 +211,6 @@ def test_nothing_imports_the_cli():
 
 #: modules over the limit today, being split by other helpers (issue 10): remove after merging
 BEING_SPLIT = {
-    "report/reproduce.py": "being split into a study package (runs-study helper, issue 10)",
-    "sweep.py": "611 lines; runs-study helper is moving runs into runs.py (issue 10)",
 }
 
 

@@ -172,5 +172,16 @@ def test_the_wheel_carries_the_generated_artefacts(tmp_path):
     assert any(n.startswith("vangogh_codegen/scenario/presets/") for n in names)
 
 
+def test_the_wheel_lists_every_package():
+    """pyproject's package list (it maps generated/ and templates/ into the package, so it is explicit)
+    names every package folder of vangogh_codegen."""
+    import tomllib
+
+    listed = set(tomllib.loads((REPO_DIR / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    pkg = REPO_DIR / "vangogh_codegen"
+    found = {".".join(("vangogh_codegen", *p.parent.relative_to(pkg).parts)) for p in pkg.rglob("__init__.py")}
+    assert found <= listed, sorted(found - listed)
+
+
 def manifest_files() -> list[str]:
     return list(json.loads((GEN / "manifest.json").read_text())["files"])

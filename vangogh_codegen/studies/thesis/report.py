@@ -129,11 +129,10 @@ def _version_line() -> str:
                 text += " with uncommitted changes"
     except (OSError, subprocess.SubprocessError):
         pass
-    import matplotlib
-    import numpy as np
+    from importlib.metadata import version
 
-    return (f"{text}; Python {platform.python_version()}, NumPy {np.__version__}, "
-            f"matplotlib {matplotlib.__version__}")
+    return (f"{text}; Python {platform.python_version()}, NumPy {version('numpy')}, "
+            f"matplotlib {version('matplotlib')}")
 
 
 def _scenario_text(rec: RunRecord) -> str:

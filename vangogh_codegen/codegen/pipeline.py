@@ -97,6 +97,8 @@ def generate(out_dir: Path | str | None = None, *, casadi: bool = True) -> list[
 
         arm_kernels = [k for model, links in K.ARMS for k in K.arm_kernels(model, links)]
         written += casadi_backend.emit(arm_kernels, cas_dir, "vangogh_casadi")
+        # the painting automata's kernels as saved SX Functions (runtime.dynamics.painting_functions)
+        written += casadi_backend.save([k for m in K.PAINTING_MODELS for k in K.painting_kernels(m)], cas_dir)
     written.append(_write_manifest(out, written))
     return written
 

@@ -8,6 +8,12 @@
 
 Column-vector kernels (c, g, fk, forward_dynamics, ...) return 1-D arrays, matrices 2-D arrays
 (A is 1 x n). The kernel list is generated/kernels.json (from symbolic/kernels.py).
+
+CasADi: the "casadi" backend's kernels also take SX, MX or DM arguments and then return the same
+symbolic type (composable, differentiable); ``dyn.function("M")`` is the ``casadi.Function`` itself
+(``compiled=True``: ``casadi.external`` over CasADi's C with its derivatives; ``False``: the saved SX
+function) and ``painting_functions(model)`` the painting automaton's flows, guards, observables,
+projections and resets.
 """
 
 from __future__ import annotations
@@ -17,6 +23,7 @@ from functools import cache
 
 import numpy as np
 
+from ..model.naming import painting_unit
 from .library import c_kernels_ffi, casadi_function, kernel_index, python_extension
 
 BACKENDS = ("sympy", "casadi", "c")
@@ -80,12 +87,28 @@ class Dynamics:
     def __getattr__(self, attr: str):
         quantity = ALIASES.get(attr, attr)
         if attr.startswith("_") or quantity not in self.quantities:
-            raise AttributeError(f"{type(self).__name__} has no kernel {attr!r}; kernels: {', '.join(self.quantities)}")
+            raise AttributeError(self._unknown(attr))
         fn = self._fns.get(quantity)
         if fn is None:
             fn = self._fns[quantity] = self._make(quantity)
         setattr(self, attr, fn)  # later look-ups skip __getattr__
         return fn
+
+    def _unknown(self, name: str) -> str:
+        return f"{type(self).__name__} has no kernel {name!r}; kernels: {', '.join(self.quantities)}"
+
+    def function(self, name: str, compiled: bool = True):
+        """The kernel ``name`` (a short name such as "M", a quantity such as "mass_matrix", or the
+        kernel's full name "com2_mass_matrix") as a ``casadi.Function`` (inputs named as in
+        kernels.json, one output ``out``), whatever this object's backend. ``compiled``: the
+        ``casadi.external`` of CasADi's compiled C, which carries the first and second derivatives
+        (falls back to the SX function where no C compiler exists); ``False``: the saved SX function."""
+        quantity = ALIASES.get(name, name)
+        if quantity.startswith(f"{self.prefix}_"):
+            quantity = quantity[len(self.prefix) + 1 :]
+        if quantity not in self.quantities:
+            raise ValueError(self._unknown(name))
+        return casadi_function(f"{self.prefix}_{quantity}", compiled)
 
     # --- one callable per kernel ------------------------------------------------------------------
     def _make(self, quantity: str) -> Callable:
@@ -119,8 +142,21 @@ class Dynamics:
         return call
 
     def _casadi_kernel(self, name, quantity, args, shape):
+        import casadi as ca
+
         f = casadi_function(name)
-        return self._checked_numpy(name, quantity, args, shape, lambda arrs: f(*arrs).full())
+        numeric = self._checked_numpy(name, quantity, args, shape, lambda arrs: f(*arrs).full())
+        symbolic = (ca.SX, ca.MX, ca.DM)
+
+        def call(*values):
+            if any(isinstance(v, symbolic) for v in values):  # SX/MX/DM in -> the same type out
+                if len(values) != len(args):
+                    return numeric(*values)  # the TypeError naming the arguments
+                return f(*values)
+            return numeric(*values)
+
+        call.__doc__ = numeric.__doc__
+        return call
 
     def _sympy_kernel(self, name, quantity, args, shape):
         f = _lambdified(self.model, self.links, quantity)
@@ -189,6 +225,19 @@ def _lambdified(model: str, links: int, quantity: str):
     kernel = {k.name: k for k in arm_kernels(model, links)}[f"{arm_prefix(model, links)}_{quantity}"]
     arrays = [sp.Matrix(a.symbols) for a in kernel.inputs]
     return sp.lambdify(arrays, kernel.output, modules="numpy", cse=True)
+
+
+@cache
+def painting_functions(model: str = "centre_of_mass") -> dict:
+    """The painting automaton of ``model`` (2 links) as CasADi SX Functions, name -> Function:
+    ``com2_painting_flow_<mode>``, ``_guards_<mode>``, ``_flow_guards_<mode>``, ``_observe_<mode>``,
+    ``_project_<mode>`` and ``_reset_<name>``, each ``(y, p) -> out`` with the state, parameter and
+    observable order of generated/kernels.json (``kernel_index()["painting"][unit]``), the same
+    numbers as the C kernels of the same names."""
+    if model not in MODELS:
+        raise ValueError(f"model = {model!r} is not known: choose one of {', '.join(MODELS)}")
+    names = kernel_index()["painting"][painting_unit(model)]["kernels"]
+    return {name: casadi_function(name, compiled=False) for name in names}
 
 
 @cache

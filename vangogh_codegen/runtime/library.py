@@ -82,16 +82,20 @@ def c_library_path() -> Path:
 
 @cache
 def casadi_library_path() -> Path:
-    """CasADi's C code generation of the arm kernels, compiled (for ``casadi.external``)."""
+    """CasADi's C code generation of the arm kernels and their derivatives, compiled (for
+    ``casadi.external``)."""
     src = generated_dir() / "casadi" / "vangogh_casadi.c"
-    # CasADi's generated C is not -pedantic clean (it is not ours to fix): relax warnings only
-    return build_shared_library("vangogh_casadi", [src], extra_flags=("-Wno-error", "-w"))
+    # CasADi's generated C is not -pedantic clean (it is not ours to fix): relax warnings only. -O0
+    # (after the project's -O3): its 3 MB of derivatives compile in 5 s instead of 30 s, and a call
+    # from Python costs the same (about 45 us, CasADi's own call overhead)
+    return build_shared_library("vangogh_casadi", [src], extra_flags=("-Wno-error", "-w", "-O0"))
 
 
 @cache
 def casadi_function(name: str, compiled: bool = True):
-    """The kernel as a CasADi Function: ``casadi.external`` of the compiled library when a C compiler
-    exists, else ``Function.load`` of the saved SX function."""
+    """The kernel as a CasADi Function: ``casadi.external`` of the compiled library (with its
+    derivatives) when ``compiled`` and a C compiler exists, else ``Function.load`` of the saved SX
+    function (also the painting automata's kernels, which are saved only)."""
     import casadi as ca
 
     if compiled:

@@ -328,6 +328,9 @@ def _scenario_arguments(p: argparse.ArgumentParser, set_help: str) -> None:
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Code generation and hybrid contact simulation for the "
                      "Van Gogh 2-DOF painting robot.")
+    from vangogh_codegen import __version__
+
+    parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
 
     p = sub.add_parser("generate", help="regenerate the generated/ tree (or check it is fresh)")

@@ -111,3 +111,14 @@ def test_painting_functions_give_the_c_kernels_numbers(model):
             got = f(y, p).full().ravel()  # C is row-major, as full().ravel()
             np.testing.assert_allclose(got, out, rtol=1e-12, atol=1e-12 * max(1.0, np.abs(out).max()),
                                        err_msg=name)
+
+
+@needs_cc
+def test_the_compiled_library_carries_every_kernels_derivatives():
+    from vangogh_codegen.runtime.library import casadi_library_path
+
+    lib = ctypes.CDLL(str(casadi_library_path()))
+    names = [name for unit in kernel_index()["arms"].values() for name in unit]
+    symbols = [f"{d}{n}" for n in names for d in ("", "jac_", "fwd1_", "adj1_", "fwd1_adj1_")]
+    missing = [s for s in symbols if not hasattr(lib, s)]
+    assert not missing

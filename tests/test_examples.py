@@ -33,3 +33,11 @@ def test_example_runs(example):
     assert expected in proc.stdout
     if example.startswith("opti"):
         assert "tip at (0.35, 0.1)" in proc.stdout and "effort" in proc.stdout
+
+
+def test_python_dash_m_and_version():
+    from vangogh_codegen import __version__
+
+    proc = subprocess.run([sys.executable, "-m", "vangogh_codegen", "--version"], cwd=ROOT, capture_output=True,
+                          text=True, timeout=60)
+    assert proc.returncode == 0 and proc.stdout.strip() == f"vangogh {__version__}"

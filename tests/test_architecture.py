@@ -201,7 +201,9 @@ def test_sympy_and_matplotlib_stay_in_their_layers():
 
 
 def test_nothing_imports_the_cli():
-    bad = [i for i in imports() if i.target == f"{PACKAGE}.cli" and i.source != f"{PACKAGE}.cli"]
+    # ``python -m vangogh_codegen`` (__main__) is the CLI's entry point, not a layer below it
+    top = {f"{PACKAGE}.cli", f"{PACKAGE}.__main__"}
+    bad = [i for i in imports() if i.target == f"{PACKAGE}.cli" and i.source not in top]
     assert not bad, f"the CLI is the top layer: {_fmt(bad)}"
 
 

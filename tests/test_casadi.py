@@ -13,7 +13,8 @@ from conftest import needs_cc
 
 from vangogh_codegen import Scenario, load_dynamics, quanser_parameters
 from vangogh_codegen.runtime.dynamics import painting_functions
-from vangogh_codegen.runtime.library import c_library, kernel_index
+from vangogh_codegen.runtime.index import arm_kernels, painting_entry
+from vangogh_codegen.runtime.library import c_library
 
 P = quanser_parameters()
 FORMS = [pytest.param(True, marks=needs_cc, id="compiled"), pytest.param(False, id="sx")]
@@ -92,9 +93,7 @@ def test_opti_least_gravity_torque_with_ipopt(compiled):
 @needs_cc
 @pytest.mark.parametrize("model", ["point_mass", "centre_of_mass"])
 def test_painting_functions_give_the_c_kernels_numbers(model):
-    from vangogh_codegen.model.naming import painting_unit
-
-    meta = kernel_index()["painting"][painting_unit(model)]["kernels"]
+    meta = painting_entry(model)["kernels"]
     fns = painting_functions(model)
     assert set(fns) == set(meta)
     scenario = Scenario.preset("s6-quality-control").with_overrides({"arm.model": model})
@@ -118,7 +117,7 @@ def test_the_compiled_library_carries_every_kernels_derivatives():
     from vangogh_codegen.runtime.library import casadi_library_path
 
     lib = ctypes.CDLL(str(casadi_library_path()))
-    names = [name for unit in kernel_index()["arms"].values() for name in unit]
+    names = list(arm_kernels())
     symbols = [f"{d}{n}" for n in names for d in ("", "jac_", "fwd1_", "adj1_", "fwd1_adj1_")]
     missing = [s for s in symbols if not hasattr(lib, s)]
     assert not missing

@@ -1,7 +1,16 @@
-"""Shared fixtures: seeded random states and parameters, the backends that can run here."""
+"""Shared fixtures: seeded random states and parameters, the backends that can run here, and the
+independent oracles (a C compiler, Pinocchio, SciPy, SymPy) that the tests check the project against.
+
+An oracle that is missing skips its tests on a developer's machine; with the environment variable
+``CI`` set (to anything but "", "0" or "false") it fails them instead, so a CI machine that lost one
+cannot pass by checking less. Every test that needs an oracle goes through :func:`require` (inside a
+test or fixture) or the mark :func:`needs` (``needs_cc`` is ``needs("cc")``).
+"""
 
 from __future__ import annotations
 
+import importlib
+import os
 import shutil
 
 import numpy as np
@@ -11,8 +20,57 @@ MODELS = ("point_mass", "centre_of_mass")
 BACKENDS = ("sympy", "casadi", "c")
 ARMS = [(m, n) for n in (2, 3) for m in MODELS]
 
+IN_CI = os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
 HAVE_CC = any(shutil.which(c) for c in ("cc", "gcc", "clang"))
-needs_cc = pytest.mark.skipif(not HAVE_CC, reason="no C compiler on this machine")
+
+#: oracle name -> what it is (in the message when it is missing); "cc" is a program, the rest modules
+ORACLES = {
+    "cc": "a C compiler (cc, gcc or clang on PATH)",
+    "pinocchio": "Pinocchio (the Python module pinocchio), the independent rigid-body library",
+    "scipy": "SciPy (solve_ivp, the reference simulator's integrator)",
+    "sympy": "SymPy (the reference simulator's own derivation)",
+}
+
+
+def oracle_missing(name: str) -> str | None:
+    """Why the oracle ``name`` cannot be used here, or None when it can."""
+    if name == "cc":
+        return None if HAVE_CC else f"no {ORACLES['cc']}"
+    try:
+        importlib.import_module(name)
+    except ImportError as exc:
+        return f"no {ORACLES[name]}: {exc}"
+    return None
+
+
+def require(name: str):
+    """The oracle ``name`` (its module; None for "cc"), else skip the test, or fail it when ``CI`` is set."""
+    reason = oracle_missing(name)
+    if reason is not None:
+        if IN_CI:
+            pytest.fail(f"CI is set and an oracle is missing: {reason}", pytrace=False)
+        pytest.skip(reason)
+    return None if name == "cc" else importlib.import_module(name)
+
+
+def needs(*names: str) -> pytest.MarkDecorator:
+    """A mark: the test needs these oracles (checked by :func:`require` before it runs)."""
+    unknown = set(names) - set(ORACLES)
+    assert not unknown, f"unknown oracle(s) {sorted(unknown)}; known: {sorted(ORACLES)}"
+    return pytest.mark.needs_oracle(*names)
+
+
+needs_cc = needs("cc")
+
+
+def pytest_configure(config):
+    config.addinivalue_line("markers", "needs_oracle(*names): the test needs these oracles (tests/conftest.py)")
+
+
+def pytest_runtest_setup(item):
+    for mark in item.iter_markers("needs_oracle"):
+        for name in mark.args:
+            require(name)
 
 
 def random_parameters(rng: np.random.Generator, links: int) -> np.ndarray:

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from vangogh_codegen import load_dynamics, quanser_parameters
-from conftest import ARMS, needs_cc, random_states
+from conftest import ARMS, needs_cc, random_states, require
 
 QUANTITIES = {
     "M": ("q", "p"), "C": ("q", "dq", "p"), "c": ("q", "dq", "p"), "g": ("q", "p"), "fk": ("q", "p"),
@@ -36,7 +36,7 @@ def test_backends_agree_to_1e_12(model, links, other):
 
 
 def pinocchio_model(model: str, p: np.ndarray, links: int):
-    pin = pytest.importorskip("pinocchio")
+    pin = require("pinocchio")
     L, m, inertia, g0 = p[:links], p[links : 2 * links], p[2 * links : 3 * links], p[-1]
     pm = pin.Model()
     parent, placement = 0, pin.SE3.Identity()

@@ -15,7 +15,7 @@ import pytest
 
 from vangogh_codegen.runtime import hybrid_ctypes as hc
 from vangogh_codegen.runtime.build import build_shared_library
-from conftest import HAVE_CC
+from conftest import require
 
 REPO = Path(__file__).resolve().parents[1]
 C_DIR = REPO / "templates" / "c"
@@ -26,8 +26,7 @@ TOYS = REPO / "tests" / "c_toys"
 def lib():
     """vg_hybrid.c and the toys, built like the generated C (the project's flags, the kernel cache);
     a compile error fails the tests."""
-    if not HAVE_CC:
-        pytest.skip("no C compiler (gcc/cc/clang) on PATH: cannot build vg_hybrid.c")
+    require("cc")
     path = build_shared_library("vg_hybrid_toys", [C_DIR / "vg_hybrid.c", *sorted(TOYS.glob("*.c"))])
     return ctypes.CDLL(str(path))
 

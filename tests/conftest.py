@@ -25,7 +25,7 @@ HAVE_CC = any(shutil.which(c) for c in ("cc", "gcc", "clang"))
 
 #: oracle name -> what it is (in the message when it is missing); "cc" is a program, the rest modules
 ORACLES = {
-    "cc": "a C compiler (cc, gcc or clang on PATH)",
+    "cc": "C compiler (cc, gcc or clang on PATH)",
     "pinocchio": "Pinocchio (the Python module pinocchio), the independent rigid-body library",
     "scipy": "SciPy (solve_ivp, the reference simulator's integrator)",
     "sympy": "SymPy (the reference simulator's own derivation)",

@@ -41,11 +41,12 @@ def layout(model):
 
 def kernel(model: str, what: str, mode: str | None = None):
     """f(y, P) -> the kernel's output vector, through its ``_checked`` wrapper."""
-    from vangogh_codegen.runtime.library import c_library, kernel_index
+    from vangogh_codegen.runtime.index import painting_entry
+    from vangogh_codegen.runtime.library import c_library
 
     lay = layout(model)
     name = lay.kernel(what, mode)
-    meta = kernel_index()["painting"][lay.unit]["kernels"][name]
+    meta = painting_entry(model, lay.links)["kernels"][name]
     n_out = int(np.prod(meta["shape"]))
     fn = getattr(c_library(), f"{name}_checked")
     dp = ctypes.POINTER(ctypes.c_double)

@@ -44,9 +44,11 @@ class State(Quantity):
 
 @dataclass(frozen=True)
 class Parameter(Quantity):
-    """An entry of P; ``key`` is the scenario key that sets it (docs: ``vangogh presets --keys``)."""
+    """An entry of P; ``key`` is the scenario key that sets it (docs: ``vangogh presets --keys``), or ""
+    for a constant of the model that users do not set, whose value is then ``default`` (SI)."""
 
     key: str = ""
+    default: float = 0.0
 
 
 @dataclass(frozen=True)
@@ -267,8 +269,8 @@ class PaintingLayout:
 
     # -- packing from a scenario's SI values (key -> value) ---------------------------------------------
     def pack_parameters(self, values_si: Mapping[str, Any]) -> list[float]:
-        """P from a scenario's SI values: each entry read by its key (flags as 0/1)."""
-        return [float(values_si[p.key]) for p in self.parameters]
+        """P from a scenario's SI values: each entry read by its key (flags as 0/1), or its default."""
+        return [float(values_si[p.key]) if p.key else p.default for p in self.parameters]
 
     def pack_initial_state(self, values_si: Mapping[str, Any]) -> list[float]:
         """y0 from a scenario's SI values: each state from its ``initial`` key, or 0."""

@@ -22,7 +22,7 @@ from ..model import naming
 from ..model.layout import painting_layout
 from ..paths import generated_dir
 from ..symbolic import kernels as K
-from . import c_backend
+from . import c_backend, layout_doc
 
 def units() -> list[tuple[str, str, list, K.HybridSpec | None]]:
     """(unit name, title, kernels, system) for every C translation unit."""
@@ -52,6 +52,9 @@ def generate(out_dir: Path | str | None = None, *, casadi: bool = True) -> list[
             arm_units.append((unit, kernels))
     written.append(c_backend.render_python_extension(arm_units, ext_dir))
     written.append(_write_kernel_index(out))
+    layout_md = out / "LAYOUT.md"
+    layout_md.write_text(layout_doc.render([painting_layout(m) for m in K.PAINTING_MODELS]) + "\n")
+    written.append(layout_md)
     if casadi:
         from . import casadi_backend  # CasADi is only needed here
 

@@ -1,10 +1,11 @@
 """The layout of a painting model: one declaration of its states, parameters, observables, modes and
 terminals, from which everything else is derived.
 
-``painting.py`` builds its SymPy symbols from it, ``scenario`` packs the parameter vector P as a list
-comprehension over it (each entry names the scenario key that sets it), the series dtype and the CSV
-headers with their units, ``kernels.json``, the C system table and docs/MODEL.md's tables (checked by a
-test) come from it. No code outside this module indexes P, the state or the observables by number.
+``painting.py`` builds its SymPy symbols from it, ``scenario`` packs the parameter vector P and the
+initial state as list comprehensions over it (each entry names the scenario key that sets it), the
+series dtype and the CSV headers with their units, ``kernels.json``, the C system table and the tables of
+``generated/LAYOUT.md`` come from it. No code outside this module indexes P, the state or the
+observables by number.
 
 The arm's part is derived from the number of links (``q1..qn``, ``dq1..dqn``; ``L1..Ln, m1..mn, I1..In,
 g0``), so a painting model for another arm gets its own layout from the same declaration.
@@ -95,8 +96,8 @@ WORLD_STATES: tuple[State, ...] = (
     State("E_snub", "J", "energy dissipated by the snubber damper"),
     State("E_fric", "J", "energy dissipated by friction"),
     State("E_impact", "J", "kinetic energy lost in impacts (jumps at resets)"),
-    State("s_len", "m", "stroke length, integral of |v_y| over the contact modes"),
-    State("area", "m^2", "paint area, integral of s_w |v_y| over the contact modes"),
+    State("s_len", "m", "stroke length, integral of abs(v_y) over the contact modes"),
+    State("area", "m^2", "paint area, integral of s_w abs(v_y) over the contact modes"),
 )
 
 
@@ -134,7 +135,7 @@ WORLD_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("tau1", "N m", "constant torque on joint 1", "robot.tau1"),
     Parameter("tau2", "N m", "constant torque on joint 2", "robot.tau2"),
     Parameter("d", "N m s/rad", "joint viscous damping, both joints", "robot.damping"),
-    Parameter("sing_eps", "", "singularity guard threshold on |sin q2|", "sim.sing_eps"),
+    Parameter("sing_eps", "", "singularity guard threshold on abs(sin q2)", "sim.sing_eps"),
     Parameter("def_on", "", "deformation-rate PID on (0/1)", f"{_D}.enabled"),
     Parameter("def_rate", "m/s", "desired deformation rate d(delta)/dt", f"{_D}.rate_mm_s"),
     Parameter("def_kp", "N s/m", "deformation-rate PID, proportional gain", f"{_D}.kp"),
@@ -166,7 +167,7 @@ WORLD_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("def_ramp", "m", "landing distance before the hard point", f"{_D}.ramp_mm"),
 )
 
-#: recorded with every sample, after the state (docs/MODEL.md "Observables")
+#: recorded with every sample, after the state
 OBSERVABLES: tuple[Quantity, ...] = (
     Quantity("x", "m", "brush-holder (arm tip) x"),
     Quantity("y", "m", "arm tip y"),
@@ -176,7 +177,7 @@ OBSERVABLES: tuple[Quantity, ...] = (
     Quantity("F_spring", "N", "brush spring force k1 delta"),
     Quantity("F_snubber", "N", "snubber force k2 (delta - a) + b2 dx"),
     Quantity("F_brush", "N", "F_spring + F_snubber"),
-    Quantity("F_friction", "N", "friction force magnitude sigma |v_y|"),
+    Quantity("F_friction", "N", "friction force magnitude sigma abs(v_y)"),
     Quantity("lambda_", "N", "Lagrange multiplier of the hard point (3.17)"),
     Quantity("F_tip_x", "N", "tip force (3.19), x"),
     Quantity("F_tip_y", "N", "tip force (3.19), y"),
@@ -206,7 +207,7 @@ MODES: tuple[ModeSpec, ...] = (
 #: the outcomes that end a run (besides t_max, which is a status)
 TERMINALS: tuple[Terminal, ...] = (
     Terminal("dry", -1, "the paint volume reached 0"),
-    Terminal("singular", -2, "|sin q2| < sing_eps: the arm reached a singular configuration"),
+    Terminal("singular", -2, "abs(sin q2) < sing_eps: the arm reached a singular configuration"),
 )
 
 

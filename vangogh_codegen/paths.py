@@ -38,3 +38,9 @@ def cache_dir() -> Path:
         return Path(env)
     xdg = os.environ.get("XDG_CACHE_HOME")
     return (Path(xdg) if xdg else Path.home() / ".cache") / "vangogh-codegen"
+
+
+def prebuilt_dir() -> Path:
+    """Libraries a platform wheel carries, compiled when the wheel was built (``setup.py``), named by the
+    content hash of their sources and flags: a source tree has none, an edited model misses them."""
+    return PACKAGE_DIR / "_lib"

@@ -191,21 +191,41 @@ def _alpha_of(d: np.ndarray, d_max: float) -> np.ndarray:
     return ALPHA_MAX * np.clip(d / d_max, 0.0, 1.0) ** GAMMA
 
 
+def gaussian_blur(a: np.ndarray, sigma: float, axis: int | None = None, mode: str = "reflect") -> np.ndarray:
+    """A Gaussian blur in NumPy, the same as ``scipy.ndimage.gaussian_filter`` (``axis=None``: every
+    axis) or ``gaussian_filter1d`` (one axis): kernel radius ``int(4 sigma + 0.5)``, boundary ``mode``
+    "reflect" (half-sample symmetric) or "wrap"."""
+    out = np.asarray(a, dtype=float)
+    radius = int(4.0 * sigma + 0.5)
+    if radius == 0:
+        return out.copy()
+    x = np.arange(-radius, radius + 1)
+    weights = np.exp(-0.5 * (x / sigma) ** 2)
+    weights /= weights.sum()
+    pad_mode = {"reflect": "symmetric", "wrap": "wrap"}[mode]
+    for ax in range(out.ndim) if axis is None else (axis,):
+        pad = [(0, 0)] * out.ndim
+        pad[ax] = (radius, radius)
+        padded = np.moveaxis(np.pad(out, pad, mode=pad_mode), ax, 0)
+        n = out.shape[ax]
+        acc = np.zeros_like(padded[:n])
+        for k, w in enumerate(weights):
+            acc += w * padded[k : k + n]
+        out = np.moveaxis(acc, 0, ax)
+    return out
+
+
 def _smooth_noise(rng: np.random.Generator, n: int, scale_px: float) -> np.ndarray:
     """Zero-mean, unit-std 1-D noise correlated over about ``scale_px`` samples."""
-    from scipy.ndimage import gaussian_filter1d
-
     v = rng.standard_normal(n + 8)
     if scale_px > 0.5:
-        v = gaussian_filter1d(v, scale_px, mode="wrap")
+        v = gaussian_blur(v, scale_px, mode="wrap")
     v = v[4 : 4 + n]
     sd = v.std()
     return (v - v.mean()) / sd if sd > 0 else v * 0
 
 
 def _paint_raster(st: _Stroke, width_px: int, px_per_m: float, d_max: float, seed: int) -> np.ndarray:
-    from scipy.ndimage import gaussian_filter
-
     ppmm = px_per_m * M_PER_MM
     h = st.row_y.size
     rng = np.random.default_rng(seed)
@@ -242,7 +262,7 @@ def _paint_raster(st: _Stroke, width_px: int, px_per_m: float, d_max: float, see
         v = np.clip(np.minimum(k - painted[0] + 0.5, painted[-1] - k + 0.5) / n_f, 0.0, 1.0)
         ramp = v * v * (3 - 2 * v)
     alpha = _alpha_of(st.density, d_max)[:, None] * cover * texture * ramp[:, None]
-    alpha = gaussian_filter(alpha, max(0.12 * ppmm, 0.6))
+    alpha = gaussian_blur(alpha, max(0.12 * ppmm, 0.6))
     alpha = np.clip(alpha, 0.0, 1.0)[:, :, None]
     rgb = canvas * (1.0 - alpha) + PAINT_RGB[None, None, :] * alpha
     return np.clip(rgb, 0.0, 1.0)

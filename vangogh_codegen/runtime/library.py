@@ -7,9 +7,15 @@ from functools import cache
 from pathlib import Path
 
 from ..paths import generated_dir
-from .build import RUNTIME_C_DIR, build_shared_library
+from .build import RUNTIME_C_DIR, build_shared_library, prebuilt_path
 from .errors import BuildError
 from .index import arm_kernels, arm_units
+
+PYEXT = "vangogh_pyext"
+# CasADi's generated C is not -pedantic clean (it is not ours to fix): relax warnings only. -O0 (after
+# the project's -O3): its 3 MB of derivatives compile in 5 s instead of 30 s, and a call from Python
+# costs the same (about 45 us, CasADi's own call overhead)
+CASADI_FLAGS = ("-Wno-error", "-w", "-O0")
 
 
 @cache
@@ -22,25 +28,39 @@ def c_library() -> ctypes.CDLL:
         raise BuildError(f"cannot load {path}: {exc}") from exc
 
 
-@cache
-def python_extension():
-    """The generated CPython extension over the arm kernels (generated/pyext), compiled with them; None
-    when it cannot be built here (no Python or NumPy headers): the loader then uses cffi."""
-    import importlib.machinery
-    import importlib.util
+def _python_include() -> str | None:
+    import sysconfig
+
+    include = sysconfig.get_paths().get("include")
+    return include if include and (Path(include) / "Python.h").is_file() else None
+
+
+def python_extension_spec() -> tuple[list[Path], tuple[str, ...]]:
+    """(sources, extra flags) of the CPython extension over the arm kernels (generated/pyext)."""
     import sysconfig
 
     import numpy as np
 
-    include = sysconfig.get_paths().get("include")
-    if not include or not (Path(include) / "Python.h").is_file():
-        return None
     src = generated_dir() / "pyext" / "_vangogh_pyext.c"
     units = [generated_dir() / "c" / f"{unit}.c" for unit in arm_units()]
-    flags = (f"-I{include}", f"-I{np.get_include()}", "-Wno-error", "-Wno-pedantic",
+    flags = (f"-I{_python_include() or ''}", f"-I{np.get_include()}", "-Wno-error", "-Wno-pedantic",
              f"-DVG_PY_TAG={sysconfig.get_config_var('SOABI') or 'py'}")
+    return [src, *units], flags
+
+
+@cache
+def python_extension():
+    """The generated CPython extension over the arm kernels (generated/pyext), compiled with them (or
+    the wheel's prebuilt one); None when it cannot be built here (no Python or NumPy headers): the
+    loader then uses cffi."""
+    import importlib.machinery
+    import importlib.util
+
+    sources, flags = python_extension_spec()
+    if _python_include() is None and not prebuilt_path(PYEXT, sources, flags).is_file():
+        return None
     try:
-        path = build_shared_library("vangogh_pyext", [src, *units], extra_flags=flags)
+        path = build_shared_library(PYEXT, sources, extra_flags=flags)
     except BuildError:
         return None
     loader = importlib.machinery.ExtensionFileLoader("_vangogh_pyext", str(path))
@@ -77,15 +97,22 @@ def c_library_path() -> Path:
     return build_shared_library("vangogh_kernels", c_library_sources())
 
 
+def casadi_library_sources() -> list[Path]:
+    return [generated_dir() / "casadi" / "vangogh_casadi.c"]
+
+
 @cache
 def casadi_library_path() -> Path:
     """CasADi's C code generation of the arm kernels and their derivatives, compiled (for
     ``casadi.external``)."""
-    src = generated_dir() / "casadi" / "vangogh_casadi.c"
-    # CasADi's generated C is not -pedantic clean (it is not ours to fix): relax warnings only. -O0
-    # (after the project's -O3): its 3 MB of derivatives compile in 5 s instead of 30 s, and a call
-    # from Python costs the same (about 45 us, CasADi's own call overhead)
-    return build_shared_library("vangogh_casadi", [src], extra_flags=("-Wno-error", "-w", "-O0"))
+    return build_shared_library("vangogh_casadi", casadi_library_sources(), extra_flags=CASADI_FLAGS)
+
+
+def prebuilt_libraries() -> dict[str, tuple[list[Path], tuple[str, ...]]]:
+    """Every library the runtime compiles, name -> (sources, extra flags): what a platform wheel carries
+    already compiled (``setup.py``)."""
+    return {"vangogh_kernels": (c_library_sources(), ()), PYEXT: python_extension_spec(),
+            "vangogh_casadi": (casadi_library_sources(), CASADI_FLAGS)}
 
 
 @cache

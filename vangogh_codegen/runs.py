@@ -290,6 +290,7 @@ def map_runs(fn: Callable[[Any], Any], items: Sequence[Any], *, workers: int | N
     ``lost(item, message)``: the value for an item whose worker process died. ``reemit``: warn the
     workers' warnings again here (see :func:`reemit_warnings`).
     """
+    _refuse_in_bootstrapping_worker()
     indexed = list(enumerate(items))
     if scheduler is not None:
         done, slots, sched_text = _run_dask(fn, scheduler, indexed, chunksize, progress, desc, unit)
@@ -301,6 +302,37 @@ def map_runs(fn: Callable[[Any], Any], items: Sequence[Any], *, workers: int | N
     if reemit:
         reemit_warnings(texts, stacklevel=3)
     return Mapped(values, texts, slots, sched_text)
+
+
+#: a spawned worker that finds itself re-running the parent's script writes GUARD_MESSAGE to this file
+_GUARD_ENV = "VANGOGH_SPAWN_GUARD_FILE"
+GUARD_MESSAGE = ('the worker processes re-ran this script from the top and started sweeps of their own: the '
+                 'local process pool starts its workers with "spawn", which imports the main script, so put '
+                 'the code that calls run_sweep/map_runs under `if __name__ == "__main__":` (or pass workers=1)')
+
+
+def _refuse_in_bootstrapping_worker() -> None:
+    """In a spawned worker still importing the parent's script (no ``__main__`` guard around the sweep),
+    tell the parent why and leave at once, instead of dying in multiprocessing with a traceback."""
+    if not getattr(multiprocessing.current_process(), "_inheriting", False):
+        return
+    marker = os.environ.get(_GUARD_ENV)
+    if marker:
+        try:
+            with open(marker, "w") as f:
+                f.write(GUARD_MESSAGE)
+        except OSError:
+            pass
+    os._exit(3)
+
+
+def _guard_error(marker: str) -> RunsError | None:
+    try:
+        with open(marker) as f:
+            text = f.read()
+    except OSError:
+        return None
+    return RunsError(text) if text else None
 
 
 def _run_local(fn: Callable[[Any], Any], items: list[tuple[int, Any]], workers: int, chunksize: int | None,
@@ -322,6 +354,12 @@ def _run_local(fn: Callable[[Any], Any], items: list[tuple[int, Any]], workers: 
                 done[ci] = _run_chunk(fn, chunk)
                 bar.update(len(chunk))
         else:
+            import tempfile
+
+            fd, marker = tempfile.mkstemp(prefix="vangogh-spawn-guard-")
+            os.close(fd)
+            previous = os.environ.get(_GUARD_ENV)
+            os.environ[_GUARD_ENV] = marker  # the workers inherit it
             pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(start_method),
                                        initializer=_init_worker)
             try:
@@ -331,6 +369,9 @@ def _run_local(fn: Callable[[Any], Any], items: list[tuple[int, Any]], workers: 
                     try:
                         done[ci] = fut.result()
                     except BrokenProcessPool as exc:  # a worker died (e.g. a crash in C)
+                        guard = _guard_error(marker)
+                        if guard is not None:
+                            raise guard from None
                         msg = one_line(f"the worker process running this run died ({exc or 'BrokenProcessPool'})")
                         if lost is None:
                             raise RunsError(msg) from None
@@ -339,6 +380,12 @@ def _run_local(fn: Callable[[Any], Any], items: list[tuple[int, Any]], workers: 
             except BaseException:
                 pool.shutdown(wait=False, cancel_futures=True)
                 raise
+            finally:
+                if previous is None:
+                    os.environ.pop(_GUARD_ENV, None)
+                else:
+                    os.environ[_GUARD_ENV] = previous
+                os.unlink(marker)
             pool.shutdown(wait=True)
     return done, workers
 

@@ -67,8 +67,8 @@ from functools import lru_cache, partial
 from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
-from .results import OUTPUT_COLUMNS, OUTPUT_KEYS
-from .runs import (ERROR, INVALID, MAX_AUTO_CHUNK, MAX_WARNINGS, RunOutcome, RunsError,  # noqa: F401
+from .results import OUTPUT_COLUMN, OUTPUT_COLUMNS, OUTPUT_KEYS, STATUSES
+from .runs import (ERROR, INVALID, MAX_AUTO_CHUNK, MAX_WARNINGS, OS_ERROR, RunOutcome, RunsError,  # noqa: F401
                    SchedulerAddressError, map_runs, reemit_warnings, run_one)
 from .scenario import Scenario, ScenarioError, key
 from .scenario.scenario import flatten_overrides
@@ -204,6 +204,25 @@ class SweepResult:
             counts[r["status"]] = counts.get(r["status"], 0) + 1
         return counts
 
+    def to_pandas(self):
+        """The rows as a pandas DataFrame, the CSV's columns (:attr:`columns`; the outputs carry their
+        unit in their names), ``status`` categorical, None as NaN (pd.NA in ``reached_hard_point``),
+        ``attrs["units"]`` the unit of every override key (the thesis's, as given) and output.
+        pandas is the optional extra ``pandas``."""
+        from .results.frames import require_pandas
+
+        pd = require_pandas()
+        df = pd.DataFrame([{c: r.get(c) for c in self.columns} for r in self.rows], columns=self.columns)
+        df["status"] = pd.Categorical(df["status"], categories=list(dict.fromkeys(
+            [*STATUSES, INVALID, OS_ERROR, ERROR, *df["status"]])))
+        for c in self.output_keys:
+            if df[c].dtype == object:
+                df[c] = df[c].astype("boolean" if c == "reached_hard_point" else float)
+        units = {c: key(c).unit for c in self.override_keys if _is_key(c)}
+        units.update({c: OUTPUT_COLUMN[c].unit for c in self.output_keys if c in OUTPUT_COLUMN})
+        df.attrs.update(units=units, scenario_name=self.scenario_name)
+        return df
+
     # -- files ----------------------------------------------------------------------------------
     def to_csv(self, path: str | Path) -> Path:
         """One row per run, header :attr:`columns`; floats as ``repr`` (exact), None as an empty cell."""
@@ -270,6 +289,14 @@ class SweepResult:
         except ScenarioError:
             return column
         return f"{column} ({unit})" if unit else column
+
+
+def _is_key(name: str) -> bool:
+    try:
+        key(name)
+    except ScenarioError:
+        return False
+    return True
 
 
 def _csv_cell(value: Any) -> str:

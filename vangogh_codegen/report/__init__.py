@@ -34,8 +34,13 @@ from ..results import (
 _LAZY = {
     "plot_run": "plots",
     "plot_comparison": "plots",
+    "run_figure": "plots",
+    "comparison_figure": "plots",
+    "save_figure": "plots",
     "render_stroke": "canvas",
     "render_side_by_side": "canvas",
+    "stroke_figure": "canvas",
+    "side_by_side_figure": "canvas",
 }
 
 
@@ -51,6 +56,11 @@ def __getattr__(name: str) -> Any:
 __all__ = [
     "CONTACT_PHASES",
     "Event",
+    "comparison_figure",
+    "run_figure",
+    "save_figure",
+    "side_by_side_figure",
+    "stroke_figure",
     "OUTPUT_KEYS",
     "PHASES",
     "SERIES_DTYPE",

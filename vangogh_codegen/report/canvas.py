@@ -48,6 +48,7 @@ from vangogh_codegen.units import ML_PER_CM2_PER_M
 
 from ..results.outputs import contact_intervals
 from ..results import SimulationResult
+from .plots import save_figure
 
 CANVAS_MARGIN_MM = 5.0
 MARGIN_LEFT = 80
@@ -303,10 +304,8 @@ class _Frame:
     def text(self, x: float, y: float, s: str, px: float = 12, **kw) -> None:
         self.fig.text(x / self.W, y / self.H, s, fontsize=self.fs(px), **kw)
 
-    def save(self, path: Path) -> Path:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        self.fig.savefig(path, dpi=self.dpi)
-        return path
+    def save(self, path: Path, format: str | None = None) -> Path:
+        return save_figure(self.fig, path, format, dpi=self.dpi)
 
 
 def _colormap() -> ListedColormap:
@@ -393,11 +392,22 @@ def _colour_bar(fr: _Frame, left: int, rh: int, d_max: float, clipped: bool) -> 
 
 
 def render_stroke(result: SimulationResult, path: str | Path, px_per_mm: float = 10,
-                  title: str | None = None, d_max: float | None = None) -> Path:
-    """Render one run's stroke as paint on a canvas PNG (layout in the module docstring).
+                  title: str | None = None, d_max: float | None = None, format: str | None = None) -> Path:
+    """Write :func:`stroke_figure` to ``path`` in ``format`` (png, pdf or svg; default: the path's
+    suffix); returns the path."""
+    fr = _stroke_frame(result, px_per_mm, title, d_max)
+    return fr.save(Path(path), format)
 
-    ``d_max`` (mL/cm^2) fixes the top of the colour scale (default: 99th percentile of the stroke).
-    """
+
+def stroke_figure(result: SimulationResult, px_per_mm: float = 10, title: str | None = None,
+                  d_max: float | None = None) -> Figure:
+    """One run's stroke as paint on a canvas, a matplotlib Figure (layout in the module docstring; its
+    dpi is ``25.4 px_per_mm``). ``d_max`` (mL/cm^2) fixes the top of the colour scale (default: 99th
+    percentile of the stroke)."""
+    return _stroke_frame(result, px_per_mm, title, d_max).fig
+
+
+def _stroke_frame(result: SimulationResult, px_per_mm: float, title: str | None, d_max: float | None) -> _Frame:
     ppmm = _check_ppm(px_per_mm)
     ppm = ppmm * 1e3
     st = _stroke(result, ppm)
@@ -412,15 +422,25 @@ def render_stroke(result: SimulationResult, path: str | Path, px_per_mm: float =
         name = f"{result.scenario_name}: brushstroke" if result.scenario_name else "brushstroke"
     fr.text(10, fr.H - 12, name, px=16, va="top", ha="left", weight="bold")
     fr.text(10, fr.H - 38, _stats_line(result), px=11, va="top", ha="left", color="0.25")
-    return fr.save(Path(path))
+    return fr
 
 
 def render_side_by_side(results: Mapping[str, SimulationResult], path: str | Path, px_per_mm: float = 10,
-                        title: str | None = None, d_max: float | None = None) -> Path:
-    """Strokes of several runs next to each other ("without and with quality control", cf. Fig. 1.2).
+                        title: str | None = None, d_max: float | None = None, format: str | None = None) -> Path:
+    """Write :func:`side_by_side_figure` to ``path`` in ``format`` (png, pdf or svg; default: the
+    path's suffix); returns the path."""
+    return _side_by_side_frame(results, px_per_mm, title, d_max).save(Path(path), format)
 
-    The panels share the y range and the colour scale; labels are the dict's keys.
-    """
+
+def side_by_side_figure(results: Mapping[str, SimulationResult], px_per_mm: float = 10, title: str | None = None,
+                        d_max: float | None = None) -> Figure:
+    """Strokes of several runs next to each other ("without and with quality control", cf. Fig. 1.2), a
+    matplotlib Figure. The panels share the y range and the colour scale; labels are the dict's keys."""
+    return _side_by_side_frame(results, px_per_mm, title, d_max).fig
+
+
+def _side_by_side_frame(results: Mapping[str, SimulationResult], px_per_mm: float, title: str | None,
+                        d_max: float | None) -> _Frame:
     ppmm = _check_ppm(px_per_mm)
     ppm = ppmm * 1e3
     strokes = _shared_strokes(results, ppm)
@@ -444,4 +464,4 @@ def render_side_by_side(results: Mapping[str, SimulationResult], path: str | Pat
     _colour_bar(fr, left - PANEL_GAP, rh, dm, clipped)
     fr.text(10, fr.H - 12, title or "Brushstrokes (cf. Fig. 1.2: non-uniform vs uniform)", px=16,
             va="top", ha="left", weight="bold")
-    return fr.save(Path(path))
+    return fr

@@ -163,7 +163,7 @@ def _title(fig: Figure, result: SimulationResult, text: str) -> None:
     fig.suptitle(f"{name}{text}", fontsize=11)
 
 
-def _finish(fig: Figure, axes: list, result: SimulationResult, path: Path, time_axis: bool = True) -> Path:
+def _finish(fig: Figure, axes: list, result: SimulationResult, time_axis: bool = True) -> Figure:
     if time_axis:
         for ax in axes:
             _shade_phases(ax, result)
@@ -176,8 +176,26 @@ def _finish(fig: Figure, axes: list, result: SimulationResult, path: Path, time_
     for ax in axes:
         if ax.get_legend_handles_labels()[0]:
             ax.legend(fontsize=8, loc="best", framealpha=0.85)
+    return fig
+
+
+#: the file formats the figures are written in (matplotlib's Agg, PDF and SVG backends)
+FORMATS: tuple[str, ...] = ("png", "pdf", "svg")
+
+
+def save_figure(fig: Figure, path: str | Path, format: str | None = None, dpi: float = DPI) -> Path:
+    """Write ``fig`` to ``path`` in ``format`` ("png", "pdf" or "svg"; default: the path's suffix when it
+    is one of those, else png), with the format's suffix (replacing a png/pdf/svg one, else appended).
+    Returns the path written."""
+    path = Path(path)
+    suffix = path.suffix.lower().lstrip(".")
+    fmt = (format or (suffix if suffix in FORMATS else "png")).lower()
+    if fmt not in FORMATS:
+        raise ValueError(f"format {fmt!r} is not one of {', '.join(FORMATS)}")
+    if suffix != fmt:
+        path = path.with_suffix(f".{fmt}") if suffix in FORMATS else path.with_name(f"{path.name}.{fmt}")
     path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
+    fig.savefig(path, dpi=dpi, format=fmt)
     return path
 
 
@@ -237,7 +255,7 @@ def _geometry(result: SimulationResult) -> dict[str, float | None]:
 # ----------------------------------------------------------------------------------------------
 
 
-def _fig_position(result: SimulationResult, path: Path) -> Path:
+def _fig_position(result: SimulationResult) -> Figure:
     fig, (ax_x, ax_y) = _new_figure(2, 2.6)
     g = _geometry(result)
     _plot(ax_x, result, "x", "x (arm tip)", color="C0")
@@ -247,10 +265,10 @@ def _fig_position(result: SimulationResult, path: Path) -> Path:
     _plot(ax_y, result, "y", "y (arm tip)", color="C1")
     ax_y.set_ylabel("y [cm]")
     _title(fig, result, "End-effector position (cf. Fig. 5.1, 5.6)")
-    return _finish(fig, [ax_x, ax_y], result, path)
+    return _finish(fig, [ax_x, ax_y], result)
 
 
-def _fig_trajectory(result: SimulationResult, path: Path) -> Path:
+def _fig_trajectory(result: SimulationResult) -> Figure:
     fig, (ax,) = _new_figure(1, 5.0)
     s = result.series
     x, y = np.asarray(s["x"]) * _CM, np.asarray(s["y"]) * _CM
@@ -276,19 +294,19 @@ def _fig_trajectory(result: SimulationResult, path: Path) -> Path:
     ax.set_xlabel("x [cm]")
     ax.set_ylabel("y [cm]")
     _title(fig, result, "End-effector trajectory (cf. Fig. 5.2, 5.7)")
-    return _finish(fig, [ax], result, path, time_axis=False)
+    return _finish(fig, [ax], result, time_axis=False)
 
 
-def _fig_speed(result: SimulationResult, path: Path) -> Path:
+def _fig_speed(result: SimulationResult) -> Figure:
     fig, (ax,) = _new_figure(1)
     _plot(ax, result, "dx", "dx/dt", color="C0")
     _plot(ax, result, "dy", "dy/dt", color="C1")
     ax.set_ylabel("end-effector speed [cm/s]")
     _title(fig, result, "End-effector speed (cf. Fig. 5.3, 5.4)")
-    return _finish(fig, [ax], result, path)
+    return _finish(fig, [ax], result)
 
 
-def _fig_forces(result: SimulationResult, path: Path) -> Path:
+def _fig_forces(result: SimulationResult) -> Figure:
     fig, (ax,) = _new_figure(1, 4.0)
     _plot(ax, result, "F_brush", "F_brush = F_spring + F_snubber", color="C0", lw=2.0)
     _plot(ax, result, "F_spring", "F_spring", color="C0", lw=1.0, ls="--")
@@ -296,10 +314,10 @@ def _fig_forces(result: SimulationResult, path: Path) -> Path:
     _plot(ax, result, "F_friction", "F_friction", color="C1", lw=1.6)
     ax.set_ylabel("force [N]")
     _title(fig, result, "Brush force and friction force (cf. Fig. 5.5, 5.10)")
-    return _finish(fig, [ax], result, path)
+    return _finish(fig, [ax], result)
 
 
-def _fig_paint_volume(result: SimulationResult, path: Path) -> Path:
+def _fig_paint_volume(result: SimulationResult) -> Figure:
     fig, (ax_v, ax_r, ax_b) = _new_figure(3, 2.2)
     _plot(ax_v, result, "V", "V", color="C0")
     _hline(ax_v, result.V_max * _ML, "V_max", color="0.4")
@@ -309,27 +327,27 @@ def _fig_paint_volume(result: SimulationResult, path: Path) -> Path:
     _plot(ax_b, result, "beta", "β", color="C2")
     ax_b.set_ylabel("β [–]")
     _title(fig, result, "Paint volume and deposition rate (cf. Fig. 5.8, 5.9, 5.18)")
-    return _finish(fig, [ax_v, ax_r, ax_b], result, path)
+    return _finish(fig, [ax_v, ax_r, ax_b], result)
 
 
-def _fig_sigma(result: SimulationResult, path: Path) -> Path:
+def _fig_sigma(result: SimulationResult) -> Figure:
     fig, (ax,) = _new_figure(1)
     _plot(ax, result, "sigma", "σ = (μ − α) gV + α", color="C0")
     ax.set_ylabel("viscous coefficient σ [N s/cm]")
     _title(fig, result, "Viscous friction coefficient (cf. Fig. 5.11)")
-    return _finish(fig, [ax], result, path)
+    return _finish(fig, [ax], result)
 
 
-def _fig_painting_speed(result: SimulationResult, path: Path) -> Path:
+def _fig_painting_speed(result: SimulationResult) -> Figure:
     fig, (ax,) = _new_figure(1)
     _plot(ax, result, "dy", "v_y", color="C1")
     _setpoint(ax, result, "vy_d", "setpoint v_y,d")
     ax.set_ylabel("painting speed v_y [cm/s]")
     _title(fig, result, "Painting speed (cf. Fig. 5.12, 5.25, 5.27)")
-    return _finish(fig, [ax], result, path)
+    return _finish(fig, [ax], result)
 
 
-def _fig_deformation(result: SimulationResult, path: Path) -> Path:
+def _fig_deformation(result: SimulationResult) -> Figure:
     fig, (ax_d, ax_r) = _new_figure(2, 2.6)
     g = _geometry(result)
     _plot(ax_d, result, "deformation", "δ = x + L_b − x_c", color="C0")
@@ -340,20 +358,20 @@ def _fig_deformation(result: SimulationResult, path: Path) -> Path:
     _setpoint(ax_r, result, "rate_d", "setpoint")
     ax_r.set_ylabel("deformation speed [cm/s]")
     _title(fig, result, "Brush deformation and deformation speed (cf. Fig. 5.15, 5.16)")
-    return _finish(fig, [ax_d, ax_r], result, path)
+    return _finish(fig, [ax_d, ax_r], result)
 
 
-def _fig_stroke_width(result: SimulationResult, path: Path) -> Path:
+def _fig_stroke_width(result: SimulationResult) -> Figure:
     fig, (ax_w, ax_z) = _new_figure(2, 2.6)
     _plot(ax_w, result, "stroke_width", "s_w = b_w z", color="C0")
     ax_w.set_ylabel("stroke width [cm]")
     _plot(ax_z, result, "z", "z", color="C2")
     ax_z.set_ylabel("z [–]")
     _title(fig, result, "Stroke width and z (cf. Fig. 5.17)")
-    return _finish(fig, [ax_w, ax_z], result, path)
+    return _finish(fig, [ax_w, ax_z], result)
 
 
-def _fig_quality(result: SimulationResult, path: Path) -> Path:
+def _fig_quality(result: SimulationResult) -> Figure:
     fig, (ax,) = _new_figure(1)
     _plot(ax, result, "phi", "φ = V̇ / v_y", color="C3")
     mean = result.outputs["paint_quality_mL_per_cm"]
@@ -364,35 +382,55 @@ def _fig_quality(result: SimulationResult, path: Path) -> Path:
     ax.set_ylabel("paint quality φ [mL/cm]")
     _clip_spikes(ax, QUANTITIES["phi"], [_values(result, QUANTITIES["phi"])])
     _title(fig, result, "Paint quality (cf. Fig. 5.28, 5.30)")
-    return _finish(fig, [ax], result, path)
+    return _finish(fig, [ax], result)
 
 
-#: file name -> figure function, in the order plot_run writes them.
-FIGURES: dict[str, Callable[[SimulationResult, Path], Path]] = {
-    "fig_position.png": _fig_position,
-    "fig_trajectory.png": _fig_trajectory,
-    "fig_speed.png": _fig_speed,
-    "fig_forces.png": _fig_forces,
-    "fig_paint_volume.png": _fig_paint_volume,
-    "fig_sigma.png": _fig_sigma,
-    "fig_painting_speed.png": _fig_painting_speed,
-    "fig_deformation.png": _fig_deformation,
-    "fig_stroke_width.png": _fig_stroke_width,
-    "fig_quality.png": _fig_quality,
+#: figure name -> the function that draws it from one run, in the order plot_run writes them
+RUN_FIGURES: dict[str, Callable[[SimulationResult], Figure]] = {
+    "fig_position": _fig_position,
+    "fig_trajectory": _fig_trajectory,
+    "fig_speed": _fig_speed,
+    "fig_forces": _fig_forces,
+    "fig_paint_volume": _fig_paint_volume,
+    "fig_sigma": _fig_sigma,
+    "fig_painting_speed": _fig_painting_speed,
+    "fig_deformation": _fig_deformation,
+    "fig_stroke_width": _fig_stroke_width,
+    "fig_quality": _fig_quality,
 }
 
 
-def plot_run(result: SimulationResult, out_dir: str | Path, figures: list[str] | None = None) -> list[Path]:
-    """Write the figure set of one run into ``out_dir``; returns the PNG paths.
+def _writer(draw: Callable[[SimulationResult], Figure]) -> Callable[[SimulationResult, Path], Path]:
+    return lambda result, path: save_figure(draw(result), path)
 
-    ``figures`` selects a subset of ``FIGURES`` by file name (default: all).
-    """
+
+#: PNG file name -> (result, path) -> path: RUN_FIGURES written as PNG files
+FIGURES: dict[str, Callable[[SimulationResult, Path], Path]] = {f"{n}.png": _writer(f) for n, f in RUN_FIGURES.items()}
+
+
+def _figure_name(name: str) -> str:
+    stem = name[:-4] if name.endswith(".png") else name
+    if stem not in RUN_FIGURES:
+        raise ValueError(f"unknown figure {name!r}; known: {list(RUN_FIGURES)}")
+    return stem
+
+
+def run_figure(result: SimulationResult, name: str) -> Figure:
+    """One figure of a run as a matplotlib Figure (to restyle or save yourself); ``name`` is a key of
+    ``RUN_FIGURES`` (``"fig_position"``) or its file name (``"fig_position.png"``)."""
+    return RUN_FIGURES[_figure_name(name)](result)
+
+
+def plot_run(result: SimulationResult, out_dir: str | Path, figures: list[str] | None = None,
+             format: str = "png") -> list[Path]:
+    """Write the figure set of one run into ``out_dir`` in ``format`` (png, pdf or svg); returns the
+    paths. ``figures`` selects a subset of ``RUN_FIGURES`` by name or file name (default: all)."""
     out = Path(out_dir)
-    names = list(FIGURES) if figures is None else list(figures)
-    unknown = [n for n in names if n not in FIGURES]
+    names = list(RUN_FIGURES) if figures is None else list(figures)
+    unknown = [n for n in names if (n[:-4] if n.endswith(".png") else n) not in RUN_FIGURES]
     if unknown:
         raise ValueError(f"unknown figures {unknown}; known: {list(FIGURES)}")
-    return [FIGURES[n](result, out / n) for n in names]
+    return [save_figure(run_figure(result, n), out / _figure_name(n), format) for n in names]
 
 
 def plot_comparison(
@@ -401,7 +439,15 @@ def plot_comparison(
     out_path: str | Path,
     x_axis: str = "t",
     title: str | None = None,
+    format: str | None = None,
 ) -> Path:
+    """Write :func:`comparison_figure` to ``out_path`` in ``format`` (png, pdf or svg; default: the
+    path's suffix); returns the path."""
+    return save_figure(comparison_figure(results, quantity_name, x_axis, title), out_path, format)
+
+
+def comparison_figure(results: Mapping[str, SimulationResult], quantity_name: str, x_axis: str = "t",
+                      title: str | None = None) -> Figure:
     """Overlay one quantity of several runs (e.g. the eta sweep, with/without control, gains).
 
     ``quantity_name`` is a series field or an alias (``QUANTITIES``, ``ALIASES``); ``x_axis`` is
@@ -432,7 +478,4 @@ def plot_comparison(
     _clip_spikes(ax, q, drawn)
     ax.legend(fontsize=8, loc="best", framealpha=0.85)
     fig.suptitle(title or f"{q.label}: comparison", fontsize=11)
-    path = Path(out_path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fig.savefig(path, dpi=DPI)
-    return path
+    return fig

@@ -263,6 +263,21 @@ class SimulationResult:
         d["stats"] = dict(self.stats)
         return _json_safe(d)
 
+    # -- other tools ----------------------------------------------------------------------------
+    def to_pandas(self):
+        """The series as a pandas DataFrame: columns named as in ``timeseries.csv`` (``t_s``,
+        ``q1_rad``, ...), ``phase`` categorical, ``attrs["units"]`` the SI unit of every column
+        (pandas is the optional extra ``pandas``; see ``results.frames``)."""
+        from .frames import series_frame
+
+        return series_frame(self)
+
+    def events_to_pandas(self):
+        """The events as a pandas DataFrame, the columns of ``events.csv`` (``t_s``, ``phase``, ...)."""
+        from .frames import events_frame
+
+        return events_frame(self)
+
     # -- files --------------------------------------------------------------------------------
     def write(self, out_dir: str | Path) -> dict[str, Path]:
         """Write ``timeseries.csv``, ``outputs.json`` and ``events.csv`` into ``out_dir``."""

@@ -10,6 +10,11 @@ Exit codes: 0 success; 1 a run or build that could not finish (a partial result 
 ``--out``); 2 bad input (unknown preset or key, impossible value, malformed TOML, bad options).
 Errors are one line ``vangogh: error: ...`` on stderr, warnings one line ``vangogh: warning: ...``
 each; never a traceback (set VANGOGH_DEBUG=1 to see one for an internal error).
+
+stdout carries what a command produces (tables, JSON, TOML, the report's summary); what it does on
+the way (files written, libraries loaded) goes to the ``vangogh_codegen`` logger, shown on stderr:
+``-q`` silences it and the progress bars, ``-v`` adds debug lines. Progress bars show only on a
+terminal.
 """
 
 from __future__ import annotations
@@ -18,6 +23,7 @@ import argparse
 import contextlib
 import importlib
 import json
+import logging
 import os
 import sys
 import warnings
@@ -28,6 +34,7 @@ from vangogh_codegen.paths import generated_dir
 from vangogh_codegen.scenario import KEYS, Scenario, ScenarioError, key_rows
 
 PROG = "vangogh"
+log = logging.getLogger("vangogh_codegen")
 
 EXIT_OK = 0
 EXIT_FAILED = 1
@@ -43,6 +50,33 @@ class _Parser(argparse.ArgumentParser):
 
     def error(self, message: str) -> None:  # type: ignore[override]
         raise _UsageError(f"{message} (see '{self.prog} --help')")
+
+
+class _SubParser(_Parser):
+    """A subcommand's parser: it also takes -q/-v (not overriding the command's when absent)."""
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        _verbosity_arguments(self, argparse.SUPPRESS)
+
+
+@contextlib.contextmanager
+def _logging_to_stderr(verbosity: int) -> Iterator[None]:
+    """The ``vangogh_codegen`` logger's records as plain lines on stderr: INFO and up by default,
+    WARNING and up with -q, DEBUG and up with -v."""
+    handler = logging.StreamHandler(sys.stderr)
+    handler.setFormatter(logging.Formatter("%(message)s"))
+    level = {-1: logging.WARNING, 0: logging.INFO, 1: logging.DEBUG}[verbosity]
+    old_level, old_propagate = log.level, log.propagate
+    log.addHandler(handler)
+    log.setLevel(level)
+    log.propagate = False
+    try:
+        yield
+    finally:
+        log.removeHandler(handler)
+        log.setLevel(old_level)
+        log.propagate = old_propagate
 
 
 def _one_line(text: str) -> str:
@@ -193,6 +227,11 @@ def _json_default(value: Any) -> Any:
     return str(value)
 
 
+def _progress(args: argparse.Namespace) -> bool:
+    """Progress bars: not with --no-progress or -q, and only when stderr is a terminal."""
+    return not args.no_progress and args.verbosity >= 0 and sys.stderr.isatty()
+
+
 def _print_result(args: argparse.Namespace, scenario: Scenario, result: Any) -> None:
     if args.json:
         print(json.dumps(result.to_json_dict(), default=_json_default))
@@ -222,6 +261,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     from vangogh_codegen.runtime.errors import SimulationError
 
     out = Path(args.out) if args.out else None
+    log.debug("simulating %s", scenario.name)
     try:
         result = simulate(scenario)
     except SimulationError as exc:
@@ -234,10 +274,13 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             _print_result(args, scenario, partial)
         _error(f"{scenario.name}: the run could not finish: {exc}{where}")
         return EXIT_FAILED
+    log.debug("%s: %s after %d samples (%s)", scenario.name, result.status, len(result.series),
+              ", ".join(f"{k}={v}" for k, v in result.stats.items()))
     if out is not None:
-        result.write(out)
+        written = result.write(out)
         if args.plot:
             _plot(result, out)
+        log.info("wrote %s into %s", ", ".join(p.name for p in written.values()), out)
     _print_result(args, scenario, result)
     if not getattr(result, "ok", True):
         where = f"; the result is in {out}" if out is not None else ""
@@ -267,20 +310,31 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     scenario = _scenario_from_args(args)
     try:
         result = sweep.run_sweep(scenario, sweep.grid(vary), workers=args.workers, scheduler=args.scheduler,
-                                 progress=not args.no_progress)
+                                 progress=_progress(args))
     except sweep.SchedulerAddressError as exc:
         raise _UsageError(f"--scheduler: {exc}") from None
     out = Path(args.out)
     csv_path = result.to_csv(out / "sweep.csv")
     md_path = result.to_markdown(out / "sweep.md")
-    if len(result.rows) <= SWEEP_TABLE_ROWS:
-        sys.stdout.write(result.markdown())
-    else:
-        print(result.summary())
     where = f"on {result.scheduler}" if result.scheduler else f"{result.workers} worker(s)"
-    print(f"{result.n_failed} of {len(result.rows)} runs failed ({where}, {result.wall_time_s:.2f} s); "
-          f"wrote {csv_path} and {md_path}")
+    if args.json:
+        print(json.dumps(_sweep_json(result), default=_json_default, allow_nan=False))
+    else:
+        if len(result.rows) <= SWEEP_TABLE_ROWS:
+            sys.stdout.write(result.markdown())
+        else:
+            print(result.summary())
+        print(f"{result.n_failed} of {len(result.rows)} runs failed ({where}, {result.wall_time_s:.2f} s)")
+    log.info("wrote %s and %s", csv_path, md_path)
     return EXIT_OK
+
+
+def _sweep_json(result: Any) -> dict[str, Any]:
+    """``sweep --json``: the sweep's facts and its rows (the CSV's columns; None where undefined)."""
+    return {"scenario_name": result.scenario_name, "runs": len(result.rows), "failed": result.n_failed,
+            "status_counts": result.status_counts(), "workers": result.workers, "scheduler": result.scheduler,
+            "wall_time_s": result.wall_time_s, "columns": result.columns,
+            "rows": [{c: r.get(c) for c in result.columns} for r in result.rows]}
 
 
 # ----------------------------------------------------------------------------------------------
@@ -298,7 +352,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         raise _UsageError(f"--out {out} exists and is not a folder")
     command = f"{PROG} reproduce --out {args.out}" + (" --no-progress" if args.no_progress else "")
     try:
-        summary = thesis.reproduce(out, progress=not args.no_progress, command=command)
+        summary = thesis.reproduce(out, progress=_progress(args), command=command)
     except OSError as exc:  # the folder cannot be written (permissions, disk full, ...)
         _error(f"cannot write the report into {out}: {exc.strerror or exc}"
                + (f" ({exc.filename})" if getattr(exc, "filename", None) else ""))
@@ -325,13 +379,23 @@ def _scenario_arguments(p: argparse.ArgumentParser, set_help: str) -> None:
     p.add_argument("--set", action="append", metavar="KEY=VALUE", help=set_help)
 
 
+def _verbosity_arguments(p: argparse.ArgumentParser, default: Any) -> None:
+    """-q/-v, on the command and on every subcommand (``vangogh -q sweep ...`` or ``vangogh sweep -q``)."""
+    g = p.add_mutually_exclusive_group()
+    g.add_argument("-q", "--quiet", dest="verbosity", action="store_const", const=-1, default=default,
+                   help="only the results, warnings and errors (no info lines, no progress bars)")
+    g.add_argument("-v", "--verbose", dest="verbosity", action="store_const", const=1, default=default,
+                   help="also debug lines (scenario, solver statistics, libraries)")
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog=PROG, description="Code generation and hybrid contact simulation for the "
                      "Van Gogh 2-DOF painting robot.")
     from vangogh_codegen import __version__
 
     parser.add_argument("--version", action="version", version=f"{PROG} {__version__}")
-    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    _verbosity_arguments(parser, 0)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND", parser_class=_SubParser)
 
     p = sub.add_parser("generate", help="regenerate the generated/ tree (or check it is fresh)")
     p.add_argument("--out", metavar="DIR", help="output folder (default: the repository's generated/)")
@@ -365,6 +429,8 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="out/sweep", metavar="DIR",
                    help="write sweep.csv and sweep.md here (default: out/sweep)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar")
+    p.add_argument("--json", action="store_true",
+                   help="print one JSON object (the sweep and its rows) instead of the table")
     p.set_defaults(func=_cmd_sweep)
 
     p = sub.add_parser("reproduce", help="simulate the thesis's chapter-5 runs and write the report "
@@ -390,7 +456,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exc.code or 0) if not isinstance(exc.code, str) else EXIT_BAD_INPUT
     from vangogh_codegen.runtime.errors import BuildError, SimulationError, VangoghError
 
-    with _warnings_to_stderr():
+    with _warnings_to_stderr(), _logging_to_stderr(args.verbosity):
         try:
             return int(args.func(args))
         except (ScenarioError, _UsageError) as exc:

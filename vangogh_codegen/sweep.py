@@ -181,6 +181,11 @@ class SweepResult:
     scheduler: str | None = None
     wall_time_s: float = 0.0
 
+    def __repr__(self) -> str:
+        where = f"scheduler={self.scheduler!r}" if self.scheduler else f"workers={self.workers}"
+        return (f"SweepResult(scenario={self.scenario_name!r}, runs={len(self.rows)}, failed={self.n_failed}, "
+                f"vary={self.override_keys}, {where})")
+
     @property
     def columns(self) -> list[str]:
         """``run``, the override keys, ``status``, ``message``, the output keys (the CSV header)."""

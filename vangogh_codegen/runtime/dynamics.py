@@ -7,7 +7,10 @@
     dyn.forward_dynamics(q, dq, tau, p), dyn.lagrange_multiplier(q, dq, tau, p), ...
 
 Column-vector kernels (c, g, fk, forward_dynamics, ...) return 1-D arrays, matrices 2-D arrays
-(A is 1 x n). The kernel list is generated/kernels.json (from symbolic/kernels.py).
+(A is 1 x n). The kernel list is generated/kernels.json (from symbolic/kernels.py); ``dir(dyn)`` lists
+it. Every backend also takes a batch: arguments with a leading axis of N points (``q`` of shape
+(N, n); the others one point, shared, or N points too) give N results stacked on a leading axis
+(``dyn.M(np.zeros((5, 2)), p)`` has shape (5, 2, 2)).
 
 CasADi: the "casadi" backend's kernels also take SX, MX or DM arguments and then return the same
 symbolic type (composable, differentiable); ``dyn.function("M")`` is the ``casadi.Function`` itself
@@ -80,6 +83,10 @@ class Dynamics:
     def __repr__(self) -> str:
         return f"Dynamics(model={self.model!r}, backend={self.backend!r}, links={self.links})"
 
+    def __dir__(self):
+        aliases = [a for a, q in ALIASES.items() if q in self.quantities]
+        return sorted({*super().__dir__(), *self.quantities, *aliases})
+
     @property
     def parameter_names(self) -> tuple[str, ...]:
         return tuple(p.name for p in arm_parameters(self.links))
@@ -123,7 +130,7 @@ class Dynamics:
     def _c_kernel(self, name, quantity, args, shape):
         ext = python_extension()
         if ext is not None:
-            call = _extension_call(getattr(ext, name), quantity, args)
+            call = _extension_call(getattr(ext, name), quantity, args, shape)
         else:
             ffi, lib = c_kernels_ffi()
             call = _cffi_call(ffi, getattr(lib, f"{name}_checked"), quantity, args, shape)
@@ -132,6 +139,9 @@ class Dynamics:
 
     def _checked_numpy(self, name, quantity, args, shape, evaluate):
         def call(*values):
+            batch = _batch_size(values, quantity, args)
+            if batch is not None:
+                return _batched(call, values, args, batch, shape)
             arrs = _arrays(values, quantity, args)
             for i, arr in enumerate(arrs, 1):
                 if not np.all(np.isfinite(arr)):
@@ -163,6 +173,34 @@ class Dynamics:
         return self._checked_numpy(name, quantity, args, shape, lambda arrs: f(*arrs))
 
 
+def _batch_size(values, quantity: str, args) -> int | None:
+    """N when some argument holds N points (shape (N, n) for an argument of n values), else None;
+    batched arguments must agree on N."""
+    if len(values) != len(args):
+        return None
+    sizes = {}
+    for v, (name, n) in zip(values, args):
+        shape = np.shape(v)
+        if len(shape) == 2 and shape[1] == n:
+            sizes[name] = shape[0]
+    if not sizes:
+        return None
+    if len(set(sizes.values())) > 1:
+        given = ", ".join(f"{k} has {v}" for k, v in sizes.items())
+        raise ValueError(f"{quantity}: the batched arguments hold different numbers of points ({given})")
+    return next(iter(sizes.values()))
+
+
+def _batched(call, values, args, batch: int, shape) -> np.ndarray:
+    """``call`` on each of the ``batch`` points, stacked on a leading axis (one-point arguments shared)."""
+    rows = [np.asarray(v, dtype=np.float64) for v in values]
+    each = [r.ndim == 2 and r.shape[1] == n for r, (_, n) in zip(rows, args)]
+    out = np.empty((batch, *shape))
+    for i in range(batch):
+        out[i] = call(*[r[i] if b else r for r, b in zip(rows, each)])
+    return out
+
+
 def _arrays(values, quantity: str, args) -> list[np.ndarray]:
     """Check the number and shapes of a kernel's arguments; return them as float64 C arrays."""
     if len(values) != len(args):
@@ -181,16 +219,20 @@ def _non_finite(quantity: str, args, arrs, bad: int) -> ValueError:
     return ValueError(f"{quantity}: argument {args[bad - 1][0]} holds a non-finite value: {arrs[bad - 1]}")
 
 
-def _extension_call(fn, quantity: str, args):
+def _extension_call(fn, quantity: str, args, shape):
     """The 'c' backend through the generated CPython extension: the C function returns the output
     array for float64 C-contiguous arrays of the right shapes, None for anything else (then the
-    arguments are converted, checked and passed again), or the 1-based index of a non-finite one."""
+    arguments are converted, checked and passed again, or looped over as a batch), or the 1-based
+    index of a non-finite one."""
     nd = np.ndarray
 
     def call(*values):
         r = fn(*values)
         if r.__class__ is nd:
             return r
+        batch = _batch_size(values, quantity, args)
+        if batch is not None:
+            return _batched(call, values, args, batch, shape)
         arrs = _arrays(values, quantity, args)
         r = fn(*arrs)
         if r.__class__ is nd:
@@ -206,6 +248,9 @@ def _cffi_call(ffi, cfn, quantity: str, args, shape):
     fb = ffi.from_buffer
 
     def call(*values):
+        batch = _batch_size(values, quantity, args)
+        if batch is not None:
+            return _batched(call, values, args, batch, shape)
         arrs = _arrays(values, quantity, args)
         out = np.empty(shape)
         bad = cfn(*[fb(a) for a in arrs], fb(out))

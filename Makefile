@@ -6,14 +6,14 @@ STAMP := $(VENV)/.installed-stamp
 DEMO_OUT ?= out/demo
 PYTEST_ARGS ?=
 
-.PHONY: all venv generate check-generated test test-fast demo bench clean
+.PHONY: all venv generate check-generated test test-fast demo bench docs clean
 
 all: test
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
 	$(PY) -m pip install --quiet --upgrade pip
-	$(PY) -m pip install --quiet -e ".[test,bench,distributed]"
+	$(PY) -m pip install --quiet -e ".[test,bench,distributed,docs]"
 	@touch $(STAMP)
 
 venv: $(STAMP)
@@ -34,9 +34,13 @@ test: $(STAMP)
 demo: $(STAMP) generate
 	$(PY) -m vangogh_codegen.cli reproduce --out $(DEMO_OUT)
 
+## the API reference from the docstrings (Sphinx autodoc) into docs/_build/html; warnings are errors
+docs: $(STAMP)
+	$(PY) -m sphinx -W --keep-going -q -b html docs/api docs/_build/html
+
 ## benchmarks (times and ratios measured side by side in one run)
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
 
 clean:
-	rm -rf $(VENV) out .pytest_cache
+	rm -rf $(VENV) out .pytest_cache docs/_build

@@ -299,7 +299,7 @@ class SimSettings:
     event_tol: float = 1e-12
     """Time tolerance of guard (event) location (s)."""
     sing_eps: float = 0.05
-    """Singularity guard threshold on |sin q2| (1); also P entry 26."""
+    """Singularity guard threshold on ``|sin q2|`` (1); also P entry 26."""
 
 
 __all__ = [

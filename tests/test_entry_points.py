@@ -40,12 +40,18 @@ def test_sweep_json_is_one_object_with_the_csv_rows(tmp_path):
 @pytest.mark.parametrize("flag, info, debug", [(None, True, False), ("-q", False, False), ("-v", True, True),
                                                ("--quiet", False, False)])
 def test_quiet_and_verbose_through_logging(tmp_path, flag, info, debug):
-    for argv in ([flag, "simulate"] if flag else ["simulate"], ["simulate", flag] if flag else ["simulate"]):
-        code, out, err = vangogh(*argv, "--preset", "s2", "--json", "--out", str(tmp_path))
+    """A sweep's info line (the files written) and the debug lines, on stderr; stdout unchanged."""
+    flags = [flag] if flag else []
+    for before, after in ((flags, []), ([], flags)):
+        code, out, err = vangogh(*before, "sweep", *after, "--preset", "s2", "--vary", "canvas.eta=0.2",
+                                 "--workers", "1", "--out", str(tmp_path))
         assert code == 0, err
-        assert json.loads(out)["status"] == "dry"
-        assert ("wrote timeseries.csv, outputs.json, events.csv into" in err) is info, err
-        assert ("simulating s2" in err) is debug, err
+        assert "0 of 1 runs failed" in out
+        assert (f"wrote {tmp_path / 'sweep.csv'}" in err) is info, err
+        code, out, err = vangogh(*before, "simulate", *after, "--preset", "s2", "--json", "--out", str(tmp_path))
+        assert code == 0 and json.loads(out)["status"] == "dry"
+        assert ("simulating s2" in err and "wrote timeseries.csv" in err) is debug, err
+        assert (err == "") is (not debug), err
 
 
 def test_quiet_and_verbose_exclude_each_other():

@@ -12,7 +12,8 @@ Errors are one line ``vangogh: error: ...`` on stderr, warnings one line ``vango
 each; never a traceback (set VANGOGH_DEBUG=1 to see one for an internal error).
 
 stdout carries what a command produces (tables, JSON, TOML, the report's summary); what it does on
-the way (files written, libraries loaded) goes to the ``vangogh_codegen`` logger, shown on stderr:
+the way (the files a sweep wrote; at debug level the scenario, solver statistics and files a run wrote)
+goes to the ``vangogh_codegen`` logger, shown on stderr:
 ``-q`` silences it and the progress bars, ``-v`` adds debug lines. Progress bars show only on a
 terminal.
 """
@@ -274,13 +275,14 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
             _print_result(args, scenario, partial)
         _error(f"{scenario.name}: the run could not finish: {exc}{where}")
         return EXIT_FAILED
-    log.debug("%s: %s after %d samples (%s)", scenario.name, result.status, len(result.series),
-              ", ".join(f"{k}={v}" for k, v in result.stats.items()))
+    if log.isEnabledFor(logging.DEBUG):
+        stats = ", ".join(f"{k}={v}" for k, v in getattr(result, "stats", {}).items())
+        log.debug("%s: %s (%s)", scenario.name, result.status, stats)
     if out is not None:
-        written = result.write(out)
+        result.write(out)
         if args.plot:
             _plot(result, out)
-        log.info("wrote %s into %s", ", ".join(p.name for p in written.values()), out)
+        log.debug("wrote timeseries.csv, outputs.json, events.csv into %s", out)
     _print_result(args, scenario, result)
     if not getattr(result, "ok", True):
         where = f"; the result is in {out}" if out is not None else ""

@@ -39,6 +39,10 @@ class build_py_with_libraries(build_py):
         out = Path(self.build_lib) / "vangogh_codegen" / "_lib"
         out.mkdir(parents=True, exist_ok=True)
         for name, (sources, flags) in library.prebuilt_libraries().items():
+            if name == library.PYEXT and library._python_include() is None:
+                print(f"warning: no Python.h here: the wheel goes without {name} (the kernels then load "
+                      "through cffi, a little slower)", file=sys.stderr)
+                continue
             target = out / build.prebuilt_path(name, sources, flags).name
             print(f"compiling {name} -> {target}")
             build.compile_library(name, sources, target, flags)

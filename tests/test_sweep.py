@@ -375,8 +375,9 @@ def test_concurrent_builds_share_one_library(tmp_path):
     assert len(paths) == 1
     lib_path = Path(paths.pop())
     assert lib_path.parent == cache and lib_path.is_file()
-    # only the library and its lock file: no temporary files left behind
-    assert sorted(p.name for p in cache.iterdir()) == sorted([lib_path.name, lib_path.stem + ".lock"])
+    # only the library, its lock file and its sidecar (size, SHA-256): no temporary files left behind
+    assert sorted(p.name for p in cache.iterdir()) == sorted([lib_path.name, lib_path.stem + ".lock",
+                                                         lib_path.name + ".sha256"])
     # the library loads and its kernels work: the tip of a stretched arm is at x = L1 + L2
     lib = ctypes.CDLL(str(lib_path))
     fk = lib.pm2_forward_kinematics_checked

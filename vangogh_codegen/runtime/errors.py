@@ -17,3 +17,7 @@ class SimulationError(VangoghError):
 
 class BuildError(VangoghError):
     """The generated C could not be compiled or loaded (no compiler, compiler error)."""
+
+
+class CacheWarning(UserWarning):
+    """The compile cache folder cannot be used; a private temporary folder is used instead."""

@@ -7,19 +7,20 @@ from functools import cache
 from pathlib import Path
 
 from ..paths import generated_dir
-from .build import RUNTIME_C_DIR, build_shared_library
+from .build import RUNTIME_C_DIR, build_shared_library, load_built
 from .errors import BuildError
 from .index import arm_kernels, arm_units
 
 
+C_LIBRARY = "vangogh_kernels"
+
+
 @cache
 def c_library() -> ctypes.CDLL:
-    """All generated C (arm kernels, painting automata) and the hybrid integrator in one shared library."""
-    path = c_library_path()
-    try:
-        return ctypes.CDLL(str(path))
-    except OSError as exc:  # pragma: no cover
-        raise BuildError(f"cannot load {path}: {exc}") from exc
+    """All generated C (arm kernels, painting automata) and the hybrid integrator in one shared library
+    (rebuilt once if it does not load)."""
+    return load_built(c_library_path(), _rebuild_c_library, lambda path: ctypes.CDLL(str(path)),
+                      "the compiled kernels")
 
 
 @cache
@@ -39,15 +40,20 @@ def python_extension():
     units = [generated_dir() / "c" / f"{unit}.c" for unit in arm_units()]
     flags = (f"-I{include}", f"-I{np.get_include()}", "-Wno-error", "-Wno-pedantic",
              f"-DVG_PY_TAG={sysconfig.get_config_var('SOABI') or 'py'}")
+
+    def load(path: Path):
+        loader = importlib.machinery.ExtensionFileLoader("_vangogh_pyext", str(path))
+        spec = importlib.util.spec_from_file_location("_vangogh_pyext", str(path), loader=loader)
+        module = importlib.util.module_from_spec(spec)
+        loader.exec_module(module)
+        return module
+
     try:
         path = build_shared_library("vangogh_pyext", [src, *units], extra_flags=flags)
+        return load_built(path, lambda: build_shared_library("vangogh_pyext", [src, *units], extra_flags=flags,
+                                                             rebuild=True), load, "the Python extension")
     except BuildError:
         return None
-    loader = importlib.machinery.ExtensionFileLoader("_vangogh_pyext", str(path))
-    spec = importlib.util.spec_from_file_location("_vangogh_pyext", str(path), loader=loader)
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
-    return module
 
 
 @cache
@@ -62,7 +68,8 @@ def c_kernels_ffi():
         args = ", ".join(f"void *{a}" for a, _ in meta["inputs"])
         decls.append(f"int {name}_checked({args}, void *out);")
     ffi.cdef("\n".join(decls))
-    lib = ffi.dlopen(str(c_library_path()))
+    lib = load_built(c_library_path(), _rebuild_c_library, lambda path: ffi.dlopen(str(path)),
+                     "the compiled kernels")
     return ffi, lib
 
 
@@ -74,18 +81,25 @@ def c_library_sources() -> list[Path]:
 
 @cache
 def c_library_path() -> Path:
-    return build_shared_library("vangogh_kernels", c_library_sources())
+    return build_shared_library(C_LIBRARY, c_library_sources())
+
+
+def _rebuild_c_library() -> Path:
+    return build_shared_library(C_LIBRARY, c_library_sources(), rebuild=True)
 
 
 @cache
 def casadi_library_path() -> Path:
     """CasADi's C code generation of the arm kernels and their derivatives, compiled (for
     ``casadi.external``)."""
-    src = generated_dir() / "casadi" / "vangogh_casadi.c"
+    return build_shared_library("vangogh_casadi", *_casadi_sources())
+
+
+def _casadi_sources() -> tuple[list[Path], tuple[str, ...]]:
     # CasADi's generated C is not -pedantic clean (it is not ours to fix): relax warnings only. -O0
     # (after the project's -O3): its 3 MB of derivatives compile in 5 s instead of 30 s, and a call
     # from Python costs the same (about 45 us, CasADi's own call overhead)
-    return build_shared_library("vangogh_casadi", [src], extra_flags=("-Wno-error", "-w", "-O0"))
+    return [generated_dir() / "casadi" / "vangogh_casadi.c"], ("-Wno-error", "-w", "-O0")
 
 
 @cache
@@ -97,7 +111,9 @@ def casadi_function(name: str, compiled: bool = True):
 
     if compiled:
         try:
-            return ca.external(name, str(casadi_library_path()))
+            rebuild = lambda: build_shared_library("vangogh_casadi", *_casadi_sources(), rebuild=True)  # noqa: E731
+            return load_built(casadi_library_path(), rebuild, lambda path: ca.external(name, str(path)),
+                              f"CasADi's compiled {name}")
         except BuildError:
             pass
     return ca.Function.load(str(generated_dir() / "casadi" / f"{name}.casadi"))

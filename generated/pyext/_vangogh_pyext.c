@@ -4,7 +4,8 @@
  * Regenerate with `make generate` (vangogh generate); `make check-generated` tells when it is stale.
  */
 /* A CPython extension module exposing every arm kernel with the cheapest possible call from Python:
- * METH_FASTCALL, arguments taken straight from float64 C-contiguous NumPy arrays of the right shape,
+ * METH_FASTCALL, arguments taken straight from native-byte-order, aligned, float64 C-contiguous NumPy
+ * arrays of the right shape,
  * the output allocated as a NumPy array. Anything else returns None so the Python wrapper
  * (runtime/dynamics.py) converts the arguments and calls again; a non-finite input returns the
  * 1-based index of the offending argument as an int. Compiled with the arm kernels by
@@ -25,7 +26,7 @@ static int vg_vec(PyObject *o, npy_intp n, const double **ptr)
     if (!PyArray_CheckExact(o)) return 0;
     a = (PyArrayObject *)o;
     if (PyArray_TYPE(a) != NPY_DOUBLE || PyArray_NDIM(a) != 1 || PyArray_DIM(a, 0) != n ||
-        !PyArray_IS_C_CONTIGUOUS(a))
+        !PyArray_IS_C_CONTIGUOUS(a) || !PyArray_ISBEHAVED_RO(a))
         return 0;
     *ptr = (const double *)PyArray_DATA(a);
     return 1;

@@ -62,12 +62,8 @@ class Dynamics:
     """The kernels of one arm (model, links) through one backend."""
 
     def __init__(self, model: str, backend: str, links: int = 2):
-        if model not in MODELS:
-            raise ValueError(f"model = {model!r} is not known: choose one of {', '.join(MODELS)}")
-        if backend not in BACKENDS:
-            raise ValueError(f"backend = {backend!r} is not known: choose one of {', '.join(BACKENDS)}")
-        if links not in (2, 3):
-            raise ValueError(f"links = {links!r} is not available: the generated arms have 2 or 3 links")
+        model, backend = _checked_choice("model", model, MODELS), _checked_choice("backend", backend, BACKENDS)
+        links = _checked_links(links)
         self.model, self.backend, self.links = model, backend, links
         self.prefix = naming.arm_prefix(model, links)
         entry = arm_entry(model, links)
@@ -152,7 +148,8 @@ class Dynamics:
             if any(isinstance(v, symbolic) for v in values):  # SX/MX/DM in -> the same type out
                 if len(values) != len(args):
                     return numeric(*values)  # the TypeError naming the arguments
-                return f(*values)
+                return f(*(v if isinstance(v, symbolic) else _array(v, quantity, a)
+                           for v, (a, _) in zip(values, args)))
             return numeric(*values)
 
         call.__doc__ = numeric.__doc__
@@ -163,14 +160,33 @@ class Dynamics:
         return self._checked_numpy(name, quantity, args, shape, lambda arrs: f(*arrs))
 
 
+#: dtype kinds converted to float64 exactly enough: floats of any width and byte order, integers
+_NUMERIC_KINDS = frozenset("fiu")
+_KIND_NAMES = {"b": "bool", "c": "complex", "O": "object", "U": "string", "S": "bytes", "V": "structured",
+               "M": "datetime", "m": "timedelta"}
+
+
+def _array(v, quantity: str, name: str) -> np.ndarray:
+    """One argument as a native float64 C array: floats of any width, byte order or strides and
+    integers are converted; bool, complex, object (None), string and other arrays are refused."""
+    if v is None:
+        raise ValueError(f"{quantity}: argument {name} is None, not an array of numbers")
+    a = np.asarray(v)
+    if a.dtype.kind not in _NUMERIC_KINDS:
+        kind = _KIND_NAMES.get(a.dtype.kind, str(a.dtype))
+        raise ValueError(f"{quantity}: argument {name} holds {kind} values (dtype {a.dtype}): "
+                        "give real numbers (float or int)")
+    return np.ascontiguousarray(a, dtype=np.float64)  # native byte order, contiguous, float64
+
+
 def _arrays(values, quantity: str, args) -> list[np.ndarray]:
-    """Check the number and shapes of a kernel's arguments; return them as float64 C arrays."""
+    """Check the number, types and shapes of a kernel's arguments; return them as float64 C arrays."""
     if len(values) != len(args):
         names = ", ".join(a for a, _ in args)
         raise TypeError(f"{quantity}({names}) takes {len(args)} arguments, got {len(values)}")
     arrs = []
     for v, (name, n) in zip(values, args):
-        a = np.ascontiguousarray(v, dtype=np.float64)
+        a = _array(v, quantity, name)
         if a.shape != (n,):
             raise ValueError(f"{quantity}: argument {name} must have shape ({n},), got {a.shape}")
         arrs.append(a)
@@ -234,14 +250,36 @@ def painting_functions(model: str = "centre_of_mass") -> dict:
     ``_project_<mode>`` and ``_reset_<name>``, each ``(y, p) -> out`` with the state, parameter and
     observable order of the painting layout (``model/layout.py``, kept in generated/kernels.json), the
     same numbers as the C kernels of the same names."""
-    if model not in MODELS:
-        raise ValueError(f"model = {model!r} is not known: choose one of {', '.join(MODELS)}")
+    _checked_choice("model", model, MODELS)
     names = painting_entry(model)["kernels"]
     return {name: casadi_function(name, compiled=False) for name in names}
 
 
-@cache
 def load_dynamics(model: str = "centre_of_mass", backend: str = "c", links: int = 2) -> Dynamics:
     """The arm's kernels for ``model`` in {"point_mass", "centre_of_mass"} through ``backend`` in
-    {"sympy", "casadi", "c"}; ``links`` 2 (the thesis's arm) or 3."""
+    {"sympy", "casadi", "c"}; ``links`` 2 (the thesis's arm) or 3, an integer (a Python or NumPy
+    int; 2.0, "2" or True are refused with a ValueError)."""
+    model, backend, links = _checked_choice("model", model, MODELS), _checked_choice("backend", backend, BACKENDS), \
+        _checked_links(links)
+    return _load_dynamics(model, backend, links)
+
+
+@cache
+def _load_dynamics(model: str, backend: str, links: int) -> Dynamics:
     return Dynamics(model, backend, links)
+
+
+def _checked_choice(what: str, value, choices) -> str:
+    if not isinstance(value, str) or value not in choices:
+        raise ValueError(f"{what} = {value!r:.80} is not known: choose one of {', '.join(choices)}")
+    return value
+
+
+def _checked_links(links) -> int:
+    """``links`` as an int: a Python or NumPy integer 2 or 3 (not a bool, a float or a string)."""
+    if isinstance(links, (bool, np.bool_)) or not isinstance(links, (int, np.integer)):
+        raise ValueError(f"links = {links!r:.80} is not available: give the integer 2 or 3 "
+                         f"(the generated arms), not a {type(links).__name__}")
+    if links not in (2, 3):
+        raise ValueError(f"links = {links!r} is not available: the generated arms have 2 or 3 links")
+    return int(links)

@@ -26,7 +26,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from .keys import KEY_INDEX, SECTIONS
-from .text import ScenarioError, show, suggest
+from .text import ScenarioError, shorten, show, suggest
 
 PRESET_DIR = Path(__file__).resolve().parent / "presets"
 
@@ -45,16 +45,19 @@ def _flatten(data: Mapping[str, Any], *, from_text: bool, where: str) -> dict[st
             if isinstance(value, Mapping):
                 if full not in SECTIONS:
                     secs = [s for s in SECTIONS if "." not in s or prefix]
-                    raise ScenarioError(f"{where}unknown section [{full}]"
+                    raise ScenarioError(f"{where}unknown section [{shorten(full)}]"
                                         f"{suggest(full, secs, lambda s: f'[{s}]')}; "
                                         f"sections: {', '.join(f'[{s}]' for s in SECTIONS)}")
                 walk(full, value)
             elif full in KEY_INDEX:
-                out[full] = KEY_INDEX[full].coerce(value, from_text=from_text)
+                try:
+                    out[full] = KEY_INDEX[full].coerce(value, from_text=from_text)
+                except ScenarioError as exc:  # the value's type: name the file
+                    raise ScenarioError(f"{where}{exc}") from None
             elif full in SECTIONS:
                 raise ScenarioError(f"{where}[{full}] must be a table, not {show(value)}")
             else:
-                raise ScenarioError(f"{where}unknown key {json.dumps(full)}"
+                raise ScenarioError(f"{where}unknown key {show(full)}"
                                     f"{suggest(full, KEY_INDEX)}; "
                                     "'vangogh presets --keys' lists the keys")
 
@@ -139,7 +142,7 @@ def preset_names() -> list[str]:
 def preset_path(name: str, where: str = "") -> Path:
     names = preset_names()
     if name not in names:
-        raise ScenarioError(f"{where}unknown preset {json.dumps(name)}{suggest(name, names)}; "
+        raise ScenarioError(f"{where}unknown preset {show(name)}{suggest(name, names)}; "
                             f"available presets: {', '.join(names)}")
     return PRESET_DIR / f"{name}.toml"
 

@@ -18,8 +18,12 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
+import re
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Callable, Iterable, Mapping
+
+import numpy as np
 
 from vangogh_codegen.units import UNITS, from_si, to_si
 
@@ -157,8 +161,8 @@ class Key:
                 raise self._bad(value, f"it must be {self.allowed_text()}{hint}")
             return text
         if self.kind == "bool":
-            if isinstance(value, bool):
-                return value
+            if isinstance(value, bool) or isinstance(value, np.bool_):  # NumPy's bool too
+                return bool(value)
             if from_text and isinstance(value, str):
                 t = value.strip().lower()
                 if t in ("true", "yes", "on", "1"):
@@ -171,21 +175,35 @@ class Key:
             must = f"it must be a number in {with_unit(self.allowed_text(), self.unit)}"
         else:
             must = "it must be a finite number" + (f" ({self.unit})" if self.unit else "")
-        if isinstance(value, bool):
+        if isinstance(value, bool) or isinstance(value, np.bool_):
             raise self._bad(value, must)
         if isinstance(value, str):
             if not from_text:
                 raise self._bad(value, must + ", not a string")
-            try:
-                value = float(value.strip())
-            except ValueError:
-                raise self._bad(value, must) from None
-        if not isinstance(value, (int, float)):
+            value = self._number_text(value, must)
+        if not isinstance(value, numbers.Real):  # int, float and NumPy's numbers; not complex, Decimal
             raise self._bad(value, must)
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:  # an integer beyond a float's range (about 1.8e308)
+            raise self._bad(value, must.replace("a number", "a finite number")
+                            + " (this one is too large for a floating-point number)") from None
         if not math.isfinite(v):
             raise self._bad(v, must.replace("a number", "a finite number"))
         return v
+
+    def _number_text(self, value: str, must: str) -> float:
+        """A number as written on a command line: ``0.3``, ``-2``, ``1e-5``; a decimal comma and digit
+        separators (``1_0``, which Python's float() reads as 10) are refused with a hint."""
+        t = value.strip()
+        if re.fullmatch(r"[+-]?\d*,\d+", t):
+            raise self._bad(value, f"{must}; write a decimal point, not a comma ({t.replace(',', '.')})")
+        if "_" in t:
+            raise self._bad(value, f"{must}; write the digits without '_' separators ({t.replace('_', '')})")
+        try:
+            return float(t)
+        except ValueError:
+            raise self._bad(value, must) from None
 
     def check(self, value: Any, values: Mapping[str, Any], *, constant: bool) -> None:
         """Check the allowed ranges (the constant ones, or those referring to other keys)."""
@@ -427,7 +445,7 @@ def key(name: str) -> Key:
     try:
         return KEY_INDEX[name]
     except KeyError:
-        raise ScenarioError(f"unknown key {json.dumps(name)}{suggest(name, KEY_INDEX)}; "
+        raise ScenarioError(f"unknown key {show(str(name))}{suggest(str(name), KEY_INDEX)}; "
                             "'vangogh presets --keys' lists the keys") from None
 
 

@@ -12,11 +12,12 @@ loop's in the thesis's (cm/s)/(mL/cm), so its Kp = 100 is written as 100).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import types
 import warnings
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterator, Mapping
 
 import numpy as np
 
@@ -160,7 +161,8 @@ class Scenario:
         data = read_toml(p)
         loaded = load(data, source=str(p), base_dir=p.parent,
                        chain=(str(p.resolve()),))
-        return cls(loaded.spec, name=loaded.name or p.stem, description=loaded.description)
+        with _naming(str(p)):
+            return cls(loaded.spec, name=loaded.name or p.stem, description=loaded.description)
 
     @classmethod
     def from_toml_text(cls, text: str, *, source: str = "<string>",
@@ -181,8 +183,9 @@ class Scenario:
             raise ScenarioError(f"a scenario must be a mapping, not {type(d).__name__}")
         loaded = load(d, source=_source, base_dir=Path(base_dir) if base_dir else Path.cwd(),
                        chain=())
-        return cls(loaded.spec, name=name or loaded.name or "custom",
-                   description=loaded.description)
+        with _naming(_source):
+            return cls(loaded.spec, name=name or loaded.name or "custom",
+                       description=loaded.description)
 
     def with_overrides(self, overrides: Mapping[str, Any], *, name: str | None = None) -> "Scenario":
         """A new Scenario with some keys changed (thesis units).
@@ -313,6 +316,17 @@ class Scenario:
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (_restore, (dict(self._spec), self.name, self.description))
+
+
+@contextlib.contextmanager
+def _naming(source: str) -> Iterator[None]:
+    """A range error of a file's values names the file (``source: ...``)."""
+    try:
+        yield
+    except ScenarioError as exc:
+        if not source or str(exc).startswith(f"{source}: "):
+            raise
+        raise ScenarioError(f"{source}: {exc}") from None
 
 
 def _restore(spec: dict[str, Any], name: str, description: str) -> Scenario:

@@ -5,7 +5,13 @@ from __future__ import annotations
 import difflib
 import json
 import math
+import numbers
 from typing import Any, Callable, Iterable
+
+import numpy as np
+
+#: longer values are shortened in messages (a 100 kB value is not echoed whole)
+SHOW_LIMIT = 80
 
 
 class ScenarioError(ValueError):
@@ -25,15 +31,26 @@ def num_text(v: float) -> str:
     return repr(float(v))
 
 
+def shorten(text: str, limit: int = SHOW_LIMIT) -> str:
+    """``text`` itself, or its start and its length when it is longer than ``limit``."""
+    if len(text) <= limit:
+        return text
+    return f"{text[: limit - 20]}... ({len(text)} characters)"
+
+
 def show(value: Any) -> str:
-    """A value as the user wrote it (TOML-like)."""
-    if isinstance(value, bool):
+    """A value as the user wrote it (TOML-like), shortened when long."""
+    if isinstance(value, bool) or isinstance(value, np.bool_):
         return "true" if value else "false"
-    if isinstance(value, (int, float)):
-        return num_text(float(value))
+    if isinstance(value, numbers.Real):
+        try:
+            return num_text(float(value))
+        except OverflowError:  # an integer too large for a float: its digits, shortened
+            digits = str(int(value))
+            return digits if len(digits) <= 20 else f"{digits[:12]}... ({len(digits)} digits)"
     if isinstance(value, str):
-        return json.dumps(value, ensure_ascii=False)
-    return repr(value)
+        return shorten(json.dumps(value, ensure_ascii=False))
+    return shorten(repr(value))
 
 
 def with_unit(text: str, unit: str) -> str:
@@ -43,6 +60,8 @@ def with_unit(text: str, unit: str) -> str:
 def closest(word: str, candidates: Iterable[str]) -> str | None:
     """The closest candidate (difflib), case-insensitively as a fallback; None if none is close."""
     cands = list(candidates)
+    if len(word) > 2 * SHOW_LIMIT:  # nothing that long is close to a name (and difflib is quadratic)
+        return None
     match = difflib.get_close_matches(word, cands, n=1, cutoff=0.6)
     if match:
         return match[0]
@@ -57,4 +76,5 @@ def suggest(word: str, candidates: Iterable[str], quote: Callable[[str], str] = 
     return f" (did you mean {quote(match)}?)" if match else ""
 
 
-__all__ = ["ScenarioError", "ScenarioWarning", "closest", "num_text", "show", "suggest", "with_unit"]
+__all__ = ["SHOW_LIMIT", "ScenarioError", "ScenarioWarning", "closest", "num_text", "shorten", "show", "suggest",
+           "with_unit"]

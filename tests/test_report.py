@@ -145,7 +145,7 @@ def realistic_run(q_control=False, eta=2e-4, t_end=12.0, dt=1e-3):
 
 def test_phase_names():
     assert PHASES == ("approach", "spring", "snubber", "hard")
-    assert TERMINAL_PHASES == {-1: "dry", -2: "singular"}
+    assert TERMINAL_PHASES == {-1: "dry", -2: "singular", -3: "collision"}
     for i, name in list(enumerate(PHASES)) + list(TERMINAL_PHASES.items()):
         assert phase_name(i) == name and phase_index(name) == i
     with pytest.raises(ValueError, match="phase index 7"):

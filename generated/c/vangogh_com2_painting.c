@@ -85,7 +85,7 @@ int com2_painting_flow_approach_checked(const double *y, const double *p, double
     return 0;
 }
 
-/* com2_painting_guards_approach: [0] first touch: delta = 0
+/* com2_painting_guards_approach: [0] first touch: delta = 0; [1] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
@@ -96,6 +96,7 @@ void com2_painting_guards_approach(const double *y, const double *p, double *out
     const double s_q2 = sin(y[1]);
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     out[0] = p[0]*c_q1 + p[1]*c_q1_q2 + p[7] - p[15];
+    out[1] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -150,6 +151,7 @@ void com2_painting_flow_guards_approach(const double *y, const double *p, double
     out[16] = 0;
     out[17] = 0;
     out[18] = p[7] + t6 + t9 - p[15];
+    out[19] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -397,7 +399,7 @@ int com2_painting_flow_spring_checked(const double *y, const double *p, double *
     return 0;
 }
 
-/* com2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
+/* com2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
@@ -412,6 +414,7 @@ void com2_painting_guards_spring(const double *y, const double *p, double *out) 
     out[1] = -p[13] + t0;
     out[2] = -y[4];
     out[3] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[4] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -514,6 +517,7 @@ void com2_painting_flow_guards_spring(const double *y, const double *p, double *
     out[19] = -p[13] + t15;
     out[20] = -y[4];
     out[21] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[22] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -817,7 +821,7 @@ int com2_painting_flow_snubber_checked(const double *y, const double *p, double 
     return 0;
 }
 
-/* com2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
+/* com2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
@@ -832,6 +836,7 @@ void com2_painting_guards_snubber(const double *y, const double *p, double *out)
     out[1] = p[14] + t0;
     out[2] = -y[4];
     out[3] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[4] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -940,6 +945,7 @@ void com2_painting_flow_guards_snubber(const double *y, const double *p, double 
     out[19] = t48;
     out[20] = -y[4];
     out[21] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[22] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -1260,7 +1266,7 @@ int com2_painting_flow_hard_checked(const double *y, const double *p, double *ou
     return 0;
 }
 
-/* com2_painting_guards_hard: [0] lambda < 0: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps
+/* com2_painting_guards_hard: [0] lambda < 0: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps; [3] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
@@ -1318,6 +1324,7 @@ void com2_painting_guards_hard(const double *y, const double *p, double *out) {
     out[0] = -(y[2]*(-y[2]*t18 - t17) - y[3]*t17 + t10*(-t14*t43 + t42) - t13*t43)/(-t11*t13 + t7*t9*(-t11*t14 - t8));
     out[1] = -y[4];
     out[2] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[3] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -1433,6 +1440,7 @@ void com2_painting_flow_guards_hard(const double *y, const double *p, double *ou
     out[18] = -t68;
     out[19] = -y[4];
     out[20] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[21] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -1896,35 +1904,39 @@ int com2_painting_reset_dry_checked(const double *y, const double *p, double *ou
 }
 
 /* ---- the automaton's mode table -------------------------------------------------------------- */
-static const vg_guard vg_com2_painting_guards_approach[1] = {
+static const vg_guard vg_com2_painting_guards_approach[2] = {
     { 1, com2_painting_reset_contact }, /* [0] first touch: delta = 0 */
+    { (-3), NULL }, /* [1] joint 2 reaches the canvas: x = x_c */
 };
-static const vg_guard vg_com2_painting_guards_spring[4] = {
+static const vg_guard vg_com2_painting_guards_spring[5] = {
     { 0, NULL }, /* [0] contact lost: delta = 0 */
     { 2, NULL }, /* [1] snubber engages: delta = a */
-    { VG_TERMINAL_DRY, com2_painting_reset_dry }, /* [2] paint volume reaches 0 */
-    { VG_TERMINAL_SINGULAR, NULL }, /* [3] |sin q2| < sing_eps */
+    { (-1), com2_painting_reset_dry }, /* [2] paint volume reaches 0 */
+    { (-2), NULL }, /* [3] |sin q2| < sing_eps */
+    { (-3), NULL }, /* [4] joint 2 reaches the canvas: x = x_c */
 };
-static const vg_guard vg_com2_painting_guards_snubber[4] = {
+static const vg_guard vg_com2_painting_guards_snubber[5] = {
     { 1, NULL }, /* [0] snubber released: delta = a */
     { 3, com2_painting_reset_impact }, /* [1] hard point: delta = L_b - h */
-    { VG_TERMINAL_DRY, com2_painting_reset_dry }, /* [2] paint volume reaches 0 */
-    { VG_TERMINAL_SINGULAR, NULL }, /* [3] |sin q2| < sing_eps */
+    { (-1), com2_painting_reset_dry }, /* [2] paint volume reaches 0 */
+    { (-2), NULL }, /* [3] |sin q2| < sing_eps */
+    { (-3), NULL }, /* [4] joint 2 reaches the canvas: x = x_c */
 };
-static const vg_guard vg_com2_painting_guards_hard[3] = {
+static const vg_guard vg_com2_painting_guards_hard[4] = {
     { 2, NULL }, /* [0] lambda < 0: the canvas would have to pull */
-    { VG_TERMINAL_DRY, com2_painting_reset_dry }, /* [1] paint volume reaches 0 */
-    { VG_TERMINAL_SINGULAR, NULL }, /* [2] |sin q2| < sing_eps */
+    { (-1), com2_painting_reset_dry }, /* [1] paint volume reaches 0 */
+    { (-2), NULL }, /* [2] |sin q2| < sing_eps */
+    { (-3), NULL }, /* [3] joint 2 reaches the canvas: x = x_c */
 };
 
 static const vg_mode vg_com2_painting_modes[4] = {
-    { "approach", com2_painting_flow_approach, com2_painting_guards_approach, 1, vg_com2_painting_guards_approach,
+    { "approach", com2_painting_flow_approach, com2_painting_guards_approach, 2, vg_com2_painting_guards_approach,
       NULL, com2_painting_observe_approach, com2_painting_flow_guards_approach, com2_painting_observe_approach_batch },
-    { "spring", com2_painting_flow_spring, com2_painting_guards_spring, 4, vg_com2_painting_guards_spring,
+    { "spring", com2_painting_flow_spring, com2_painting_guards_spring, 5, vg_com2_painting_guards_spring,
       NULL, com2_painting_observe_spring, com2_painting_flow_guards_spring, com2_painting_observe_spring_batch },
-    { "snubber", com2_painting_flow_snubber, com2_painting_guards_snubber, 4, vg_com2_painting_guards_snubber,
+    { "snubber", com2_painting_flow_snubber, com2_painting_guards_snubber, 5, vg_com2_painting_guards_snubber,
       NULL, com2_painting_observe_snubber, com2_painting_flow_guards_snubber, com2_painting_observe_snubber_batch },
-    { "hard", com2_painting_flow_hard, com2_painting_guards_hard, 3, vg_com2_painting_guards_hard,
+    { "hard", com2_painting_flow_hard, com2_painting_guards_hard, 4, vg_com2_painting_guards_hard,
       com2_painting_project_hard, com2_painting_observe_hard, com2_painting_flow_guards_hard, com2_painting_observe_hard_batch },
 };
 

@@ -19,8 +19,8 @@ void com2_painting_flow_approach(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int com2_painting_flow_approach_checked(const double *y, const double *p, double *out);
 
-/* com2_painting_guards_approach: [0] first touch: delta = 0
- * out: 1 x 1, row-major (1 doubles)
+/* com2_painting_guards_approach: [0] first touch: delta = 0; [1] joint 2 reaches the canvas: x = x_c
+ * out: 2 x 1, row-major (2 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
  * p[56]: painting parameters P (docs/MODEL.md)
  */
@@ -29,7 +29,7 @@ void com2_painting_guards_approach(const double *y, const double *p, double *out
 int com2_painting_guards_approach_checked(const double *y, const double *p, double *out);
 
 /* com2_painting_flow_guards_approach: (dy/dt, guards) in mode approach: flow_approach then guards_approach
- * out: 19 x 1, row-major (19 doubles)
+ * out: 20 x 1, row-major (20 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
  * p[56]: painting parameters P (docs/MODEL.md)
  */
@@ -58,8 +58,8 @@ void com2_painting_flow_spring(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int com2_painting_flow_spring_checked(const double *y, const double *p, double *out);
 
-/* com2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
- * out: 4 x 1, row-major (4 doubles)
+/* com2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
+ * out: 5 x 1, row-major (5 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
  * p[56]: painting parameters P (docs/MODEL.md)
  */
@@ -68,7 +68,7 @@ void com2_painting_guards_spring(const double *y, const double *p, double *out);
 int com2_painting_guards_spring_checked(const double *y, const double *p, double *out);
 
 /* com2_painting_flow_guards_spring: (dy/dt, guards) in mode spring: flow_spring then guards_spring
- * out: 22 x 1, row-major (22 doubles)
+ * out: 23 x 1, row-major (23 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
  * p[56]: painting parameters P (docs/MODEL.md)
  */
@@ -97,8 +97,8 @@ void com2_painting_flow_snubber(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int com2_painting_flow_snubber_checked(const double *y, const double *p, double *out);
 
-/* com2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
- * out: 4 x 1, row-major (4 doubles)
+/* com2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
+ * out: 5 x 1, row-major (5 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
  * p[56]: painting parameters P (docs/MODEL.md)
  */
@@ -107,7 +107,7 @@ void com2_painting_guards_snubber(const double *y, const double *p, double *out)
 int com2_painting_guards_snubber_checked(const double *y, const double *p, double *out);
 
 /* com2_painting_flow_guards_snubber: (dy/dt, guards) in mode snubber: flow_snubber then guards_snubber
- * out: 22 x 1, row-major (22 doubles)
+ * out: 23 x 1, row-major (23 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
  * p[56]: painting parameters P (docs/MODEL.md)
  */
@@ -136,8 +136,8 @@ void com2_painting_flow_hard(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
 int com2_painting_flow_hard_checked(const double *y, const double *p, double *out);
 
-/* com2_painting_guards_hard: [0] lambda < 0: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps
- * out: 3 x 1, row-major (3 doubles)
+/* com2_painting_guards_hard: [0] lambda < 0: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps; [3] joint 2 reaches the canvas: x = x_c
+ * out: 4 x 1, row-major (4 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
  * p[56]: painting parameters P (docs/MODEL.md)
  */
@@ -146,7 +146,7 @@ void com2_painting_guards_hard(const double *y, const double *p, double *out);
 int com2_painting_guards_hard_checked(const double *y, const double *p, double *out);
 
 /* com2_painting_flow_guards_hard: (dy/dt, guards) in mode hard: flow_hard then guards_hard
- * out: 21 x 1, row-major (21 doubles)
+ * out: 22 x 1, row-major (22 doubles)
  * y[18]: hybrid state (docs/MODEL.md)
  * p[56]: painting parameters P (docs/MODEL.md)
  */

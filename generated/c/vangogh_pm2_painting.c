@@ -85,7 +85,7 @@ int pm2_painting_flow_approach_checked(const double *y, const double *p, double 
     return 0;
 }
 
-/* pm2_painting_guards_approach: [0] first touch: delta = 0
+/* pm2_painting_guards_approach: [0] first touch: delta = 0; [1] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
@@ -96,6 +96,7 @@ void pm2_painting_guards_approach(const double *y, const double *p, double *out)
     const double s_q2 = sin(y[1]);
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     out[0] = p[0]*c_q1 + p[1]*c_q1_q2 + p[7] - p[15];
+    out[1] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -150,6 +151,7 @@ void pm2_painting_flow_guards_approach(const double *y, const double *p, double 
     out[16] = 0;
     out[17] = 0;
     out[18] = p[7] + t6 + t9 - p[15];
+    out[19] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -391,7 +393,7 @@ int pm2_painting_flow_spring_checked(const double *y, const double *p, double *o
     return 0;
 }
 
-/* pm2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
+/* pm2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
@@ -406,6 +408,7 @@ void pm2_painting_guards_spring(const double *y, const double *p, double *out) {
     out[1] = -p[13] + t0;
     out[2] = -y[4];
     out[3] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[4] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -508,6 +511,7 @@ void pm2_painting_flow_guards_spring(const double *y, const double *p, double *o
     out[19] = -p[13] + t15;
     out[20] = -y[4];
     out[21] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[22] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -801,7 +805,7 @@ int pm2_painting_flow_snubber_checked(const double *y, const double *p, double *
     return 0;
 }
 
-/* pm2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
+/* pm2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
@@ -816,6 +820,7 @@ void pm2_painting_guards_snubber(const double *y, const double *p, double *out) 
     out[1] = p[14] + t0;
     out[2] = -y[4];
     out[3] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[4] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -924,6 +929,7 @@ void pm2_painting_flow_guards_snubber(const double *y, const double *p, double *
     out[19] = t48;
     out[20] = -y[4];
     out[21] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[22] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -1234,7 +1240,7 @@ int pm2_painting_flow_hard_checked(const double *y, const double *p, double *out
     return 0;
 }
 
-/* pm2_painting_guards_hard: [0] lambda < 0: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps
+/* pm2_painting_guards_hard: [0] lambda < 0: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps; [3] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
  * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
  */
@@ -1292,6 +1298,7 @@ void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
     out[0] = -(y[2]*(-y[2]*t19 - t18) - y[3]*t18 + t11*(-t15*t43 + t42) - t14*t43)/(t10*t8*(-t12*t15 - t9) - t12*t14);
     out[1] = -y[4];
     out[2] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[3] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -1407,6 +1414,7 @@ void pm2_painting_flow_guards_hard(const double *y, const double *p, double *out
     out[18] = -t68;
     out[19] = -y[4];
     out[20] = -pow(s_q2, 2) + pow(p[26], 2);
+    out[21] = c_q1 - p[15]/p[0];
     (void)y;
     (void)p;
 }
@@ -1855,35 +1863,39 @@ int pm2_painting_reset_dry_checked(const double *y, const double *p, double *out
 }
 
 /* ---- the automaton's mode table -------------------------------------------------------------- */
-static const vg_guard vg_pm2_painting_guards_approach[1] = {
+static const vg_guard vg_pm2_painting_guards_approach[2] = {
     { 1, pm2_painting_reset_contact }, /* [0] first touch: delta = 0 */
+    { (-3), NULL }, /* [1] joint 2 reaches the canvas: x = x_c */
 };
-static const vg_guard vg_pm2_painting_guards_spring[4] = {
+static const vg_guard vg_pm2_painting_guards_spring[5] = {
     { 0, NULL }, /* [0] contact lost: delta = 0 */
     { 2, NULL }, /* [1] snubber engages: delta = a */
-    { VG_TERMINAL_DRY, pm2_painting_reset_dry }, /* [2] paint volume reaches 0 */
-    { VG_TERMINAL_SINGULAR, NULL }, /* [3] |sin q2| < sing_eps */
+    { (-1), pm2_painting_reset_dry }, /* [2] paint volume reaches 0 */
+    { (-2), NULL }, /* [3] |sin q2| < sing_eps */
+    { (-3), NULL }, /* [4] joint 2 reaches the canvas: x = x_c */
 };
-static const vg_guard vg_pm2_painting_guards_snubber[4] = {
+static const vg_guard vg_pm2_painting_guards_snubber[5] = {
     { 1, NULL }, /* [0] snubber released: delta = a */
     { 3, pm2_painting_reset_impact }, /* [1] hard point: delta = L_b - h */
-    { VG_TERMINAL_DRY, pm2_painting_reset_dry }, /* [2] paint volume reaches 0 */
-    { VG_TERMINAL_SINGULAR, NULL }, /* [3] |sin q2| < sing_eps */
+    { (-1), pm2_painting_reset_dry }, /* [2] paint volume reaches 0 */
+    { (-2), NULL }, /* [3] |sin q2| < sing_eps */
+    { (-3), NULL }, /* [4] joint 2 reaches the canvas: x = x_c */
 };
-static const vg_guard vg_pm2_painting_guards_hard[3] = {
+static const vg_guard vg_pm2_painting_guards_hard[4] = {
     { 2, NULL }, /* [0] lambda < 0: the canvas would have to pull */
-    { VG_TERMINAL_DRY, pm2_painting_reset_dry }, /* [1] paint volume reaches 0 */
-    { VG_TERMINAL_SINGULAR, NULL }, /* [2] |sin q2| < sing_eps */
+    { (-1), pm2_painting_reset_dry }, /* [1] paint volume reaches 0 */
+    { (-2), NULL }, /* [2] |sin q2| < sing_eps */
+    { (-3), NULL }, /* [3] joint 2 reaches the canvas: x = x_c */
 };
 
 static const vg_mode vg_pm2_painting_modes[4] = {
-    { "approach", pm2_painting_flow_approach, pm2_painting_guards_approach, 1, vg_pm2_painting_guards_approach,
+    { "approach", pm2_painting_flow_approach, pm2_painting_guards_approach, 2, vg_pm2_painting_guards_approach,
       NULL, pm2_painting_observe_approach, pm2_painting_flow_guards_approach, pm2_painting_observe_approach_batch },
-    { "spring", pm2_painting_flow_spring, pm2_painting_guards_spring, 4, vg_pm2_painting_guards_spring,
+    { "spring", pm2_painting_flow_spring, pm2_painting_guards_spring, 5, vg_pm2_painting_guards_spring,
       NULL, pm2_painting_observe_spring, pm2_painting_flow_guards_spring, pm2_painting_observe_spring_batch },
-    { "snubber", pm2_painting_flow_snubber, pm2_painting_guards_snubber, 4, vg_pm2_painting_guards_snubber,
+    { "snubber", pm2_painting_flow_snubber, pm2_painting_guards_snubber, 5, vg_pm2_painting_guards_snubber,
       NULL, pm2_painting_observe_snubber, pm2_painting_flow_guards_snubber, pm2_painting_observe_snubber_batch },
-    { "hard", pm2_painting_flow_hard, pm2_painting_guards_hard, 3, vg_pm2_painting_guards_hard,
+    { "hard", pm2_painting_flow_hard, pm2_painting_guards_hard, 4, vg_pm2_painting_guards_hard,
       pm2_painting_project_hard, pm2_painting_observe_hard, pm2_painting_flow_guards_hard, pm2_painting_observe_hard_batch },
 };
 

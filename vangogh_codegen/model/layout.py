@@ -207,6 +207,7 @@ MODES: tuple[ModeSpec, ...] = (
 TERMINALS: tuple[Terminal, ...] = (
     Terminal("dry", -1, "the paint volume reached 0"),
     Terminal("singular", -2, "|sin q2| < sing_eps: the arm reached a singular configuration"),
+    Terminal("collision", -3, "a joint reached the canvas plane (x >= x_c): the arm would pass through it"),
 )
 
 

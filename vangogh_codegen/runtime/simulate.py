@@ -128,6 +128,13 @@ def _status(raw, events: list[Event], scenario, layout) -> tuple[str, str]:
                 f"the arm reached a singular configuration (q2 = {from_si(q2, 'deg'):.2f} deg, "
                 f"|sin q2| < sim.sing_eps) at t = {t_end:.4f} s; the stroke is cut there"
             )
+        if raw.final_mode == layout.terminal("collision").code:
+            q = [from_si(raw.y_end[layout.state(f"q{i}")], "deg") for i in (1, 2)]
+            return "collision", (
+                f"a joint of the arm reached the canvas plane (canvas.x) at t = {t_end:.4f} s "
+                f"(q1 = {q[0]:.2f} deg, q2 = {q[1]:.2f} deg): the arm would pass through the canvas; the "
+                "run is stopped there (start farther from it: robot.q1, robot.q2, canvas.x, or lower the torques)"
+            )
     if raw.status == hc.OK_TMAX:
         if not touched:
             return "t_max", (

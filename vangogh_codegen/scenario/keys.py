@@ -50,20 +50,23 @@ from .ranges import Bound, Interval
 from .text import ScenarioError, closest, num_text, show, suggest, with_unit
 
 
-def _tip_plus_brush(values: Mapping[str, Any]) -> float:
-    """x of the brush tip at the initial joint angles (m): link tip x + brush length."""
+def _arm_x_max(values: Mapping[str, Any]) -> float:
+    """The largest x of the arm and brush at the initial joint angles (m): the base (x = 0), the
+    elbow and the tip + brush length (each link is a segment between them, so no point of it is
+    farther)."""
     q1 = to_si(float(values["robot.q1"]), "deg")
     q2 = to_si(float(values["robot.q2"]), "deg")
-    x = float(values["arm.L1"]) * math.cos(q1) + float(values["arm.L2"]) * math.cos(q1 + q2)
-    return x + to_si(float(values["brush.length"]), "mm")
+    elbow = float(values["arm.L1"]) * math.cos(q1)
+    tip = elbow + float(values["arm.L2"]) * math.cos(q1 + q2)
+    return max(0.0, elbow, tip + to_si(float(values["brush.length"]), "mm"))
 
 
 _CANVAS_OFF_START = Interval(
-    Bound(label="tip x at (robot.q1, robot.q2) + brush.length", fn=_tip_plus_brush),
+    Bound(label="largest x of the arm at (robot.q1, robot.q2): base, elbow, tip + brush.length", fn=_arm_x_max),
     Bound(const=math.inf),
     True,
     True,
-    "the brush must start off the canvas",
+    "the whole arm and the brush must start off the canvas, on their side of it",
 )
 
 # ----------------------------------------------------------------------------------------------
@@ -111,6 +114,8 @@ class Key:
     default: Any = field(default=_FIELD_DEFAULT, compare=False)
     """A constant, a callable of the values resolved so far, or the dataclass field default."""
     default_doc: str = ""
+    loose: tuple[float, str] | None = None
+    """(limit, reason): an allowed value above the limit warns (a tolerance too loose to trust)."""
 
     @property
     def section(self) -> str:
@@ -217,6 +222,9 @@ class Key:
                 raise self._bad(value, f"it must be in {iv.describe(values, self.unit)}{reason}")
 
     def studied_warning(self, value: Any) -> str | None:
+        if self.kind == "float" and self.loose is not None and float(value) > self.loose[0]:
+            return (f"{self.name} = {with_unit(num_text(float(value)), self.unit)} is above "
+                    f"{num_text(self.loose[0])}: {self.loose[1]}")
         if self.studied is None or self.kind != "float":
             return None
         lo, hi = self.studied
@@ -402,11 +410,22 @@ KEYS: tuple[Key, ...] = (
          "highest deformation-rate setpoint"),
     # [sim]
     _num("sim.t_max", "s", "sim.t_max", _POS, "end time (the run ends earlier when the brush is dry)"),
-    _num("sim.rtol", "", "sim.rtol", _iv("(0, 1)"), "relative tolerance of the integrator"),
-    _num("sim.atol", "", "sim.atol", _POS, "absolute tolerance of the integrator (state units)"),
+    _num("sim.rtol", "", "sim.rtol",
+         _iv(("[1e-13, 1e-3]", "below 1e-13 no double-precision step meets it; above 1e-3 the contact "
+                               "events and the paint integral are too coarse to give a meaningful stroke")),
+         "relative tolerance of the integrator",
+         loose=(1e-5, "a loose tolerance: the presets use 1e-7, whose outputs agree with 1e-8's to 5e-5; "
+                      "above 1e-5 the stroke's outputs and event times lose digits")),
+    _num("sim.atol", "", "sim.atol",
+         _iv(("(0, 1e-8]", "it is absolute, in SI state units: the paint volume is about 1e-6 m^3 and the "
+                           "stroke length 0.1 m, so a larger atol leaves them uncontrolled")),
+         "absolute tolerance of the integrator (state units)"),
     _num("sim.dt_out", "s", "sim.dt_out", _iv("(0, sim.t_max]"), "sample interval of the output"),
     _num("sim.h_max", "s", "sim.h_max", _NONNEG, "largest integrator step (0 = unlimited)"),
-    _num("sim.event_tol", "s", "sim.event_tol", _POS, "time tolerance of event location"),
+    _num("sim.event_tol", "s", "sim.event_tol",
+         _iv(("(0, 1e-6]", "guard crossings are located to this time: above 1 us the contact phases and "
+                           "the impacts shift by more than the integrator's own error")),
+         "time tolerance of event location"),
     _num("sim.sing_eps", "", "sim.sing_eps", _iv("(0, 1)"),
          "singularity guard: the run stops when |sin q2| < sing_eps in contact"),
 )

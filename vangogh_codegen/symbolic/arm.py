@@ -87,6 +87,11 @@ class PlanarArm:
             pts.append((x, y))
         return pts
 
+    @property
+    def joint_points(self) -> list[tuple[sp.Expr, sp.Expr]]:
+        """(x, y) of every joint after the base (the elbow of a 2-link arm), not the tip."""
+        return self._joint_points()[:-1]
+
     def _mass_points(self) -> list[tuple[sp.Expr, sp.Expr]]:
         if self.model == "point_mass":
             return self._joint_points()

@@ -195,7 +195,8 @@ class HybridSpec:
 def painting_system(model: str) -> HybridSpec:
     pm = painting(model)
     L, name = pm.layout, pm.layout.kernel
-    terminals = {t.name: t.c_name for t in L.terminals}
+    # a terminal's code from the layout (the C header defines only the codes its own tests use)
+    terminals = {t.name: f"({t.code})" for t in L.terminals}
 
     def target(t: str) -> str:
         return terminals[t] if t in terminals else str(L.mode(t))

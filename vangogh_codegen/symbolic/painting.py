@@ -235,26 +235,38 @@ class PaintingModel:
         w, s = self.w, self.s
         sing = Guard(w["sing_eps"] ** 2 - sp.sin(self.arm.q[1]) ** 2, "singular", doc="|sin q2| < sing_eps")
         dry = Guard(-s["V"], "dry", "dry", doc="paint volume reaches 0")
+        # the whole arm stays on its side of the canvas: every link is a segment between joints, so it
+        # is enough that every joint is (the tip is the brush holder: the brush's deformation keeps it
+        # at x <= x_c - h, the hard point). Written for the elbow as cos(q1) - x_c / L1 (L1 > 0), the
+        # sign of x_elbow - x_c: L1*cos(q1) would be a common subexpression of the flow's x, whose sums
+        # the CSE would then reorder (other roundings, other runs); this form shares only cos(q1)
+        L1 = self.arm.L[0]
+        collide = tuple(Guard(sp.expand(jx / L1) - w["x_c"] / L1, "collision",
+                              doc=f"joint {i} reaches the canvas: x = x_c")
+                        for i, (jx, _) in enumerate(self.arm.joint_points, 2))
         t = self.terms
         d = {name: t[name]["delta"] for name in self.flags}
         guards = {
-            "approach": (Guard(d["approach"], "spring", "contact", "first touch: delta = 0"),),
+            "approach": (Guard(d["approach"], "spring", "contact", "first touch: delta = 0"), *collide),
             "spring": (
                 Guard(-d["spring"], "approach", doc="contact lost: delta = 0"),
                 Guard(d["spring"] - w["a"], "snubber", doc="snubber engages: delta = a"),
                 dry,
                 sing,
+                *collide,
             ),
             "snubber": (
                 Guard(w["a"] - d["snubber"], "spring", doc="snubber released: delta = a"),
                 Guard(d["snubber"] - self.delta_hard, "hard", "impact", "hard point: delta = L_b - h"),
                 dry,
                 sing,
+                *collide,
             ),
             "hard": (
                 Guard(-t["hard"]["lam"], "snubber", doc="lambda < 0: the canvas would have to pull"),
                 dry,
                 sing,
+                *collide,
             ),
         }
         modes = tuple(

@@ -45,8 +45,13 @@ class _Parser(argparse.ArgumentParser):
         raise _UsageError(f"{message} (see '{self.prog} --help')")
 
 
+#: a word of a message longer than this is shortened (a long value is not echoed whole)
+LONG_WORD = 200
+
+
 def _one_line(text: str) -> str:
-    return " ".join(str(text).split())
+    return " ".join(w if len(w) <= LONG_WORD else f"{w[:LONG_WORD - 40]}...({len(w)} characters)"
+                    for w in str(text).split())
 
 
 def _error(message: str) -> None:
@@ -140,12 +145,19 @@ def _cmd_presets(args: argparse.Namespace) -> int:
 
 
 def _parse_sets(items: Sequence[str]) -> dict[str, str]:
+    """``--set key=value`` items -> {key: text}; a key given twice warns (one line): the last one wins."""
+    from vangogh_codegen.scenario.text import shorten
+
     out: dict[str, str] = {}
     for item in items:
         name, sep, value = item.partition("=")
         if not sep or not name.strip():
-            raise _UsageError(f"--set expects key=value, got {item!r} (see '{PROG} presets --keys')")
-        out[name.strip()] = value.strip()
+            raise _UsageError(f"--set expects key=value, got {shorten(repr(item))} (see '{PROG} presets --keys')")
+        name = name.strip()
+        if name in out and out[name] != value.strip():
+            warnings.warn(f"--set {shorten(name)} is given more than once: the last one wins "
+                          f"({shorten(value.strip())} replaces {shorten(out[name])})", stacklevel=2)
+        out[name] = value.strip()
     return out
 
 

@@ -206,9 +206,13 @@ class Key:
         if "_" in t:
             raise self._bad(value, f"{must}; write the digits without '_' separators ({t.replace('_', '')})")
         try:
-            return float(t)
+            v = float(t)
         except ValueError:
             raise self._bad(value, must) from None
+        if math.isinf(v) and "inf" not in t.lower():  # 1e999, 400 digits: beyond a float's range
+            raise self._bad(value, must.replace("a number", "a finite number")
+                            + " (this one is too large for a floating-point number)")
+        return v
 
     def check(self, value: Any, values: Mapping[str, Any], *, constant: bool) -> None:
         """Check the allowed ranges (the constant ones, or those referring to other keys)."""

@@ -185,8 +185,8 @@ def test_a_read_only_cache_folder_falls_back(tmp_path, monkeypatch):
 
 
 @needs_cc
-def test_cli_heals_a_truncated_kernel_library_and_survives_a_file_as_cache(tmp_path):
-    """The reproducers: a truncated library in the cache (SIGBUS before), a cache folder that is a file."""
+def test_cli_heals_a_truncated_kernel_library(tmp_path):
+    """The reproducer: a truncated library in the cache (a SIGBUS on every later run before)."""
     from vangogh_codegen.runtime.library import c_library_path
 
     built = c_library_path()  # the suite's own library: copied, not rebuilt
@@ -199,6 +199,10 @@ def test_cli_heals_a_truncated_kernel_library_and_survives_a_file_as_cache(tmp_p
     code, out, err = vangogh("simulate", "--preset", "s2", env={"VANGOGH_CACHE_DIR": str(cache)})
     assert code == 0 and err == "", err
     assert lib.read_bytes() == built.read_bytes()
+
+
+@needs_cc
+def test_cli_survives_a_file_as_cache_folder(tmp_path):
     blocker = tmp_path / "a-file"
     blocker.write_text("not a folder")
     code, out, err = vangogh("simulate", "--preset", "s2", env={"VANGOGH_CACHE_DIR": str(blocker)})

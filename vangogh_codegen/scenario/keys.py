@@ -62,7 +62,8 @@ def _arm_x_max(values: Mapping[str, Any]) -> float:
 
 
 _CANVAS_OFF_START = Interval(
-    Bound(label="largest x of the arm at (robot.q1, robot.q2): base, elbow, tip + brush.length", fn=_arm_x_max),
+    Bound(label="largest x of the arm at (robot.q1, robot.q2) with arm.L1, arm.L2: base, elbow, tip + brush.length",
+          fn=_arm_x_max),
     Bound(const=math.inf),
     True,
     True,

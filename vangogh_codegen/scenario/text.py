@@ -32,7 +32,10 @@ def num_text(v: float) -> str:
 
 
 def shorten(text: str, limit: int = SHOW_LIMIT) -> str:
-    """``text`` itself, or its start and its length when it is longer than ``limit``."""
+    """``text`` on one line (control characters escaped), or its start and its length when it is
+    longer than ``limit``."""
+    if not text.isprintable():
+        text = "".join(c if c.isprintable() or c == " " else repr(c)[1:-1] for c in text)
     if len(text) <= limit:
         return text
     return f"{text[: limit - 20]}... ({len(text)} characters)"

@@ -139,6 +139,36 @@ def test_a_library_that_fails_to_load_is_rebuilt_once_then_the_error_is_one_line
 
 
 @needs_cc
+def test_cache_entries_that_are_folders_fall_back(fresh_cache):
+    """A folder where the library's lock file would go: the cache cannot be written, the fallback can."""
+    from vangogh_codegen.runtime import build
+
+    first = build.build_shared_library(TOY_NAME, _toy_sources())
+    first.unlink()
+    first.with_suffix(".lock").unlink()
+    first.with_suffix(".lock").mkdir()
+    with pytest.warns(build.CacheWarning, match="VANGOGH_CACHE_DIR"):
+        path = build.build_shared_library(TOY_NAME, _toy_sources())
+    assert path.parent != fresh_cache and _stretched_tip_x(path) == pytest.approx(0.61)
+
+
+@needs_cc
+def test_no_usable_folder_at_all_is_one_build_error(tmp_path, monkeypatch):
+    import tempfile
+
+    from vangogh_codegen.runtime import build
+    from vangogh_codegen.runtime.errors import BuildError
+
+    monkeypatch.setattr(build, "_FALLBACK", [])
+    blocker = tmp_path / "a-file"
+    blocker.write_text("x")
+    monkeypatch.setenv("VANGOGH_CACHE_DIR", str(blocker))
+    monkeypatch.setattr(tempfile, "tempdir", str(blocker / "tmp"))  # no temporary folder either
+    with pytest.raises(BuildError, match=r"cannot be used \(it is a file\), nor a temporary folder .*VANGOGH_CACHE_DIR"):
+        build.build_shared_library(TOY_NAME, _toy_sources())
+
+
+@needs_cc
 @pytest.mark.parametrize("kind", ["a file", "below a file", "not writable"])
 def test_an_unusable_cache_folder_falls_back_with_one_warning(tmp_path, monkeypatch, kind):
     from vangogh_codegen.runtime import build

@@ -131,7 +131,11 @@ def _fallback_dir(configured: Path, reason: str) -> Path:
     """A private temporary cache folder for this process (and its workers, through the environment),
     announced by one warning; removed when the process ends."""
     if not _FALLBACK:
-        tmp = Path(tempfile.mkdtemp(prefix="vangogh-cache-"))
+        try:
+            tmp = Path(tempfile.mkdtemp(prefix="vangogh-cache-"))
+        except OSError as exc:
+            raise BuildError(f"the compile cache folder {configured} cannot be used ({reason}), nor a temporary "
+                             f"folder ({exc.strerror or exc}): set VANGOGH_CACHE_DIR to a writable folder") from None
         _FALLBACK.append(tmp)
         atexit.register(shutil.rmtree, tmp, True)
         os.environ["VANGOGH_CACHE_DIR"] = str(tmp)  # worker processes share it instead of rebuilding

@@ -1,4 +1,8 @@
-"""Load the generated artefacts: the kernel index, the compiled C library and CasADi's functions."""
+"""Load the generated artefacts: the compiled C library, the CPython fast path and CasADi's functions.
+
+Every library is built through ``build.build_shared_library`` (the wheel's prebuilt one when its
+content hash matches, else compiled into the cache) and loaded through ``build.load_built`` (a library
+that does not load is rebuilt once, then the error is one line)."""
 
 from __future__ import annotations
 
@@ -7,11 +11,13 @@ from functools import cache
 from pathlib import Path
 
 from ..paths import generated_dir
-from .build import RUNTIME_C_DIR, build_shared_library, prebuilt_path
+from .build import RUNTIME_C_DIR, build_shared_library, load_built, prebuilt_path
 from .errors import BuildError
 from .index import arm_kernels, arm_units
 
+C_LIBRARY = "vangogh_kernels"
 PYEXT = "vangogh_pyext"
+CASADI = "vangogh_casadi"
 # CasADi's generated C is not -pedantic clean (it is not ours to fix): relax warnings only. -O0 (after
 # the project's -O3): its 3 MB of derivatives compile in 5 s instead of 30 s, and a call from Python
 # costs the same (about 45 us, CasADi's own call overhead)
@@ -20,12 +26,10 @@ CASADI_FLAGS = ("-Wno-error", "-w", "-O0")
 
 @cache
 def c_library() -> ctypes.CDLL:
-    """All generated C (arm kernels, painting automata) and the hybrid integrator in one shared library."""
-    path = c_library_path()
-    try:
-        return ctypes.CDLL(str(path))
-    except OSError as exc:  # pragma: no cover
-        raise BuildError(f"cannot load {path}: {exc}") from exc
+    """All generated C (arm kernels, painting automata) and the hybrid integrator in one shared library
+    (rebuilt once if it does not load)."""
+    return load_built(c_library_path(), _rebuild_c_library, lambda path: ctypes.CDLL(str(path)),
+                      "the compiled kernels")
 
 
 def _python_include() -> str | None:
@@ -59,15 +63,20 @@ def python_extension():
     sources, flags = python_extension_spec()
     if _python_include() is None and not prebuilt_path(PYEXT, sources, flags).is_file():
         return None
+
+    def load(path: Path):
+        loader = importlib.machinery.ExtensionFileLoader("_vangogh_pyext", str(path))
+        spec = importlib.util.spec_from_file_location("_vangogh_pyext", str(path), loader=loader)
+        module = importlib.util.module_from_spec(spec)
+        loader.exec_module(module)
+        return module
+
     try:
         path = build_shared_library(PYEXT, sources, extra_flags=flags)
+        return load_built(path, lambda: build_shared_library(PYEXT, sources, extra_flags=flags, rebuild=True),
+                          load, "the Python extension")
     except BuildError:
         return None
-    loader = importlib.machinery.ExtensionFileLoader("_vangogh_pyext", str(path))
-    spec = importlib.util.spec_from_file_location("_vangogh_pyext", str(path), loader=loader)
-    module = importlib.util.module_from_spec(spec)
-    loader.exec_module(module)
-    return module
 
 
 @cache
@@ -82,7 +91,8 @@ def c_kernels_ffi():
         args = ", ".join(f"void *{a}" for a, _ in meta["inputs"])
         decls.append(f"int {name}_checked({args}, void *out);")
     ffi.cdef("\n".join(decls))
-    lib = ffi.dlopen(str(c_library_path()))
+    lib = load_built(c_library_path(), _rebuild_c_library, lambda path: ffi.dlopen(str(path)),
+                     "the compiled kernels")
     return ffi, lib
 
 
@@ -94,7 +104,11 @@ def c_library_sources() -> list[Path]:
 
 @cache
 def c_library_path() -> Path:
-    return build_shared_library("vangogh_kernels", c_library_sources())
+    return build_shared_library(C_LIBRARY, c_library_sources())
+
+
+def _rebuild_c_library() -> Path:
+    return build_shared_library(C_LIBRARY, c_library_sources(), rebuild=True)
 
 
 def casadi_library_sources() -> list[Path]:
@@ -105,14 +119,14 @@ def casadi_library_sources() -> list[Path]:
 def casadi_library_path() -> Path:
     """CasADi's C code generation of the arm kernels and their derivatives, compiled (for
     ``casadi.external``)."""
-    return build_shared_library("vangogh_casadi", casadi_library_sources(), extra_flags=CASADI_FLAGS)
+    return build_shared_library(CASADI, casadi_library_sources(), extra_flags=CASADI_FLAGS)
 
 
 def prebuilt_libraries() -> dict[str, tuple[list[Path], tuple[str, ...]]]:
     """Every library the runtime compiles, name -> (sources, extra flags): what a platform wheel carries
     already compiled (``setup.py``)."""
-    return {"vangogh_kernels": (c_library_sources(), ()), PYEXT: python_extension_spec(),
-            "vangogh_casadi": (casadi_library_sources(), CASADI_FLAGS)}
+    return {C_LIBRARY: (c_library_sources(), ()), PYEXT: python_extension_spec(),
+            CASADI: (casadi_library_sources(), CASADI_FLAGS)}
 
 
 @cache
@@ -124,7 +138,11 @@ def casadi_function(name: str, compiled: bool = True):
 
     if compiled:
         try:
-            return ca.external(name, str(casadi_library_path()))
+            def rebuild() -> Path:
+                return build_shared_library(CASADI, casadi_library_sources(), extra_flags=CASADI_FLAGS, rebuild=True)
+
+            return load_built(casadi_library_path(), rebuild, lambda path: ca.external(name, str(path)),
+                              f"CasADi's compiled {name}")
         except BuildError:
             pass
     return ca.Function.load(str(generated_dir() / "casadi" / f"{name}.casadi"))

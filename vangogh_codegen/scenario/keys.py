@@ -18,8 +18,12 @@ from __future__ import annotations
 
 import json
 import math
+import numbers
+import re
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Callable, Iterable, Mapping
+
+import numpy as np
 
 from vangogh_codegen.units import UNITS, from_si, to_si
 
@@ -46,20 +50,24 @@ from .ranges import Bound, Interval
 from .text import ScenarioError, closest, num_text, show, suggest, with_unit
 
 
-def _tip_plus_brush(values: Mapping[str, Any]) -> float:
-    """x of the brush tip at the initial joint angles (m): link tip x + brush length."""
+def _arm_x_max(values: Mapping[str, Any]) -> float:
+    """The largest x of the arm and brush at the initial joint angles (m): the base (x = 0), the
+    elbow and the tip + brush length (each link is a segment between them, so no point of it is
+    farther)."""
     q1 = to_si(float(values["robot.q1"]), "deg")
     q2 = to_si(float(values["robot.q2"]), "deg")
-    x = float(values["arm.L1"]) * math.cos(q1) + float(values["arm.L2"]) * math.cos(q1 + q2)
-    return x + to_si(float(values["brush.length"]), "mm")
+    elbow = float(values["arm.L1"]) * math.cos(q1)
+    tip = elbow + float(values["arm.L2"]) * math.cos(q1 + q2)
+    return max(0.0, elbow, tip + to_si(float(values["brush.length"]), "mm"))
 
 
 _CANVAS_OFF_START = Interval(
-    Bound(label="tip x at (robot.q1, robot.q2) + brush.length", fn=_tip_plus_brush),
+    Bound(label="largest x of the arm at (robot.q1, robot.q2) with arm.L1, arm.L2: base, elbow, tip + brush.length",
+          fn=_arm_x_max),
     Bound(const=math.inf),
     True,
     True,
-    "the brush must start off the canvas",
+    "the whole arm and the brush must start off the canvas, on their side of it",
 )
 
 # ----------------------------------------------------------------------------------------------
@@ -107,6 +115,8 @@ class Key:
     default: Any = field(default=_FIELD_DEFAULT, compare=False)
     """A constant, a callable of the values resolved so far, or the dataclass field default."""
     default_doc: str = ""
+    loose: tuple[float, str] | None = None
+    """(limit, reason): an allowed value above the limit warns (a tolerance too loose to trust)."""
 
     @property
     def section(self) -> str:
@@ -157,8 +167,8 @@ class Key:
                 raise self._bad(value, f"it must be {self.allowed_text()}{hint}")
             return text
         if self.kind == "bool":
-            if isinstance(value, bool):
-                return value
+            if isinstance(value, bool) or isinstance(value, np.bool_):  # NumPy's bool too
+                return bool(value)
             if from_text and isinstance(value, str):
                 t = value.strip().lower()
                 if t in ("true", "yes", "on", "1"):
@@ -171,20 +181,38 @@ class Key:
             must = f"it must be a number in {with_unit(self.allowed_text(), self.unit)}"
         else:
             must = "it must be a finite number" + (f" ({self.unit})" if self.unit else "")
-        if isinstance(value, bool):
+        if isinstance(value, bool) or isinstance(value, np.bool_):
             raise self._bad(value, must)
         if isinstance(value, str):
             if not from_text:
                 raise self._bad(value, must + ", not a string")
-            try:
-                value = float(value.strip())
-            except ValueError:
-                raise self._bad(value, must) from None
-        if not isinstance(value, (int, float)):
+            value = self._number_text(value, must)
+        if not isinstance(value, numbers.Real):  # int, float and NumPy's numbers; not complex, Decimal
             raise self._bad(value, must)
-        v = float(value)
+        try:
+            v = float(value)
+        except OverflowError:  # an integer beyond a float's range (about 1.8e308)
+            raise self._bad(value, must.replace("a number", "a finite number")
+                            + " (this one is too large for a floating-point number)") from None
         if not math.isfinite(v):
             raise self._bad(v, must.replace("a number", "a finite number"))
+        return v
+
+    def _number_text(self, value: str, must: str) -> float:
+        """A number as written on a command line: ``0.3``, ``-2``, ``1e-5``; a decimal comma and digit
+        separators (``1_0``, which Python's float() reads as 10) are refused with a hint."""
+        t = value.strip()
+        if re.fullmatch(r"[+-]?\d*,\d+", t):
+            raise self._bad(value, f"{must}; write a decimal point, not a comma ({t.replace(',', '.')})")
+        if "_" in t:
+            raise self._bad(value, f"{must}; write the digits without '_' separators ({t.replace('_', '')})")
+        try:
+            v = float(t)
+        except ValueError:
+            raise self._bad(value, must) from None
+        if math.isinf(v) and "inf" not in t.lower():  # 1e999, 400 digits: beyond a float's range
+            raise self._bad(value, must.replace("a number", "a finite number")
+                            + " (this one is too large for a floating-point number)")
         return v
 
     def check(self, value: Any, values: Mapping[str, Any], *, constant: bool) -> None:
@@ -199,6 +227,9 @@ class Key:
                 raise self._bad(value, f"it must be in {iv.describe(values, self.unit)}{reason}")
 
     def studied_warning(self, value: Any) -> str | None:
+        if self.kind == "float" and self.loose is not None and float(value) > self.loose[0]:
+            return (f"{self.name} = {with_unit(num_text(float(value)), self.unit)} is above "
+                    f"{num_text(self.loose[0])}: {self.loose[1]}")
         if self.studied is None or self.kind != "float":
             return None
         lo, hi = self.studied
@@ -384,11 +415,22 @@ KEYS: tuple[Key, ...] = (
          "highest deformation-rate setpoint"),
     # [sim]
     _num("sim.t_max", "s", "sim.t_max", _POS, "end time (the run ends earlier when the brush is dry)"),
-    _num("sim.rtol", "", "sim.rtol", _iv("(0, 1)"), "relative tolerance of the integrator"),
-    _num("sim.atol", "", "sim.atol", _POS, "absolute tolerance of the integrator (state units)"),
+    _num("sim.rtol", "", "sim.rtol",
+         _iv(("[1e-13, 1e-3]", "below 1e-13 no double-precision step meets it; above 1e-3 the contact "
+                               "events and the paint integral are too coarse to give a meaningful stroke")),
+         "relative tolerance of the integrator",
+         loose=(1e-5, "a loose tolerance: the presets use 1e-7, whose outputs agree with 1e-8's to 5e-5; "
+                      "above 1e-5 the stroke's outputs and event times lose digits")),
+    _num("sim.atol", "", "sim.atol",
+         _iv(("(0, 1e-8]", "it is absolute, in SI state units: the paint volume is about 1e-6 m^3 and the "
+                           "stroke length 0.1 m, so a larger atol leaves them uncontrolled")),
+         "absolute tolerance of the integrator (state units)"),
     _num("sim.dt_out", "s", "sim.dt_out", _iv("(0, sim.t_max]"), "sample interval of the output"),
     _num("sim.h_max", "s", "sim.h_max", _NONNEG, "largest integrator step (0 = unlimited)"),
-    _num("sim.event_tol", "s", "sim.event_tol", _POS, "time tolerance of event location"),
+    _num("sim.event_tol", "s", "sim.event_tol",
+         _iv(("(0, 1e-6]", "guard crossings are located to this time: above 1 us the contact phases and "
+                           "the impacts shift by more than the integrator's own error")),
+         "time tolerance of event location"),
     _num("sim.sing_eps", "", "sim.sing_eps", _iv("(0, 1)"),
          "singularity guard: the run stops when |sin q2| < sing_eps in contact"),
 )
@@ -427,7 +469,7 @@ def key(name: str) -> Key:
     try:
         return KEY_INDEX[name]
     except KeyError:
-        raise ScenarioError(f"unknown key {json.dumps(name)}{suggest(name, KEY_INDEX)}; "
+        raise ScenarioError(f"unknown key {show(str(name))}{suggest(str(name), KEY_INDEX)}; "
                             "'vangogh presets --keys' lists the keys") from None
 
 

@@ -31,11 +31,17 @@ from conftest import ALL_BACKENDS, needs_cc
 REPO = Path(__file__).resolve().parent.parent
 
 
+#: the one informational line a run may print when it compiles (runtime/build.py): not a diagnostic
+COMPILE_NOTICE = "vangogh: compiling the kernels, once ("
+
+
 def vangogh(*args, env=None, cwd=None):
+    """(exit code, stdout, stderr without the compile notice) of a CLI run."""
     full_env = {**os.environ, **(env or {})}
     proc = subprocess.run([sys.executable, "-m", "vangogh_codegen.cli", *args], capture_output=True, text=True,
                           cwd=cwd or REPO, env=full_env, timeout=300)
-    return proc.returncode, proc.stdout, proc.stderr
+    err = "".join(line for line in proc.stderr.splitlines(keepends=True) if not line.startswith(COMPILE_NOTICE))
+    return proc.returncode, proc.stdout, err
 
 
 def one_error_line(result: tuple[int, str, str], expected_code: int) -> str:

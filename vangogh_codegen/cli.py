@@ -19,6 +19,7 @@ import contextlib
 import importlib
 import json
 import os
+import signal
 import sys
 import warnings
 from pathlib import Path
@@ -206,7 +207,13 @@ def _plot(result: Any, out: Path) -> None:
     except ImportError as exc:
         warnings.warn(f"--plot: plotting is not available ({exc})", stacklevel=2)
         return
-    plot_run(result, out)
+    try:
+        plot_run(result, out)
+    except OSError:
+        raise
+    except Exception as exc:  # the run's files are still written
+        warnings.warn(f"--plot: the figures could not be drawn ({type(exc).__name__}: {_one_line(str(exc))})",
+                      stacklevel=2)
 
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
@@ -221,30 +228,66 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         raise _Unavailable(f"the simulator is not available ({exc})") from None
     from vangogh_codegen.runtime.errors import SimulationError
 
-    out = Path(args.out) if args.out else None
+    out = _checked_out(args.out) if args.out else None  # before the run: a bad --out costs nothing
     try:
         result = simulate(scenario)
     except SimulationError as exc:
         partial = getattr(exc, "result", None)
         where = ""
         if partial is not None:
-            if out is not None:
-                partial.write(out)
-                where = f"; the partial result is in {out}"
             _print_result(args, scenario, partial)
+            if out is not None:
+                _write_run(partial, out, plot=False)
+                where = f"; the partial result is in {out}"
         _error(f"{scenario.name}: the run could not finish: {exc}{where}")
         return EXIT_FAILED
+    _print_result(args, scenario, result)  # first: what was computed is shown even if --out fails
     if out is not None:
-        result.write(out)
-        if args.plot:
-            _plot(result, out)
-    _print_result(args, scenario, result)
+        _write_run(result, out, plot=args.plot)
     if not getattr(result, "ok", True):
         where = f"; the result is in {out}" if out is not None else ""
         _error(f"{scenario.name}: the run did not finish (status {result.status}): "
                f"{getattr(result, 'message', '')}{where}")
         return EXIT_FAILED
     return EXIT_OK
+
+
+class _OutputFailed(Exception):
+    """Writing the output failed (exit 1); the message names the path and the cause."""
+
+
+def _checked_out(path: str, what: str = "--out") -> Path:
+    """``path`` as a folder that takes files, checked before the work (bad --out: exit 2)."""
+    from vangogh_codegen.results.atomic import OutputError, check_output_dir
+
+    try:
+        return check_output_dir(path, what)
+    except OutputError as exc:
+        raise _UsageError(str(exc)) from None
+
+
+def _write_failed(out: Path, exc: OSError, kept: str = "") -> _OutputFailed:
+    cause = exc.strerror or str(exc) or type(exc).__name__
+    return _OutputFailed(f"cannot write into {out}: {cause}; its earlier files are unchanged{kept}")
+
+
+#: The figures ``--plot`` writes beside a run's files (report.plots.FIGURES), as a pattern.
+RUN_FIGURES = "fig_*.png"
+
+
+def _write_run(result: Any, out: Path, plot: bool) -> None:
+    """The run's files and its figures (``--plot``) into ``out`` as a whole: the folder never holds
+    files of two runs (an earlier run's figures go when this run has none)."""
+    from vangogh_codegen.results.atomic import staged_folder
+    from vangogh_codegen.results.result import RUN_FILES
+
+    try:
+        with staged_folder(out, owned=(*RUN_FILES, RUN_FIGURES)) as staged:
+            result.write_files(staged)
+            if plot:
+                _plot(result, staged)
+    except OSError as exc:
+        raise _write_failed(out, exc) from None
 
 
 # ----------------------------------------------------------------------------------------------
@@ -265,14 +308,14 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
         raise _UsageError("give --workers or --scheduler, not both (on Dask the cluster sets the workers)")
     vary = sweep.parse_varies(args.vary)  # ScenarioError (unknown key, bad value): exit 2
     scenario = _scenario_from_args(args)
+    runs = sweep.grid(vary)  # a grid too large for memory: ScenarioError, exit 2
+    out = _checked_out(args.out)  # before the runs, not after
     try:
-        result = sweep.run_sweep(scenario, sweep.grid(vary), workers=args.workers, scheduler=args.scheduler,
+        result = sweep.run_sweep(scenario, runs, workers=args.workers, scheduler=args.scheduler,
                                  progress=not args.no_progress)
     except sweep.SchedulerAddressError as exc:
         raise _UsageError(f"--scheduler: {exc}") from None
-    out = Path(args.out)
-    csv_path = result.to_csv(out / "sweep.csv")
-    md_path = result.to_markdown(out / "sweep.md")
+    csv_path, md_path = _write_sweep(result, out)
     if len(result.rows) <= SWEEP_TABLE_ROWS:
         sys.stdout.write(result.markdown())
     else:
@@ -280,7 +323,41 @@ def _cmd_sweep(args: argparse.Namespace) -> int:
     where = f"on {result.scheduler}" if result.scheduler else f"{result.workers} worker(s)"
     print(f"{result.n_failed} of {len(result.rows)} runs failed ({where}, {result.wall_time_s:.2f} s); "
           f"wrote {csv_path} and {md_path}")
+    lost = result.lost
+    if lost:
+        _error(f"{len(lost)} of {len(result.rows)} runs were lost to the infrastructure (their worker process "
+               f"died twice; first: run {lost[0]['run']}: {lost[0]['message']}); their rows in {csv_path} "
+               "have status 'lost'")
+        return EXIT_FAILED
     return EXIT_OK
+
+
+SWEEP_FILES = ("sweep.csv", "sweep.md")
+
+
+def _write_sweep(result: Any, out: Path) -> tuple[Path, Path]:
+    """sweep.csv and sweep.md into ``out`` as a whole; if that fails, the rows go to a temporary folder."""
+    import tempfile
+
+    from vangogh_codegen.results.atomic import staged_folder
+
+    def write(folder: Path) -> None:
+        with staged_folder(folder, owned=SWEEP_FILES) as staged:
+            result.to_csv(staged / SWEEP_FILES[0])
+            result.to_markdown(staged / SWEEP_FILES[1])
+
+    try:
+        write(out)
+    except OSError as exc:
+        kept = ""
+        try:  # what was computed is kept
+            spare = Path(tempfile.mkdtemp(prefix="vangogh-sweep-"))
+            write(spare / "sweep")
+            kept = f"; the {len(result.rows)} rows are kept in {spare / 'sweep' / SWEEP_FILES[0]}"
+        except OSError:
+            pass
+        raise _write_failed(out, exc, kept) from None
+    return out / SWEEP_FILES[0], out / SWEEP_FILES[1]
 
 
 # ----------------------------------------------------------------------------------------------
@@ -293,9 +370,7 @@ def _cmd_reproduce(args: argparse.Namespace) -> int:
         from vangogh_codegen.studies import thesis
     except ImportError as exc:
         raise _Unavailable(f"the report is not available ({exc})") from None
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise _UsageError(f"--out {out} exists and is not a folder")
+    out = _checked_out(args.out)
     command = f"{PROG} reproduce --out {args.out}" + (" --no-progress" if args.no_progress else "")
     try:
         summary = thesis.reproduce(out, progress=not args.no_progress, command=command)
@@ -390,18 +465,21 @@ def main(argv: Sequence[str] | None = None) -> int:
         return int(exc.code or 0) if not isinstance(exc.code, str) else EXIT_BAD_INPUT
     from vangogh_codegen.runtime.errors import BuildError, SimulationError, VangoghError
 
-    with _warnings_to_stderr():
+    from vangogh_codegen.pool import signals_as_interrupts
+
+    with _warnings_to_stderr(), signals_as_interrupts():
         try:
             return int(args.func(args))
         except (ScenarioError, _UsageError) as exc:
             _error(str(exc))
             return EXIT_BAD_INPUT
-        except (BuildError, SimulationError, VangoghError, _Unavailable) as exc:
+        except (BuildError, SimulationError, VangoghError, _Unavailable, _OutputFailed) as exc:
             _error(str(exc))
             return EXIT_FAILED
-        except KeyboardInterrupt:
-            _error("interrupted")
-            return 130
+        except KeyboardInterrupt as exc:  # Ctrl-C, or SIGTERM/SIGHUP (pool.Interrupted): workers are stopped
+            signum = getattr(exc, "signum", signal.SIGINT)
+            _error(f"interrupted ({signal.Signals(signum).name}); nothing more was written")
+            return 128 + int(signum)
         except BrokenPipeError:  # e.g. `vangogh presets --keys | head`
             return EXIT_OK
         except Exception as exc:  # never a traceback for the user

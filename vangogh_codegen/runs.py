@@ -28,9 +28,16 @@ Many calls (:func:`map_runs`)
     ``functools.partial`` of one, with plain data); for Dask, the function is referenced by name, so
     vangogh-codegen must be installed on every worker. Warnings raised by ``fn`` in a worker are
     re-emitted here (the first :data:`MAX_WARNINGS` distinct ones). An exception raised by ``fn``
-    propagates (the pending tasks are cancelled). A worker process that dies gives ``lost(item,
-    message)`` for each item of its chunk (without ``lost``: ``RunsError``). A progress bar (tqdm, on
-    stderr) shows when stderr is a terminal.
+    propagates (the pending tasks are cancelled). A progress bar (tqdm, on stderr) shows when
+    stderr is a terminal.
+
+Faults (the local pool is ``pool.run_chunks``)
+    A worker process that dies: the runs it finished are kept, the run it was running goes to a
+    worker again, alone (a fresh process replaces the dead one), and only a run whose worker dies
+    twice gives ``lost(item, message)`` (without ``lost``: ``RunsError``). SIGINT or SIGTERM to
+    this process stop and reap every worker before ``KeyboardInterrupt`` (``pool.Interrupted`` for
+    SIGTERM) goes on. ``workers`` is capped at the number of items and at :data:`OVERSUBSCRIBE`
+    times the usable cores; more than the cores warns.
 """
 
 from __future__ import annotations
@@ -40,17 +47,16 @@ import multiprocessing
 import os
 import sys
 import warnings
-from concurrent.futures import ProcessPoolExecutor, as_completed
-from concurrent.futures.process import BrokenProcessPool
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
+from .pool import Interrupted, WorkerLostError, run_chunks, signals_as_interrupts, usable_cores
 from .results import OUTPUT_KEYS
 from .runtime.errors import BuildError, SimulationError, VangoghError
 from .scenario import Scenario, ScenarioError
 
-__all__ = ["INVALID", "OS_ERROR", "ERROR", "MAX_AUTO_CHUNK", "MAX_WARNINGS", "RunOutcome", "RunsError",
-           "SchedulerAddressError", "map_runs", "one_line", "reemit_warnings", "run_one"]
+__all__ = ["INVALID", "OS_ERROR", "ERROR", "LOST", "MAX_AUTO_CHUNK", "MAX_WARNINGS", "OVERSUBSCRIBE", "Interrupted",
+           "RunOutcome", "RunsError", "SchedulerAddressError", "map_runs", "one_line", "reemit_warnings", "run_one"]
 
 #: Status of a run whose scenario the scenario layer rejected (a user error).
 INVALID = "invalid"
@@ -58,10 +64,15 @@ INVALID = "invalid"
 OS_ERROR = "os_error"
 #: Status of a run that failed in any other way.
 ERROR = "error"
+#: Status of a run lost to the infrastructure: its worker process died twice while running it.
+LOST = "lost"
 #: Largest automatic chunk (items per task).
 MAX_AUTO_CHUNK = 16
 #: How many distinct warnings of the runs are re-emitted (the rest are counted in one more warning).
 MAX_WARNINGS = 10
+#: Most worker processes per usable core. A stroke is CPU-bound: a process beyond the cores only adds its
+#: start-up (~0.3 s, the imports) and its memory (~60 MB); twice the cores still covers a worker that waits.
+OVERSUBSCRIBE = 2
 
 
 class RunsError(VangoghError):
@@ -291,16 +302,34 @@ def map_runs(fn: Callable[[Any], Any], items: Sequence[Any], *, workers: int | N
     workers' warnings again here (see :func:`reemit_warnings`).
     """
     indexed = list(enumerate(items))
-    if scheduler is not None:
-        done, slots, sched_text = _run_dask(fn, scheduler, indexed, chunksize, progress, desc, unit)
-    else:
-        done, slots = _run_local(fn, indexed, workers or os.cpu_count() or 1, chunksize, progress, desc, unit,
-                                 start_method, lost)
-        sched_text = None
+    with signals_as_interrupts():  # SIGTERM: the workers are stopped, as for Ctrl-C
+        if scheduler is not None:
+            done, slots, sched_text = _run_dask(fn, scheduler, indexed, chunksize, progress, desc, unit)
+        else:
+            done, slots = _run_local(fn, indexed, _local_workers(workers, len(indexed)), chunksize, progress,
+                                     desc, unit, start_method, lost)
+            sched_text = None
     values, texts = _collect(done, len(indexed))
     if reemit:
         reemit_warnings(texts, stacklevel=3)
     return Mapped(values, texts, slots, sched_text)
+
+
+def _local_workers(workers: int | None, n: int) -> int:
+    """``workers`` (None: the usable cores) capped at ``n`` items and OVERSUBSCRIBE x the cores (warned)."""
+    cores = usable_cores()
+    if workers is None:
+        return max(1, min(cores, n))
+    limit = OVERSUBSCRIBE * cores
+    wanted = max(1, min(workers, n))
+    if wanted > cores:
+        use = min(wanted, limit)
+        extra = f"; using {use} ({OVERSUBSCRIBE} per core at most)" if use < wanted else ""
+        warnings.warn(f"workers = {workers} is more than the {cores} usable cores{extra}: the runs are CPU-bound, "
+                      "so processes beyond the cores only cost start-up time and memory", RuntimeWarning,
+                      stacklevel=4)
+        return use
+    return wanted
 
 
 def _run_local(fn: Callable[[Any], Any], items: list[tuple[int, Any]], workers: int, chunksize: int | None,
@@ -313,33 +342,20 @@ def _run_local(fn: Callable[[Any], Any], items: list[tuple[int, Any]], workers: 
     size = chunksize or _auto_chunksize(n, workers)
     chunks = _chunks(items, size)
     workers = max(1, min(workers, len(chunks)))
-    done: list[Any] = [None] * len(chunks)
     if start_method not in multiprocessing.get_all_start_methods():
         start_method = "spawn"
     with _progress_bar(n, progress, desc, unit) as bar:
         if workers == 1:
-            for ci, chunk in enumerate(chunks):
-                done[ci] = _run_chunk(fn, chunk)
+            done: list[Any] = []
+            for chunk in chunks:
+                done.append(_run_chunk(fn, chunk))
                 bar.update(len(chunk))
-        else:
-            pool = ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context(start_method),
-                                       initializer=_init_worker)
-            try:
-                futures = {pool.submit(_run_chunk, fn, chunk): ci for ci, chunk in enumerate(chunks)}
-                for fut in as_completed(futures):
-                    ci = futures[fut]
-                    try:
-                        done[ci] = fut.result()
-                    except BrokenProcessPool as exc:  # a worker died (e.g. a crash in C)
-                        msg = one_line(f"the worker process running this run died ({exc or 'BrokenProcessPool'})")
-                        if lost is None:
-                            raise RunsError(msg) from None
-                        done[ci] = ([(i, lost(item, msg)) for i, item in chunks[ci]], [])
-                    bar.update(len(chunks[ci]))
-            except BaseException:
-                pool.shutdown(wait=False, cancel_futures=True)
-                raise
-            pool.shutdown(wait=True)
+            return done, workers
+        try:
+            done = run_chunks(fn, chunks, workers, multiprocessing.get_context(start_method),
+                              initializer=_init_worker, lost=lost, on_item=lambda: bar.update(1))
+        except WorkerLostError as exc:
+            raise RunsError(str(exc)) from None
     return done, workers
 
 

@@ -16,15 +16,17 @@ Overrides and values
     parser, ``Key.coerce``: numbers, ``true``/``false``, choices) or, for a number key,
     ``key=start:stop:count``, meaning ``numpy.linspace(start, stop, count)`` (both ends included,
     ``count >= 1``; each value rounded to 15 significant digits, so ``0.1:0.5:3`` is 0.1, 0.3, 0.5).
-    :func:`grid` makes the cartesian product, the first key varying slowest.
+    :func:`grid` makes the cartesian product, the first key varying slowest. A grid (or a range)
+    of more than :data:`MAX_RUNS` runs is refused before anything is made, with its size.
 
 Rows
     ``SweepResult.rows`` has one dict per run, in input order: ``run`` (index), the override values
     (as given), ``status``, ``message``, then the outputs (``SimulationResult.outputs``, keys
     ``results.OUTPUT_KEYS``). ``status`` is the simulator's (``dry`` is a finished stroke;
     ``t_max``, ``singular``, ``error``, ``os_error`` are failed runs and keep the outputs of what was
-    computed) or ``invalid`` for an override the scenario layer rejects (e.g. a value out of its
-    allowed range); ``message`` is the error text of a failed run (the output notes of a good one).
+    computed), ``invalid`` for an override the scenario layer rejects (e.g. a value out of its
+    allowed range), or ``lost`` for a run whose worker process died twice while running it (the
+    infrastructure, not the run: ``SweepResult.lost``); ``message`` is the error text of a failed run (the output notes of a good one).
     Undefined outputs, and every output of a run that produced no result, are ``None`` (an empty
     CSV cell, ``-`` in Markdown): never NaN. A failed run never stops the sweep; only an
     environment problem does (no C compiler: ``BuildError``; Dask missing or unreachable:
@@ -60,6 +62,7 @@ from __future__ import annotations
 import csv
 import itertools
 import math
+import re
 import time
 import warnings
 from dataclasses import dataclass, field
@@ -68,16 +71,40 @@ from pathlib import Path
 from typing import Any, Iterable, Mapping, Sequence
 
 from .results import OUTPUT_COLUMNS, OUTPUT_KEYS
-from .runs import (ERROR, INVALID, MAX_AUTO_CHUNK, MAX_WARNINGS, RunOutcome, RunsError,  # noqa: F401
+from .results.atomic import atomic_open, atomic_write
+from .runs import (ERROR, INVALID, LOST, MAX_AUTO_CHUNK, MAX_WARNINGS, RunOutcome, RunsError,  # noqa: F401
                    SchedulerAddressError, map_runs, reemit_warnings, run_one)
 from .scenario import Scenario, ScenarioError, key
 from .scenario.scenario import flatten_overrides
 
 __all__ = ["SchedulerAddressError", "SweepError", "SweepResult", "grid", "parse_vary", "parse_varies", "run_sweep",
-           "MAX_AUTO_CHUNK", "OUTPUT_HEADERS"]
+           "MAX_AUTO_CHUNK", "MAX_RUNS", "OUTPUT_HEADERS"]
 
 #: Output key -> Markdown header (with its unit).
 OUTPUT_HEADERS: dict[str, str] = {c.key: c.header for c in OUTPUT_COLUMNS}
+
+
+#: Memory a sweep keeps per run (its row and its outcome, measured: ~9 kB on CPython 3.11, x86-64).
+ROW_BYTES = 8_000
+#: Most runs of one sweep: their rows stay in memory until the CSV is written, so 500,000 runs take
+#: about 4 GB (ROW_BYTES each), and about 1,000 CPU-seconds at ~2 ms a stroke. Split larger studies.
+MAX_RUNS = 500_000
+
+
+def _check_size(n: int, what: str) -> None:
+    if n > MAX_RUNS:
+        raise ScenarioError(
+            f"{what} has {n:,} runs; their rows would take about {_gb(n * ROW_BYTES)} in memory "
+            f"({ROW_BYTES // 1000} kB a run): a sweep takes at most {MAX_RUNS:,} runs "
+            f"({_gb(MAX_RUNS * ROW_BYTES)}); split it into several sweeps")
+
+
+def _short(text: str, n: int = 60) -> str:
+    return text if len(text) <= n else text[:n] + "..."
+
+
+def _gb(nbytes: float) -> str:
+    return f"{nbytes / 1e9:.3g} GB"
 
 
 #: A sweep that could not run at all (Dask missing or unreachable, a worker that cannot run tasks).
@@ -125,9 +152,14 @@ def _parse_range(k: Any, text: str) -> list[Any]:
         raise ScenarioError(f"--vary {k.name}={text}: a range start:stop:count needs a number key; "
                             f"{k.name} takes {k.allowed_text()}: list the values instead")
     start, stop = (k.coerce(p, from_text=True) for p in parts[:2])
-    count = int(parts[2]) if parts[2].isdigit() else 0
+    digits = parts[2]
+    if re.fullmatch("[0-9]{13,}", digits):  # more than any sweep takes; not worth converting
+        raise ScenarioError(f"--vary {k.name}={_short(text)}: the count has {len(digits)} digits; "
+                            f"a sweep takes at most {MAX_RUNS:,} runs: split it into several sweeps")
+    count = int(digits) if re.fullmatch("[0-9]+", digits) else 0
     if count < 1:
         raise ScenarioError(f"--vary {k.name}={text}: the count {parts[2]!r} must be a whole number >= 1")
+    _check_size(count, f"--vary {k.name}={text}")
     # 15 significant digits: decimal steps come out as typed (0.1:0.5:3 is 0.1, 0.3, 0.5, not
     # 0.30000000000000004), at most an ulp or so from numpy.linspace
     return [float(f"{v:.15g}") for v in np.linspace(start, stop, count)]
@@ -160,6 +192,7 @@ def grid(vary: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
         if not values:
             raise ScenarioError(f"grid: {name} has no values")
         lists.append(values)
+    _check_size(math.prod(len(v) for v in lists), "the grid " + " x ".join(f"{n} ({len(v)})" for n, v in zip(names, lists)))
     return [dict(zip(names, combo)) for combo in itertools.product(*lists)]
 
 
@@ -195,6 +228,11 @@ class SweepResult:
     def n_failed(self) -> int:
         return len(self.failed)
 
+    @property
+    def lost(self) -> list[dict[str, Any]]:
+        """The rows of runs lost to the infrastructure (status ``lost``: the worker died twice)."""
+        return [r for r in self.rows if r["status"] == LOST]
+
     def __len__(self) -> int:
         return len(self.rows)
 
@@ -206,10 +244,12 @@ class SweepResult:
 
     # -- files ----------------------------------------------------------------------------------
     def to_csv(self, path: str | Path) -> Path:
-        """One row per run, header :attr:`columns`; floats as ``repr`` (exact), None as an empty cell."""
+        """One row per run, header :attr:`columns`; floats as ``repr`` (exact), None as an empty cell.
+
+        Written to a temporary name and renamed (``results.atomic``): never a half-written file."""
         p = Path(path)
         p.parent.mkdir(parents=True, exist_ok=True)
-        with p.open("w", newline="", encoding="utf-8") as fh:
+        with atomic_open(p, "w", newline="", encoding="utf-8") as fh:
             w = csv.writer(fh, lineterminator="\n")
             w.writerow(self.columns)
             for r in self.rows:
@@ -232,7 +272,7 @@ class SweepResult:
         p.parent.mkdir(parents=True, exist_ok=True)
         title = f"# Sweep of {self.scenario_name}\n\n" if self.scenario_name else "# Sweep\n\n"
         counts = ", ".join(f"{n} {s}" for s, n in self.status_counts().items())
-        p.write_text(f"{title}{len(self.rows)} runs: {counts}.\n\n{self.markdown()}", encoding="utf-8")
+        atomic_write(p, f"{title}{len(self.rows)} runs: {counts}.\n\n{self.markdown()}")
         return p
 
     def summary(self) -> str:
@@ -319,7 +359,7 @@ def _sweep_run(base_toml: str, overrides: Mapping[str, Any]) -> RunOutcome:
 
 
 def _lost(overrides: Mapping[str, Any], message: str) -> RunOutcome:
-    return RunOutcome(ERROR, message)
+    return RunOutcome(LOST, message)
 
 
 def _flatten(overrides: Mapping[str, Any], where: str) -> dict[str, Any]:
@@ -345,6 +385,7 @@ def run_sweep(base: Scenario, overrides: Sequence[Mapping[str, Any]], workers: i
         raise TypeError(f"run_sweep: base must be a Scenario, not {type(base).__name__}")
     if isinstance(overrides, Mapping):
         raise ScenarioError("run_sweep: overrides is a list of override dicts (use grid({...}) for a grid)")
+    _check_size(len(overrides), "run_sweep: overrides")
     flat = [_flatten(o, f"run {i}") for i, o in enumerate(overrides)]
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise ScenarioError(f"run_sweep: workers = {workers!r} must be a whole number >= 1 (or None)")

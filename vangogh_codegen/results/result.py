@@ -26,6 +26,7 @@ from typing import Any, Iterable, Mapping
 
 import numpy as np
 
+from .atomic import staged_folder
 from .outputs import OUTPUT_KEYS, compute_outputs_with_notes
 from .series import (
     PHASES,
@@ -96,6 +97,14 @@ def _number(value: Any) -> float | None:
         return None
     return f if math.isfinite(f) else None
 
+
+#: The files of a run folder (``SimulationResult.write``), by kind.
+RUN_FILE_NAMES: dict[str, str] = {"timeseries": "timeseries.csv", "outputs": "outputs.json", "events": "events.csv",
+                                  "stats": "stats.json"}
+#: Every file a run folder may hold: these and the note of a run that did not run (the study's).
+RUN_FILES: tuple[str, ...] = (*RUN_FILE_NAMES.values(), "NOT_RUN.txt")
+#: Solver statistics that differ between identical runs: in ``stats.json`` only, not in ``outputs.json``.
+TIMING_STATS: tuple[str, ...] = ("wall_time_s",)
 
 #: the scenario parameters a result reads by name (SI, named as in model/layout.py's parameters)
 RESULT_PARAMETERS: tuple[str, ...] = ("V_max", "x_c", "L_b")
@@ -265,14 +274,22 @@ class SimulationResult:
 
     # -- files --------------------------------------------------------------------------------
     def write(self, out_dir: str | Path) -> dict[str, Path]:
-        """Write ``timeseries.csv``, ``outputs.json`` and ``events.csv`` into ``out_dir``."""
+        """Write ``timeseries.csv``, ``outputs.json``, ``events.csv`` and ``stats.json`` into ``out_dir``.
+
+        The folder gets them as a whole (``atomic.staged_folder``): a crash or a signal while writing
+        leaves the folder's earlier files as they were, never a mix of two runs; the files of
+        :data:`RUN_FILES` an earlier run left that this one does not write are removed. Identical
+        runs write identical files except ``stats.json``, which holds the solver statistics with
+        the wall time (``outputs.json`` carries them without :data:`TIMING_STATS`).
+        """
         out = Path(out_dir)
-        out.mkdir(parents=True, exist_ok=True)
-        paths = {
-            "timeseries": out / "timeseries.csv",
-            "outputs": out / "outputs.json",
-            "events": out / "events.csv",
-        }
+        with staged_folder(out, owned=RUN_FILES) as staged:
+            self.write_files(staged)
+        return {kind: out / name for kind, name in RUN_FILE_NAMES.items()}
+
+    def write_files(self, folder: Path) -> dict[str, Path]:
+        """Write the run's files into the existing ``folder`` (no staging; :meth:`write` stages)."""
+        paths = {kind: Path(folder) / name for kind, name in RUN_FILE_NAMES.items()}
         s = self.series
         with paths["timeseries"].open("w", newline="") as fh:
             fh.write(",".join(csv_column_name(n) for n in SERIES_FIELDS) + "\n")
@@ -285,13 +302,18 @@ class SimulationResult:
             for name, line in zip(phase_names(s["phase"]), buf.getvalue().splitlines()):
                 cells = line.split(",", at)
                 fh.write(",".join([*cells[:at], name, *cells[at:]]) + "\n")
+        d = self.to_json_dict()
+        d["stats"] = {k: v for k, v in d["stats"].items() if k not in TIMING_STATS}
         with paths["outputs"].open("w") as fh:
-            json.dump(self.to_json_dict(), fh, indent=2, allow_nan=False)
+            json.dump(d, fh, indent=2, allow_nan=False)
             fh.write("\n")
         with paths["events"].open("w", newline="") as fh:
             w = csv.writer(fh)
             w.writerow(["index", "t_s", "phase", "from_phase", "guard"])
             for i, e in enumerate(self.events):
                 w.writerow([i, _fmt(e.t), e.phase, e.from_phase, int(e.guard)])
+        with paths["stats"].open("w") as fh:
+            json.dump(_json_safe({"scenario_name": self.scenario_name, **self.stats}), fh, indent=2,
+                      allow_nan=False)
+            fh.write("\n")
         return paths
-

@@ -276,14 +276,13 @@ RUN_FIGURES = "fig_*.png"
 
 
 def _write_run(result: Any, out: Path, plot: bool) -> None:
-    """The run's files and its figures (``--plot``) into ``out`` as a whole: the folder never holds
-    files of two runs (an earlier run's figures go when this run has none)."""
+    """The run's files into ``out`` as a whole (``SimulationResult.write``), then its figures
+    (``--plot``) as a whole; an earlier run's figures go when this run has none."""
     from vangogh_codegen.results.atomic import staged_folder
-    from vangogh_codegen.results.result import RUN_FILES
 
     try:
-        with staged_folder(out, owned=(*RUN_FILES, RUN_FIGURES)) as staged:
-            result.write_files(staged)
+        result.write(out)
+        with staged_folder(out, owned=(RUN_FIGURES,)) as staged:
             if plot:
                 _plot(result, staged)
     except OSError as exc:

@@ -59,6 +59,7 @@ def reproduce(out_dir: str | Path, *, progress: bool = True, command: str | None
     out = Path(out_dir)
     fig_dir, runs_dir = out / "figures", out / "runs"
     out.mkdir(parents=True, exist_ok=True)
+    (out / "REPORT.md").unlink(missing_ok=True)  # written last: while it is missing, the folder is not complete
     if fig_dir.exists():
         for old in fig_dir.glob("*.png"):  # no stale figures from an earlier report
             old.unlink()

@@ -1,11 +1,15 @@
 """The study's files: the figure set (which run, which quantity, which thesis figure), drawing it and
 the canvas, ``outputs.csv`` and the run folders ``runs/<name>/``; drawn and written on all cores
-(``runs.map_runs``; each task carries the results it needs)."""
+(``runs.map_runs``; each task carries the results it needs).
+
+Nothing is half-written (``results.atomic``): a figure is drawn to a temporary name and renamed,
+``outputs.csv`` likewise, and a run folder is staged and replaces the old one as a whole."""
 
 from __future__ import annotations
 
 import csv
 import math
+import os
 import shutil
 from dataclasses import dataclass
 from functools import partial
@@ -15,6 +19,8 @@ from typing import Any, Callable, Mapping, Sequence
 import numpy as np
 
 from ...results import OUTPUT_KEYS, SimulationResult
+from ...results.atomic import atomic_open, staged_folder
+from ...results.result import RUN_FILES
 from ...runs import map_runs
 from . import checks
 from .plan import (ALPHAS, FRICTION_BASE, MUS, QUALITY_GAINS, QUALITY_OFF, S1, S2, S2_K2, S3_03, S3_04, S4, S5, S6,
@@ -187,12 +193,24 @@ CANVAS_PX_PER_MM = (10.0, 8.0, 5.0, 4.0)
 CANVAS_MAX_HEIGHT = 2200
 
 
+def _drawn(draw: Callable[[Path], Any], path: Path) -> Path:
+    """``draw(tmp)`` to a temporary name beside ``path`` (same suffix: the format), then renamed onto it."""
+    tmp = path.with_name(f".{path.stem}.tmp-{os.getpid()}{path.suffix}")
+    try:
+        draw(tmp)
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
 def draw_figure(spec: FigureSpec, results: dict[str, SimulationResult], fig_dir: Path) -> tuple[Path | None, str]:
     """Draw one figure from the results of its runs: (path, "") or (None, why not)."""
     if not results:
         return None, "not drawn: none of its runs has a result"
     try:
-        return Path(spec.draw(results, fig_dir / spec.file)), ""
+        return _drawn(lambda tmp: spec.draw(results, tmp), fig_dir / spec.file), ""
     except Exception as exc:  # a figure that cannot be drawn is reported, not fatal
         return None, f"not drawn: {type(exc).__name__}: {clean(str(exc))}"
 
@@ -209,9 +227,10 @@ def draw_canvas(pair: dict[str, SimulationResult], fig_dir: Path) -> tuple[Path 
             if stroke_image_size(pair, cand)[1] <= CANVAS_MAX_HEIGHT:
                 ppm = cand
                 break
-        path = render_side_by_side(pair, fig_dir / CANVAS_FILE, px_per_mm=ppm,
-                                   title="Brushstroke without / with quality control (cf. Fig. 1.2)")
-        return Path(path), ppm, ""
+        path = _drawn(lambda tmp: render_side_by_side(
+            pair, tmp, px_per_mm=ppm, title="Brushstroke without / with quality control (cf. Fig. 1.2)"),
+            fig_dir / CANVAS_FILE)
+        return path, ppm, ""
     except Exception as exc:
         return None, None, f"not drawn: {type(exc).__name__}: {clean(str(exc))}"
 
@@ -220,26 +239,29 @@ def draw_canvas(pair: dict[str, SimulationResult], fig_dir: Path) -> tuple[Path 
 # Run folders and outputs.csv
 # ----------------------------------------------------------------------------------------------
 
-_RUN_FILES = {"timeseries.csv", "outputs.json", "events.csv", "NOT_RUN.txt"}
-
-
 def remove_stale_runs(runs_dir: Path, keep: set[str]) -> None:
     """Drop run folders of an earlier report that this plan no longer has (only folders we wrote)."""
     for d in runs_dir.iterdir():
-        if d.is_dir() and d.name not in keep and {f.name for f in d.iterdir()} <= _RUN_FILES:
+        if d.is_dir() and not d.name.startswith(".") and d.name not in keep \
+                and {f.name for f in d.iterdir()} <= set(RUN_FILES):
             shutil.rmtree(d)
 
 
 def write_run(name: str, result: SimulationResult | None, message: str, runs_dir: Path) -> None:
-    """``runs/<name>/``: the result's files, or NOT_RUN.txt with the message."""
-    target = runs_dir / name
-    if target.exists():
-        shutil.rmtree(target)
-    if result is None:
-        target.mkdir(parents=True, exist_ok=True)
-        (target / "NOT_RUN.txt").write_text(f"{name}: {message}\n")
-    else:
-        result.write(target)
+    """``runs/<name>/``: the result's files, or NOT_RUN.txt with the message; the folder as a whole."""
+    with staged_folder(runs_dir / name, owned=RUN_FILES) as staged:
+        if result is None:
+            (staged / "NOT_RUN.txt").write_text(f"{name}: {message}\n")
+        else:
+            result.write_files(staged)
+
+
+def copy_run(source: Path, target: Path) -> None:
+    """``target`` becomes a copy of the run folder ``source`` (a twin run's), as a whole."""
+    with staged_folder(target, owned=RUN_FILES) as staged:
+        for f in source.iterdir():
+            if f.is_file():
+                shutil.copy2(f, staged / f.name)
 
 
 def _csv_value(v: Any) -> str:
@@ -254,7 +276,7 @@ def _csv_value(v: Any) -> str:
 
 
 def write_outputs_csv(records: Sequence[RunRecord], path: Path) -> Path:
-    with path.open("w", newline="") as fh:
+    with atomic_open(path, "w", newline="") as fh:
         w = csv.writer(fh)
         w.writerow(["run", "preset", "overrides", "status", "same_as", "message", *OUTPUT_KEYS])
         for rec in records:
@@ -279,8 +301,6 @@ def _task(fig_dir: Path, runs_dir: Path, task: tuple) -> Any:
 
 
 def _workers() -> int:
-    import os
-
     try:
         n = len(os.sched_getaffinity(0))
     except (AttributeError, OSError):
@@ -310,9 +330,6 @@ def make_files(records: Sequence[RunRecord], fig_dir: Path, runs_dir: Path, prog
                       lost=lambda t, _message: task(t)).values  # a worker that died: done here
     for rec in records:
         if rec.same_as:
-            target = runs_dir / rec.name
-            if target.exists():
-                shutil.rmtree(target)
-            shutil.copytree(runs_dir / rec.same_as, target)
+            copy_run(runs_dir / rec.same_as, runs_dir / rec.name)
     figures = [(spec, *values[len(values) - len(specs) + i]) for i, spec in enumerate(specs)]
     return figures, values[0]

@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Mapping, Sequence
 
 from ...results import OUTPUT_COLUMN
+from ...results.atomic import atomic_write
 from . import checks, deviations
 from .data import DEVIATION_LIMIT_PCT, QUALITY_KEYS, TABLE_KEYS, THESIS_TABLE_5_1, THESIS_TABLE_5_2
 from .deviations import Entry, known_causes
@@ -488,5 +489,5 @@ def write_report(path: Path, *, command: str, records: list[RunRecord],
           *section_figures(recs, figures, out_dir), *section_canvas(recs, canvas, out_dir),
           *section_deviations(entries), *section_all_runs(records)]
     text = "\n".join(md) + f"\n---\n\nReport written in {time.perf_counter() - started_wall:.1f} s.\n"
-    path.write_text(text, encoding="utf-8")
+    atomic_write(path, text)  # last, and whole: a report that is there is complete
     return entries

@@ -172,6 +172,18 @@ def test_staged_folder_keeps_the_target_on_error(tmp_path):
     assert snapshot(tmp_path) == {"sweep/sweep.csv": b"old\n"}
 
 
+def test_leftovers_of_a_killed_writer_are_removed(tmp_path):
+    """A writer killed by SIGKILL cannot clean up; the next write of the same folder does."""
+    dead = subprocess.run([sys.executable, "-c", "import os; print(os.getpid())"], capture_output=True,
+                          text=True).stdout.strip()
+    (tmp_path / f".run.partial-{dead}-0123abcd").mkdir()
+    (tmp_path / f".run.partial-{dead}-0123abcd" / "timeseries.csv").write_text("t_s,")
+    (tmp_path / f".other.partial-{dead}-0123abcd").mkdir()  # another folder's: not ours to judge here
+    with staged_folder(tmp_path / "run") as staged:
+        (staged / "outputs.json").write_text("{}")
+    assert sorted(p.name for p in tmp_path.iterdir()) == [f".other.partial-{dead}-0123abcd", "run"]
+
+
 def test_study_run_folders_are_whole(tmp_path, monkeypatch):
     """The thesis study's runs/<name>/ and its twin copies: staged as well."""
     from vangogh_codegen.studies.thesis import files

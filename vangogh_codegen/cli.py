@@ -7,7 +7,11 @@
     vangogh reproduce [--out DIR]                 the thesis's chapter-5 report (make demo)
 
 Exit codes: 0 success; 1 a run or build that could not finish (a partial result is still written to
-``--out``); 2 bad input (unknown preset or key, impossible value, malformed TOML, bad options).
+``--out``), an output that could not be written, or a sweep that lost runs to the infrastructure (a
+worker process that died twice running them); 2 bad input (unknown preset or key, impossible value,
+malformed TOML, bad options, an ``--out`` that cannot take files: checked before the work starts);
+130 / 143 stopped by SIGINT / SIGTERM (every worker is stopped first; nothing half-written is left).
+Files are written to temporary names and renamed, a run's folder as a whole (``results.atomic``).
 Errors are one line ``vangogh: error: ...`` on stderr, warnings one line ``vangogh: warning: ...``
 each; never a traceback (set VANGOGH_DEBUG=1 to see one for an internal error).
 """

@@ -43,8 +43,16 @@ Running
     through ``runs.map_runs``: ``workers=1`` in this process, otherwise a ``spawn`` process pool (the
     parent builds or finds the compiled kernels first, so the workers only load them), in chunks
     (``chunksize``, default ``ceil(n / (4 workers))`` capped at 16) so the per-task cost stays small
-    next to a few-ms stroke. ``workers=None`` is ``os.cpu_count()``. A progress bar (tqdm, on stderr)
-    shows when stderr is a terminal.
+    next to a few-ms stroke. ``workers=None`` is the usable cores; ``workers`` is capped at the
+    number of runs and at ``runs.OVERSUBSCRIBE`` times the cores (above the cores: a warning). A
+    progress bar (tqdm, on stderr) shows when stderr is a terminal.
+
+Faults
+    A worker process that dies (a crash, the OOM killer, ``kill -KILL``): the runs it finished are
+    kept and the run it was running is run again, alone, in a fresh worker; a run whose worker dies
+    twice is a ``lost`` row (``SweepResult.lost``; the CLI then exits 1). SIGINT or SIGTERM stop
+    every worker before the exception goes on, and no table is written. The CSV and Markdown are
+    written to temporary names and renamed (``results.atomic``).
 
 Dask (``scheduler="tcp://host:8786"``, the optional extra ``pip install vangogh-codegen[distributed]``)
     The chunks are ``client.map``-ed to the cluster. A task carries only plain data: the base

@@ -112,6 +112,34 @@ def _signals_held() -> Iterator[None]:
         block(signal.SIG_SETMASK, old)
 
 
+def _pid_alive(pid: int) -> bool:
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except OSError:  # another user's process: alive
+        return True
+    return True
+
+
+def _remove_leftovers(target: Path) -> None:
+    """Temporary files and staged folders beside ``target`` of processes that no longer run (SIGKILL)."""
+    prefix = f".{target.name}."
+    try:
+        siblings = list(target.parent.iterdir()) if target.parent.is_dir() else []
+    except OSError:
+        return
+    for p in siblings:
+        kind, _, rest = p.name[len(prefix):].partition("-") if p.name.startswith(prefix) else ("", "", "")
+        pid = rest.partition("-")[0]
+        if kind in ("tmp", "partial") and pid.isdigit() and int(pid) != os.getpid() and not _pid_alive(int(pid)):
+            with contextlib.suppress(OSError):
+                if p.is_dir():
+                    shutil.rmtree(p)
+                else:
+                    p.unlink()
+
+
 def _owned(name: str, owned: Iterable[str]) -> bool:
     return any(fnmatch.fnmatchcase(name, pattern) for pattern in owned)
 
@@ -141,6 +169,7 @@ def staged_folder(target: str | os.PathLike, owned: Iterable[str] = ()) -> Itera
     if target.exists() and not target.is_dir():
         raise OutputError(f"{target} exists and is not a folder")
     target.parent.mkdir(parents=True, exist_ok=True)
+    _remove_leftovers(target)
     staged = _tmp_name(target, "partial")
     staged.mkdir()
     try:

@@ -220,6 +220,8 @@ def _bad_out(kind: str, tmp_path: Path, request) -> tuple[Path, str]:
         return tmp_path / "f" / "run", "is a file, not a folder"
     if kind == "/dev/full":
         return Path("/dev/full"), "exists and is not a folder"
+    if kind == "a name too long":
+        return tmp_path / ("n" * 300), "File name too long"
     if kind == "read-only":
         return request.getfixturevalue("readonly_dir") / "run", "cannot write there"
     if kind == "full disk":
@@ -235,12 +237,29 @@ def _bad_out(kind: str, tmp_path: Path, request) -> tuple[Path, str]:
 BAD_OUTS = ["a file", "below a file", "/dev/full", "read-only", "full disk"]
 
 
-@pytest.mark.parametrize("kind", BAD_OUTS)
+@pytest.mark.parametrize("kind", [*BAD_OUTS, "a name too long"])
 def test_check_output_dir_names_path_and_cause(kind, tmp_path, request):
     path, cause = _bad_out(kind, tmp_path, request)
     with pytest.raises(OutputError) as info:
         check_output_dir(path)
     assert str(path) in str(info.value) and cause in str(info.value)
+
+
+def test_check_output_dir_refuses_an_empty_path():
+    with pytest.raises(OutputError, match="--out: the path is empty"):
+        check_output_dir("")
+
+
+@needs_cc
+def test_cli_a_folder_where_a_run_file_goes(tmp_path):
+    """The folder passes the check, but its outputs.json is a folder: exit 1, one line; nothing replaced."""
+    (tmp_path / "run" / "outputs.json").mkdir(parents=True)
+    (tmp_path / "run" / "events.csv").write_text("older\n")
+    before = snapshot(tmp_path)
+    done = cli("simulate", "--preset", "s2", "--out", str(tmp_path / "run"))
+    line = error_line(done.stderr)
+    assert done.returncode == 1 and f"{tmp_path / 'run' / 'outputs.json'} is a folder" in line
+    assert snapshot(tmp_path) == before
 
 
 @pytest.mark.slow

@@ -222,7 +222,7 @@ def _plot(result: Any, out: Path) -> None:
 
 def _cmd_simulate(args: argparse.Namespace) -> int:
     scenario = _scenario_from_args(args)
-    if args.plot and not args.out:
+    if args.plot and args.out is None:
         raise _UsageError("--plot needs --out DIR (the figures are written there)")
     try:
         import vangogh_codegen
@@ -232,7 +232,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
         raise _Unavailable(f"the simulator is not available ({exc})") from None
     from vangogh_codegen.runtime.errors import SimulationError
 
-    out = _checked_out(args.out) if args.out else None  # before the run: a bad --out costs nothing
+    out = _checked_out(args.out) if args.out is not None else None  # before the run: a bad --out costs nothing
     try:
         result = simulate(scenario)
     except SimulationError as exc:

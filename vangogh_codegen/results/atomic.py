@@ -152,6 +152,9 @@ def _commit(staged: Path, target: Path, owned: tuple[str, ...]) -> None:
         if not target.is_dir():
             raise OutputError(f"{target} exists and is not a folder")
         new = {p.name for p in staged.iterdir()}
+        for name in new:  # every rename below can succeed: none half-done
+            if (target / name).is_dir() and not (staged / name).is_dir():
+                raise OutputError(f"{target / name} is a folder: cannot replace it with a file")
         for p in staged.iterdir():
             if p.is_dir() and (target / p.name).is_dir():
                 shutil.rmtree(target / p.name)
@@ -191,12 +194,14 @@ def check_output_dir(path: str | os.PathLike, what: str = "--out") -> Path:
     """``path`` as a folder that exists and takes files (created if missing), else ``OutputError``."""
     p = Path(path)
     label = f"{what} {p}" if what else str(p)
-    if p.exists() and not p.is_dir():
-        raise OutputError(f"{label}: exists and is not a folder")
-    base = _first_existing(p.absolute())
-    if not base.is_dir():
-        raise OutputError(f"{label}: cannot make the folder: {base} is a file, not a folder")
+    if not os.fspath(path).strip():
+        raise OutputError(f"{what or 'the output folder'}: the path is empty")
     try:
+        if p.exists() and not p.is_dir():
+            raise OutputError(f"{label}: exists and is not a folder")
+        base = _first_existing(p.absolute())
+        if not base.is_dir():
+            raise OutputError(f"{label}: cannot make the folder: {base} is a file, not a folder")
         p.mkdir(parents=True, exist_ok=True)
         probe = _tmp_name(p / "probe", "tmp")
         try:
@@ -207,6 +212,8 @@ def check_output_dir(path: str | os.PathLike, what: str = "--out") -> Path:
         finally:
             with contextlib.suppress(OSError):
                 os.unlink(probe)
+    except OutputError:
+        raise
     except OSError as exc:
         cause = exc.strerror or os.strerror(exc.errno or errno.EIO)
         raise OutputError(f"{label}: cannot write there: {cause}") from None

@@ -44,7 +44,6 @@ from __future__ import annotations
 
 import math
 import multiprocessing
-import os
 import sys
 import warnings
 from dataclasses import dataclass, field
@@ -294,7 +293,7 @@ def map_runs(fn: Callable[[Any], Any], items: Sequence[Any], *, workers: int | N
              lost: Callable[[Any, str], Any] | None = None, reemit: bool = True) -> Mapped:
     """``[fn(item) for item in items]``, in this process, on ``workers`` processes or on Dask.
 
-    ``workers``: processes (None: ``os.cpu_count()``; 1: in this process). ``scheduler``: a Dask
+    ``workers``: processes (None: the usable cores; 1: in this process). ``scheduler``: a Dask
     scheduler address (``"tcp://host:8786"``) or a ``dask.distributed.Client`` (then ``workers`` is
     ignored). ``chunksize``: items per task (None: automatic). ``start_method``: of the local pool
     (``"fork"`` shares the parent's imports; it falls back to ``spawn`` where there is none).

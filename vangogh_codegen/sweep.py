@@ -383,7 +383,7 @@ def run_sweep(base: Scenario, overrides: Sequence[Mapping[str, Any]], workers: i
               scheduler: Any = None, progress: bool = True, chunksize: int | None = None) -> SweepResult:
     """Run ``base.with_overrides(o)`` for every ``o`` in ``overrides``; rows in input order.
 
-    ``workers``: processes (None: ``os.cpu_count()``; 1: in this process). ``scheduler``: a Dask
+    ``workers``: processes (None: the usable cores, capped at the runs; 1: in this process). ``scheduler``: a Dask
     scheduler address (``"tcp://host:8786"``) or a ``dask.distributed.Client``; then the runs go to
     the cluster and ``workers`` is ignored. ``chunksize``: runs per task (None: automatic).
     Unknown override keys raise ``ScenarioError`` before anything runs; a bad value, or a run that

@@ -367,7 +367,7 @@ def test_an_exception_of_the_function_propagates_and_stops_the_workers():
     import multiprocessing
 
     before = set(multiprocessing.active_children())
-    with pytest.raises(ValueError, match="item 0 is bad"):
+    with pytest.raises(ValueError, match="item [0-3] is bad"):  # whichever worker fails first
         map_runs(_fails, [0, 1, 2, 3], workers=2, chunksize=1, progress=False, start_method="fork")
     assert set(multiprocessing.active_children()) <= before
 
@@ -418,7 +418,7 @@ def _start_sweep(out: Path, runs: int, env: dict | None = None) -> tuple[subproc
 @needs_cc
 def test_cli_sweep_survives_a_killed_worker(tmp_path):
     """kill -KILL one worker in the middle of a sweep: every run is still computed, exactly as in one process."""
-    runs = 1500
+    runs = 3000
     proc, workers = _start_sweep(tmp_path / "sweep", runs)
     time.sleep(1.5)
     assert proc.poll() is None, "the sweep ended before the kill: make it longer"

@@ -26,7 +26,8 @@ Rows
     ``t_max``, ``singular``, ``error``, ``os_error`` are failed runs and keep the outputs of what was
     computed), ``invalid`` for an override the scenario layer rejects (e.g. a value out of its
     allowed range), or ``lost`` for a run whose worker process died twice while running it (the
-    infrastructure, not the run: ``SweepResult.lost``); ``message`` is the error text of a failed run (the output notes of a good one).
+    infrastructure, not the run: ``SweepResult.lost``); ``message`` is the error text of a failed
+    run (the output notes of a good one).
     Undefined outputs, and every output of a run that produced no result, are ``None`` (an empty
     CSV cell, ``-`` in Markdown): never NaN. A failed run never stops the sweep; only an
     environment problem does (no C compiler: ``BuildError``; Dask missing or unreachable:
@@ -200,7 +201,8 @@ def grid(vary: Mapping[str, Sequence[Any]]) -> list[dict[str, Any]]:
         if not values:
             raise ScenarioError(f"grid: {name} has no values")
         lists.append(values)
-    _check_size(math.prod(len(v) for v in lists), "the grid " + " x ".join(f"{n} ({len(v)})" for n, v in zip(names, lists)))
+    sizes = " x ".join(f"{n} ({len(v)})" for n, v in zip(names, lists))
+    _check_size(math.prod(len(v) for v in lists), f"the grid {sizes}")
     return [dict(zip(names, combo)) for combo in itertools.product(*lists)]
 
 
@@ -383,9 +385,9 @@ def run_sweep(base: Scenario, overrides: Sequence[Mapping[str, Any]], workers: i
               scheduler: Any = None, progress: bool = True, chunksize: int | None = None) -> SweepResult:
     """Run ``base.with_overrides(o)`` for every ``o`` in ``overrides``; rows in input order.
 
-    ``workers``: processes (None: the usable cores, capped at the runs; 1: in this process). ``scheduler``: a Dask
-    scheduler address (``"tcp://host:8786"``) or a ``dask.distributed.Client``; then the runs go to
-    the cluster and ``workers`` is ignored. ``chunksize``: runs per task (None: automatic).
+    ``workers``: processes (None: the usable cores, capped at the runs; 1: in this process).
+    ``scheduler``: a Dask scheduler address (``"tcp://host:8786"``) or a ``dask.distributed.Client``;
+    then the runs go to the cluster and ``workers`` is ignored. ``chunksize``: runs per task (None: automatic).
     Unknown override keys raise ``ScenarioError`` before anything runs; a bad value, or a run that
     fails, is a row with its error (see the module docstring).
     """

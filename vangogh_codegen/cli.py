@@ -304,7 +304,7 @@ def _cmd_simulate(args: argparse.Namespace) -> int:
     _print_result(args, scenario, result)  # first: what was computed is shown even if --out fails
     if out is not None:
         _write_run(result, out, plot=args.plot)
-        log.debug("wrote the run into %s", out)
+        log.debug("wrote timeseries.csv, outputs.json, events.csv, stats.json into %s", out)
     if not getattr(result, "ok", True):
         where = f"; the result is in {out}" if out is not None else ""
         _error(f"{scenario.name}: the run did not finish (status {result.status}): "

@@ -114,7 +114,7 @@ def test_h_max_and_max_steps(lib):
     r = _run(lib, "osc", [1.0, 0.0], [1.0], t_max=1.0, dt_out=0.5, h_max=0.01)
     assert r.status == hc.OK_TMAX and r.n_steps >= 100
     r = _run(lib, "osc", [1.0, 0.0], [1.0], t_max=100.0, dt_out=0.5, max_steps=10, rtol=1e-12, atol=1e-12)
-    assert r.status == hc.ERR_STEP and r.n_steps + r.n_rejected == 10
+    assert r.status == hc.ERR_MAX_STEPS and r.n_steps + r.n_rejected == 10
     assert r.t_end < 100.0 and r.t[-1] == r.t_end  # the last state is written as the last sample
     assert abs(r.y_end[0] - math.cos(r.t_end)) < 1e-10
 
@@ -176,7 +176,7 @@ def test_event_capacity_keeps_what_fits(lib):
     g, e = 9.81, 0.8
     r = _run(lib, "ball", [1.0, 0.0], [g, e], t_max=3.0, dt_out=0.05, cap_events=2, rtol=1e-10, atol=1e-12)
     ts, _ = _ball_event_times(1.0, g, e, 3)
-    assert r.status == hc.ERR_CAPACITY and r.n_events == 2
+    assert r.status == hc.ERR_EVENT_CAP and r.n_events == 2
     assert np.max(np.abs(r.ev_t - ts[:2])) < 1e-10
     assert r.t[-1] == pytest.approx(ts[2], abs=1e-10)  # the pre-event sample of the third bounce
 

@@ -32,7 +32,10 @@ CONTACT_NAMES: tuple[str, ...] = tuple(PHASES[i] for i in CONTACT_PHASES)
 #: The ``phase`` of the start event's ``from_phase``.
 START = "start"
 #: Allowed values of ``SimulationResult.status``: a terminal outcome, t_max reached, or an error.
-STATUSES: tuple[str, ...] = (*(t.name for t in LAYOUT.terminals), "t_max", "error")
+#: The statuses of a run that did not end in a terminal outcome: t_max reached, or it stopped (every
+#: cause of a stop, runtime/simulate.py RUN_FAILURES, has its own message).
+RUN_STATUSES: tuple[str, ...] = ("t_max", "error")
+STATUSES: tuple[str, ...] = (*(t.name for t in LAYOUT.terminals), *RUN_STATUSES)
 
 _NAME_TO_INDEX: dict[str, int] = {name: i for i, name in enumerate(PHASES)}
 _NAME_TO_INDEX.update({name: i for i, name in TERMINAL_PHASES.items()})

@@ -48,6 +48,13 @@ ERR_STEP = _VG["VG_ERR_STEP"]
 ERR_NONFINITE = _VG["VG_ERR_NONFINITE"]
 ERR_ZENO = _VG["VG_ERR_ZENO"]
 ERR_ARGS = _VG["VG_ERR_ARGS"]
+ERR_SAMPLE_CAP = _VG["VG_ERR_SAMPLE_CAP"]
+ERR_MAX_STEPS = _VG["VG_ERR_MAX_STEPS"]
+ERR_EVENT_CAP = _VG["VG_ERR_EVENT_CAP"]
+# what a grow callback answers
+GROW_OK = _VG["VG_GROW_OK"]
+GROW_DECIMATE = _VG["VG_GROW_DECIMATE"]
+GROW_STOP = _VG["VG_GROW_STOP"]
 STATUS_NAMES = {
     OK_TERMINAL: "terminal",
     OK_TMAX: "t_max",
@@ -56,9 +63,15 @@ STATUS_NAMES = {
     ERR_NONFINITE: "nonfinite",
     ERR_ZENO: "zeno",
     ERR_ARGS: "args",
+    ERR_SAMPLE_CAP: "sample_cap",
+    ERR_MAX_STEPS: "max_steps",
+    ERR_EVENT_CAP: "event_cap",
 }
+#: what a full sample buffer does once the cap on kept samples is reached (``sim.on_sample_cap``)
+ON_SAMPLE_CAP = ("stop", "decimate")
 #: the header's constants the library's vg_abi reports too (checked by check_abi)
-ABI_CONSTANTS = ("VG_MAX_NY", "VG_MAX_GUARDS", *(k for k in _VG if k.startswith(("VG_TERMINAL_", "VG_OK_", "VG_ERR_"))))
+ABI_CONSTANTS = ("VG_MAX_NY", "VG_MAX_GUARDS",
+                 *(k for k in _VG if k.startswith(("VG_TERMINAL_", "VG_OK_", "VG_ERR_", "VG_GROW_"))))
 
 _dp = ctypes.POINTER(ctypes.c_double)
 _ip = ctypes.POINTER(ctypes.c_int)
@@ -85,27 +98,35 @@ class VgOutput(ctypes.Structure):
     """``vg_output``: caller-allocated buffers plus what the run fills in."""
 
     _c_name_ = "vg_output"
-    _fields_ = [
-        ("cap_samples", ctypes.c_int),
-        ("t", _dp),
-        ("y", _dp),
-        ("obs", _dp),
-        ("mode", _ip),
-        ("cap_events", ctypes.c_int),
-        ("ev_t", _dp),
-        ("ev_from", _ip),
-        ("ev_to", _ip),
-        ("ev_guard", _ip),
-        ("n_samples", ctypes.c_int),
-        ("n_events", ctypes.c_int),
-        ("final_mode", ctypes.c_int),
-        ("n_steps", ctypes.c_long),
-        ("n_rejected", ctypes.c_long),
-        ("n_flow_evals", ctypes.c_long),
-        ("t_end", ctypes.c_double),
-        ("y_end", ctypes.c_double * MAX_NY),
-        ("rows", _dp),
-    ]
+
+
+#: ``vg_grow_fn``
+GROW_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(VgOutput))
+
+VgOutput._fields_ = [
+    ("cap_samples", ctypes.c_int),
+    ("t", _dp),
+    ("y", _dp),
+    ("obs", _dp),
+    ("mode", _ip),
+    ("cap_events", ctypes.c_int),
+    ("ev_t", _dp),
+    ("ev_from", _ip),
+    ("ev_to", _ip),
+    ("ev_guard", _ip),
+    ("n_samples", ctypes.c_int),
+    ("n_events", ctypes.c_int),
+    ("final_mode", ctypes.c_int),
+    ("n_steps", ctypes.c_long),
+    ("n_rejected", ctypes.c_long),
+    ("n_flow_evals", ctypes.c_long),
+    ("t_end", ctypes.c_double),
+    ("y_end", ctypes.c_double * MAX_NY),
+    ("rows", _dp),
+    ("grow", GROW_FN),
+    ("dt_out_end", ctypes.c_double),
+    ("n_decimations", ctypes.c_int),
+]
 
 
 RUN_ARGTYPES = [
@@ -153,50 +174,82 @@ def _ptr(a: np.ndarray, ptype):
 
 
 class OutputBuffers:
-    """A ``VgOutput`` (``.out``) and the NumPy arrays behind its pointers, kept alive together."""
+    """A ``VgOutput`` (``.out``) and the NumPy arrays behind its pointers, kept alive together.
 
-    def __init__(self, ny: int, n_obs: int, cap_samples: int, cap_events: int, rows: bool = False):
+    With ``max_samples`` set, ``cap_samples`` is only the first chunk: a full buffer grows (doubling,
+    up to ``max_samples`` samples) through the run's grow callback, and at ``max_samples`` the run stops
+    (``on_full="stop"``: VG_ERR_SAMPLE_CAP) or decimates (``"decimate"``). ``grow_error`` names a failed
+    allocation (the run then stops with VG_ERR_SAMPLE_CAP too)."""
+
+    def __init__(self, ny: int, n_obs: int, cap_samples: int, cap_events: int, rows: bool = False,
+                 max_samples: int | None = None, on_full: str = "stop"):
         if not 1 <= ny <= MAX_NY:
             raise ValueError(f"ny must be in 1..{MAX_NY}, got {ny}")
         if n_obs < 0 or cap_samples < 0 or cap_events < 0:
             raise ValueError("n_obs, cap_samples and cap_events must be >= 0")
+        if on_full not in ON_SAMPLE_CAP:
+            raise ValueError(f"on_full must be one of {ON_SAMPLE_CAP}, got {on_full!r}")
         self.ny, self.n_obs = ny, n_obs
-        # at least one element each, so that no pointer is NULL
-        # np.empty: the run writes every sample it reports, and zeroing megabytes costs more than a stroke
-        cap = max(cap_samples, 1)
-        if rows:  # one contiguous row per sample (t, mode, y, obs); t/y/obs/mode are views of it
-            self.rows = np.empty((cap, 2 + ny + n_obs))
-            self.t, self.y, self.obs = self.rows[:, 0], self.rows[:, 2 : 2 + ny], self.rows[:, 2 + ny :]
-            self.mode = self.rows[:, 1]
-        else:
-            self.rows = None
-            self.t = np.empty(cap)
-            self.y = np.empty((cap, ny))
-            self.obs = np.empty((cap, max(n_obs, 1)))
-            self.mode = np.empty(cap, dtype=np.intc)
+        self.max_samples, self.on_full, self.grow_error = max_samples, on_full, ""
+        out = self.out = VgOutput()
+        if max_samples is not None:
+            cap_samples = min(cap_samples, max_samples)
+        self._samples(max(cap_samples, 1), rows)
+        out.cap_samples = cap_samples
         self.ev_t = np.empty(max(cap_events, 1))  # (like the samples: only what the run reports is read)
         self.ev_from = np.empty(max(cap_events, 1), dtype=np.intc)
         self.ev_to = np.empty(max(cap_events, 1), dtype=np.intc)
         self.ev_guard = np.empty(max(cap_events, 1), dtype=np.intc)
-        out = VgOutput()
-        out.cap_samples = cap_samples
         out.cap_events = cap_events
-        if rows:
-            out.rows = _ptr(self.rows, _dp)
-        else:
-            out.t = _ptr(self.t, _dp)
-            out.y = _ptr(self.y, _dp)
-            out.obs = _ptr(self.obs, _dp)
-            out.mode = _ptr(self.mode, _ip)
         out.ev_t = _ptr(self.ev_t, _dp)
         out.ev_from = _ptr(self.ev_from, _ip)
         out.ev_to = _ptr(self.ev_to, _ip)
         out.ev_guard = _ptr(self.ev_guard, _ip)
-        self.out = out
+        if max_samples is not None:
+            self._grow_fn = GROW_FN(self._grow)  # kept alive with the buffers
+            out.grow = self._grow_fn
+
+    def _samples(self, cap: int, rows: bool, keep: int = 0) -> None:
+        """Sample arrays of ``cap`` samples (the first ``keep`` copied from the current ones), pointed to."""
+        # np.empty: the run writes every sample it reports, and zeroing megabytes costs more than a stroke
+        ny, n_obs, out = self.ny, self.n_obs, self.out
+        if rows:  # one contiguous row per sample (t, mode, y, obs); t/y/obs/mode are views of it
+            new = np.empty((cap, 2 + ny + n_obs))
+            if keep:
+                new[:keep] = self.rows[:keep]
+            self.rows = new
+            self.t, self.y, self.obs = new[:, 0], new[:, 2 : 2 + ny], new[:, 2 + ny :]
+            self.mode = new[:, 1]
+            out.rows = _ptr(new, _dp)
+            return
+        arrays = (np.empty(cap), np.empty((cap, ny)), np.empty((cap, max(n_obs, 1))), np.empty(cap, dtype=np.intc))
+        if keep:
+            for a, old in zip(arrays, (self.t, self.y, self.obs, self.mode)):
+                a[:keep] = old[:keep]
+        self.rows = None
+        self.t, self.y, self.obs, self.mode = arrays
+        out.t, out.y, out.obs, out.mode = (_ptr(self.t, _dp), _ptr(self.y, _dp), _ptr(self.obs, _dp),
+                                           _ptr(self.mode, _ip))
+
+    def _grow(self, _out) -> int:
+        """The run's grow callback (see vg_output.grow): double, up to max_samples; then the cap."""
+        out = self.out
+        try:
+            cap, n = int(out.cap_samples), int(out.n_samples)
+            if cap >= self.max_samples:
+                return GROW_DECIMATE if self.on_full == "decimate" else GROW_STOP
+            new = min(max(2 * cap, 16), self.max_samples)
+            self._samples(new, self.rows is not None, keep=n)
+            out.cap_samples = new
+            return GROW_OK
+        except BaseException as exc:  # noqa: BLE001 - nothing may propagate into C; the status says it
+            self.grow_error = f"{type(exc).__name__}: {exc}"
+            return GROW_STOP
 
 
-def allocate_output(ny: int, n_obs: int, cap_samples: int, cap_events: int, rows: bool = False) -> OutputBuffers:
-    return OutputBuffers(ny, n_obs, cap_samples, cap_events, rows)
+def allocate_output(ny: int, n_obs: int, cap_samples: int, cap_events: int, rows: bool = False,
+                    max_samples: int | None = None, on_full: str = "stop") -> OutputBuffers:
+    return OutputBuffers(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full)
 
 
 @dataclass
@@ -227,6 +280,9 @@ class HybridRun:
     n_samples: int = field(default=0)
     n_events: int = field(default=0)
     rows: np.ndarray | None = None  # (n, 2 + ny + n_obs) when the run wrote rows (t, mode, y, obs)
+    dt_out_end: float = 0.0  # the sample interval at the end (dt_out, doubled by every decimation)
+    n_decimations: int = 0
+    grow_error: str = ""  # a failed allocation of a larger sample buffer
 
     @property
     def status_name(self) -> str:
@@ -355,13 +411,17 @@ def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
         n_flow_evals=int(out.n_flow_evals),
         n_samples=n,
         n_events=ne,
+        dt_out_end=float(out.dt_out_end),
+        n_decimations=int(out.n_decimations),
+        grow_error=buf.grow_error,
     )
 
 
 def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: int, cap_events: int,
-        copy: bool = True, rows: bool = False) -> HybridRun:
+        copy: bool = True, rows: bool = False, max_samples: int | None = None, on_full: str = "stop") -> HybridRun:
     """Call the compiled run wrapper ``fn`` and return its result as NumPy copies (views into the
-    buffers with ``copy=False``).
+    buffers with ``copy=False``). With ``max_samples``, ``cap_samples`` is the first chunk of a sample
+    buffer that grows up to ``max_samples`` (see ``OutputBuffers``).
 
     Errors of the run are reported in ``status`` (nothing is raised for them); what was computed
     before an error is in the arrays.
@@ -375,7 +435,7 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
     if p_arr.size == 0:
         p_arr = np.zeros(1)
     opt = options if isinstance(options, VgOptions) else make_options(dict(options))
-    buf = allocate_output(ny, n_obs, cap_samples, cap_events, rows)
+    buf = allocate_output(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full)
     status = fn(
         float(t0),
         _ptr(y0, _dp),

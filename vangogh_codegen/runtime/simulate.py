@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import math
 import time
+import warnings
 from dataclasses import dataclass
 from functools import cache
 from typing import Any
@@ -24,6 +25,11 @@ from .index import painting_entry
 from .library import c_library
 #: mode switches one run may record (a run that chatters past it stops with a clear message)
 CAP_EVENTS = 10000
+#: samples of the sample buffer's first chunk (a typical stroke fits: s6 keeps 5,300); it doubles when full
+FIRST_CHUNK = 16384
+#: attempted steps one run may take
+MAX_STEPS = 2_000_000
+_MB = 2**20
 
 
 @dataclass
@@ -50,19 +56,31 @@ def painting_system(model: str) -> PaintingSystem:
     return PaintingSystem(layout, meta["kernels"], hc.bind(c_library(), f"{layout.system}_run"))
 
 
+def max_samples(model: str, max_samples_mb: float) -> int:
+    """How many samples (rows) of ``model``'s series fit in ``max_samples_mb`` MB (at least 16)."""
+    layout = painting_system(model).layout
+    row = 8 * (2 + len(layout.states) + len(layout.observables))
+    return int(min(max(max_samples_mb * _MB // row, 16), 2**31 - 1))
+
+
 def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: float, atol: float,
             dt_out: float, h_max: float = 0.0, event_tol: float = 1e-12, mode0: int = 0,
-            max_steps: int = 2_000_000, cap_events: int = CAP_EVENTS):
-    """The compiled run, as the ctypes layer returns it (no result object)."""
+            max_steps: int | None = None, cap_events: int = CAP_EVENTS, max_samples_mb: float = 256.0,
+            on_sample_cap: str = "stop"):
+    """The compiled run, as the ctypes layer returns it (no result object). The sample buffer starts at
+    what the run can need, at most ``FIRST_CHUNK`` samples, and doubles when full, up to
+    ``max_samples_mb``; there the run stops (VG_ERR_SAMPLE_CAP) or decimates (``on_sample_cap``)."""
     sysm = painting_system(model)
-    cap_samples = int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16
+    cap_samples = min(int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16, FIRST_CHUNK)
     # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
     options = hc.VgOptions(**{**hc.DEFAULT_OPTIONS, "t_max": t_max, "rtol": rtol, "atol": atol, "h_max": h_max,
-                              "dt_out": dt_out, "event_tol": event_tol, "max_steps": int(max_steps)})
+                              "dt_out": dt_out, "event_tol": event_tol,
+                              "max_steps": int(MAX_STEPS if max_steps is None else max_steps)})
     layout = sysm.layout
     return hc.run(sysm.run, 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   np.ascontiguousarray(P, dtype=float), options, len(layout.states),
-                  len(layout.observables), cap_samples, cap_events, copy=False, rows=True)
+                  len(layout.observables), cap_samples, cap_events, copy=False, rows=True,
+                  max_samples=max_samples(model, max_samples_mb), on_full=on_sample_cap)
 
 
 def simulate(scenario, *, check: bool = True, dt_out: float | None = None) -> SimulationResult:
@@ -88,7 +106,7 @@ def run_raw_options(scenario, dt_out: float | None = None) -> dict:
     """The integrator settings ``simulate`` passes to ``run_raw`` for ``scenario``."""
     sim = scenario.sim
     return dict(t_max=sim.t_max, rtol=sim.rtol, atol=sim.atol, dt_out=dt_out or sim.dt_out, h_max=sim.h_max,
-                event_tol=sim.event_tol)
+                event_tol=sim.event_tol, max_samples_mb=sim.max_samples_mb, on_sample_cap=sim.on_sample_cap)
 
 
 def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> SimulationResult:
@@ -106,12 +124,17 @@ def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> 
     for t, a, b, g in zip(raw.ev_t.tolist(), raw.ev_from.tolist(), raw.ev_to.tolist(), raw.ev_guard.tolist()):
         events.append(Event(phase=name_of(b), t=t, from_phase=name_of(a), guard=g))
     status, message = _status(raw, events, scenario, layout)
+    if raw.n_decimations:
+        warnings.warn(f"the run's samples reached sim.max_samples_mb = {scenario.sim.max_samples_mb:g} MB: "
+                      f"decimated {raw.n_decimations} time(s), samples every {raw.dt_out_end:g} s "
+                      f"(sim.on_sample_cap = \"decimate\")", RuntimeWarning, stacklevel=3)
     params = dict(zip(layout.parameter_names, P.tolist()))
     return SimulationResult(
         series=series, events=events, status=status, message=message, V_max=params["V_max"],
         scenario_name=getattr(scenario, "name", ""), params=params,
         stats=dict(steps=int(raw.n_steps), rejected=int(raw.n_rejected), flow_evals=int(raw.n_flow_evals),
-                   wall_time_s=wall, samples=int(len(raw.t))),
+                   wall_time_s=wall, samples=int(len(raw.t)), run_status=raw.status_name,
+                   dt_out_end=float(raw.dt_out_end)),
         x_canvas=params["x_c"], brush_length=params["L_b"],
     )
 
@@ -138,16 +161,34 @@ def _status(raw, events: list[Event], scenario, layout) -> tuple[str, str]:
             f"the brush was not dry at sim.t_max = {scenario.sim.t_max:g} s "
             f"({from_si(raw.y_end[layout.state('V')], 'mL'):.2f} mL of paint left); raise sim.t_max"
         )
-    if raw.status == hc.ERR_CAPACITY and raw.n_events >= CAP_EVENTS:
-        return "error", (
-            f"the run stopped at t = {t_end:.4f} s after {raw.n_events} mode switches: the contact chatters "
-            "(grazing contact; try a stiffer brush, other torques or the controllers)"
-        )
-    reasons = {
-        hc.ERR_CAPACITY: "the sample buffer is full (raise sim.dt_out)",
-        hc.ERR_STEP: "the integrator's step size collapsed (stiff or discontinuous dynamics)",
-        hc.ERR_NONFINITE: "the state became non-finite (NaN/Inf)",
-        hc.ERR_ZENO: "too many mode switches without time advancing (chattering contact)",
-        hc.ERR_ARGS: "invalid simulation settings",
-    }
-    return "error", f"the run stopped at t = {t_end:.4f} s: {reasons.get(raw.status, f'status {raw.status}')}"
+    reason = RUN_FAILURES.get(raw.status)
+    text = reason(raw, scenario) if reason else f"status {raw.status}"
+    return "error", f"the run stopped at t = {t_end:.4f} s: {text}"
+
+
+def _sample_cap(raw, scenario) -> str:
+    if raw.grow_error:
+        return f"a larger sample buffer could not be allocated ({raw.grow_error}); raise sim.dt_out"
+    sim = scenario.sim
+    return (f"its {raw.n_samples} samples reached sim.max_samples_mb = {sim.max_samples_mb:g} MB "
+            "(raise it or sim.dt_out, or set sim.on_sample_cap = \"decimate\")")
+
+
+#: THE run failures: the C status of a run that did not end (terminal or t_max) -> its message (after
+#: "the run stopped at t = ... s: "); every one is the result status "error"
+RUN_FAILURES = {
+    hc.ERR_MAX_STEPS: lambda raw, sc: (
+        f"it took the integrator's cap of {raw.n_steps + raw.n_rejected} steps ({raw.n_rejected} rejected; "
+        f"sim.h_max = {sc.sim.h_max:g} s); raise sim.h_max (0 = unlimited) or lower sim.t_max"),
+    hc.ERR_SAMPLE_CAP: _sample_cap,
+    hc.ERR_STEP: lambda raw, sc: (
+        f"the integrator's step size collapsed after {raw.n_rejected} rejected steps "
+        "(stiff or discontinuous dynamics; try a tighter sim.rtol)"),
+    hc.ERR_EVENT_CAP: lambda raw, sc: (
+        f"{raw.n_events} mode switches: the contact chatters "
+        "(grazing contact; try a stiffer brush, other torques or the controllers)"),
+    hc.ERR_ZENO: lambda raw, sc: "too many mode switches without time advancing (chattering contact)",
+    hc.ERR_NONFINITE: lambda raw, sc: "the state became non-finite (NaN/Inf)",
+    hc.ERR_CAPACITY: lambda raw, sc: "the sample buffer is full (raise sim.dt_out)",
+    hc.ERR_ARGS: lambda raw, sc: "invalid simulation settings",
+}

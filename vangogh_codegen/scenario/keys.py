@@ -391,6 +391,11 @@ KEYS: tuple[Key, ...] = (
     _num("sim.event_tol", "s", "sim.event_tol", _POS, "time tolerance of event location"),
     _num("sim.sing_eps", "", "sim.sing_eps", _iv("(0, 1)"),
          "singularity guard: the run stops when |sin q2| < sing_eps in contact"),
+    _num("sim.max_samples_mb", "", "sim.max_samples_mb", _iv("(0, 1e6]"),
+         "cap on the memory of the samples a run keeps (MB); the buffer grows with the run up to it"),
+    _choice("sim.on_sample_cap", "sim.on_sample_cap", ("stop", "decimate"),
+            "at sim.max_samples_mb: stop the run (an error), or decimate (every other grid sample "
+            "dropped, sim.dt_out doubled, as often as needed)"),
 )
 
 #: Key name -> :class:`Key`.

@@ -300,6 +300,12 @@ class SimSettings:
     """Time tolerance of guard (event) location (s)."""
     sing_eps: float = 0.05
     """Singularity guard threshold on |sin q2| (1); also P entry 26."""
+    max_samples_mb: float = 256.0
+    """Cap on the memory of the samples one run keeps (MB = 2**20 bytes); the sample buffer grows with
+    the run (doubling from a first chunk) up to it."""
+    on_sample_cap: str = "stop"
+    """What a run does at ``max_samples_mb``: ``"stop"`` (status error, its own message) or
+    ``"decimate"`` (every other grid sample dropped and the sample interval doubled, as often as needed)."""
 
 
 __all__ = [

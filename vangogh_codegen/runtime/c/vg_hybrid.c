@@ -67,6 +67,8 @@ typedef struct {
     int ny;
     double t0;
     long grid_k;      /* index of the next output grid time t0 + grid_k * dt_out */
+    double dt_out;    /* the sample interval (opt->dt_out, doubled by every decimation) */
+    int full_status;  /* what a full sample buffer ends the run with (VG_ERR_CAPACITY / _SAMPLE_CAP) */
     int cur_sampled;  /* the last sample written is exactly the current (t, y, mode) */
     int obs_done;     /* samples [0, obs_done) have their observables */
     double ev_tol;    /* effective event time tolerance */
@@ -197,14 +199,80 @@ static void observe_pending(vg_ctx *c)
     }
 }
 
+/* Sample `from` moved to index `to` (< from) of the buffers. */
+static void move_sample(vg_ctx *c, int from, int to)
+{
+    vg_output *o = c->out;
+    const int ny = c->ny, nobs = c->sys->n_obs;
+    if (o->rows) {
+        const size_t w = (size_t)(2 + ny + nobs);
+        memcpy(o->rows + (size_t)to * w, o->rows + (size_t)from * w, w * sizeof(double));
+        return;
+    }
+    o->t[to] = o->t[from];
+    o->mode[to] = o->mode[from];
+    memcpy(o->y + (size_t)to * ny, o->y + (size_t)from * ny, (size_t)ny * sizeof(double));
+    if (nobs > 0) memcpy(o->obs + (size_t)to * nobs, o->obs + (size_t)from * nobs, (size_t)nobs * sizeof(double));
+}
+
+static double sample_time(const vg_output *o, int k, int w)
+{
+    return o->rows ? o->rows[(size_t)k * w] : o->t[k];
+}
+
+/* Decimation: the grid samples t0 + j dt_out with an odd j are dropped (every other sample; event
+ * samples, the first and the last sample stay), the interval doubles and the grid goes on at the next
+ * even j. Every sample must have its observables (observe_pending). */
+static void decimate(vg_ctx *c)
+{
+    vg_output *o = c->out;
+    const int n = o->n_samples, w = 2 + c->ny + c->sys->n_obs;
+    const double dt = c->dt_out;
+    int k, kept = 0;
+    for (k = 0; k < n; ++k) {
+        const double t = sample_time(o, k, w);
+        const double jf = floor((t - c->t0) / dt + 0.5);
+        const int on_grid = jf >= 1.0 && t == c->t0 + jf * dt;
+        if (k == 0 || k == n - 1 || !on_grid || fmod(jf, 2.0) == 0.0) {
+            if (kept != k) move_sample(c, k, kept);
+            kept++;
+        }
+    }
+    o->n_samples = kept;
+    c->obs_done = kept;
+    c->dt_out = 2.0 * dt;
+    c->grid_k = (c->grid_k + 1) / 2;
+    o->dt_out_end = c->dt_out;
+    o->n_decimations++;
+}
+
+/* Room for one more sample in a full buffer: through the grow callback (a larger buffer, or a
+ * decimation); 0 when there is none (c->full_status says why). */
+static int make_room(vg_ctx *c)
+{
+    vg_output *o = c->out;
+    int rc;
+    if (!o->grow) return 0;
+    observe_pending(c);
+    rc = o->grow(o);
+    if (rc == VG_GROW_DECIMATE) decimate(c);
+    else if (rc != VG_GROW_OK) rc = VG_GROW_STOP;
+    if (rc == VG_GROW_STOP || o->n_samples >= o->cap_samples) {
+        c->full_status = VG_ERR_SAMPLE_CAP;
+        return 0;
+    }
+    return 1;
+}
+
 /* The next sample's state slot, its time and mode written (NULL when the buffer is full); the sample
  * counts once commit_sample() is called, so a slot whose state fails is simply not committed. */
 static double *sample_slot(vg_ctx *c, double t, int mode)
 {
     vg_output *o = c->out;
     const int ny = c->ny;
-    const size_t k = (size_t)o->n_samples;
-    if (o->n_samples >= o->cap_samples) return NULL;
+    size_t k;
+    if (o->n_samples >= o->cap_samples && !make_room(c)) return NULL;
+    k = (size_t)o->n_samples;
     if (o->rows) { /* one row per sample: t, mode, y, observables */
         double *row = o->rows + k * (size_t)(2 + ny + c->sys->n_obs);
         row[0] = t;
@@ -227,7 +295,7 @@ static void commit_sample(vg_ctx *c)
 static int record_sample(vg_ctx *c, double t, const double *y, int mode)
 {
     double *slot = sample_slot(c, t, mode);
-    if (!slot) return VG_ERR_CAPACITY;
+    if (!slot) return c->full_status;
     memcpy(slot, y, (size_t)c->ny * sizeof(double));
     commit_sample(c);
     return 0;
@@ -237,7 +305,7 @@ static int record_event(vg_ctx *c, double t, int from, int to, int guard)
 {
     vg_output *o = c->out;
     int k;
-    if (o->n_events >= o->cap_events) return VG_ERR_CAPACITY;
+    if (o->n_events >= o->cap_events) return VG_ERR_EVENT_CAP;
     k = o->n_events;
     o->ev_t[k] = t;
     o->ev_from[k] = from;
@@ -255,13 +323,13 @@ static void set_end(vg_ctx *c, double t, const double *y, int mode)
 }
 
 /* End the run with status `status` in state (t, y, mode), first writing it as the last sample when it
- * is finite and not yet written (a full buffer then turns VG_OK_TMAX into VG_ERR_CAPACITY). */
+ * is finite and not yet written (a full buffer then turns VG_OK_TMAX into its full_status). */
 static int finish(vg_ctx *c, int status, double t, const double *y, int mode)
 {
     set_end(c, t, y, mode);
     if (!c->cur_sampled && finite_vec(y, c->ny)) {
         if (record_sample(c, t, y, mode) != 0) {
-            if (status == VG_OK_TMAX) status = VG_ERR_CAPACITY;
+            if (status == VG_OK_TMAX) status = c->full_status;
         } else {
             c->cur_sampled = 1;
         }
@@ -411,22 +479,27 @@ static int locate(vg_ctx *c, const vg_mode *m, const vg_dense *d, int gi, double
 /* Write the grid samples t0 + k dt_out that lie in (d->t, limit) (limit included when `inclusive`)
  * and below t_max (t_max itself gets the final sample), projected when `project`. *at_end is set when
  * a sample fell exactly on tend, the step end, whose state yend is used as is. Returns 0,
- * VG_ERR_CAPACITY or VG_ERR_NONFINITE. */
+ * a full buffer's status or VG_ERR_NONFINITE. */
 static int emit_grid(vg_ctx *c, const vg_mode *m, int mode, const vg_dense *d, double tend,
                      const double *yend, double limit, int inclusive, int project, int *at_end)
 {
-    const double stop = c->opt->t_max - 1e-9 * c->opt->dt_out;
+    const double stop = c->opt->t_max - 1e-9 * c->dt_out;
     *at_end = 0;
     for (;;) {
-        const double tk = c->t0 + (double)c->grid_k * c->opt->dt_out;
+        const double tk = c->t0 + (double)c->grid_k * c->dt_out;
         if (tk >= stop) break;
         if (inclusive ? tk > limit : tk >= limit) break;
+        if (c->out->n_samples >= c->out->cap_samples) { /* full: grow (or decimate) first, then */
+            if (!make_room(c)) return c->full_status;     /* the grid time again */
+            continue;
+        }
         if (tk == tend) {
-            if (record_sample(c, tk, yend, mode) != 0) return VG_ERR_CAPACITY;
+            int rc = record_sample(c, tk, yend, mode);
+            if (rc != 0) return rc;
             *at_end = 1;
         } else { /* the dense output straight into the sample's slot */
             double *ys = sample_slot(c, tk, mode);
-            if (!ys) return VG_ERR_CAPACITY;
+            if (!ys) return c->full_status;
             dense_eval(d, c->ny, tk, ys);
             if (project && !call_project(c, m, ys, ys)) return VG_ERR_NONFINITE;
             commit_sample(c);
@@ -478,18 +551,18 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
     } else {
         *n_zero = 0;
     }
-    int recorded_here = 0;
+    int recorded_here = 0, rc;
     if (!c->cur_sampled) {
-        if (record_sample(c, te, y, *mode) != 0) {
+        if ((rc = record_sample(c, te, y, *mode)) != 0) {
             set_end(c, te, y, *mode);
-            return VG_ERR_CAPACITY;
+            return rc;
         }
         recorded_here = 1;
     }
     c->cur_sampled = 1;
-    if (record_event(c, te, *mode, gd->target, gi) != 0) {
+    if ((rc = record_event(c, te, *mode, gd->target, gi)) != 0) {
         set_end(c, te, y, *mode);
-        return VG_ERR_CAPACITY;
+        return rc;
     }
     if (gd->reset && !apply_map(c, gd->reset, y, y)) {
         set_end(c, te, y, *mode);
@@ -502,9 +575,9 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
         if (gd->reset && recorded_here) {
             c->out->n_samples--;
             if (c->obs_done > c->out->n_samples) c->obs_done = c->out->n_samples;
-            if (record_sample(c, te, y, *mode) != 0) {
+            if ((rc = record_sample(c, te, y, *mode)) != 0) {
                 set_end(c, te, y, *mode);
-                return VG_ERR_CAPACITY;
+                return rc;
             }
         }
         set_end(c, te, y, gd->target);
@@ -551,6 +624,10 @@ static void start(vg_ctx *c, vg_run *s, const vg_system *sys, double t0, const d
     c->ny = sys->ny;
     c->t0 = t0;
     c->grid_k = 1;
+    c->dt_out = opt->dt_out;
+    c->full_status = VG_ERR_CAPACITY;
+    out->dt_out_end = opt->dt_out;
+    out->n_decimations = 0;
     c->cur_sampled = 0;
     c->obs_done = 0;
     c->ev_tol = fmax(opt->event_tol, EVENT_TOL_FLOOR);
@@ -580,9 +657,9 @@ static int enter_mode(vg_ctx *c, vg_run *s, const vg_mode *m)
         set_end(c, s->t, s->y, s->mode);
         return VG_ERR_NONFINITE;
     }
-    if (record_sample(c, s->t, s->y, s->mode) != 0) {
+    if ((rc = record_sample(c, s->t, s->y, s->mode)) != 0) {
         set_end(c, s->t, s->y, s->mode);
-        return VG_ERR_CAPACITY;
+        return rc;
     }
     c->cur_sampled = 1;
     if (!call_stage_guards(c, m, s->y, s->f, s->gs[0])) {
@@ -850,7 +927,7 @@ static int take_event(vg_ctx *c, vg_run *s, const vg_mode *m)
         set_end(c, s->t, s->y, s->mode);
         return rc;
     }
-    while (c->t0 + (double)c->grid_k * c->opt->dt_out <= te) c->grid_k++;  /* te itself: event samples */
+    while (c->t0 + (double)c->grid_k * c->dt_out <= te) c->grid_k++;  /* te itself: event samples */
     if (te >= s->tnew) {
         memcpy(ye, s->ynew, (size_t)c->ny * sizeof(double));
     } else {
@@ -913,7 +990,8 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
             if (rc >= 0) return rc;
         }
         if (s->t >= opt->t_max) return finish(c, VG_OK_TMAX, opt->t_max, s->y, s->mode);
-        if (out->n_steps + out->n_rejected >= opt->max_steps) return finish(c, VG_ERR_STEP, s->t, s->y, s->mode);
+        if (out->n_steps + out->n_rejected >= opt->max_steps)
+            return finish(c, VG_ERR_MAX_STEPS, s->t, s->y, s->mode);
         rc = accept_or_reject(c, s, trial_step(c, s, m));
         if (rc == STEP_ON) rc = accepted_end(c, s, m);
         if (rc == STEP_ON) rc = find_event(c, s, m);
@@ -952,11 +1030,14 @@ const vg_abi_entry *vg_abi(void)
         ABI_FIELD(vg_output, ev_guard), ABI_FIELD(vg_output, n_samples), ABI_FIELD(vg_output, n_events),
         ABI_FIELD(vg_output, final_mode), ABI_FIELD(vg_output, n_steps), ABI_FIELD(vg_output, n_rejected),
         ABI_FIELD(vg_output, n_flow_evals), ABI_FIELD(vg_output, t_end), ABI_FIELD(vg_output, y_end),
-        ABI_FIELD(vg_output, rows),
+        ABI_FIELD(vg_output, rows), ABI_FIELD(vg_output, grow), ABI_FIELD(vg_output, dt_out_end),
+        ABI_FIELD(vg_output, n_decimations),
         ABI_CONST(VG_MAX_NY), ABI_CONST(VG_MAX_GUARDS),
         ABI_CONST(VG_TERMINAL_DRY), ABI_CONST(VG_TERMINAL_SINGULAR), ABI_CONST(VG_TERMINAL_USER),
         ABI_CONST(VG_OK_TERMINAL), ABI_CONST(VG_OK_TMAX), ABI_CONST(VG_ERR_CAPACITY), ABI_CONST(VG_ERR_STEP),
         ABI_CONST(VG_ERR_NONFINITE), ABI_CONST(VG_ERR_ZENO), ABI_CONST(VG_ERR_ARGS),
+        ABI_CONST(VG_ERR_SAMPLE_CAP), ABI_CONST(VG_ERR_MAX_STEPS), ABI_CONST(VG_ERR_EVENT_CAP),
+        ABI_CONST(VG_GROW_OK), ABI_CONST(VG_GROW_DECIMATE), ABI_CONST(VG_GROW_STOP),
         {NULL, 0L, 0L},
     };
     return table;

@@ -35,7 +35,14 @@
  *   (t0 counts) is zero-time; more than max_zero_time_events consecutive ones -> VG_ERR_ZENO.
  * - NaN/Inf in a trial step shrinks the step (x0.2); 10 such in a row, or a step underflow caused by
  *   them -> VG_ERR_NONFINITE. NaN/Inf at an accepted state, in guards, resets or projections ->
- *   VG_ERR_NONFINITE at once. max_steps counts attempted steps (accepted + rejected).
+ *   VG_ERR_NONFINITE at once. max_steps counts attempted steps (accepted + rejected); reaching it is
+ *   VG_ERR_MAX_STEPS, a step size below the time's resolution after a rejected step VG_ERR_STEP, a full
+ *   event buffer VG_ERR_EVENT_CAP.
+ * - A full sample buffer calls out->grow (when set), which gives larger buffers, refuses (the run ends
+ *   with VG_ERR_SAMPLE_CAP, the last sample being the last that fitted), or asks for a decimation: the
+ *   grid samples t0 + j dt_out with an odd j are dropped (event samples, the first and the last stay),
+ *   the interval doubles (out->dt_out_end) and the grid goes on. Without a callback: VG_ERR_CAPACITY.
+ *   The run reads the buffer pointers again after every call, so they may move.
  * - VG_ERR_ARGS also for: event_tol <= 0, t_max < t0, max_steps < 1, max_zero_time_events < 0, a
  *   mode without flow (or without observe when n_obs > 0), n_guards > VG_MAX_GUARDS, a guard target
  *   >= n_modes, negative capacities, NULL buffers with a capacity > 0 (obs may be NULL when n_obs == 0).
@@ -102,11 +109,19 @@ typedef struct {
 /* Status of a run. */
 #define VG_OK_TERMINAL 0      /* a terminal guard fired */
 #define VG_OK_TMAX 1          /* t_max reached */
-#define VG_ERR_CAPACITY 2     /* sample or event buffer full (what fits is kept) */
-#define VG_ERR_STEP 3         /* step size underflow or max_steps exceeded */
+#define VG_ERR_CAPACITY 2     /* sample buffer full and no grow callback (what fits is kept) */
+#define VG_ERR_STEP 3         /* step size collapsed (underflow after rejected steps) */
 #define VG_ERR_NONFINITE 4    /* NaN or Inf in the state or a kernel output */
 #define VG_ERR_ZENO 5         /* too many transitions without time advancing */
 #define VG_ERR_ARGS 6         /* invalid options */
+#define VG_ERR_SAMPLE_CAP 7   /* the grow callback refused more samples (the caller's cap) */
+#define VG_ERR_MAX_STEPS 8    /* max_steps attempted steps (accepted + rejected) taken */
+#define VG_ERR_EVENT_CAP 9    /* the event buffer is full (cap_events transitions: chatter) */
+
+/* What a grow callback answers (see vg_output.grow). */
+#define VG_GROW_OK 0          /* the buffers were replaced by larger ones (cap_samples raised) */
+#define VG_GROW_DECIMATE 1    /* keep every other grid sample and double the sample interval */
+#define VG_GROW_STOP 2        /* no more samples: the run ends with VG_ERR_SAMPLE_CAP */
 
 typedef struct {
     double t_max;        /* end time (s) */
@@ -119,7 +134,13 @@ typedef struct {
     int max_zero_time_events;  /* Zeno guard, e.g. 20 */
 } vg_options;
 
-typedef struct {
+typedef struct vg_output vg_output;
+/* Called when the sample buffer is full (n_samples == cap_samples): replace the buffers (t, y, obs, mode
+ * or rows) by larger ones holding the same first n_samples samples and raise cap_samples (VG_GROW_OK),
+ * or answer VG_GROW_DECIMATE / VG_GROW_STOP. Every sample has its observables when it is called. */
+typedef int (*vg_grow_fn)(vg_output *out);
+
+struct vg_output {
     /* caller-allocated buffers and their capacities */
     int cap_samples;
     double *t;           /* [cap_samples] */
@@ -138,7 +159,13 @@ typedef struct {
     /* optional [cap_samples * (2 + ny + n_obs)]: when not NULL, each sample is written here as one
        row (t, mode, y[ny], obs[n_obs]) and t, y, obs, mode are not used (they may be NULL) */
     double *rows;
-} vg_output;
+    /* optional: grows the sample buffer when it is full (NULL: the run ends with VG_ERR_CAPACITY) */
+    vg_grow_fn grow;
+    /* filled by the run: the sample interval at the end (dt_out, doubled by every decimation) and the
+       number of decimations */
+    double dt_out_end;
+    int n_decimations;
+};
 
 /* The ABI, for bindings to check theirs against (runtime/hybrid_ctypes.py does at load): one entry per
  * struct (value 0, size its sizeof), per struct field, named "struct.field" (value its offsetof, size

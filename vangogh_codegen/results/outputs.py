@@ -124,10 +124,25 @@ def quality_cv(series: np.ndarray, bin_length: float = QUALITY_BIN) -> tuple[flo
     deposited on the spot). A last stretch shorter than half a bin is left out."""
     if len(series) < 2:
         return None, "paint quality CV undefined: fewer than two samples"
+    s_len, V = _bound_points(series)
+    if s_len.size < 2:
+        return None, NO_STROKE
+    edges = stretch_edges(float(s_len[0]), float(s_len[-1]), bin_length)
+    if edges.size < 3:
+        return None, _short(bin_length)
+    return _cv(edges, np.interp(edges, s_len, V))
+
+
+NO_STROKE = "paint quality CV undefined: no stroke (no contact samples)"
+
+
+def _short(bin_length: float) -> str:
+    return f"paint quality CV undefined: the stroke is shorter than two {100 * bin_length:g} cm stretches"
+
+
+def _bound_points(series: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(s_len, V) of the finite samples that bound contact intervals, in order (s_len non-decreasing)."""
     mask = contact_intervals(series)
-    if not np.any(mask):
-        return None, "paint quality CV undefined: no stroke (no contact samples)"
-    # the samples that bound contact intervals, in order: s_len is non-decreasing along them
     bounds = np.zeros(len(series), dtype=bool)
     bounds[:-1] |= mask
     bounds[1:] |= mask
@@ -135,26 +150,76 @@ def quality_cv(series: np.ndarray, bin_length: float = QUALITY_BIN) -> tuple[flo
     s_len = np.asarray(series["s_len"], dtype=float)[idx]
     V = np.asarray(series["V"], dtype=float)[idx]
     ok = np.isfinite(s_len) & np.isfinite(V)
-    s_len, V = s_len[ok], V[ok]
-    if s_len.size < 2:
-        return None, "paint quality CV undefined: no stroke (no contact samples)"
-    edges = np.arange(s_len[0], s_len[-1] + 1e-15, bin_length)
-    if s_len[-1] - edges[-1] >= 0.5 * bin_length:
-        edges = np.append(edges, s_len[-1])
-    if edges.size < 3:
-        return None, f"paint quality CV undefined: the stroke is shorter than two {100 * bin_length:g} cm stretches"
+    return s_len[ok], V[ok]
+
+
+def stretch_edges(s0: float, s_end: float, bin_length: float = QUALITY_BIN) -> np.ndarray:
+    """The stretch edges of a stroke from painted length s0 to s_end: every ``bin_length`` from s0, and
+    s_end when the last stretch is at least half a bin (runtime/c/vg_stroke.c follows this exactly)."""
+    edges = np.arange(s0, s_end + 1e-15, bin_length)
+    if s_end - edges[-1] >= 0.5 * bin_length:
+        edges = np.append(edges, s_end)
+    return edges
+
+
+def _cv(edges: np.ndarray, V_at_edges: np.ndarray) -> tuple[float | None, str]:
     # paint left on the brush where each stretch begins: deposited paint per stretch over its length
-    quality = -np.diff(np.interp(edges, s_len, V)) / np.diff(edges)
+    quality = -np.diff(V_at_edges) / np.diff(edges)
     mean = float(quality.mean())
     if not mean > 0:
         return None, "paint quality CV undefined: no paint deposited along the stroke"
     return float(quality.std()) / mean, ""
 
 
+def quality_cv_from_stroke(st: Any, bin_length: float = QUALITY_BIN) -> tuple[float | None, str]:
+    """:func:`quality_cv` from a run's stroke accumulator (``vg_stroke``: ``n``, ``n_bounds``, ``s0``,
+    ``s_end``, ``vol_end`` and ``edge_vol``, the volume interpolated at the first ``n_edges`` edges)."""
+    if st.n < 2:
+        return None, "paint quality CV undefined: fewer than two samples"
+    if st.n_bounds < 2:
+        return None, NO_STROKE
+    edges = stretch_edges(st.s0, st.s_end, bin_length)
+    if edges.size < 3:
+        return None, _short(bin_length)
+    V = np.full(edges.size, st.vol_end)
+    k = min(int(st.n_edges), edges.size)
+    V[:k] = st.edge_vol[:k]
+    return _cv(edges, V)
+
+
+@dataclass(frozen=True)
+class StrokeEnds:
+    """What the outputs read of a run's samples besides the quality's stretches: how many, the first
+    and last sample's t, s_len, area, V, whether one was in the hard mode."""
+
+    n: int
+    t: tuple[float, float] = (math.nan, math.nan)
+    s_len: tuple[float, float] = (math.nan, math.nan)
+    area: tuple[float, float] = (math.nan, math.nan)
+    V_end: float = math.nan
+    in_hard: bool = False
+
+    @classmethod
+    def of_series(cls, series: np.ndarray) -> "StrokeEnds":
+        n = len(series)
+        if n == 0:
+            return cls(0)
+        first, last = series[0], series[-1]
+        return cls(n, (first["t"], last["t"]), (first["s_len"], last["s_len"]), (first["area"], last["area"]),
+                   last["V"], bool(np.any(np.asarray(series["phase"]) == _HARD_INDEX)))
+
+
 def compute_outputs_with_notes(
     series: np.ndarray, events: Sequence[Any], V_max: float
 ) -> tuple[dict[str, Any], list[str]]:
     """:func:`compute_outputs` plus one short note per reason an output is None."""
+    return outputs_with_notes(StrokeEnds.of_series(series), lambda: quality_cv(series), events, V_max)
+
+
+def outputs_with_notes(ends: StrokeEnds, cv: Any, events: Sequence[Any], V_max: float
+                       ) -> tuple[dict[str, Any], list[str]]:
+    """The outputs and notes from a run's ``StrokeEnds``, its quality CV (``cv()`` -> (value, note),
+    called only for a painted stroke) and its events: THE definition of the table."""
     notes: list[str] = []
     out: dict[str, Any] = {k: None for k in OUTPUT_KEYS}
 
@@ -163,21 +228,19 @@ def compute_outputs_with_notes(
     out["t_contact_s"] = t_contact
     out["t_hard_point_s"] = t_hard
     out["t_dry_s"] = event_time(events, ("dry",))
-    n = len(series)
-    out["reached_hard_point"] = bool(
-        t_hard is not None or (n and np.any(np.asarray(series["phase"]) == _HARD_INDEX))
-    )
+    n = ends.n
+    out["reached_hard_point"] = bool(t_hard is not None or (n and ends.in_hard))
     if n == 0:
         notes.append("no samples recorded: outputs undefined")
         return out, notes
 
-    t0, t1 = _finite(series["t"][0]), _finite(series["t"][-1])
+    t0, t1 = _finite(ends.t[0]), _finite(ends.t[1])
     total = None if t0 is None or t1 is None else t1 - t0
     out["total_time_s"] = total
 
-    s0, s1 = _finite(series["s_len"][0]), _finite(series["s_len"][-1])
+    s0, s1 = _finite(ends.s_len[0]), _finite(ends.s_len[1])
     length_m = None if s1 is None else s1 - (s0 or 0.0)
-    a0, a1 = _finite(series["area"][0]), _finite(series["area"][-1])
+    a0, a1 = _finite(ends.area[0]), _finite(ends.area[1])
     area_m2 = None if a1 is None else a1 - (a0 or 0.0)
     if length_m is None:
         notes.append("stroke length undefined: s_len not recorded")
@@ -203,7 +266,7 @@ def compute_outputs_with_notes(
     else:
         if area_m2 is not None:
             out["paint_consumption_cm2_per_mL"] = (area_m2 / M2_PER_CM2) / (vmax / M3_PER_ML)
-        v_end = _finite(series["V"][-1])
+        v_end = _finite(ends.V_end)
         if painted:
             if v_end is None:
                 notes.append("paint quality undefined: final paint volume V not recorded")
@@ -211,8 +274,8 @@ def compute_outputs_with_notes(
                 out["paint_quality_mL_per_cm"] = (vmax - v_end) / length_m * ML_PER_CM_PER_M3_PER_M
 
     if painted:
-        cv, note = quality_cv(series)
-        out["paint_quality_cv"] = cv
+        cv_value, note = cv()
+        out["paint_quality_cv"] = cv_value
         if note:
             notes.append(note)
     return out, notes

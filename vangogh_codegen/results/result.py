@@ -240,6 +240,12 @@ class SimulationResult:
         """Why some outputs are None (empty when all are defined)."""
         return self._computed()[1]
 
+    def set_outputs(self, outputs: dict[str, Any], notes: list[str]) -> None:
+        """Give the outputs and notes computed elsewhere (the run's own, runtime/c/vg_stroke.c: the
+        numbers ``compute_outputs_with_notes`` gives from ``series``), so they are not recomputed."""
+        self._cache["outputs"] = dict(outputs)
+        self._cache["notes"] = list(notes)
+
     def invalidate(self) -> None:
         """Drop the cached outputs (after editing ``series``/``events``)."""
         self._cache.clear()

@@ -102,6 +102,8 @@ class VgOutput(ctypes.Structure):
 
 #: ``vg_grow_fn``
 GROW_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(VgOutput))
+#: ``vg_sample_fn``
+SAMPLE_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_double, _dp, ctypes.c_int, ctypes.c_int)
 
 VgOutput._fields_ = [
     ("cap_samples", ctypes.c_int),
@@ -126,7 +128,35 @@ VgOutput._fields_ = [
     ("grow", GROW_FN),
     ("dt_out_end", ctypes.c_double),
     ("n_decimations", ctypes.c_int),
+    ("on_sample", SAMPLE_FN),
+    ("sample_user", ctypes.c_void_p),
+    ("discard_samples", ctypes.c_int),
 ]
+
+
+class VgStroke(ctypes.Structure):
+    """``vg_stroke`` (runtime/c/vg_stroke.h): a stroke's outputs accumulated from its samples."""
+
+    _c_name_ = "vg_stroke"
+    _fields_ = [
+        *((name, ctypes.c_int) for name in ("i_len", "i_area", "i_vol")),
+        ("contact_mask", ctypes.c_uint),
+        ("hard_mode", ctypes.c_int),
+        ("bin", ctypes.c_double),
+        ("cap_edges", ctypes.c_int),
+        ("edge_vol", _dp),
+        ("n", ctypes.c_long),
+        *((name, ctypes.c_double) for name in ("t_first", "len_first", "area_first", "vol_first",
+                                               "t_last", "len_last", "area_last", "vol_last")),
+        ("in_hard", ctypes.c_int),
+        ("n_bounds", ctypes.c_long),
+        *((name, ctypes.c_double) for name in ("s0", "s_end", "vol_end")),
+        *((name, ctypes.c_int) for name in ("n_edges", "overflow", "nonmonotonic", "have_pending", "pending_mode",
+                                            "have_prev", "prev_mode", "prev_bound")),
+        ("pending", ctypes.c_double * 4),
+        ("prev", ctypes.c_double * 4),
+        *((name, ctypes.c_double) for name in ("b_len", "b_vol", "delta")),
+    ]
 
 
 RUN_ARGTYPES = [
@@ -182,7 +212,7 @@ class OutputBuffers:
     allocation (the run then stops with VG_ERR_SAMPLE_CAP too)."""
 
     def __init__(self, ny: int, n_obs: int, cap_samples: int, cap_events: int, rows: bool = False,
-                 max_samples: int | None = None, on_full: str = "stop"):
+                 max_samples: int | None = None, on_full: str = "stop", discard: bool = False):
         if not 1 <= ny <= MAX_NY:
             raise ValueError(f"ny must be in 1..{MAX_NY}, got {ny}")
         if n_obs < 0 or cap_samples < 0 or cap_events < 0:
@@ -194,6 +224,9 @@ class OutputBuffers:
         out = self.out = VgOutput()
         if max_samples is not None:
             cap_samples = min(cap_samples, max_samples)
+        if discard:  # one sample of scratch space: the samples only go to on_sample
+            cap_samples, max_samples = 1, None
+            out.discard_samples = 1
         self._samples(max(cap_samples, 1), rows)
         out.cap_samples = cap_samples
         self.ev_t = np.empty(max(cap_events, 1))  # (like the samples: only what the run reports is read)
@@ -248,8 +281,67 @@ class OutputBuffers:
 
 
 def allocate_output(ny: int, n_obs: int, cap_samples: int, cap_events: int, rows: bool = False,
-                    max_samples: int | None = None, on_full: str = "stop") -> OutputBuffers:
-    return OutputBuffers(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full)
+                    max_samples: int | None = None, on_full: str = "stop", discard: bool = False) -> OutputBuffers:
+    return OutputBuffers(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full, discard)
+
+
+class StrokeBuffer:
+    """A ``vg_stroke`` (runtime/c/vg_stroke.h) and its edge buffer, configured once and reused by runs:
+    ``attach(out)`` resets it and makes it the run's ``on_sample``; ``finish()`` after the run gives its
+    results (an object with the struct's result fields and ``edge_vol``, a NumPy view)."""
+
+    _RESULTS = ("n", "t_first", "len_first", "area_first", "vol_first", "t_last", "len_last", "area_last",
+                "vol_last", "in_hard", "n_bounds", "s0", "s_end", "vol_end", "n_edges", "overflow", "nonmonotonic")
+
+    def __init__(self, lib: ctypes.CDLL, i_len: int, i_area: int, i_vol: int, contact_modes, hard_mode: int,
+                 bin_length: float, cap_edges: int = 4096):
+        check_abi(lib)
+        self.edge_vol = np.empty(cap_edges)
+        st = self.struct = VgStroke()
+        st.i_len, st.i_area, st.i_vol, st.hard_mode, st.bin = i_len, i_area, i_vol, hard_mode, bin_length
+        st.contact_mask = sum(1 << int(m) for m in contact_modes)
+        st.cap_edges = cap_edges
+        st.edge_vol = _ptr(self.edge_vol, _dp)
+        self._ref = ctypes.byref(st)
+        self._addr = ctypes.addressof(st)
+        self._reset, self._finish = lib.vg_stroke_reset, lib.vg_stroke_finish
+        for fn in (self._reset, self._finish):
+            fn.argtypes, fn.restype = [ctypes.c_void_p], None
+        self.sample_fn = ctypes.cast(lib.vg_stroke_sample, SAMPLE_FN)
+
+    def attach(self, out: VgOutput) -> None:
+        self._reset(self._addr)
+        out.on_sample = self.sample_fn
+        out.sample_user = self._addr
+
+    def finish(self):
+        self._finish(self._addr)
+        st = self.struct
+        res = _StrokeResults(**{name: getattr(st, name) for name in self._RESULTS})
+        res.edge_vol = self.edge_vol[: st.n_edges].copy()
+        return res
+
+
+@dataclass
+class _StrokeResults:
+    n: int
+    t_first: float
+    len_first: float
+    area_first: float
+    vol_first: float
+    t_last: float
+    len_last: float
+    area_last: float
+    vol_last: float
+    in_hard: int
+    n_bounds: int
+    s0: float
+    s_end: float
+    vol_end: float
+    n_edges: int
+    overflow: int
+    nonmonotonic: int
+    edge_vol: np.ndarray | None = None
 
 
 @dataclass
@@ -281,6 +373,7 @@ class HybridRun:
     n_events: int = field(default=0)
     rows: np.ndarray | None = None  # (n, 2 + ny + n_obs) when the run wrote rows (t, mode, y, obs)
     dt_out_end: float = 0.0  # the sample interval at the end (dt_out, doubled by every decimation)
+    stroke: object = None  # the stroke accumulator's results (StrokeBuffer.finish) when one was attached
     n_decimations: int = 0
     grow_error: str = ""  # a failed allocation of a larger sample buffer
 
@@ -316,12 +409,12 @@ class _AbiEntry(ctypes.Structure):
     _fields_ = [("name", ctypes.c_char_p), ("value", ctypes.c_long), ("size", ctypes.c_long)]
 
 
-def library_abi(lib: ctypes.CDLL) -> dict[str, tuple[int, int]]:
-    """``vg_abi()`` of ``lib``: {name: (value, size)} (see vg_hybrid.h)."""
+def library_abi(lib: ctypes.CDLL, table: str = "vg_abi") -> dict[str, tuple[int, int]]:
+    """``vg_abi()`` (or another such table) of ``lib``: {name: (value, size)} (see vg_hybrid.h)."""
     try:
-        fn = lib.vg_abi
+        fn = getattr(lib, table)
     except AttributeError as exc:
-        raise BuildError(f"{lib._name} does not export vg_abi: it was not built with runtime/c/vg_hybrid.c") from exc
+        raise BuildError(f"{lib._name} does not export {table}: it was not built with runtime/c/") from exc
     fn.argtypes, fn.restype = [], ctypes.POINTER(_AbiEntry)
     table, abi, k = fn(), {}, 0
     while table[k].name is not None:
@@ -365,6 +458,8 @@ def check_abi(lib: ctypes.CDLL) -> None:
     abi = library_abi(lib)
     check_structures(abi)
     check_constants(abi)
+    if hasattr(lib, "vg_stroke_abi"):
+        check_structures(library_abi(lib, "vg_stroke_abi"), (VgStroke,))
 
 
 def _declare(fn):
@@ -385,18 +480,19 @@ def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
     with ``copy=False`` views into the buffers (for a caller that copies them once itself)."""
     out = buf.out
     n, ne = max(int(out.n_samples), 0), max(int(out.n_events), 0)
+    kept = 0 if out.discard_samples else n
 
     def cp(a):
         return a.copy() if copy else a
 
     return HybridRun(
         status=int(status),
-        t=cp(buf.t[:n]),
-        y=cp(buf.y[:n]),
-        obs=cp(buf.obs[:n, : buf.n_obs]),
-        rows=None if buf.rows is None else cp(buf.rows[:n]),
+        t=cp(buf.t[:kept]),
+        y=cp(buf.y[:kept]),
+        obs=cp(buf.obs[:kept, : buf.n_obs]),
+        rows=None if buf.rows is None else cp(buf.rows[:kept]),
         # with rows the mode column is a float view of them (no per-sample conversion)
-        mode=buf.mode[:n] if buf.rows is not None and not copy else buf.mode[:n].astype(int),
+        mode=buf.mode[:kept] if buf.rows is not None and not copy else buf.mode[:kept].astype(int),
         events=HybridEvents(
             ev_t=buf.ev_t[:ne].copy(),
             ev_from=buf.ev_from[:ne].astype(int),
@@ -418,10 +514,12 @@ def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
 
 
 def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: int, cap_events: int,
-        copy: bool = True, rows: bool = False, max_samples: int | None = None, on_full: str = "stop") -> HybridRun:
+        copy: bool = True, rows: bool = False, max_samples: int | None = None, on_full: str = "stop",
+        stroke: StrokeBuffer | None = None, discard: bool = False) -> HybridRun:
     """Call the compiled run wrapper ``fn`` and return its result as NumPy copies (views into the
     buffers with ``copy=False``). With ``max_samples``, ``cap_samples`` is the first chunk of a sample
-    buffer that grows up to ``max_samples`` (see ``OutputBuffers``).
+    buffer that grows up to ``max_samples`` (see ``OutputBuffers``). ``stroke`` sees every sample
+    (``HybridRun.stroke`` its results); with ``discard`` no sample is kept (``n_samples`` counts them).
 
     Errors of the run are reported in ``status`` (nothing is raised for them); what was computed
     before an error is in the arrays.
@@ -435,7 +533,9 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
     if p_arr.size == 0:
         p_arr = np.zeros(1)
     opt = options if isinstance(options, VgOptions) else make_options(dict(options))
-    buf = allocate_output(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full)
+    buf = allocate_output(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full, discard)
+    if stroke is not None:
+        stroke.attach(buf.out)
     status = fn(
         float(t0),
         _ptr(y0, _dp),
@@ -444,4 +544,7 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
         ctypes.byref(opt),
         ctypes.byref(buf.out),
     )
-    return collect(status, buf, copy)
+    raw = collect(status, buf, copy)
+    if stroke is not None:
+        raw.stroke = stroke.finish()
+    return raw

@@ -8,6 +8,7 @@ turns the sample buffers into a ``SimulationResult``. Nothing here imports SymPy
 from __future__ import annotations
 
 import math
+import threading
 import time
 import warnings
 from dataclasses import dataclass
@@ -18,6 +19,7 @@ import numpy as np
 
 from ..model.layout import PaintingLayout, painting_layout
 from ..results import SERIES_FIELDS, Event, SimulationResult, series_from_block
+from ..results.outputs import QUALITY_BIN, StrokeEnds, outputs_with_notes, quality_cv_from_stroke
 from ..units import from_si
 from . import hybrid_ctypes as hc
 from .errors import BuildError, SimulationError
@@ -56,6 +58,20 @@ def painting_system(model: str) -> PaintingSystem:
     return PaintingSystem(layout, meta["kernels"], hc.bind(c_library(), f"{layout.system}_run"))
 
 
+_strokes = threading.local()
+
+
+def stroke_buffer(model: str) -> hc.StrokeBuffer:
+    """This thread's stroke accumulator for ``model``'s runs (results/outputs.py's definitions: the
+    painted length s_len, area, V, the contact modes, the hard mode, QUALITY_BIN)."""
+    cache = _strokes.__dict__.setdefault("by_model", {})
+    if model not in cache:
+        layout = painting_system(model).layout
+        cache[model] = hc.StrokeBuffer(c_library(), layout.state("s_len"), layout.state("area"), layout.state("V"),
+                                       layout.contact_modes, layout.mode_names.index("hard"), QUALITY_BIN)
+    return cache[model]
+
+
 def max_samples(model: str, max_samples_mb: float) -> int:
     """How many samples (rows) of ``model``'s series fit in ``max_samples_mb`` MB (at least 16)."""
     layout = painting_system(model).layout
@@ -66,10 +82,11 @@ def max_samples(model: str, max_samples_mb: float) -> int:
 def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: float, atol: float,
             dt_out: float, h_max: float = 0.0, event_tol: float = 1e-12, mode0: int = 0,
             max_steps: int | None = None, cap_events: int = CAP_EVENTS, max_samples_mb: float = 256.0,
-            on_sample_cap: str = "stop"):
+            on_sample_cap: str = "stop", outputs: bool = False, series: bool = True):
     """The compiled run, as the ctypes layer returns it (no result object). The sample buffer starts at
     what the run can need, at most ``FIRST_CHUNK`` samples, and doubles when full, up to
-    ``max_samples_mb``; there the run stops (VG_ERR_SAMPLE_CAP) or decimates (``on_sample_cap``)."""
+    ``max_samples_mb``; there the run stops (VG_ERR_SAMPLE_CAP) or decimates (``on_sample_cap``).
+    ``outputs``: the stroke accumulator sees the samples (``raw.stroke``); ``series=False``: none is kept."""
     sysm = painting_system(model)
     cap_samples = min(int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16, FIRST_CHUNK)
     # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
@@ -80,23 +97,43 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
     return hc.run(sysm.run, 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   np.ascontiguousarray(P, dtype=float), options, len(layout.states),
                   len(layout.observables), cap_samples, cap_events, copy=False, rows=True,
-                  max_samples=max_samples(model, max_samples_mb), on_full=on_sample_cap)
+                  max_samples=max_samples(model, max_samples_mb), on_full=on_sample_cap,
+                  stroke=stroke_buffer(model) if outputs or not series else None, discard=not series)
 
 
-def simulate(scenario, *, check: bool = True, dt_out: float | None = None) -> SimulationResult:
+def simulate(scenario, *, check: bool = True, dt_out: float | None = None, series: bool = True) -> SimulationResult:
     """Simulate one stroke of ``scenario`` (a ``vangogh_codegen.Scenario``).
 
     A run that does not end with a dry brush (the brush never reaches the canvas before t_max, a
     singular configuration, a numerical failure) raises ``SimulationError`` whose ``result`` holds
     everything computed until then; with ``check=False`` that result is returned instead.
+
+    The outputs are computed in C as the run goes (runtime/c/vg_stroke.c, the same numbers as
+    results/outputs.py from the samples). ``series=False`` keeps no sample: the result's series is
+    empty, its outputs, events, status and message are those of the full run.
     """
     P = np.asarray(scenario.hybrid_parameters(), dtype=float)
     y0 = np.asarray(scenario.initial_state(), dtype=float)
+    return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=series)
+
+
+def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = True, dt_out: float | None = None,
+                    series: bool = True) -> SimulationResult:
+    """:func:`simulate` with the parameter vector and initial state already packed from ``scenario``."""
     sysm = painting_system(scenario.model)
+    options = run_raw_options(scenario, dt_out)
     t0 = time.perf_counter()
-    raw = run_raw(scenario.model, P, y0, **run_raw_options(scenario, dt_out))
+    raw = run_raw(scenario.model, P, y0, **options, outputs=True, series=series)
     wall = time.perf_counter() - t0
+    st = raw.stroke
+    if not series and (st.overflow or st.nonmonotonic):  # beyond the accumulator: the samples decide
+        return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=True)
     result = _result(scenario, sysm, P, raw, wall)
+    if not raw.n_decimations and not st.overflow and not st.nonmonotonic:
+        ends = StrokeEnds(int(st.n), (st.t_first, st.t_last), (st.len_first, st.len_last),
+                          (st.area_first, st.area_last), st.vol_last, bool(st.in_hard))
+        result.set_outputs(*outputs_with_notes(ends, lambda: quality_cv_from_stroke(st), result.events,
+                                               result.V_max))
     if check and not result.ok:
         raise SimulationError(result.message, result)
     return result
@@ -133,7 +170,7 @@ def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> 
         series=series, events=events, status=status, message=message, V_max=params["V_max"],
         scenario_name=getattr(scenario, "name", ""), params=params,
         stats=dict(steps=int(raw.n_steps), rejected=int(raw.n_rejected), flow_evals=int(raw.n_flow_evals),
-                   wall_time_s=wall, samples=int(len(raw.t)), run_status=raw.status_name,
+                   wall_time_s=wall, samples=int(raw.n_samples), run_status=raw.status_name,
                    dt_out_end=float(raw.dt_out_end)),
         x_canvas=params["x_c"], brush_length=params["L_b"],
     )

@@ -69,6 +69,7 @@ typedef struct {
     long grid_k;      /* index of the next output grid time t0 + grid_k * dt_out */
     double dt_out;    /* the sample interval (opt->dt_out, doubled by every decimation) */
     int full_status;  /* what a full sample buffer ends the run with (VG_ERR_CAPACITY / _SAMPLE_CAP) */
+    int replacing;    /* the sample being written replaces the last one (for on_sample) */
     int cur_sampled;  /* the last sample written is exactly the current (t, y, mode) */
     int obs_done;     /* samples [0, obs_done) have their observables */
     double ev_tol;    /* effective event time tolerance */
@@ -170,6 +171,10 @@ static void observe_pending(vg_ctx *c)
 {
     vg_output *o = c->out;
     const int ny = c->ny, nobs = c->sys->n_obs, w = 2 + ny + nobs;
+    if (o->discard_samples) { /* nothing kept, nothing to observe */
+        c->obs_done = o->n_samples;
+        return;
+    }
     while (c->obs_done < o->n_samples) {
         const int k0 = c->obs_done;
         const int mode = o->rows ? (int)o->rows[(size_t)k0 * w + 1] : o->mode[k0];
@@ -271,8 +276,12 @@ static double *sample_slot(vg_ctx *c, double t, int mode)
     vg_output *o = c->out;
     const int ny = c->ny;
     size_t k;
-    if (o->n_samples >= o->cap_samples && !make_room(c)) return NULL;
-    k = (size_t)o->n_samples;
+    if (o->discard_samples) {
+        k = 0;
+    } else {
+        if (o->n_samples >= o->cap_samples && !make_room(c)) return NULL;
+        k = (size_t)o->n_samples;
+    }
     if (o->rows) { /* one row per sample: t, mode, y, observables */
         double *row = o->rows + k * (size_t)(2 + ny + c->sys->n_obs);
         row[0] = t;
@@ -288,6 +297,16 @@ static double *sample_slot(vg_ctx *c, double t, int mode)
 static void commit_sample(vg_ctx *c)
 {
     vg_output *o = c->out;
+    if (o->on_sample) {
+        const size_t k = o->discard_samples ? 0 : (size_t)o->n_samples;
+        if (o->rows) {
+            const double *row = o->rows + k * (size_t)(2 + c->ny + c->sys->n_obs);
+            o->on_sample(o->sample_user, row[0], row + 2, (int)row[1], c->replacing);
+        } else {
+            o->on_sample(o->sample_user, o->t[k], o->y + k * (size_t)c->ny, o->mode[k], c->replacing);
+        }
+        c->replacing = 0;
+    }
     o->n_samples++;
     if (o->n_samples - c->obs_done >= VG_OBS_CHUNK) observe_pending(c);
 }
@@ -489,8 +508,8 @@ static int emit_grid(vg_ctx *c, const vg_mode *m, int mode, const vg_dense *d, d
         const double tk = c->t0 + (double)c->grid_k * c->dt_out;
         if (tk >= stop) break;
         if (inclusive ? tk > limit : tk >= limit) break;
-        if (c->out->n_samples >= c->out->cap_samples) { /* full: grow (or decimate) first, then */
-            if (!make_room(c)) return c->full_status;     /* the grid time again */
+        if (!c->out->discard_samples && c->out->n_samples >= c->out->cap_samples) { /* full: grow */
+            if (!make_room(c)) return c->full_status;  /* (or decimate) first, then the grid time again */
             continue;
         }
         if (tk == tend) {
@@ -532,6 +551,7 @@ static int check_args(const vg_system *sys, double t0, const double *y0, int mod
     if (isnan(opt->h_init) || isnan(opt->h_max)) return 0;
     if (opt->max_steps < 1 || opt->max_zero_time_events < 0) return 0;
     if (out->cap_samples < 0 || out->cap_events < 0) return 0;
+    if (out->discard_samples && out->cap_samples < 1) return 0;
     if (out->cap_samples > 0 && !out->rows && (!out->t || !out->y || !out->mode || (sys->n_obs > 0 && !out->obs)))
         return 0;
     if (out->cap_events > 0 && (!out->ev_t || !out->ev_from || !out->ev_to || !out->ev_guard)) return 0;
@@ -575,6 +595,7 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
         if (gd->reset && recorded_here) {
             c->out->n_samples--;
             if (c->obs_done > c->out->n_samples) c->obs_done = c->out->n_samples;
+            c->replacing = 1;
             if ((rc = record_sample(c, te, y, *mode)) != 0) {
                 set_end(c, te, y, *mode);
                 return rc;
@@ -626,6 +647,7 @@ static void start(vg_ctx *c, vg_run *s, const vg_system *sys, double t0, const d
     c->grid_k = 1;
     c->dt_out = opt->dt_out;
     c->full_status = VG_ERR_CAPACITY;
+    c->replacing = 0;
     out->dt_out_end = opt->dt_out;
     out->n_decimations = 0;
     c->cur_sampled = 0;
@@ -1031,7 +1053,8 @@ const vg_abi_entry *vg_abi(void)
         ABI_FIELD(vg_output, final_mode), ABI_FIELD(vg_output, n_steps), ABI_FIELD(vg_output, n_rejected),
         ABI_FIELD(vg_output, n_flow_evals), ABI_FIELD(vg_output, t_end), ABI_FIELD(vg_output, y_end),
         ABI_FIELD(vg_output, rows), ABI_FIELD(vg_output, grow), ABI_FIELD(vg_output, dt_out_end),
-        ABI_FIELD(vg_output, n_decimations),
+        ABI_FIELD(vg_output, n_decimations), ABI_FIELD(vg_output, on_sample),
+        ABI_FIELD(vg_output, sample_user), ABI_FIELD(vg_output, discard_samples),
         ABI_CONST(VG_MAX_NY), ABI_CONST(VG_MAX_GUARDS),
         ABI_CONST(VG_TERMINAL_DRY), ABI_CONST(VG_TERMINAL_SINGULAR), ABI_CONST(VG_TERMINAL_USER),
         ABI_CONST(VG_OK_TERMINAL), ABI_CONST(VG_OK_TMAX), ABI_CONST(VG_ERR_CAPACITY), ABI_CONST(VG_ERR_STEP),

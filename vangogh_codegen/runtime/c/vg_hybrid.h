@@ -139,6 +139,7 @@ typedef struct vg_output vg_output;
  * or rows) by larger ones holding the same first n_samples samples and raise cap_samples (VG_GROW_OK),
  * or answer VG_GROW_DECIMATE / VG_GROW_STOP. Every sample has its observables when it is called. */
 typedef int (*vg_grow_fn)(vg_output *out);
+typedef void (*vg_sample_fn)(void *user, double t, const double *y, int mode, int replace);
 
 struct vg_output {
     /* caller-allocated buffers and their capacities */
@@ -165,6 +166,13 @@ struct vg_output {
        number of decimations */
     double dt_out_end;
     int n_decimations;
+    /* optional: called with every sample as it is written (its state, before its observables), in
+       order; replace = 1 when it replaces the last one (a terminal reset); e.g. vg_stroke_sample */
+    vg_sample_fn on_sample;
+    void *sample_user;
+    /* 1: samples are not kept, only passed to on_sample (t, y, mode, rows: one sample of scratch
+       space, cap_samples >= 1 ignored beyond it; n_samples counts them; no observables computed) */
+    int discard_samples;
 };
 
 /* The ABI, for bindings to check theirs against (runtime/hybrid_ctypes.py does at load): one entry per

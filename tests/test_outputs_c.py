@@ -1,0 +1,77 @@
+"""The outputs computed in C during the run (runtime/c/vg_stroke.c) are results/outputs.py's, computed
+from the kept samples, to 1e-12 relative (issue 17), on every preset and on seeded random scenarios;
+``simulate(..., series=False)`` gives the same outputs, status, message and events without samples."""
+
+from __future__ import annotations
+
+import math
+import random
+
+import numpy as np
+import pytest
+
+from vangogh_codegen import Scenario, simulate
+from vangogh_codegen.results.outputs import compute_outputs_with_notes
+from vangogh_codegen.scenario import ScenarioError
+from vangogh_codegen.scenario.files import preset_names
+
+REL = 1e-12
+
+
+def _same(a, b) -> bool:
+    if a is None or b is None or isinstance(a, bool) or isinstance(b, bool):
+        return a == b and type(a) is type(b)
+    return math.isclose(a, b, rel_tol=REL, abs_tol=0.0)
+
+
+def _check(scenario: Scenario) -> str:
+    full = simulate(scenario, check=False)
+    python, notes = compute_outputs_with_notes(full.series, full.events, full.V_max)  # from the samples
+    lean = simulate(scenario, check=False, series=False)
+    for got, got_notes in ((full.outputs, full.output_notes), (lean.outputs, lean.output_notes)):
+        bad = {k: (python[k], got[k]) for k in python if not _same(python[k], got[k])}
+        assert not bad, bad
+        assert got_notes == notes
+    assert len(lean.series) == 0 and lean.stats["samples"] == len(full.series)
+    assert (lean.status, lean.message) == (full.status, full.message)
+    assert [(e.phase, e.t) for e in lean.events] == [(e.phase, e.t) for e in full.events]
+    return full.status
+
+
+@pytest.mark.parametrize("name", preset_names())
+def test_c_outputs_equal_python_outputs_on_presets(name):
+    assert _check(Scenario.preset(name)) == "dry"
+
+
+def test_c_outputs_equal_python_outputs_on_random_scenarios():
+    rng = random.Random(17)
+    choices = {
+        "canvas.eta": lambda: round(rng.uniform(0.1, 0.6), 3),
+        "canvas.mu": lambda: round(rng.uniform(0.1, 0.6), 3),
+        "brush.type": lambda: rng.choice(["hard", "medium", "soft"]),
+        "brush.size": lambda: rng.choice(["long", "medium", "short"]),
+        "robot.tau1": lambda: round(rng.uniform(1, 5), 2),
+        "robot.tau2": lambda: round(rng.uniform(1, 5), 2),
+        "robot.damping": lambda: round(rng.uniform(0.5, 1), 2),
+        "brush.k2": lambda: round(rng.uniform(0.2, 0.8), 2),
+        "robot.q1": lambda: round(rng.uniform(-100, -60), 1),
+        "sim.dt_out": lambda: rng.choice([1e-3, 2.5e-4, 7e-3]),
+        "sim.t_max": lambda: rng.choice([20.0, 3.0, 0.5]),
+    }
+    presets = preset_names()
+    statuses, done = set(), 0
+    while done < 30:
+        overrides = {k: f() for k, f in choices.items() if rng.random() < 0.4}
+        try:
+            scenario = Scenario.preset(rng.choice(presets)).with_overrides(overrides)
+        except ScenarioError:
+            continue
+        statuses.add(_check(scenario))
+        done += 1
+    assert {"dry", "t_max"} <= statuses  # failed runs (what was simulated) are compared too
+
+
+def test_outputs_only_does_not_keep_samples():
+    lean = simulate(Scenario.preset("s6-quality-control"), series=False)
+    assert lean.series.nbytes == 0 and lean.stats["samples"] > 5000
+    assert lean.outputs["paint_quality_cv"] is not None and np.isfinite(lean.outputs["paint_quality_cv"])

@@ -69,6 +69,9 @@ T_S2_STROKE = 50e-3  # s, s2 stroke through simulate
 T_S6_VS_REF = 50.0  # s6 at least this many times faster than the reference
 T_S6_VS_LB = 3.0  # s6 per simulated second at most this many times the RK4 lower bound
 T_SWEEP_1000 = 10.0  # s, 1000 strokes with 2 workers
+T_S6_KEPT_VS_LB = 2.0  # issue 17: s6 through simulate() (series kept) per simulated second vs the bound
+T_S6_LEAN_VS_LB = 1.5  # issue 17: s6 outputs only (simulate(..., series=False)) vs the bound
+T_SWEEP_RATE = 2000.0  # issue 17: strokes per second, 10,000 s6 strokes on 2 workers
 
 CONFIGS = {
     # kernel_rounds: rounds over all kernel cases; kernel_batch_s: time per timed batch of calls;
@@ -77,12 +80,13 @@ CONFIGS = {
     # sweep_n: (small, large) stroke counts per worker count; start-up and per-stroke cost are fitted
     # lb_reps: RK4 lower-bound runs per stroke round (each only a few ms: many, for a robust median)
     # Short batches and many rounds: on a shared machine a preempted batch is an outlier, not the median.
+    # big_sweep: strokes of the large 2-worker sweep (issue 17: 10,000; fewer in --quick)
     "quick": dict(kernel_rounds=12, kernel_batch_s=0.002, loop_rounds=5, stroke_rounds=6, lb_reps=4,
-                  ref_rounds=1, sweep_n={1: (6, 24), 2: (6, 24)}),
+                  ref_rounds=1, sweep_n={1: (6, 24), 2: (6, 24)}, big_sweep=2000),
     "default": dict(kernel_rounds=40, kernel_batch_s=0.002, loop_rounds=15, stroke_rounds=20, lb_reps=5,
-                    ref_rounds=3, sweep_n={1: (10, 50), 2: (10, 60)}),
+                    ref_rounds=3, sweep_n={1: (10, 50), 2: (10, 60)}, big_sweep=10000),
     "full": dict(kernel_rounds=100, kernel_batch_s=0.002, loop_rounds=30, stroke_rounds=50, lb_reps=5,
-                 ref_rounds=5, sweep_n={1: (20, 200), 2: (20, 1000)}),
+                 ref_rounds=5, sweep_n={1: (20, 200), 2: (20, 1000)}, big_sweep=10000),
 }
 
 pc = time.perf_counter
@@ -560,7 +564,12 @@ def run_strokes(cfg: dict, setup: dict, ref_mod) -> dict:
         setup[f"first simulate({name}) (s)"] = pc() - t0
         raw = run_raw(sc.model, P, y0, **run_raw_kwargs(sc))
         t_sim = float(res.series["t"][-1]) if len(res.series) else float("nan")
-        data[name] = dict(sc=sc, P=P, y0=y0, result=res, t_sim=t_sim, simulate=[], run_raw=[],
+        try:  # outputs only (issue 17); a checkout without it has no such row
+            simulate(sc, check=False, series=False)
+            lean = []
+        except TypeError:
+            lean = None
+        data[name] = dict(sc=sc, P=P, y0=y0, result=res, t_sim=t_sim, simulate=[], run_raw=[], lean=lean,
                           ref=[], ref_internal=[], ref_result=None, ref_error=None,
                           stats=dict(res.stats), status=res.status, raw_samples=int(raw.n_samples))
     s6 = data["s6-quality-control"]
@@ -611,6 +620,8 @@ def run_strokes(cfg: dict, setup: dict, ref_mod) -> dict:
             d["simulate"].append(t)
             t, _ = timed(lambda: run_raw(d["sc"].model, d["P"], d["y0"], **run_raw_kwargs(d["sc"])))
             d["run_raw"].append(t)
+            if d["lean"] is not None:
+                d["lean"].append(timed(lambda: simulate(d["sc"], check=False, series=False))[0])
         for k, v in breakdown_once(s6["sc"]).items():
             parts.setdefault(k, []).append(v)
         for k, fn in diag.items():
@@ -644,6 +655,8 @@ def run_strokes(cfg: dict, setup: dict, ref_mod) -> dict:
             simulated_s=d["t_sim"], status=d["status"], solver=d["stats"], samples=d["raw_samples"],
             simulate_s=stats(d["simulate"]), run_raw_s=stats(d["run_raw"]),
             simulate_per_sim_s=stats([t / d["t_sim"] for t in d["simulate"]]),
+            lean_s=stats(d["lean"]) if d["lean"] else None,
+            lean_per_sim_s=stats([t / d["t_sim"] for t in d["lean"]]) if d["lean"] else None,
             run_raw_per_sim_s=stats([t / d["t_sim"] for t in d["run_raw"]]),
             reference_s=stats(d["ref"]), reference_integration_s=stats(d["ref_internal"]),
             reference_error=d["ref_error"])
@@ -793,6 +806,15 @@ def run_sweep_section(cfg: dict) -> dict:
         else:
             startup = max(ta - na * per, 0.0)
         t1000 = tb if nb == 1000 else startup + 1000 * per
+        if workers == 2:  # the issue-17 row: a large sweep, measured whole (start-up included)
+            n_big = cfg["big_sweep"]
+            progress(f"sweep: {n_big} strokes, workers = 2")
+            with warnings.catch_warnings():
+                warnings.simplefilter("ignore")
+                t0 = pc()
+                res = run_sweep(sc, sweep_overrides(n_big), workers=2, progress=False)
+                t_big = pc() - t0
+            out["big"] = dict(strokes=n_big, wall_s=t_big, strokes_per_s=n_big / t_big, failed=res.n_failed)
         out["runs"][workers] = dict(walls=walls, returned=got, startup_s=startup, per_stroke_s=per,
                                     strokes_per_s=1.0 / per, strokes=nb, wall_s=tb,
                                     naive_1000_s=tb * 1000 / nb, extrapolated_1000_s=t1000,
@@ -859,8 +881,11 @@ def build_report(meta: dict, kern: dict, strokes: dict, refcmp: dict, sweep: dic
     lb_per = lbd["per_sim_s"]["median"]
     rows = []
     for name, d in strokes["presets"].items():
-        for how, key in (("simulate()", "simulate"), ("run_raw() (bare C run)", "run_raw")):
+        for how, key in (("simulate()", "simulate"), ("simulate(series=False) (outputs only)", "lean"),
+                         ("run_raw() (bare C run)", "run_raw")):
             s, sp = d[f"{key}_s"], d[f"{key}_per_sim_s"]
+            if s is None:
+                continue
             rows.append([name, how, fmt_t(s["median"]), fmt_t(s["min"]), fmt_t(s["iqr"]),
                          f"{d['simulated_s']:.2f} s", fmt_t(sp["median"]), fmt_x(sp["median"] / lb_per)])
         if d["reference_s"]:
@@ -971,6 +996,10 @@ def build_report(meta: dict, kern: dict, strokes: dict, refcmp: dict, sweep: dic
         L.append(table(["workers", "strokes: wall", "start-up (fit)", "per stroke (fit)", "strokes/s",
                         "1000 strokes"], rows))
         L.append("")
+    big = sweep.get("big")
+    if big:
+        L.append(f"- large sweep, 2 workers: {big['strokes']} strokes in {big['wall_s']:.2f} s = "
+                 f"{big['strokes_per_s']:.0f} strokes/s (start-up included; {big['failed']} failed)")
     L.append(f"- base {sweep['base']}, varying {sweep['varied']}; every wall time includes the pool's start-up "
              "(spawned workers import numpy and the package); '1000 strokes' = start-up + 1000 x the per-stroke "
              "cost, both fitted from the two sizes (or measured with --full).")
@@ -996,6 +1025,19 @@ def build_report(meta: dict, kern: dict, strokes: dict, refcmp: dict, sweep: dic
     targets.append(dict(name="s6 stroke per sim. s vs RK4 lower bound",
                         measured=f"{fmt_x(r6)} ({fmt_t(d6['simulate_per_sim_s']['median'])} vs {fmt_t(lb_per)})",
                         target="<= 3x", ok=r6 <= T_S6_VS_LB))
+    r6k = d6["simulate_per_sim_s"]["median"] / lb_per
+    targets.append(dict(name="issue 17: s6 simulate() (series kept) per sim. s vs RK4 bound",
+                        measured=fmt_x(r6k), target="<= 2.0x", ok=r6k <= T_S6_KEPT_VS_LB))
+    if d6.get("lean_per_sim_s"):
+        r6l = d6["lean_per_sim_s"]["median"] / lb_per
+        targets.append(dict(name="issue 17: s6 outputs only per sim. s vs RK4 bound",
+                            measured=f"{fmt_x(r6l)} ({fmt_t(d6['lean_per_sim_s']['median'])})", target="<= 1.5x",
+                            ok=r6l <= T_S6_LEAN_VS_LB))
+    big = sweep.get("big") if sweep["available"] else None
+    if big:
+        targets.append(dict(name=f"issue 17: {big['strokes']}-stroke s6 sweep, 2 workers",
+                            measured=f"{big['strokes_per_s']:.0f} strokes/s", target=">= 2000 strokes/s",
+                            ok=big["strokes_per_s"] >= T_SWEEP_RATE))
     w2 = sweep["runs"].get(2) if sweep["available"] else None
     if w2 and "extrapolated_1000_s" in w2:
         how = "measured" if w2["measured_1000"] else ("extrapolated" if w2["fitted"] else "extrapolated, naive")

@@ -315,7 +315,9 @@ def _base_scenario(toml_text: str) -> Scenario:
 def _sweep_run(base_toml: str, overrides: Mapping[str, Any]) -> RunOutcome:
     """One run of the sweep: only plain data goes in and out (no paths of the caller's machine, no
     series), so it runs anywhere the package is installed."""
-    return run_one(_base_scenario(base_toml), overrides, keep_result=False)
+    from .batch import run_outputs  # run_one(..., keep_result=False), outputs only, packed from the base
+
+    return run_outputs(_base_scenario(base_toml), overrides)
 
 
 def _lost(overrides: Mapping[str, Any], message: str) -> RunOutcome:

@@ -1,0 +1,169 @@
+"""Outputs-only runs of many overrides of one base scenario: the sweep's fast path (issue 17).
+
+``run_outputs(base, overrides)`` is ``runs.run_one(base, overrides, keep_result=False)`` (the same
+``RunOutcome``: status, message, outputs, warnings) at a fraction of its Python cost: instead of a new
+``Scenario`` per run, the base scenario's SI values and packed P and y0 are reused and only the
+overridden keys' entries replaced, after the same checks ``Scenario`` makes of them (their type, their
+ranges, every other key's range that reads them, the same warnings); the run keeps no sample
+(``simulate(..., series=False)``: the outputs are computed in C).
+
+Only overrides whose keys are model-parameter keys (they fill entries of P or y0 and nothing else)
+take this path: a key that a default of another key reads (``brush.length`` fills ``brush.h``), a
+selector, a flag, a ``sim`` key, ... goes through ``run_one``. Which keys read which is recorded, not
+declared: every default and range check of the base scenario is evaluated once on a mapping that
+notes what it reads.
+"""
+
+from __future__ import annotations
+
+import warnings
+from dataclasses import dataclass
+from functools import lru_cache
+from typing import Any, Mapping
+
+import numpy as np
+
+from .runs import ERROR, INVALID, OS_ERROR, RunOutcome, _with_result, one_line, run_one
+from .runtime.errors import BuildError, SimulationError
+from .scenario import Scenario, ScenarioError
+from .scenario.keys import KEY_INDEX, KEYS, key
+from .scenario.scenario import flatten_overrides
+
+
+class _Reads(dict):
+    """A dict that notes the keys read from it."""
+
+    def __init__(self, *args: Any) -> None:
+        super().__init__(*args)
+        self.read: set[str] = set()
+
+    def __getitem__(self, k: str) -> Any:
+        self.read.add(k)
+        return super().__getitem__(k)
+
+    def get(self, k: str, default: Any = None) -> Any:
+        self.read.add(k)
+        return super().get(k, default)
+
+
+@dataclass(frozen=True)
+class _Base:
+    scenario: Scenario
+    values: dict[str, Any]  # thesis units
+    si: dict[str, Any]
+    P: np.ndarray
+    y0: np.ndarray
+    p_index: dict[str, tuple[int, ...]]  # key -> the P entries it fills
+    y_index: dict[str, tuple[int, ...]]  # key -> the y0 entries it fills
+    checkers: dict[str, tuple[str, ...]]  # key -> the keys whose range checks read it (itself first)
+    fast: frozenset[str]  # the keys that may take the fast path
+
+
+def _base(scenario: Scenario) -> _Base:
+    values = scenario.values()
+    si = dict(scenario.values_si())
+    layout = scenario.layout
+    p_index: dict[str, list[int]] = {}
+    for i, p in enumerate(layout.parameters):
+        if p.key:
+            p_index.setdefault(p.key, []).append(i)
+    y_index: dict[str, list[int]] = {}
+    for i, q in enumerate(layout.states):
+        if q.initial:
+            y_index.setdefault(q.initial, []).append(i)
+    explicit = set(scenario.spec)
+    read_by_defaults: set[str] = set()
+    checkers: dict[str, list[str]] = {k.name: [k.name] for k in KEYS}
+    for k in KEYS:
+        probe = _Reads(values)
+        if k.name not in explicit:
+            k.default_value(probe)
+            read_by_defaults |= probe.read
+        probe = _Reads(values)
+        for constant in (True, False):
+            k.check(values[k.name], probe, constant=constant)
+        for r in probe.read - {k.name}:
+            checkers.setdefault(r, [r]).append(k.name)
+    used = set(p_index) | set(y_index)
+    fast = frozenset(k.name for k in KEYS if k.kind == "float" and k.name in used
+                     and k.name not in read_by_defaults and not k.name.startswith("sim."))
+    return _Base(scenario, values, si, np.asarray(scenario.hybrid_parameters(), dtype=float),
+                 np.asarray(scenario.initial_state(), dtype=float),
+                 {k: tuple(v) for k, v in p_index.items()}, {k: tuple(v) for k, v in y_index.items()},
+                 {k: tuple(v) for k, v in checkers.items()}, fast)
+
+
+@lru_cache(maxsize=8)
+def _cached_base(scenario: Scenario) -> _Base:
+    return _base(scenario)
+
+
+def _packed(b: _Base, flat: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
+    """P and y0 of the base with ``flat`` (canonical keys -> user values) applied, checked as
+    ``Scenario`` checks them (ScenarioError with its message); warnings as ``Scenario`` gives them."""
+    values = dict(b.values)
+    for name, value in flat.items():
+        values[name] = KEY_INDEX[name].coerce(value, from_text=isinstance(value, str))
+    to_check = {c for name in flat for c in b.checkers[name]}
+    for constant in (True, False):  # Scenario's order: every constant range, then the relative ones
+        for k in KEYS:
+            if k.name in to_check:
+                k.check(values[k.name], values, constant=constant)
+    Scenario._warn(values, b.values)
+    P, y0 = b.P.copy(), b.y0.copy()
+    for name in flat:
+        v = float(KEY_INDEX[name].to_si(values[name]))
+        for i in b.p_index.get(name, ()):
+            P[i] = v
+        for i in b.y_index.get(name, ()):
+            y0[i] = v
+    return P, y0
+
+
+def run_outputs(base: Scenario, overrides: Mapping[str, Any] | None = None) -> RunOutcome:
+    """One outputs-only run of ``base`` with ``overrides``: what ``run_one(base, overrides,
+    keep_result=False)`` gives (see the module docstring for when it is that call)."""
+    try:
+        flat = {key(k).name: v for k, v in flatten_overrides(overrides or {}).items()}
+        b = _cached_base(base)
+    except ScenarioError:
+        flat = b = None
+    if b is None or any(v is None or name not in b.fast for name, v in flat.items()):
+        return run_one(base, overrides, keep_result=False)
+    with warnings.catch_warnings(record=True) as caught:  # as run_one collects them
+        warnings.simplefilter("always")
+        outcome = _run_fast(b, flat)
+    if caught:
+        outcome.warnings = list(dict.fromkeys((w.category.__name__, one_line(w.message)) for w in caught))
+    return outcome
+
+
+def _run_fast(b: _Base, flat: Mapping[str, Any]) -> RunOutcome:
+    """runs._run's error policy around the packed run."""
+    from .runtime.simulate import simulate_packed
+
+    try:
+        P, y0 = _packed(b, flat)
+    except ScenarioError as exc:
+        return RunOutcome(INVALID, one_line(exc))
+    outcome = RunOutcome(ERROR)
+    try:
+        result = simulate_packed(b.scenario, P, y0, check=False, series=False)
+    except BuildError:
+        raise  # the environment, not this run
+    except SimulationError as exc:  # could not finish: keep what was simulated
+        outcome.message = one_line(exc)
+        if exc.result is not None:
+            outcome.status = str(exc.result.status)
+            _with_result(outcome, exc.result, False)
+    except OSError as exc:
+        where = f" ({exc.filename})" if exc.filename else ""
+        outcome.status, outcome.message = OS_ERROR, one_line(f"{type(exc).__name__}: {exc.strerror or exc}{where}")
+    except Exception as exc:  # a failed run is an outcome, whatever went wrong
+        outcome.message = one_line(f"{type(exc).__name__}: {exc}")
+    else:
+        outcome.status = str(result.status)
+        if _with_result(outcome, result, False):
+            outcome.message = one_line(result.report_message if result.ok
+                                       else (result.message or result.report_message))
+    return outcome

@@ -22,7 +22,7 @@ import json
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterable, Mapping
+from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
@@ -225,7 +225,8 @@ class SimulationResult:
 
     def _computed(self) -> tuple[dict[str, Any], list[str]]:
         if "outputs" not in self._cache:
-            out, notes = compute_outputs_with_notes(self.series, self.events, self.V_max)
+            source = self._cache.get("source")
+            out, notes = source() if source else compute_outputs_with_notes(self.series, self.events, self.V_max)
             self._cache["outputs"] = out
             self._cache["notes"] = notes
         return self._cache["outputs"], self._cache["notes"]
@@ -240,11 +241,12 @@ class SimulationResult:
         """Why some outputs are None (empty when all are defined)."""
         return self._computed()[1]
 
-    def set_outputs(self, outputs: dict[str, Any], notes: list[str]) -> None:
-        """Give the outputs and notes computed elsewhere (the run's own, runtime/c/vg_stroke.c: the
-        numbers ``compute_outputs_with_notes`` gives from ``series``), so they are not recomputed."""
-        self._cache["outputs"] = dict(outputs)
-        self._cache["notes"] = list(notes)
+    def set_outputs(self, source: Callable[[], tuple[dict[str, Any], list[str]]]) -> None:
+        """Where the outputs and notes come from instead of ``series``: ``source()`` -> (outputs, notes),
+        called once when they are first read (the run's own, runtime/c/vg_stroke.c: the numbers
+        ``compute_outputs_with_notes`` gives from ``series``)."""
+        self._cache.clear()
+        self._cache["source"] = source
 
     def invalidate(self) -> None:
         """Drop the cached outputs (after editing ``series``/``events``)."""

@@ -264,6 +264,12 @@ class OutputBuffers:
         out.t, out.y, out.obs, out.mode = (_ptr(self.t, _dp), _ptr(self.y, _dp), _ptr(self.obs, _dp),
                                            _ptr(self.mode, _ip))
 
+    def drop_grow(self) -> None:
+        """Remove the grow callback (after the run): it refers to these buffers, a reference cycle."""
+        if getattr(self, "_grow_fn", None) is not None:
+            self.out.grow = GROW_FN()
+            self._grow_fn = None
+
     def _grow(self, _out) -> int:
         """The run's grow callback (see vg_output.grow): double, up to max_samples; then the cap."""
         out = self.out
@@ -544,6 +550,7 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
         ctypes.byref(opt),
         ctypes.byref(buf.out),
     )
+    buf.drop_grow()  # (the callback refers to buf: without this the buffers wait for the cyclic GC)
     raw = collect(status, buf, copy)
     if stroke is not None:
         raw.stroke = stroke.finish()

@@ -132,8 +132,8 @@ def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = Tr
     if not raw.n_decimations and not st.overflow and not st.nonmonotonic:
         ends = StrokeEnds(int(st.n), (st.t_first, st.t_last), (st.len_first, st.len_last),
                           (st.area_first, st.area_last), st.vol_last, bool(st.in_hard))
-        result.set_outputs(*outputs_with_notes(ends, lambda: quality_cv_from_stroke(st), result.events,
-                                               result.V_max))
+        events, V_max = result.events, result.V_max  # (not result itself: no reference cycle)
+        result.set_outputs(lambda: outputs_with_notes(ends, lambda: quality_cv_from_stroke(st), events, V_max))
     if check and not result.ok:
         raise SimulationError(result.message, result)
     return result

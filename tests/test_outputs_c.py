@@ -75,3 +75,12 @@ def test_outputs_only_does_not_keep_samples():
     lean = simulate(Scenario.preset("s6-quality-control"), series=False)
     assert lean.series.nbytes == 0 and lean.stats["samples"] > 5000
     assert lean.outputs["paint_quality_cv"] is not None and np.isfinite(lean.outputs["paint_quality_cv"])
+
+
+def test_result_with_c_outputs_pickles():
+    """Results travel between processes (reproduce, Dask): the C outputs' source goes with them."""
+    import pickle
+
+    r = simulate(Scenario.preset("s2"))
+    back = pickle.loads(pickle.dumps(r))
+    assert back.outputs == r.outputs and back.output_notes == r.output_notes

@@ -132,11 +132,24 @@ def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = Tr
     if not raw.n_decimations and not st.overflow and not st.nonmonotonic:
         ends = StrokeEnds(int(st.n), (st.t_first, st.t_last), (st.len_first, st.len_last),
                           (st.area_first, st.area_last), st.vol_last, bool(st.in_hard))
-        events, V_max = result.events, result.V_max  # (not result itself: no reference cycle)
-        result.set_outputs(lambda: outputs_with_notes(ends, lambda: quality_cv_from_stroke(st), events, V_max))
+        result.set_outputs(StrokeOutputs(ends, st, result.events, result.V_max))
     if check and not result.ok:
         raise SimulationError(result.message, result)
     return result
+
+
+@dataclass
+class StrokeOutputs:
+    """A result's outputs from its run's stroke accumulator (``set_outputs``): picklable, and holding
+    no reference to the result (no cycle)."""
+
+    ends: StrokeEnds
+    stroke: Any
+    events: list
+    V_max: float
+
+    def __call__(self):
+        return outputs_with_notes(self.ends, lambda: quality_cv_from_stroke(self.stroke), self.events, self.V_max)
 
 
 def run_raw_options(scenario, dt_out: float | None = None) -> dict:

@@ -104,8 +104,8 @@ def test_quality_control_shortens_the_stroke_and_slows_it_table_5_2(runs):
     assert on["stroke_length_cm"] < off["stroke_length_cm"]
     assert on["average_painting_speed_cm_s"] < off["average_painting_speed_cm_s"]
     s = runs["s6-quality-control"].series
-    hard = s["phase"] == 3
-    assert s["vy_d"][hard][0] > 0.05 and s["vy_d"][hard][-1] < 0.035  # 6 -> 3 cm/s (thesis 5.3)
+    c = s["phase"] > 0
+    assert s["vy_d"][c].max() >= 0.06 and s["vy_d"][c][-1] < 0.035  # 6 -> 3 cm/s (thesis 5.3)
 
 
 def test_speed_controlled_stroke_length_times_eta_is_constant_table_5_1(runs):

@@ -23,7 +23,7 @@ from conftest import MODELS, needs_cc
 pytestmark = needs_cc
 
 RTOL = 1e-12
-VY_FLOOR = 1e-3  # m/s, the floor of phi = Vdot / max(v_y, 1 mm/s) (docs/MODEL.md)
+VY_FLOOR = 1e-3  # m/s, the floor of phi = Vdot / max(|v_y|, 1 mm/s) (docs/MODEL.md)
 #: mode -> (contact, snubber) as the thesis's chapter 3 switches the brush's parts on
 MODE_PARTS = {"approach": (0, 0), "spring": (1, 0), "snubber": (1, 1), "hard": (1, 1)}
 N_STATES_PER_MODE = 6
@@ -110,7 +110,8 @@ def expected(model, mode, ys, p):
     F_snubber = sn * (p["k2"] * (delta - p["a"]) + p["b2"] * dx)      # (3.22)
     gV = 1 - ys["V"] / p["V_max"]                                     # (3.26)
     sigma = (p["mu"] - p["alpha"]) * gV + p["alpha"]                  # (3.25): alpha wet, mu dry
-    z = (p["z_max"] - p["z_min"]) * delta / p["L_b"] + p["z_min"]     # (3.28)
+    g_den = p["L_b"] - p["h"] if p["g_hard"] else p["L_b"]           # (3.29) as printed, or 5.1.4
+    z = (p["z_max"] - p["z_min"]) * delta / g_den + p["z_min"]        # (3.28)
     s_w = p["b_w"] * z                                                # (3.29)
     beta = (p["beta_min"] - p["beta_max"]) * gV + p["beta_max"]       # (3.30): beta_max wet
     Vdot = c * s_w * p["eta"] * beta                                  # (3.27)
@@ -118,7 +119,7 @@ def expected(model, mode, ys, p):
         x=x, y=y, dx=dx, dy=dy, deformation=delta, F_spring=F_spring, F_snubber=F_snubber,
         F_brush=F_spring + F_snubber, F_friction=c * sigma * abs(dy),  # (3.24)
         Vdot=Vdot, sigma=sigma, beta=beta, z=z, stroke_width=s_w,
-        phi=Vdot / max(dy, VY_FLOOR),                                 # (3.31)
+        phi=Vdot / max(abs(dy), VY_FLOOR),                            # 5.3, the speed's magnitude
         E_kin=0.5 * dq @ mass_matrix(model, q[1], p) @ dq, E_pot=potential(model, q, p),
         E_spring=c * p["k1"] * delta**2 / 2 + sn * p["k2"] * (delta - p["a"]) ** 2 / 2,
     )
@@ -158,6 +159,7 @@ def random_case(rng, model, mode, preset, delta=None, dx=None):
         alpha=rng.uniform(1, 10), mu=rng.uniform(12, 40), eta=rng.uniform(1e-4, 5e-4),
         z_min=rng.uniform(0.8, 1.2), z_max=rng.uniform(1.3, 2.0),
         beta_min=rng.uniform(0.1, 0.4), beta_max=rng.uniform(0.6, 1.0), d=rng.uniform(0.5, 1.0),
+        g_hard=float(rng.integers(2)),  # both readings of g (brush.width_reading)
     )
     q = np.array([rng.uniform(-1.7, -0.9), rng.uniform(0.2, 1.0)])
     (x, _), J = tip(q, p["L1"], p["L2"])

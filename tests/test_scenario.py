@@ -26,7 +26,7 @@ from vangogh_codegen.scenario import (
 )
 
 PRESETS = [
-    "s1", "s2", "s2-k2-0.6", "s3-eta-0.3", "s3-eta-0.4",
+    "s1", "s2", "s2-k2-0.6", "s2-one-sided", "s3-eta-0.3", "s3-eta-0.4",
     "s4-deformation-control", "s5-speed-control", "s6-quality-control",
 ]  # fmt: skip
 
@@ -106,7 +106,14 @@ def test_presets_share_the_thesis_base(name):
     assert s.model == "centre_of_mass" and s.arm.robot == "quanser"
     assert s.brush_size.name == "long" and s.brush_type.name == "hard"
     assert (s.get("canvas.alpha"), s.get("canvas.mu")) == (0.05, 0.2)
-    assert (s.robot.tau1, s.robot.tau2, s.robot.damping) == (4.33, 1.5, 0.9)  # docs/CALIBRATION.md 2
+    # docs/CALIBRATION.md 2, 3: the open-loop torques, the controlled runs' own, the first calibration's
+    torques = {"s2-one-sided": (4.33, 1.5)}
+    controlled = name.startswith(("s4", "s5", "s6"))
+    want = torques.get(name, (4.0, 1.5) if controlled else (4.75, 2.05))
+    assert (s.robot.tau1, s.robot.tau2, s.robot.damping) == (*want, 0.9)
+    assert (s.robot.tau_max1, s.robot.tau_max2) == (5.0, 5.0)
+    assert s.get("brush.hard_point") == ("one_sided" if name == "s2-one-sided" else "held")
+    assert s.get("brush.width_reading") == "length"
     assert s.canvas.x == 0.408
     assert (s.sim.t_max, s.sim.dt_out, s.sim.rtol, s.sim.atol) == (20.0, 1e-3, 1e-7, 1e-12)
     assert (s.sim.event_tol, s.sim.sing_eps) == (1e-12, 0.05)
@@ -115,13 +122,14 @@ def test_presets_share_the_thesis_base(name):
 def test_hybrid_parameters_are_si():
     s = Scenario.preset("s1")
     p = s.hybrid_parameters()
-    assert p.shape == (len(s.layout.parameters),) == (56,) and p.dtype == float
+    assert p.shape == (len(s.layout.parameters),) == (60,) and p.dtype == float
     expected = {
         "L1": 0.343, "L2": 0.267, "m1": 1.51, "m2": 0.873, "I1": 0.0392, "I2": 0.00808, "g0": 9.81,
         "L_b": 0.05, "b_w": 0.016, "V_max": 1.28e-5, "k1": 40.0, "k2": 50.0, "b2": 100.0,
         "a": 0.025, "h": 0.010, "x_c": 0.408, "alpha": 5.0, "mu": 20.0, "eta": 2e-4,
         "z_min": 1.0, "z_max": 1.5, "beta_min": 0.3, "beta_max": 1.0,
-        "tau1": 4.33, "tau2": 1.5, "d": 0.9, "sing_eps": 0.05,
+        "tau1": 4.75, "tau2": 2.05, "d": 0.9, "sing_eps": 0.05,
+        "hard_held": 1.0, "tau_max1": 5.0, "tau_max2": 5.0, "g_hard": 0.0,
         "def_on": 0.0, "spd_on": 0.0, "q_on": 0.0, "spd_kp": 50.0, "q_kp": 1e4, "q_phi": 5e-5,
     }  # fmt: skip
     for name, value in expected.items():
@@ -147,7 +155,11 @@ TYPED_VIEW = {
     **{f"q_{n}": f"control.quality.{n}" for n in ("kp", "ki", "kd", "umax", "kaw", "def_gain")},
     "vy_min": "control.quality.vy_min", "vy_max": "control.quality.vy_max",
     "def_rate_min": "control.quality.rate_min", "def_rate_max": "control.quality.rate_max", "t_f": "control.t_f",
+    "tau_max1": "robot.tau_max1", "tau_max2": "robot.tau_max2",
 }  # fmt: skip
+#: P entries set by a choice key: the index of its value among the layout's choices
+CHOICE_VIEW = {"hard_held": ("brush.hard_point", ("one_sided", "held")),
+               "g_hard": ("brush.width_reading", ("length", "hard_point"))}
 
 
 @pytest.mark.parametrize("name", [*PRESETS, "s1+point_mass"])
@@ -159,8 +171,12 @@ def test_P_packed_by_key_holds_the_typed_views_values(name):
     s = Scenario.preset(name.split("+")[0])
     if name.endswith("+point_mass"):
         s = s.with_overrides({"arm.model": "point_mass", "arm.robot": "generic"})
-    assert set(TYPED_VIEW) == set(s.layout.parameter_names)
+    assert set(TYPED_VIEW) | set(CHOICE_VIEW) == set(s.layout.parameter_names)
     for (pname, value) in s.hybrid_parameter_dict().items():
+        if pname in CHOICE_VIEW:
+            key, choices = CHOICE_VIEW[pname]
+            assert value == float(choices.index(s.get(key))), pname
+            continue
         assert value == float(operator.attrgetter(TYPED_VIEW[pname])(s)), pname
 
 
@@ -214,7 +230,7 @@ def test_variant_presets():
     assert P(Scenario.preset("s2-k2-0.6"), "k2") == 60.0
     assert P(Scenario.preset("s3-eta-0.3"), "eta") == 3e-4
     assert P(Scenario.preset("s3-eta-0.4"), "eta") == 4e-4
-    s4, s5, s6 = (Scenario.preset(n) for n in PRESETS[5:])
+    s4, s5, s6 = (Scenario.preset(n) for n in PRESETS[6:])
     assert [P(s4, k) for k in ("def_on", "spd_on", "q_on")] == [1, 0, 0]
     assert [P(s5, k) for k in ("def_on", "spd_on", "q_on")] == [1, 1, 0]
     assert [P(s6, k) for k in ("def_on", "spd_on", "q_on")] == [1, 1, 1]

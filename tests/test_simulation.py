@@ -15,13 +15,13 @@ from conftest import needs_cc
 
 pytestmark = needs_cc
 
-PRESETS = ["s1", "s2", "s2-k2-0.6", "s3-eta-0.3", "s3-eta-0.4", "s4-deformation-control", "s5-speed-control",
+PRESETS = ["s1", "s2", "s2-k2-0.6", "s2-one-sided", "s3-eta-0.3", "s3-eta-0.4", "s4-deformation-control", "s5-speed-control",
            "s6-quality-control"]
 #: overrides no preset uses, to keep the invariants honest off the calibrated points
 VARIANTS = [
-    ("s2", {"arm.model": "point_mass"}),
+    ("s2", {"arm.model": "point_mass", "robot.tau1": 4.33, "robot.tau2": 1.5}),
     ("s2", {"brush.type": "soft", "canvas.eta": 0.5}),
-    ("s1", {"robot.tau1": 4.35, "robot.damping": 0.95}),
+    ("s1", {"robot.tau1": 4.7, "robot.damping": 0.95}),
     ("s5-speed-control", {"brush.size": "medium", "canvas.mu": 0.4}),
     ("s6-quality-control", {"brush.type": "medium"}),
 ]
@@ -84,9 +84,11 @@ def check_energy_balance(s, ctx=None) -> None:
 @pytest.mark.parametrize("name, overrides", cases())
 def test_invariants(results, name, overrides):
     r = results(name, overrides)
-    assert r.status in ("dry", "t_max"), r.message
+    # s2-k2-0.6 loses contact (thesis 5.1.2), and the arm, free again, swings into the singularity
+    assert r.status in (("dry", "t_max", "singular") if name == "s2-k2-0.6" else ("dry", "t_max")), r.message
     hard = check_invariants(r)
-    assert np.all(r.series["lambda_"][hard] >= -1e-9)
+    if r.params["hard_held"] == 0:  # a one-sided hard point only pushes; a held one may pull
+        assert np.all(r.series["lambda_"][hard] >= -1e-9)
 
 
 @pytest.mark.parametrize("name, overrides", cases())
@@ -167,7 +169,7 @@ def test_singular_configuration_ends_the_run_plainly():
 
 
 def test_point_mass_arm_reports_the_unreached_canvas(results):
-    r = results("s2", {"arm.model": "point_mass"})
+    r = results("s2", {"arm.model": "point_mass", "robot.tau1": 4.33, "robot.tau2": 1.5})
     assert r.status == "t_max" and "never reached the canvas" in r.message
     assert r.to_json_dict()["reached_hard_point"] is False
 

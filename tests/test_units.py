@@ -84,15 +84,16 @@ S1 = dict(
     # canvas x = 0.408 m; alpha 0.05, mu 0.2 N s/cm; eta 0.2 mL/(mm s)
     x_c=0.408, alpha=5.0, mu=20.0, eta=2e-4,
     z_min=1.0, z_max=1.5, beta_min=0.3, beta_max=1.0,
-    tau1=4.33, tau2=1.5, d=0.9, sing_eps=0.05,
+    # calibrated torques (4.75, 2.05) N m, limits 5 N m (Table 4.4); hard point held; g = delta / L_b
+    tau1=4.75, tau2=2.05, d=0.9, sing_eps=0.05, tau_max1=5.0, tau_max2=5.0, hard_held=1.0, g_hard=0.0,
     # the loops are off; their values are the defaults (deformation 10 mm/s, speed 6 cm/s, phi 0.5 mL/cm)
     def_on=0.0, def_rate=0.010, def_kp=200.0, def_ki=0.0, def_kd=0.0, def_umax=20.0, def_kaw=0.0,
     spd_on=0.0, spd_vy=0.06, spd_kp=50.0, spd_ki=0.0, spd_kd=0.0, spd_umax=10.0, spd_kaw=0.0,
     q_on=0.0, q_phi=5e-5, q_kp=1e4, q_ki=0.0, q_kd=0.0, q_umax=0.05, q_kaw=0.0, q_def_gain=0.1,
     vy_min=0.01, vy_max=0.10, def_rate_min=0.0, def_rate_max=0.020, t_f=0.01, def_land=0.002, def_ramp=0.005,
 )
-# S4: 20 mm/s, kp 1000, ki 1e5, umax 20 N, kaw 1e-3, landing 2 mm/s within 5 mm
-S4 = dict(S1, def_on=1.0, def_rate=0.020, def_kp=1000.0, def_ki=1e5, def_kaw=1e-3, def_land=0.002, def_ramp=0.005)
+# S4: its own torques (4.0, 1.5) N m; 20 mm/s, kp 1000, ki 1e5, umax 20 N, kaw 1e-3, landing 2 mm/s within 5 mm
+S4 = dict(S1, tau1=4.0, tau2=1.5, def_on=1.0, def_rate=0.020, def_kp=1000.0, def_ki=1e5, def_kaw=1e-3, def_land=0.002, def_ramp=0.005)
 # S5: 6 cm/s, Kp 50, ki 2500, umax 30 m/s^2, kaw 0.02 s
 S5 = dict(S4, spd_on=1.0, spd_vy=0.06, spd_kp=50.0, spd_ki=2500.0, spd_umax=30.0, spd_kaw=0.02)
 # S6: phi 0.5 mL/cm; Kp 100, ki 500 (cm/s)/(mL/cm) -> x 1e2; umax 4 cm/s; kaw 0.01 (mL/cm)/(cm/s) -> x 1e-2;
@@ -100,7 +101,7 @@ S5 = dict(S4, spd_on=1.0, spd_vy=0.06, spd_kp=50.0, spd_ki=2500.0, spd_umax=30.0
 S6 = dict(S5, q_on=1.0, q_phi=5e-5, q_kp=1e4, q_ki=5e4, q_umax=0.04, q_kaw=1e-4, q_def_gain=0.1,
           vy_min=0.02, vy_max=0.10, def_rate_min=0.0, def_rate_max=0.030)
 EXPECTED_P = {
-    "s1": S1, "s2": S1, "s2-k2-0.6": dict(S1, k2=60.0),
+    "s1": S1, "s2": S1, "s2-k2-0.6": dict(S1, k2=60.0), "s2-one-sided": dict(S1, tau1=4.33, tau2=1.5, hard_held=0.0),
     "s3-eta-0.3": dict(S1, eta=3e-4), "s3-eta-0.4": dict(S1, eta=4e-4),
     "s4-deformation-control": S4, "s5-speed-control": S5, "s6-quality-control": S6,
 }

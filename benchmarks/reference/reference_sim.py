@@ -6,7 +6,7 @@ terminal events per mode and the mode switching in a Python loop.  It deliberate
 ``vangogh_codegen``: it is the independent check of it.
 
 Conventions (docs/MODEL.md): everything SI; state ``y`` has the 18 entries of MODEL.md section 2,
-the parameter vector ``P`` the 56 entries in MODEL.md order (see ``P_NAMES``); modes
+the parameter vector ``P`` the 60 entries in MODEL.md order (see ``P_NAMES``); modes
 0 approach, 1 spring, 2 snubber, 3 hard.
 
 Hard-point drift: in the hard mode the constrained dynamics (3.15-3.17) are integrated with
@@ -44,8 +44,9 @@ P_NAMES = (
     "spd_on", "spd_vy", "spd_kp", "spd_ki", "spd_kd", "spd_umax", "spd_kaw",
     "q_on", "q_phi", "q_kp", "q_ki", "q_kd", "q_umax", "q_kaw", "q_def_gain",
     "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f", "def_land", "def_ramp",
+    "hard_held", "tau_max1", "tau_max2", "g_hard",
 )
-assert len(P_NAMES) == 56
+assert len(P_NAMES) == 60
 IDX = {n: i for i, n in enumerate(P_NAMES)}
 
 Y_NAMES = (
@@ -56,7 +57,7 @@ YI = {n: i for i, n in enumerate(Y_NAMES)}
 
 APPROACH, SPRING, SNUBBER, HARD = 0, 1, 2, 3
 MODE_NAMES = {0: "approach", 1: "spring", 2: "snubber", 3: "hard"}
-VY_FLOOR = 1e-3  # m/s, MODEL.md: phi = Vdot / max(v_y, vy_floor)
+VY_FLOOR = 1e-3  # m/s, MODEL.md: phi = Vdot / max(|v_y|, vy_floor)
 BAUMGARTE_W = 50.0  # 1/s, hard-mode constraint stabilisation
 
 # Baseline (docs/CALIBRATION.md, preset "s2"), all SI.  Thesis units -> SI:
@@ -67,7 +68,7 @@ BASELINE = dict(
     L_b=0.050, b_w=0.016, V_max=12.8e-6,
     k1=40.0, k2=50.0, b2=100.0, a=0.025, h=0.010, x_c=0.408,
     alpha=5.0, mu=20.0, eta=0.2e-3, z_min=1.0, z_max=1.5, beta_min=0.3, beta_max=1.0,
-    tau1=4.33, tau2=1.50, d=0.9, sing_eps=0.05,
+    tau1=4.75, tau2=2.05, d=0.9, sing_eps=0.05,
     def_on=0.0, def_rate=0.020, def_kp=1000.0, def_ki=1.0e5, def_kd=0.0, def_umax=20.0,
     def_kaw=1.0e-3,
     spd_on=0.0, spd_vy=0.06, spd_kp=50.0, spd_ki=2500.0, spd_kd=0.0, spd_umax=30.0,
@@ -76,6 +77,9 @@ BASELINE = dict(
     q_def_gain=0.1,
     vy_min=0.02, vy_max=0.10, def_rate_min=0.0, def_rate_max=0.030, t_f=0.01,
     def_land=0.002, def_ramp=0.005,
+    # hard point held once reached (1; 0 = one-sided), torque limits (N m), g = delta / L_b (0) or
+    # delta / (L_b - h) (1)
+    hard_held=1.0, tau_max1=5.0, tau_max2=5.0, g_hard=0.0,
 )
 
 
@@ -174,7 +178,7 @@ class Model:
     def __init__(self, P, link_model="centre_of_mass"):
         P = np.asarray(P, dtype=float)
         if P.shape != (len(P_NAMES),):
-            raise ValueError(f"P must have 56 entries, got shape {P.shape}")
+            raise ValueError(f"P must have {len(P_NAMES)} entries, got shape {P.shape}")
         self.P = P
         self.p = P_dict(P)
         self.link_model = link_model
@@ -184,8 +188,9 @@ class Model:
         self.delta_hard = p["L_b"] - p["h"]
         self.x_hard = p["x_c"] - p["L_b"] + self.delta_hard
         self.nfev = 0
-        self.one_sided = True
-        self.def_in_hard = True  # MODEL.md: the deformation PID acts in every contact mode
+        self.held = p["hard_held"] > 0.5  # MODEL.md: a held hard point is never left
+        self.one_sided = not self.held
+        self.def_in_hard = not self.held  # MODEL.md: on a one-sided hard point the PID keeps pressing
 
     # -- arm -------------------------------------------------------------------------------
     def arm_eval(self, q1, q2, dq1, dq2):
@@ -229,11 +234,12 @@ class Model:
             F_task[0] -= F_brush
             F_task[1] += F_fric
             # paint transfer (3.27-3.31)
-            z = (p["z_max"] - p["z_min"]) * (d_e / p["L_b"]) + p["z_min"]
+            g_den = p["L_b"] - p["h"] if p["g_hard"] > 0.5 else p["L_b"]
+            z = (p["z_max"] - p["z_min"]) * (d_e / g_den) + p["z_min"]
             s_w = p["b_w"] * z
             beta = (p["beta_min"] - p["beta_max"]) * gV + p["beta_max"]
             Vdot = s_w * p["eta"] * beta
-            phi = Vdot / max(vy, VY_FLOOR)
+            phi = Vdot / max(abs(vy), VY_FLOOR)
             dy[4] = -Vdot
             dy[16] = abs(vy)
             dy[17] = s_w * abs(vy)
@@ -275,7 +281,17 @@ class Model:
                                        p["spd_umax"], p["spd_kaw"], t_f)
                 tau_ctrl += M @ np.linalg.solve(J, np.array([0.0, u]))
                 out.update(u_spd=u, vy_d=vy_d)
-        tau_act = tau_in + tau_ctrl
+        tau_want = tau_in + tau_ctrl
+        lim = np.array([p["tau_max1"], p["tau_max2"]])
+        tau_act = np.minimum(np.maximum(tau_want, -lim), lim)
+        excess = tau_act - tau_want
+        if np.any(excess != 0.0):
+            # anti-windup of the actuator limit: each loop's integrator is corrected by what it did
+            # not get, in its own coordinates (deformation: tip force along x; speed: tip y acceleration)
+            if out["rate_d"] == out["rate_d"] and p["def_on"] > 0.5:  # the deformation loop ran
+                dy[5] += p["def_kaw"] * np.linalg.solve(J.T, excess)[0]
+            if contact and p["spd_on"] > 0.5:
+                dy[6] += p["spd_kaw"] * (J @ np.linalg.solve(M, excess))[1]
         tau = tau_act - p["d"] * dq + J.T @ F_task
         rhs = tau - h
         if mode == HARD:
@@ -376,7 +392,7 @@ class Model:
 
 def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_model="centre_of_mass",
                        sample_dt=1e-3, method="DOP853", max_events=500, max_step=np.inf,
-                       one_sided=True, zeno_count=20, def_in_hard=True):
+                       one_sided=None, zeno_count=20, def_in_hard=None):
     """Simulate the hybrid model of docs/MODEL.md.
 
     P: 56 SI entries (``build_P``); y0: 18-entry state (``make_y0``); mode0: 0..3.
@@ -389,18 +405,18 @@ def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_
     those samples), ``energy`` (the balance W_tau = dKE + dPE_gravity + dPE_springs + E_damp + E_snub
     + E_fric + E_impact and its residual), ``first_contact_s``, ``max_hard_drift_m``, ``wall_s``.
 
-    ``def_in_hard=True`` is NOT the spec either: the proposed fix of docs/CALIBRATION.md, the
-    deformation-rate PID also acts in the hard mode (there dx = 0, so it keeps pressing, bounded by
-    def_umax; its force enters tau and hence lambda).  Without it a run whose hard-point lambda crosses
-    zero while def_on = 1 switches hard <-> snubber infinitely often at one instant (status 'zeno').
-
-    ``one_sided=False`` is NOT the spec: it drops the hard -> snubber guard (lambda < 0), i.e. a
-    bilateral hard-point constraint as the thesis's Simulink model appears to have had; it exists
-    only for the diagnosis in docs/CALIBRATION.md.
+    The hard point's kind is P's ``hard_held``: held (1) never leaves the hard mode and switches the
+    deformation-rate PID off there; one-sided (0) leaves it when lambda < 0 and keeps the PID on
+    (``def_in_hard``, the fix of docs/CALIBRATION.md 6.1: there dx = 0, so it keeps pressing; without
+    it a run whose hard-point lambda crosses zero while def_on = 1 switches hard <-> snubber
+    infinitely often at one instant, status 'zeno').  ``one_sided`` and ``def_in_hard`` override
+    what P says (None: as P says), for the diagnoses of docs/CALIBRATION.md.
     """
     model = Model(P, link_model)
-    model.one_sided = one_sided
-    model.def_in_hard = def_in_hard
+    if one_sided is not None:
+        model.one_sided = one_sided
+    if def_in_hard is not None:
+        model.def_in_hard = def_in_hard
     p = model.p
     y = np.asarray(y0, dtype=float).copy()
     if y.shape != (18,):
@@ -592,16 +608,20 @@ Q_S2 = (-75.0, 30.0)
 
 # Controller settings of the controlled presets (SI).  Thesis units: def_rate 20 mm/s, spd_vy 6 cm/s,
 # spd_kp 50 1/s, q_phi 0.5 mL/cm, q_kp 100 (cm/s)/(mL/cm) = 1e4 (m/s)/(m^3/m).
-DEF_ON = dict(def_on=1.0, def_rate=0.020)
+DEF_ON = dict(def_on=1.0, def_rate=0.020, tau1=4.0, tau2=1.5)  # the controlled runs' own torques
 SPD_ON = dict(spd_on=1.0, spd_vy=0.06)
 Q_ON = dict(q_on=1.0, q_phi=5.0e-5)
 
 # name: (initial joint angles in degrees, SI overrides of BASELINE, simulate_reference options)
-# FIX = the proposed MODEL.md fix (deformation PID also active in the hard mode), see CALIBRATION.md.
+# The controlled presets hold the hard point (P's hard_held = 1): the deformation PID is off there.
+# FIX = the one-sided kind's fix (deformation PID also active in the hard mode), see CALIBRATION.md 6.1.
 FIX = dict(def_in_hard=True)
+ONE = dict(hard_held=0.0)
 PRESETS = {
     "s1": (Q_S1, {}, {}),
     "s2": (Q_S2, {}, {}),
+    # the one-sided hard point with the first calibration's torques (docs/CALIBRATION.md 2)
+    "s2-one-sided": (Q_S2, dict(hard_held=0.0, tau1=4.33, tau2=1.50), {}),
     # the thesis's own robot input (5.1.1), for the diagnosis in CALIBRATION.md
     "s1-thesis-torques": (Q_S1, dict(tau1=3.0, tau2=2.6), {}),
     "s2-thesis-torques": (Q_S2, dict(tau1=3.0, tau2=2.6), {}),
@@ -609,15 +629,16 @@ PRESETS = {
     "s2-k1-0.5": (Q_S2, dict(k1=50.0), {}),
     "s3-eta-0.3": (Q_S2, dict(eta=0.3e-3), {}),
     "s3-eta-0.4": (Q_S2, dict(eta=0.4e-3), {}),
-    "s4-deformation-control": (Q_S2, dict(DEF_ON), FIX),
-    "s5-speed-control": (Q_S2, dict(DEF_ON, **SPD_ON), FIX),
-    "s5-eta-0.3": (Q_S2, dict(DEF_ON, **SPD_ON, eta=0.3e-3), FIX),
-    "s5-eta-0.4": (Q_S2, dict(DEF_ON, **SPD_ON, eta=0.4e-3), FIX),
-    "s6-quality-control": (Q_S2, dict(DEF_ON, **SPD_ON, **Q_ON), FIX),
-    # the controlled presets exactly as MODEL.md says (deformation PID off in the hard mode)
-    "s4-spec": (Q_S2, dict(DEF_ON), {}),
-    "s5-spec": (Q_S2, dict(DEF_ON, **SPD_ON), {}),
-    "s6-spec": (Q_S2, dict(DEF_ON, **SPD_ON, **Q_ON), {}),
+    "s4-deformation-control": (Q_S2, dict(DEF_ON), {}),
+    "s5-speed-control": (Q_S2, dict(DEF_ON, **SPD_ON), {}),
+    "s5-eta-0.3": (Q_S2, dict(DEF_ON, **SPD_ON, eta=0.3e-3), {}),
+    "s5-eta-0.4": (Q_S2, dict(DEF_ON, **SPD_ON, eta=0.4e-3), {}),
+    "s6-quality-control": (Q_S2, dict(DEF_ON, **SPD_ON, **Q_ON), {}),
+    # the controlled presets on a one-sided hard point, pressing there (FIX), and without (zeno)
+    "s6-one-sided": (Q_S2, dict(DEF_ON, **SPD_ON, **Q_ON, **ONE), FIX),
+    "s4-spec": (Q_S2, dict(DEF_ON, **ONE), dict(def_in_hard=False)),
+    "s5-spec": (Q_S2, dict(DEF_ON, **SPD_ON, **ONE), dict(def_in_hard=False)),
+    "s6-spec": (Q_S2, dict(DEF_ON, **SPD_ON, **Q_ON, **ONE), dict(def_in_hard=False)),
 }
 
 

@@ -35,7 +35,7 @@ static inline double vg_max(double a, double b) { return (a > b || a != a) ? a :
 
 /* pm2_painting_flow_approach: dy/dt in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -52,14 +52,16 @@ void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
     const double t6 = t1 + t4;
     const double t7 = p[1]*c_q1_q2*p[6]*p[3];
     const double t8 = pow(y[2], 2);
-    const double t9 = c_q1*p[6];
-    const double t10 = pow(y[3], 2);
-    const double t11 = -2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - p[0]*p[1]*p[3]*s_q2*t10 + p[0]*p[2]*t9 + p[25]*y[2] + t2*t9 + t7 - p[23];
-    const double t12 = (-p[25]*y[3] - s_q2*t3*t8 + t11*t5*t6 - t7 + p[24])/(t1 - t5*pow(t6, 2));
+    const double t9 = vg_min(p[58], vg_max(p[24], -p[58]));
+    const double t10 = c_q1*p[6];
+    const double t11 = pow(y[3], 2);
+    const double t12 = vg_min(p[57], vg_max(p[23], -p[57]));
+    const double t13 = -2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - p[0]*p[1]*p[3]*s_q2*t11 + p[0]*p[2]*t10 + p[25]*y[2] + t10*t2 - t12 + t7;
+    const double t14 = (-p[25]*y[3] - s_q2*t3*t8 + t13*t5*t6 - t7 + t9)/(t1 - t5*pow(t6, 2));
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t5*(-t11 - t12*t6);
-    out[3] = t12;
+    out[2] = t5*(-t13 - t14*t6);
+    out[3] = t14;
     out[4] = 0;
     out[5] = 0;
     out[6] = 0;
@@ -67,8 +69,8 @@ void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
     out[8] = 0;
     out[9] = 0;
     out[10] = 0;
-    out[11] = y[2]*p[23] + y[3]*p[24];
-    out[12] = p[25]*(t10 + t8);
+    out[11] = y[2]*t12 + y[3]*t9;
+    out[12] = p[25]*(t11 + t8);
     out[13] = 0;
     out[14] = 0;
     out[15] = 0;
@@ -80,14 +82,14 @@ void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
 
 int pm2_painting_flow_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_flow_approach(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_approach: [0] first touch: delta = 0
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_guards_approach(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -102,14 +104,14 @@ void pm2_painting_guards_approach(const double *y, const double *p, double *out)
 
 int pm2_painting_guards_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_guards_approach(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_guards_approach: (dy/dt, guards) in mode approach: flow_approach then guards_approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_flow_guards_approach(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -126,15 +128,17 @@ void pm2_painting_flow_guards_approach(const double *y, const double *p, double 
     const double t6 = p[1]*c_q1_q2;
     const double t7 = p[6]*p[3]*t6;
     const double t8 = pow(y[2], 2);
-    const double t9 = p[0]*c_q1;
-    const double t10 = p[6]*t9;
-    const double t11 = pow(y[3], 2);
-    const double t12 = -2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - p[0]*p[1]*p[3]*s_q2*t11 + p[25]*y[2] + p[2]*t10 + p[3]*t10 + t7 - p[23];
-    const double t13 = (-p[25]*y[3] - s_q2*t2*t8 + t12*t4*t5 - t7 + p[24])/(t1 - t4*pow(t5, 2));
+    const double t9 = vg_min(p[58], vg_max(p[24], -p[58]));
+    const double t10 = p[0]*c_q1;
+    const double t11 = p[6]*t10;
+    const double t12 = pow(y[3], 2);
+    const double t13 = vg_min(p[57], vg_max(p[23], -p[57]));
+    const double t14 = -2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - p[0]*p[1]*p[3]*s_q2*t12 + p[25]*y[2] + p[2]*t11 + p[3]*t11 - t13 + t7;
+    const double t15 = (-p[25]*y[3] - s_q2*t2*t8 + t14*t4*t5 - t7 + t9)/(t1 - t4*pow(t5, 2));
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t4*(-t12 - t13*t5);
-    out[3] = t13;
+    out[2] = t4*(-t14 - t15*t5);
+    out[3] = t15;
     out[4] = 0;
     out[5] = 0;
     out[6] = 0;
@@ -142,28 +146,28 @@ void pm2_painting_flow_guards_approach(const double *y, const double *p, double 
     out[8] = 0;
     out[9] = 0;
     out[10] = 0;
-    out[11] = y[2]*p[23] + y[3]*p[24];
-    out[12] = p[25]*(t11 + t8);
+    out[11] = y[2]*t13 + y[3]*t9;
+    out[12] = p[25]*(t12 + t8);
     out[13] = 0;
     out[14] = 0;
     out[15] = 0;
     out[16] = 0;
     out[17] = 0;
-    out[18] = p[7] + t6 + t9 - p[15];
+    out[18] = p[7] + t10 + t6 - p[15];
     (void)y;
     (void)p;
 }
 
 int pm2_painting_flow_guards_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_flow_guards_approach(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_approach: observables in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_observe_approach(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -180,7 +184,7 @@ void pm2_painting_observe_approach(const double *y, const double *p, double *out
     const double t5 = t1 - p[15];
     const double t6 = p[7] + t5;
     const double t7 = -y[4]/p[9] + 1;
-    const double t8 = p[19] + t6*(p[20] - p[19])/p[7];
+    const double t8 = t6*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19];
     const double t9 = pow(p[1], 2)*p[3];
     const double t10 = y[2]*y[3];
     const double t11 = p[0]*p[1]*c_q2*p[3];
@@ -205,8 +209,8 @@ void pm2_painting_observe_approach(const double *y, const double *p, double *out
     out[15] = t8;
     out[16] = p[8]*t8;
     out[17] = 0;
-    out[18] = p[23];
-    out[19] = p[24];
+    out[18] = vg_min(p[57], vg_max(p[23], -p[57]));
+    out[19] = vg_min(p[58], vg_max(p[24], -p[58]));
     out[20] = vg_min(p[28], vg_max(p[54], p[28]*(-p[14] - t5)/p[55]));
     out[21] = p[35];
     out[22] = (1.0/2.0)*pow(y[3], 2)*t9 + p[2]*t14 + p[3]*t14 + t10*t11 + t10*t9 + t11*t12 + t13*t9;
@@ -218,7 +222,7 @@ void pm2_painting_observe_approach(const double *y, const double *p, double *out
 
 int pm2_painting_observe_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_observe_approach(y, p, out);
     return 0;
 }
@@ -255,7 +259,7 @@ void pm2_painting_observe_approach_batch(int n, const double *restrict ys, int y
             const double t5 = t1 - p[15];
             const double t6 = p[7] + t5;
             const double t7 = -y[4]/p[9] + 1;
-            const double t8 = p[19] + t6*(p[20] - p[19])/p[7];
+            const double t8 = t6*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19];
             const double t9 = pow(p[1], 2)*p[3];
             const double t10 = y[2]*y[3];
             const double t11 = p[0]*p[1]*c_q2*p[3];
@@ -280,8 +284,8 @@ void pm2_painting_observe_approach_batch(int n, const double *restrict ys, int y
             out[15] = t8;
             out[16] = p[8]*t8;
             out[17] = 0;
-            out[18] = p[23];
-            out[19] = p[24];
+            out[18] = vg_min(p[57], vg_max(p[23], -p[57]));
+            out[19] = vg_min(p[58], vg_max(p[24], -p[58]));
             out[20] = vg_min(p[28], vg_max(p[54], p[28]*(-p[14] - t5)/p[55]));
             out[21] = p[35];
             out[22] = (1.0/2.0)*pow(y[3], 2)*t9 + p[2]*t14 + p[3]*t14 + t10*t11 + t10*t9 + t11*t12 + t13*t9;
@@ -295,7 +299,7 @@ void pm2_painting_observe_approach_batch(int n, const double *restrict ys, int y
 
 /* pm2_painting_flow_spring: dy/dt in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_flow_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -305,95 +309,103 @@ void pm2_painting_flow_spring(const double *y, const double *p, double *out) {
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
     const double t0 = pow(p[0], 2);
-    const double t1 = pow(p[1], 2);
-    const double t2 = p[3]*t1;
-    const double t3 = p[0]*p[1]*p[3];
-    const double t4 = c_q2*t3;
-    const double t5 = p[2]*t0 + p[3]*t0 + t2 + 2*t4;
-    const double t6 = 1.0/t5;
-    const double t7 = t2 + t4;
+    const double t1 = pow(p[1], 2)*p[3];
+    const double t2 = p[0]*p[1]*p[3];
+    const double t3 = c_q2*t2;
+    const double t4 = p[2]*t0 + p[3]*t0 + t1 + 2*t3;
+    const double t5 = 1.0/t4;
+    const double t6 = t1 + t3;
+    const double t7 = 1.0/(t1 - t5*pow(t6, 2));
     const double t8 = p[1]*c_q1_q2;
     const double t9 = p[6]*p[3]*t8;
     const double t10 = pow(y[2], 2);
-    const double t11 = s_q2*t3;
-    const double t12 = p[0]*c_q1;
-    const double t13 = t12 + t8;
-    const double t14 = t13 - p[15];
-    const double t15 = p[7] + t14;
-    const double t16 = y[3]*t8;
-    const double t17 = y[2]*t13;
-    const double t18 = t16 + t17;
-    const double t19 = -y[4]/p[9] + 1;
-    const double t20 = p[16] + t19*(-p[16] + p[17]);
-    const double t21 = -t20;
-    const double t22 = p[1]*s_q1_q2;
-    const double t23 = -p[0]*s_q1 - t22;
-    const double t24 = 1.0/t23;
-    const double t25 = t22*t24;
-    const double t26 = 1.0/(t13*t25 + t8);
-    const double t27 = -p[35];
-    const double t28 = p[8]*(p[19] + t15*(p[20] - p[19])/p[7]);
-    const double t29 = p[18]*t28*(p[22] + t19*(-p[22] + p[21]));
-    const double t30 = t29/vg_max(0.001, t18);
+    const double t11 = p[0]*c_q1;
+    const double t12 = t11 + t8;
+    const double t13 = t12 - p[15];
+    const double t14 = p[7] + t13;
+    const double t15 = y[3]*t8;
+    const double t16 = y[2]*t12;
+    const double t17 = t15 + t16;
+    const double t18 = -y[4]/p[9] + 1;
+    const double t19 = p[16] + t18*(-p[16] + p[17]);
+    const double t20 = -t19;
+    const double t21 = p[1]*s_q1_q2;
+    const double t22 = -p[0]*s_q1 - t21;
+    const double t23 = 1.0/t22;
+    const double t24 = t21*t23;
+    const double t25 = 1.0/(t12*t24 + t8);
+    const double t26 = -p[35];
+    const double t27 = fabs(t17);
+    const double t28 = p[8]*(t14*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19]);
+    const double t29 = p[18]*t28*(p[22] + t18*(-p[22] + p[21]));
+    const double t30 = t29/vg_max(0.001, t27);
     const double t31 = -p[42] + t30;
     const double t32 = 1.0/p[53];
     const double t33 = t32*(-y[10] - t31);
     const double t34 = y[7]*p[44] + p[45]*t33 - p[43]*t31;
     const double t35 = vg_min(p[46], vg_max(t34, -p[46]));
     const double t36 = p[41]*t35;
-    const double t37 = -p[35] + vg_min(p[50], vg_max(p[49], -t27 - t36));
-    const double t38 = -p[41]*t37 + t18 + t27;
+    const double t37 = -p[35] + vg_min(p[50], vg_max(p[49], -t26 - t36));
+    const double t38 = -p[41]*t37 + t17 + t26;
     const double t39 = t32*(-y[9] - t38);
     const double t40 = y[6]*p[37] + p[38]*t39 - p[36]*t38;
     const double t41 = vg_min(p[39], vg_max(t40, -p[39]));
-    const double t42 = p[10]*t15;
-    const double t43 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t36)));
-    const double t44 = -y[2]*t23 + y[3]*t22 + vg_min(t43, vg_max(p[54], t43*(-p[14] - t14)/p[55]));
-    const double t45 = t32*(-y[8] + t44);
-    const double t46 = y[5]*p[30] + p[31]*t45 + p[29]*t44 + t42;
-    const double t47 = vg_min(p[32], vg_max(t46, -p[32]));
-    const double t48 = p[27]*t47;
-    const double t49 = t22*t48;
-    const double t50 = p[6]*t12;
-    const double t51 = pow(y[3], 2);
-    const double t52 = p[34]*t26*t41;
-    const double t53 = t52*t7;
-    const double t54 = t23*t48 + t25*t5*t52 + t53 + p[23];
-    const double t55 = -p[25]*y[2] + 2*y[2]*y[3]*t11 - p[2]*t50 - p[3]*t50 + t11*t51 + t13*t18*t21 - t23*t42 + t54 - t9;
-    const double t56 = (p[1]*c_q1_q2*t18*t21 + p[1]*p[10]*s_q1_q2*t15 + p[1]*s_q1_q2*p[34]*t24*t26*t41*t7 - p[25]*y[3] + p[3]*p[34]*t1*t26*t41 - t10*t11 - t49 - t55*t6*t7 - t9 + p[24])/(t2 - t6*pow(t7, 2));
-    const double t57 = fabs(t18);
+    const double t42 = p[34]*t25*t41;
+    const double t43 = t42*t6;
+    const double t44 = p[10]*t14;
+    const double t45 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t36)));
+    const double t46 = -y[2]*t22 + y[3]*t21 + vg_min(t45, vg_max(p[54], t45*(-p[14] - t13)/p[55]));
+    const double t47 = t32*(-y[8] + t46);
+    const double t48 = y[5]*p[30] + p[31]*t47 + p[29]*t46 + t44;
+    const double t49 = vg_min(p[32], vg_max(t48, -p[32]));
+    const double t50 = p[27]*t49;
+    const double t51 = t1*t42 - t21*t50 + t24*t43 + p[24];
+    const double t52 = vg_min(p[58], vg_max(t51, -p[58]));
+    const double t53 = -t52;
+    const double t54 = p[6]*t11;
+    const double t55 = pow(y[3], 2);
+    const double t56 = t22*t50 + t24*t4*t42 + t43 + p[23];
+    const double t57 = vg_min(p[57], vg_max(t56, -p[57]));
+    const double t58 = -t57;
+    const double t59 = -2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - p[0]*p[1]*p[3]*s_q2*t55 + p[25]*y[2] + p[2]*t54 + p[3]*t54 - t12*t17*t20 + t22*t44 + t58 + t9;
+    const double t60 = t5*t6;
+    const double t61 = t7*(p[1]*c_q1_q2*t17*t20 + p[1]*p[10]*s_q1_q2*t14 - p[25]*y[3] - s_q2*t10*t2 - t53 + t59*t60 - t9);
+    const double t62 = t56 + t58;
+    const double t63 = -t62;
+    const double t64 = t51 + t53;
+    const double t65 = t7*(-t60*t63 - t64);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t6*(t55 - t56*t7);
-    out[3] = t56;
+    out[2] = t5*(-t59 - t6*t61);
+    out[3] = t61;
     out[4] = -t29;
-    out[5] = p[27]*(p[33]*(-t46 + t47) + t44);
-    out[6] = p[34]*(p[41]*t37 + p[40]*(-t40 + t41) + p[35] - t16 - t17);
+    out[5] = p[33]*p[27]*t23*(-t12*t25*(p[1]*s_q1_q2*t23*t63 - t64) - t62) + p[27]*(p[33]*(-t48 + t49) + t46);
+    out[6] = p[40]*p[34]*(t12*t5*(-t6*t65 - t62) + t65*t8) + p[34]*(p[41]*t37 + p[40]*(-t40 + t41) + p[35] - t15 - t16);
     out[7] = p[41]*(p[47]*(-t34 + t35) + p[42] - t30);
-    out[8] = p[27]*t45*vg_min(1, 1000000000000.0*p[31]);
+    out[8] = p[27]*t47*vg_min(1, 1000000000000.0*p[31]);
     out[9] = p[34]*t39*vg_min(1, 1000000000000.0*p[38]);
     out[10] = p[41]*t33*vg_min(1, 1000000000000.0*p[45]);
-    out[11] = y[2]*t54 + y[3]*(t2*t52 + t25*t53 - t49 + p[24]);
-    out[12] = p[25]*(t10 + t51);
+    out[11] = y[2]*t57 + y[3]*t52;
+    out[12] = p[25]*(t10 + t55);
     out[13] = 0;
-    out[14] = pow(t18, 2)*t20;
+    out[14] = pow(t17, 2)*t19;
     out[15] = 0;
-    out[16] = t57;
-    out[17] = t28*t57;
+    out[16] = t27;
+    out[17] = t27*t28;
     (void)y;
     (void)p;
 }
 
 int pm2_painting_flow_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_flow_spring(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_guards_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -412,14 +424,14 @@ void pm2_painting_guards_spring(const double *y, const double *p, double *out) {
 
 int pm2_painting_guards_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_guards_spring(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_guards_spring: (dy/dt, guards) in mode spring: flow_spring then guards_spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_flow_guards_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -429,83 +441,91 @@ void pm2_painting_flow_guards_spring(const double *y, const double *p, double *o
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
     const double t0 = pow(p[0], 2);
-    const double t1 = pow(p[1], 2);
-    const double t2 = p[3]*t1;
-    const double t3 = p[0]*p[1]*p[3];
-    const double t4 = c_q2*t3;
-    const double t5 = p[2]*t0 + p[3]*t0 + t2 + 2*t4;
-    const double t6 = 1.0/t5;
-    const double t7 = t2 + t4;
+    const double t1 = pow(p[1], 2)*p[3];
+    const double t2 = p[0]*p[1]*p[3];
+    const double t3 = c_q2*t2;
+    const double t4 = p[2]*t0 + p[3]*t0 + t1 + 2*t3;
+    const double t5 = 1.0/t4;
+    const double t6 = t1 + t3;
+    const double t7 = 1.0/(t1 - t5*pow(t6, 2));
     const double t8 = p[1]*c_q1_q2;
     const double t9 = p[6]*p[3]*t8;
     const double t10 = pow(y[2], 2);
-    const double t11 = s_q2*t3;
-    const double t12 = p[0]*c_q1;
-    const double t13 = t12 + t8;
-    const double t14 = t13 - p[15];
-    const double t15 = p[7] + t14;
-    const double t16 = y[3]*t8;
-    const double t17 = y[2]*t13;
-    const double t18 = t16 + t17;
-    const double t19 = -y[4]/p[9] + 1;
-    const double t20 = p[16] + t19*(-p[16] + p[17]);
-    const double t21 = -t20;
-    const double t22 = p[1]*s_q1_q2;
-    const double t23 = -p[0]*s_q1 - t22;
-    const double t24 = 1.0/t23;
-    const double t25 = t22*t24;
-    const double t26 = 1.0/(t13*t25 + t8);
-    const double t27 = -p[35];
-    const double t28 = p[8]*(p[19] + t15*(p[20] - p[19])/p[7]);
-    const double t29 = p[18]*t28*(p[22] + t19*(-p[22] + p[21]));
-    const double t30 = t29/vg_max(0.001, t18);
+    const double t11 = p[0]*c_q1;
+    const double t12 = t11 + t8;
+    const double t13 = t12 - p[15];
+    const double t14 = p[7] + t13;
+    const double t15 = y[3]*t8;
+    const double t16 = y[2]*t12;
+    const double t17 = t15 + t16;
+    const double t18 = -y[4]/p[9] + 1;
+    const double t19 = p[16] + t18*(-p[16] + p[17]);
+    const double t20 = -t19;
+    const double t21 = p[1]*s_q1_q2;
+    const double t22 = -p[0]*s_q1 - t21;
+    const double t23 = 1.0/t22;
+    const double t24 = t21*t23;
+    const double t25 = 1.0/(t12*t24 + t8);
+    const double t26 = -p[35];
+    const double t27 = fabs(t17);
+    const double t28 = p[8]*(t14*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19]);
+    const double t29 = p[18]*t28*(p[22] + t18*(-p[22] + p[21]));
+    const double t30 = t29/vg_max(0.001, t27);
     const double t31 = -p[42] + t30;
     const double t32 = 1.0/p[53];
     const double t33 = t32*(-y[10] - t31);
     const double t34 = y[7]*p[44] + p[45]*t33 - p[43]*t31;
     const double t35 = vg_min(p[46], vg_max(t34, -p[46]));
     const double t36 = p[41]*t35;
-    const double t37 = -p[35] + vg_min(p[50], vg_max(p[49], -t27 - t36));
-    const double t38 = -p[41]*t37 + t18 + t27;
+    const double t37 = -p[35] + vg_min(p[50], vg_max(p[49], -t26 - t36));
+    const double t38 = -p[41]*t37 + t17 + t26;
     const double t39 = t32*(-y[9] - t38);
     const double t40 = y[6]*p[37] + p[38]*t39 - p[36]*t38;
     const double t41 = vg_min(p[39], vg_max(t40, -p[39]));
-    const double t42 = p[10]*t15;
-    const double t43 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t36)));
-    const double t44 = -y[2]*t23 + y[3]*t22 + vg_min(t43, vg_max(p[54], t43*(-p[14] - t14)/p[55]));
-    const double t45 = t32*(-y[8] + t44);
-    const double t46 = y[5]*p[30] + p[31]*t45 + p[29]*t44 + t42;
-    const double t47 = vg_min(p[32], vg_max(t46, -p[32]));
-    const double t48 = p[27]*t47;
-    const double t49 = t22*t48;
-    const double t50 = p[6]*t12;
-    const double t51 = pow(y[3], 2);
-    const double t52 = p[34]*t26*t41;
-    const double t53 = t52*t7;
-    const double t54 = t23*t48 + t25*t5*t52 + t53 + p[23];
-    const double t55 = -p[25]*y[2] + 2*y[2]*y[3]*t11 - p[2]*t50 - p[3]*t50 + t11*t51 + t13*t18*t21 - t23*t42 + t54 - t9;
-    const double t56 = (p[1]*c_q1_q2*t18*t21 + p[1]*p[10]*s_q1_q2*t15 + p[1]*s_q1_q2*p[34]*t24*t26*t41*t7 - p[25]*y[3] + p[3]*p[34]*t1*t26*t41 - t10*t11 - t49 - t55*t6*t7 - t9 + p[24])/(t2 - t6*pow(t7, 2));
-    const double t57 = fabs(t18);
+    const double t42 = p[34]*t25*t41;
+    const double t43 = t42*t6;
+    const double t44 = p[10]*t14;
+    const double t45 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t36)));
+    const double t46 = -y[2]*t22 + y[3]*t21 + vg_min(t45, vg_max(p[54], t45*(-p[14] - t13)/p[55]));
+    const double t47 = t32*(-y[8] + t46);
+    const double t48 = y[5]*p[30] + p[31]*t47 + p[29]*t46 + t44;
+    const double t49 = vg_min(p[32], vg_max(t48, -p[32]));
+    const double t50 = p[27]*t49;
+    const double t51 = t1*t42 - t21*t50 + t24*t43 + p[24];
+    const double t52 = vg_min(p[58], vg_max(t51, -p[58]));
+    const double t53 = -t52;
+    const double t54 = p[6]*t11;
+    const double t55 = pow(y[3], 2);
+    const double t56 = t22*t50 + t24*t4*t42 + t43 + p[23];
+    const double t57 = vg_min(p[57], vg_max(t56, -p[57]));
+    const double t58 = -t57;
+    const double t59 = -2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - p[0]*p[1]*p[3]*s_q2*t55 + p[25]*y[2] + p[2]*t54 + p[3]*t54 - t12*t17*t20 + t22*t44 + t58 + t9;
+    const double t60 = t5*t6;
+    const double t61 = t7*(p[1]*c_q1_q2*t17*t20 + p[1]*p[10]*s_q1_q2*t14 - p[25]*y[3] - s_q2*t10*t2 - t53 + t59*t60 - t9);
+    const double t62 = t56 + t58;
+    const double t63 = -t62;
+    const double t64 = t51 + t53;
+    const double t65 = t7*(-t60*t63 - t64);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t6*(t55 - t56*t7);
-    out[3] = t56;
+    out[2] = t5*(-t59 - t6*t61);
+    out[3] = t61;
     out[4] = -t29;
-    out[5] = p[27]*(p[33]*(-t46 + t47) + t44);
-    out[6] = p[34]*(p[41]*t37 + p[40]*(-t40 + t41) + p[35] - t16 - t17);
+    out[5] = p[33]*p[27]*t23*(-t12*t25*(p[1]*s_q1_q2*t23*t63 - t64) - t62) + p[27]*(p[33]*(-t48 + t49) + t46);
+    out[6] = p[40]*p[34]*(t12*t5*(-t6*t65 - t62) + t65*t8) + p[34]*(p[41]*t37 + p[40]*(-t40 + t41) + p[35] - t15 - t16);
     out[7] = p[41]*(p[47]*(-t34 + t35) + p[42] - t30);
-    out[8] = p[27]*t45*vg_min(1, 1000000000000.0*p[31]);
+    out[8] = p[27]*t47*vg_min(1, 1000000000000.0*p[31]);
     out[9] = p[34]*t39*vg_min(1, 1000000000000.0*p[38]);
     out[10] = p[41]*t33*vg_min(1, 1000000000000.0*p[45]);
-    out[11] = y[2]*t54 + y[3]*(t2*t52 + t25*t53 - t49 + p[24]);
-    out[12] = p[25]*(t10 + t51);
+    out[11] = y[2]*t57 + y[3]*t52;
+    out[12] = p[25]*(t10 + t55);
     out[13] = 0;
-    out[14] = pow(t18, 2)*t20;
+    out[14] = pow(t17, 2)*t19;
     out[15] = 0;
-    out[16] = t57;
-    out[17] = t28*t57;
-    out[18] = -t15;
-    out[19] = -p[13] + t15;
+    out[16] = t27;
+    out[17] = t27*t28;
+    out[18] = -t14;
+    out[19] = -p[13] + t14;
     out[20] = -y[4];
     out[21] = -pow(s_q2, 2) + pow(p[26], 2);
     (void)y;
@@ -514,14 +534,14 @@ void pm2_painting_flow_guards_spring(const double *y, const double *p, double *o
 
 int pm2_painting_flow_guards_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_flow_guards_spring(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_spring: observables in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_observe_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -541,34 +561,35 @@ void pm2_painting_observe_spring(const double *y, const double *p, double *out) 
     const double t8 = t1 - p[15];
     const double t9 = p[7] + t8;
     const double t10 = p[10]*t9;
-    const double t11 = -y[4]/p[9] + 1;
-    const double t12 = p[16] + t11*(-p[16] + p[17]);
-    const double t13 = p[22] + t11*(-p[22] + p[21]);
-    const double t14 = p[19] + t9*(p[20] - p[19])/p[7];
-    const double t15 = p[8]*t14;
-    const double t16 = p[18]*t13*t15;
-    const double t17 = t16/vg_max(0.001, t7);
-    const double t18 = pow(p[1], 2)*p[3];
-    const double t19 = p[0]*p[1]*c_q2*p[3];
-    const double t20 = t3/t5;
-    const double t21 = -p[35];
-    const double t22 = -p[42] + t17;
-    const double t23 = 1.0/p[53];
-    const double t24 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t23*(-y[10] - t22) - p[43]*t22));
-    const double t25 = -p[35] + vg_min(p[50], vg_max(p[49], -t21 - t24));
-    const double t26 = -p[41]*t25 + t21 + t7;
-    const double t27 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t23*(-y[9] - t26) - p[36]*t26))/(t0 + t1*t20);
-    const double t28 = t27*(t18 + t19);
-    const double t29 = pow(p[0], 2);
-    const double t30 = p[2]*t29;
-    const double t31 = p[3]*t29;
-    const double t32 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t24)));
-    const double t33 = vg_min(t32, vg_max(p[54], t32*(-p[14] - t8)/p[55]));
-    const double t34 = t33 + t6;
-    const double t35 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[31]*t23*(-y[8] + t34) + p[29]*t34 + t10));
-    const double t36 = y[2]*y[3];
-    const double t37 = pow(y[2], 2);
-    const double t38 = (1.0/2.0)*t37;
+    const double t11 = fabs(t7);
+    const double t12 = -y[4]/p[9] + 1;
+    const double t13 = p[16] + t12*(-p[16] + p[17]);
+    const double t14 = p[22] + t12*(-p[22] + p[21]);
+    const double t15 = t9*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19];
+    const double t16 = p[8]*t15;
+    const double t17 = p[18]*t14*t16;
+    const double t18 = t17/vg_max(0.001, t11);
+    const double t19 = pow(p[1], 2)*p[3];
+    const double t20 = p[0]*p[1]*c_q2*p[3];
+    const double t21 = t3/t5;
+    const double t22 = -p[35];
+    const double t23 = -p[42] + t18;
+    const double t24 = 1.0/p[53];
+    const double t25 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t24*(-y[10] - t23) - p[43]*t23));
+    const double t26 = -p[35] + vg_min(p[50], vg_max(p[49], -t22 - t25));
+    const double t27 = -p[41]*t26 + t22 + t7;
+    const double t28 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t24*(-y[9] - t27) - p[36]*t27))/(t0 + t1*t21);
+    const double t29 = t28*(t19 + t20);
+    const double t30 = pow(p[0], 2);
+    const double t31 = p[2]*t30;
+    const double t32 = p[3]*t30;
+    const double t33 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t25)));
+    const double t34 = vg_min(t33, vg_max(p[54], t33*(-p[14] - t8)/p[55]));
+    const double t35 = t34 + t6;
+    const double t36 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[31]*t24*(-y[8] + t35) + p[29]*t35 + t10));
+    const double t37 = y[2]*y[3];
+    const double t38 = pow(y[2], 2);
+    const double t39 = (1.0/2.0)*t38;
     out[0] = t1;
     out[1] = t4;
     out[2] = -t6;
@@ -577,21 +598,21 @@ void pm2_painting_observe_spring(const double *y, const double *p, double *out) 
     out[5] = t10;
     out[6] = 0;
     out[7] = t10;
-    out[8] = t12*fabs(t7);
+    out[8] = t11*t13;
     out[9] = 0;
     out[10] = 0;
     out[11] = 0;
-    out[12] = t16;
-    out[13] = t12;
-    out[14] = t13;
-    out[15] = t14;
-    out[16] = t15;
-    out[17] = t17;
-    out[18] = t20*t27*(t18 + 2*t19 + t30 + t31) + t28 + t35*t5 + p[23];
-    out[19] = t18*t27 + t20*t28 - t3*t35 + p[24];
-    out[20] = t33;
-    out[21] = p[41]*t25 + p[35];
-    out[22] = (1.0/2.0)*pow(y[3], 2)*t18 + t18*t36 + t18*t38 + t19*t36 + t19*t37 + t30*t38 + t31*t38;
+    out[12] = t17;
+    out[13] = t13;
+    out[14] = t14;
+    out[15] = t15;
+    out[16] = t16;
+    out[17] = t18;
+    out[18] = vg_min(p[57], vg_max(-p[57], t21*t28*(t19 + 2*t20 + t31 + t32) + t29 + t36*t5 + p[23]));
+    out[19] = vg_min(p[58], vg_max(-p[58], t19*t28 + t21*t29 - t3*t36 + p[24]));
+    out[20] = t34;
+    out[21] = p[41]*t26 + p[35];
+    out[22] = (1.0/2.0)*pow(y[3], 2)*t19 + t19*t37 + t19*t39 + t20*t37 + t20*t38 + t31*t39 + t32*t39;
     out[23] = p[6]*p[2]*t2 + p[6]*p[3]*t4;
     out[24] = (1.0/2.0)*p[10]*pow(t9, 2);
     (void)y;
@@ -600,7 +621,7 @@ void pm2_painting_observe_spring(const double *y, const double *p, double *out) 
 
 int pm2_painting_observe_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_observe_spring(y, p, out);
     return 0;
 }
@@ -640,34 +661,35 @@ void pm2_painting_observe_spring_batch(int n, const double *restrict ys, int y_s
             const double t8 = t1 - p[15];
             const double t9 = p[7] + t8;
             const double t10 = p[10]*t9;
-            const double t11 = -y[4]/p[9] + 1;
-            const double t12 = p[16] + t11*(-p[16] + p[17]);
-            const double t13 = p[22] + t11*(-p[22] + p[21]);
-            const double t14 = p[19] + t9*(p[20] - p[19])/p[7];
-            const double t15 = p[8]*t14;
-            const double t16 = p[18]*t13*t15;
-            const double t17 = t16/vg_max(0.001, t7);
-            const double t18 = pow(p[1], 2)*p[3];
-            const double t19 = p[0]*p[1]*c_q2*p[3];
-            const double t20 = t3/t5;
-            const double t21 = -p[35];
-            const double t22 = -p[42] + t17;
-            const double t23 = 1.0/p[53];
-            const double t24 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t23*(-y[10] - t22) - p[43]*t22));
-            const double t25 = -p[35] + vg_min(p[50], vg_max(p[49], -t21 - t24));
-            const double t26 = -p[41]*t25 + t21 + t7;
-            const double t27 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t23*(-y[9] - t26) - p[36]*t26))/(t0 + t1*t20);
-            const double t28 = t27*(t18 + t19);
-            const double t29 = pow(p[0], 2);
-            const double t30 = p[2]*t29;
-            const double t31 = p[3]*t29;
-            const double t32 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t24)));
-            const double t33 = vg_min(t32, vg_max(p[54], t32*(-p[14] - t8)/p[55]));
-            const double t34 = t33 + t6;
-            const double t35 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[31]*t23*(-y[8] + t34) + p[29]*t34 + t10));
-            const double t36 = y[2]*y[3];
-            const double t37 = pow(y[2], 2);
-            const double t38 = (1.0/2.0)*t37;
+            const double t11 = fabs(t7);
+            const double t12 = -y[4]/p[9] + 1;
+            const double t13 = p[16] + t12*(-p[16] + p[17]);
+            const double t14 = p[22] + t12*(-p[22] + p[21]);
+            const double t15 = t9*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19];
+            const double t16 = p[8]*t15;
+            const double t17 = p[18]*t14*t16;
+            const double t18 = t17/vg_max(0.001, t11);
+            const double t19 = pow(p[1], 2)*p[3];
+            const double t20 = p[0]*p[1]*c_q2*p[3];
+            const double t21 = t3/t5;
+            const double t22 = -p[35];
+            const double t23 = -p[42] + t18;
+            const double t24 = 1.0/p[53];
+            const double t25 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t24*(-y[10] - t23) - p[43]*t23));
+            const double t26 = -p[35] + vg_min(p[50], vg_max(p[49], -t22 - t25));
+            const double t27 = -p[41]*t26 + t22 + t7;
+            const double t28 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t24*(-y[9] - t27) - p[36]*t27))/(t0 + t1*t21);
+            const double t29 = t28*(t19 + t20);
+            const double t30 = pow(p[0], 2);
+            const double t31 = p[2]*t30;
+            const double t32 = p[3]*t30;
+            const double t33 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t25)));
+            const double t34 = vg_min(t33, vg_max(p[54], t33*(-p[14] - t8)/p[55]));
+            const double t35 = t34 + t6;
+            const double t36 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[31]*t24*(-y[8] + t35) + p[29]*t35 + t10));
+            const double t37 = y[2]*y[3];
+            const double t38 = pow(y[2], 2);
+            const double t39 = (1.0/2.0)*t38;
             out[0] = t1;
             out[1] = t4;
             out[2] = -t6;
@@ -676,21 +698,21 @@ void pm2_painting_observe_spring_batch(int n, const double *restrict ys, int y_s
             out[5] = t10;
             out[6] = 0;
             out[7] = t10;
-            out[8] = t12*fabs(t7);
+            out[8] = t11*t13;
             out[9] = 0;
             out[10] = 0;
             out[11] = 0;
-            out[12] = t16;
-            out[13] = t12;
-            out[14] = t13;
-            out[15] = t14;
-            out[16] = t15;
-            out[17] = t17;
-            out[18] = t20*t27*(t18 + 2*t19 + t30 + t31) + t28 + t35*t5 + p[23];
-            out[19] = t18*t27 + t20*t28 - t3*t35 + p[24];
-            out[20] = t33;
-            out[21] = p[41]*t25 + p[35];
-            out[22] = (1.0/2.0)*pow(y[3], 2)*t18 + t18*t36 + t18*t38 + t19*t36 + t19*t37 + t30*t38 + t31*t38;
+            out[12] = t17;
+            out[13] = t13;
+            out[14] = t14;
+            out[15] = t15;
+            out[16] = t16;
+            out[17] = t18;
+            out[18] = vg_min(p[57], vg_max(-p[57], t21*t28*(t19 + 2*t20 + t31 + t32) + t29 + t36*t5 + p[23]));
+            out[19] = vg_min(p[58], vg_max(-p[58], t19*t28 + t21*t29 - t3*t36 + p[24]));
+            out[20] = t34;
+            out[21] = p[41]*t26 + p[35];
+            out[22] = (1.0/2.0)*pow(y[3], 2)*t19 + t19*t37 + t19*t39 + t20*t37 + t20*t38 + t31*t39 + t32*t39;
             out[23] = p[6]*p[2]*t2 + p[6]*p[3]*t4;
             out[24] = (1.0/2.0)*p[10]*pow(t9, 2);
             (void)y;
@@ -701,7 +723,7 @@ void pm2_painting_observe_spring_batch(int n, const double *restrict ys, int y_s
 
 /* pm2_painting_flow_snubber: dy/dt in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -711,17 +733,17 @@ void pm2_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
     const double t0 = pow(p[0], 2);
-    const double t1 = pow(p[1], 2);
-    const double t2 = p[3]*t1;
-    const double t3 = p[0]*p[1]*p[3];
-    const double t4 = c_q2*t3;
-    const double t5 = p[2]*t0 + p[3]*t0 + t2 + 2*t4;
-    const double t6 = 1.0/t5;
-    const double t7 = t2 + t4;
+    const double t1 = pow(p[1], 2)*p[3];
+    const double t2 = p[0]*p[1]*p[3];
+    const double t3 = c_q2*t2;
+    const double t4 = p[2]*t0 + p[3]*t0 + t1 + 2*t3;
+    const double t5 = 1.0/t4;
+    const double t6 = t1 + t3;
+    const double t7 = 1.0/(t1 - t5*pow(t6, 2));
     const double t8 = p[1]*c_q1_q2;
     const double t9 = p[6]*p[3]*t8;
     const double t10 = pow(y[2], 2);
-    const double t11 = s_q2*t3;
+    const double t11 = s_q2*t2;
     const double t12 = y[3]*t8;
     const double t13 = p[0]*c_q1;
     const double t14 = t13 + t8;
@@ -742,68 +764,76 @@ void pm2_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double t29 = t20*t28;
     const double t30 = 1.0/(t14*t29 + t8);
     const double t31 = -p[35];
-    const double t32 = p[8]*(p[19] + t25*(p[20] - p[19])/p[7]);
-    const double t33 = p[18]*t32*(p[22] + t17*(-p[22] + p[21]));
-    const double t34 = t33/vg_max(0.001, t16);
-    const double t35 = -p[42] + t34;
-    const double t36 = 1.0/p[53];
-    const double t37 = t36*(-y[10] - t35);
-    const double t38 = y[7]*p[44] + p[45]*t37 - p[43]*t35;
-    const double t39 = vg_min(p[46], vg_max(t38, -p[46]));
-    const double t40 = p[41]*t39;
-    const double t41 = -p[35] + vg_min(p[50], vg_max(p[49], -t31 - t40));
-    const double t42 = -p[41]*t41 + t16 + t31;
-    const double t43 = t36*(-y[9] - t42);
-    const double t44 = y[6]*p[37] + p[38]*t43 - p[36]*t42;
-    const double t45 = vg_min(p[39], vg_max(t44, -p[39]));
-    const double t46 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t40)));
-    const double t47 = vg_min(t46, vg_max(p[54], t46*(-p[14] - t24)/p[55]));
-    const double t48 = t22 + t47;
-    const double t49 = t36*(-y[8] + t48);
-    const double t50 = y[5]*p[30] + p[12]*t47 + p[31]*t49 + p[29]*t48 + t26;
-    const double t51 = vg_min(p[32], vg_max(t50, -p[32]));
-    const double t52 = p[27]*t51;
-    const double t53 = t20*t52;
-    const double t54 = p[6]*t13;
-    const double t55 = pow(y[3], 2);
-    const double t56 = p[34]*t30*t45;
-    const double t57 = t56*t7;
-    const double t58 = t21*t52 + t29*t5*t56 + t57 + p[23];
-    const double t59 = -p[25]*y[2] + 2*y[2]*y[3]*t11 - p[2]*t54 - p[3]*t54 + t11*t55 + t14*t16*t19 + t21*t27 + t58 - t9;
-    const double t60 = (p[1]*c_q1_q2*t16*t19 + p[1]*s_q1_q2*p[34]*t28*t30*t45*t7 - p[25]*y[3] + p[3]*p[34]*t1*t30*t45 - t10*t11 - t20*t27 - t53 - t59*t6*t7 - t9 + p[24])/(t2 - t6*pow(t7, 2));
-    const double t61 = fabs(t16);
+    const double t32 = fabs(t16);
+    const double t33 = p[8]*(t25*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19]);
+    const double t34 = p[18]*t33*(p[22] + t17*(-p[22] + p[21]));
+    const double t35 = t34/vg_max(0.001, t32);
+    const double t36 = -p[42] + t35;
+    const double t37 = 1.0/p[53];
+    const double t38 = t37*(-y[10] - t36);
+    const double t39 = y[7]*p[44] + p[45]*t38 - p[43]*t36;
+    const double t40 = vg_min(p[46], vg_max(t39, -p[46]));
+    const double t41 = p[41]*t40;
+    const double t42 = -p[35] + vg_min(p[50], vg_max(p[49], -t31 - t41));
+    const double t43 = -p[41]*t42 + t16 + t31;
+    const double t44 = t37*(-y[9] - t43);
+    const double t45 = y[6]*p[37] + p[38]*t44 - p[36]*t43;
+    const double t46 = vg_min(p[39], vg_max(t45, -p[39]));
+    const double t47 = p[34]*t30*t46;
+    const double t48 = t47*t6;
+    const double t49 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t41)));
+    const double t50 = vg_min(t49, vg_max(p[54], t49*(-p[14] - t24)/p[55]));
+    const double t51 = t22 + t50;
+    const double t52 = t37*(-y[8] + t51);
+    const double t53 = y[5]*p[30] + p[12]*t50 + p[31]*t52 + p[29]*t51 + t26;
+    const double t54 = vg_min(p[32], vg_max(t53, -p[32]));
+    const double t55 = p[27]*t54;
+    const double t56 = t1*t47 - t20*t55 + t29*t48 + p[24];
+    const double t57 = vg_min(p[58], vg_max(t56, -p[58]));
+    const double t58 = -t57;
+    const double t59 = p[6]*t13;
+    const double t60 = pow(y[3], 2);
+    const double t61 = t21*t55 + t29*t4*t47 + t48 + p[23];
+    const double t62 = vg_min(p[57], vg_max(t61, -p[57]));
+    const double t63 = -p[25]*y[2] + 2*y[2]*y[3]*t11 - p[2]*t59 - p[3]*t59 + t11*t60 + t14*t16*t19 + t21*t27 + t62 - t9;
+    const double t64 = t5*t6;
+    const double t65 = t7*(p[1]*c_q1_q2*t16*t19 - p[25]*y[3] - t10*t11 - t20*t27 - t58 - t63*t64 - t9);
+    const double t66 = t61 - t62;
+    const double t67 = -t66;
+    const double t68 = t56 + t58;
+    const double t69 = t7*(-t64*t67 - t68);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t6*(t59 - t60*t7);
-    out[3] = t60;
-    out[4] = -t33;
-    out[5] = p[27]*(p[33]*(-t50 + t51) + t48);
-    out[6] = p[34]*(p[41]*t41 + p[40]*(-t44 + t45) + p[35] - t12 - t15);
-    out[7] = p[41]*(p[47]*(-t38 + t39) + p[42] - t34);
-    out[8] = p[27]*t49*vg_min(1, 1000000000000.0*p[31]);
-    out[9] = p[34]*t43*vg_min(1, 1000000000000.0*p[38]);
-    out[10] = p[41]*t37*vg_min(1, 1000000000000.0*p[45]);
-    out[11] = y[2]*t58 + y[3]*(t2*t56 + t29*t57 - t53 + p[24]);
-    out[12] = p[25]*(t10 + t55);
+    out[2] = t5*(-t6*t65 + t63);
+    out[3] = t65;
+    out[4] = -t34;
+    out[5] = p[33]*p[27]*t28*(-t14*t30*(p[1]*s_q1_q2*t28*t67 - t68) - t66) + p[27]*(p[33]*(-t53 + t54) + t51);
+    out[6] = p[40]*p[34]*(t14*t5*(-t6*t69 - t66) + t69*t8) + p[34]*(p[41]*t42 + p[40]*(-t45 + t46) + p[35] - t12 - t15);
+    out[7] = p[41]*(p[47]*(-t39 + t40) + p[42] - t35);
+    out[8] = p[27]*t52*vg_min(1, 1000000000000.0*p[31]);
+    out[9] = p[34]*t44*vg_min(1, 1000000000000.0*p[38]);
+    out[10] = p[41]*t38*vg_min(1, 1000000000000.0*p[45]);
+    out[11] = y[2]*t62 + y[3]*t57;
+    out[12] = p[25]*(t10 + t60);
     out[13] = p[12]*pow(t23, 2);
     out[14] = pow(t16, 2)*t18;
     out[15] = 0;
-    out[16] = t61;
-    out[17] = t32*t61;
+    out[16] = t32;
+    out[17] = t32*t33;
     (void)y;
     (void)p;
 }
 
 int pm2_painting_flow_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_flow_snubber(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_guards_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -822,14 +852,14 @@ void pm2_painting_guards_snubber(const double *y, const double *p, double *out) 
 
 int pm2_painting_guards_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_guards_snubber(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_guards_snubber: (dy/dt, guards) in mode snubber: flow_snubber then guards_snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_flow_guards_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -839,17 +869,17 @@ void pm2_painting_flow_guards_snubber(const double *y, const double *p, double *
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
     const double t0 = pow(p[0], 2);
-    const double t1 = pow(p[1], 2);
-    const double t2 = p[3]*t1;
-    const double t3 = p[0]*p[1]*p[3];
-    const double t4 = c_q2*t3;
-    const double t5 = p[2]*t0 + p[3]*t0 + t2 + 2*t4;
-    const double t6 = 1.0/t5;
-    const double t7 = t2 + t4;
+    const double t1 = pow(p[1], 2)*p[3];
+    const double t2 = p[0]*p[1]*p[3];
+    const double t3 = c_q2*t2;
+    const double t4 = p[2]*t0 + p[3]*t0 + t1 + 2*t3;
+    const double t5 = 1.0/t4;
+    const double t6 = t1 + t3;
+    const double t7 = 1.0/(t1 - t5*pow(t6, 2));
     const double t8 = p[1]*c_q1_q2;
     const double t9 = p[6]*p[3]*t8;
     const double t10 = pow(y[2], 2);
-    const double t11 = s_q2*t3;
+    const double t11 = s_q2*t2;
     const double t12 = y[3]*t8;
     const double t13 = p[0]*c_q1;
     const double t14 = t13 + t8;
@@ -871,57 +901,65 @@ void pm2_painting_flow_guards_snubber(const double *y, const double *p, double *
     const double t30 = t20*t29;
     const double t31 = 1.0/(t14*t30 + t8);
     const double t32 = -p[35];
-    const double t33 = p[8]*(p[19] + t25*(p[20] - p[19])/p[7]);
-    const double t34 = p[18]*t33*(p[22] + t17*(-p[22] + p[21]));
-    const double t35 = t34/vg_max(0.001, t16);
-    const double t36 = -p[42] + t35;
-    const double t37 = 1.0/p[53];
-    const double t38 = t37*(-y[10] - t36);
-    const double t39 = y[7]*p[44] + p[45]*t38 - p[43]*t36;
-    const double t40 = vg_min(p[46], vg_max(t39, -p[46]));
-    const double t41 = p[41]*t40;
-    const double t42 = -p[35] + vg_min(p[50], vg_max(p[49], -t32 - t41));
-    const double t43 = -p[41]*t42 + t16 + t32;
-    const double t44 = t37*(-y[9] - t43);
-    const double t45 = y[6]*p[37] + p[38]*t44 - p[36]*t43;
-    const double t46 = vg_min(p[39], vg_max(t45, -p[39]));
-    const double t47 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t41)));
-    const double t48 = p[14] + t24;
-    const double t49 = vg_min(t47, vg_max(p[54], -t47*t48/p[55]));
-    const double t50 = t22 + t49;
-    const double t51 = t37*(-y[8] + t50);
-    const double t52 = y[5]*p[30] + p[12]*t49 + p[31]*t51 + p[29]*t50 + t27;
-    const double t53 = vg_min(p[32], vg_max(t52, -p[32]));
-    const double t54 = p[27]*t53;
-    const double t55 = t20*t54;
-    const double t56 = p[6]*t13;
-    const double t57 = pow(y[3], 2);
-    const double t58 = p[34]*t31*t46;
-    const double t59 = t58*t7;
-    const double t60 = t21*t54 + t30*t5*t58 + t59 + p[23];
-    const double t61 = -p[25]*y[2] + 2*y[2]*y[3]*t11 - p[2]*t56 - p[3]*t56 + t11*t57 + t14*t16*t19 + t21*t28 + t60 - t9;
-    const double t62 = (p[1]*c_q1_q2*t16*t19 + p[1]*s_q1_q2*p[34]*t29*t31*t46*t7 - p[25]*y[3] + p[3]*p[34]*t1*t31*t46 - t10*t11 - t20*t28 - t55 - t6*t61*t7 - t9 + p[24])/(t2 - t6*pow(t7, 2));
-    const double t63 = fabs(t16);
+    const double t33 = fabs(t16);
+    const double t34 = p[8]*(t25*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19]);
+    const double t35 = p[18]*t34*(p[22] + t17*(-p[22] + p[21]));
+    const double t36 = t35/vg_max(0.001, t33);
+    const double t37 = -p[42] + t36;
+    const double t38 = 1.0/p[53];
+    const double t39 = t38*(-y[10] - t37);
+    const double t40 = y[7]*p[44] + p[45]*t39 - p[43]*t37;
+    const double t41 = vg_min(p[46], vg_max(t40, -p[46]));
+    const double t42 = p[41]*t41;
+    const double t43 = -p[35] + vg_min(p[50], vg_max(p[49], -t32 - t42));
+    const double t44 = -p[41]*t43 + t16 + t32;
+    const double t45 = t38*(-y[9] - t44);
+    const double t46 = y[6]*p[37] + p[38]*t45 - p[36]*t44;
+    const double t47 = vg_min(p[39], vg_max(t46, -p[39]));
+    const double t48 = p[34]*t31*t47;
+    const double t49 = t48*t6;
+    const double t50 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t42)));
+    const double t51 = p[14] + t24;
+    const double t52 = vg_min(t50, vg_max(p[54], -t50*t51/p[55]));
+    const double t53 = t22 + t52;
+    const double t54 = t38*(-y[8] + t53);
+    const double t55 = y[5]*p[30] + p[12]*t52 + p[31]*t54 + p[29]*t53 + t27;
+    const double t56 = vg_min(p[32], vg_max(t55, -p[32]));
+    const double t57 = p[27]*t56;
+    const double t58 = t1*t48 - t20*t57 + t30*t49 + p[24];
+    const double t59 = vg_min(p[58], vg_max(t58, -p[58]));
+    const double t60 = -t59;
+    const double t61 = p[6]*t13;
+    const double t62 = pow(y[3], 2);
+    const double t63 = t21*t57 + t30*t4*t48 + t49 + p[23];
+    const double t64 = vg_min(p[57], vg_max(t63, -p[57]));
+    const double t65 = -p[25]*y[2] + 2*y[2]*y[3]*t11 - p[2]*t61 - p[3]*t61 + t11*t62 + t14*t16*t19 + t21*t28 + t64 - t9;
+    const double t66 = t5*t6;
+    const double t67 = t7*(p[1]*c_q1_q2*t16*t19 - p[25]*y[3] - t10*t11 - t20*t28 - t60 - t65*t66 - t9);
+    const double t68 = t63 - t64;
+    const double t69 = -t68;
+    const double t70 = t58 + t60;
+    const double t71 = t7*(-t66*t69 - t70);
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t6*(t61 - t62*t7);
-    out[3] = t62;
-    out[4] = -t34;
-    out[5] = p[27]*(p[33]*(-t52 + t53) + t50);
-    out[6] = p[34]*(p[41]*t42 + p[40]*(-t45 + t46) + p[35] - t12 - t15);
-    out[7] = p[41]*(p[47]*(-t39 + t40) + p[42] - t35);
-    out[8] = p[27]*t51*vg_min(1, 1000000000000.0*p[31]);
-    out[9] = p[34]*t44*vg_min(1, 1000000000000.0*p[38]);
-    out[10] = p[41]*t38*vg_min(1, 1000000000000.0*p[45]);
-    out[11] = y[2]*t60 + y[3]*(t2*t58 + t30*t59 - t55 + p[24]);
-    out[12] = p[25]*(t10 + t57);
+    out[2] = t5*(-t6*t67 + t65);
+    out[3] = t67;
+    out[4] = -t35;
+    out[5] = p[33]*p[27]*t29*(-t14*t31*(p[1]*s_q1_q2*t29*t69 - t70) - t68) + p[27]*(p[33]*(-t55 + t56) + t53);
+    out[6] = p[40]*p[34]*(t14*t5*(-t6*t71 - t68) + t71*t8) + p[34]*(p[41]*t43 + p[40]*(-t46 + t47) + p[35] - t12 - t15);
+    out[7] = p[41]*(p[47]*(-t40 + t41) + p[42] - t36);
+    out[8] = p[27]*t54*vg_min(1, 1000000000000.0*p[31]);
+    out[9] = p[34]*t45*vg_min(1, 1000000000000.0*p[38]);
+    out[10] = p[41]*t39*vg_min(1, 1000000000000.0*p[45]);
+    out[11] = y[2]*t64 + y[3]*t59;
+    out[12] = p[25]*(t10 + t62);
     out[13] = p[12]*pow(t23, 2);
     out[14] = pow(t16, 2)*t18;
     out[15] = 0;
-    out[16] = t63;
-    out[17] = t33*t63;
+    out[16] = t33;
+    out[17] = t33*t34;
     out[18] = -t26;
-    out[19] = t48;
+    out[19] = t51;
     out[20] = -y[4];
     out[21] = -pow(s_q2, 2) + pow(p[26], 2);
     (void)y;
@@ -930,14 +968,14 @@ void pm2_painting_flow_guards_snubber(const double *y, const double *p, double *
 
 int pm2_painting_flow_guards_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_flow_guards_snubber(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_snubber: observables in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_observe_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -961,34 +999,35 @@ void pm2_painting_observe_snubber(const double *y, const double *p, double *out)
     const double t12 = -p[13] + t10;
     const double t13 = p[11]*t12;
     const double t14 = p[12]*t7 + t13;
-    const double t15 = -y[4]/p[9] + 1;
-    const double t16 = p[16] + t15*(-p[16] + p[17]);
-    const double t17 = p[22] + t15*(-p[22] + p[21]);
-    const double t18 = p[19] + t10*(p[20] - p[19])/p[7];
-    const double t19 = p[8]*t18;
-    const double t20 = p[18]*t17*t19;
-    const double t21 = t20/vg_max(0.001, t8);
-    const double t22 = pow(p[1], 2)*p[3];
-    const double t23 = p[0]*p[1]*c_q2*p[3];
-    const double t24 = t3/t5;
-    const double t25 = -p[35];
-    const double t26 = -p[42] + t21;
-    const double t27 = 1.0/p[53];
-    const double t28 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t27*(-y[10] - t26) - p[43]*t26));
-    const double t29 = -p[35] + vg_min(p[50], vg_max(p[49], -t25 - t28));
-    const double t30 = -p[41]*t29 + t25 + t8;
-    const double t31 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t27*(-y[9] - t30) - p[36]*t30))/(t0 + t1*t24);
-    const double t32 = t31*(t22 + t23);
-    const double t33 = pow(p[0], 2);
-    const double t34 = p[2]*t33;
-    const double t35 = p[3]*t33;
-    const double t36 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t28)));
-    const double t37 = vg_min(t36, vg_max(p[54], t36*(-p[14] - t9)/p[55]));
-    const double t38 = t37 + t6;
-    const double t39 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*t37 + p[31]*t27*(-y[8] + t38) + p[29]*t38 + t11 + t13));
-    const double t40 = y[2]*y[3];
-    const double t41 = pow(y[2], 2);
-    const double t42 = (1.0/2.0)*t41;
+    const double t15 = fabs(t8);
+    const double t16 = -y[4]/p[9] + 1;
+    const double t17 = p[16] + t16*(-p[16] + p[17]);
+    const double t18 = p[22] + t16*(-p[22] + p[21]);
+    const double t19 = t10*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19];
+    const double t20 = p[8]*t19;
+    const double t21 = p[18]*t18*t20;
+    const double t22 = t21/vg_max(0.001, t15);
+    const double t23 = pow(p[1], 2)*p[3];
+    const double t24 = p[0]*p[1]*c_q2*p[3];
+    const double t25 = t3/t5;
+    const double t26 = -p[35];
+    const double t27 = -p[42] + t22;
+    const double t28 = 1.0/p[53];
+    const double t29 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t28*(-y[10] - t27) - p[43]*t27));
+    const double t30 = -p[35] + vg_min(p[50], vg_max(p[49], -t26 - t29));
+    const double t31 = -p[41]*t30 + t26 + t8;
+    const double t32 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t28*(-y[9] - t31) - p[36]*t31))/(t0 + t1*t25);
+    const double t33 = t32*(t23 + t24);
+    const double t34 = pow(p[0], 2);
+    const double t35 = p[2]*t34;
+    const double t36 = p[3]*t34;
+    const double t37 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t29)));
+    const double t38 = vg_min(t37, vg_max(p[54], t37*(-p[14] - t9)/p[55]));
+    const double t39 = t38 + t6;
+    const double t40 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*t38 + p[31]*t28*(-y[8] + t39) + p[29]*t39 + t11 + t13));
+    const double t41 = y[2]*y[3];
+    const double t42 = pow(y[2], 2);
+    const double t43 = (1.0/2.0)*t42;
     out[0] = t1;
     out[1] = t4;
     out[2] = t7;
@@ -997,21 +1036,21 @@ void pm2_painting_observe_snubber(const double *y, const double *p, double *out)
     out[5] = t11;
     out[6] = t14;
     out[7] = t11 + t14;
-    out[8] = t16*fabs(t8);
+    out[8] = t15*t17;
     out[9] = 0;
     out[10] = 0;
     out[11] = 0;
-    out[12] = t20;
-    out[13] = t16;
-    out[14] = t17;
-    out[15] = t18;
-    out[16] = t19;
-    out[17] = t21;
-    out[18] = t24*t31*(t22 + 2*t23 + t34 + t35) + t32 + t39*t5 + p[23];
-    out[19] = t22*t31 + t24*t32 - t3*t39 + p[24];
-    out[20] = t37;
-    out[21] = p[41]*t29 + p[35];
-    out[22] = (1.0/2.0)*pow(y[3], 2)*t22 + t22*t40 + t22*t42 + t23*t40 + t23*t41 + t34*t42 + t35*t42;
+    out[12] = t21;
+    out[13] = t17;
+    out[14] = t18;
+    out[15] = t19;
+    out[16] = t20;
+    out[17] = t22;
+    out[18] = vg_min(p[57], vg_max(-p[57], t25*t32*(t23 + 2*t24 + t35 + t36) + t33 + t40*t5 + p[23]));
+    out[19] = vg_min(p[58], vg_max(-p[58], t23*t32 + t25*t33 - t3*t40 + p[24]));
+    out[20] = t38;
+    out[21] = p[41]*t30 + p[35];
+    out[22] = (1.0/2.0)*pow(y[3], 2)*t23 + t23*t41 + t23*t43 + t24*t41 + t24*t42 + t35*t43 + t36*t43;
     out[23] = p[6]*p[2]*t2 + p[6]*p[3]*t4;
     out[24] = (1.0/2.0)*p[10]*pow(t10, 2) + (1.0/2.0)*p[11]*pow(t12, 2);
     (void)y;
@@ -1020,7 +1059,7 @@ void pm2_painting_observe_snubber(const double *y, const double *p, double *out)
 
 int pm2_painting_observe_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_observe_snubber(y, p, out);
     return 0;
 }
@@ -1064,34 +1103,35 @@ void pm2_painting_observe_snubber_batch(int n, const double *restrict ys, int y_
             const double t12 = -p[13] + t10;
             const double t13 = p[11]*t12;
             const double t14 = p[12]*t7 + t13;
-            const double t15 = -y[4]/p[9] + 1;
-            const double t16 = p[16] + t15*(-p[16] + p[17]);
-            const double t17 = p[22] + t15*(-p[22] + p[21]);
-            const double t18 = p[19] + t10*(p[20] - p[19])/p[7];
-            const double t19 = p[8]*t18;
-            const double t20 = p[18]*t17*t19;
-            const double t21 = t20/vg_max(0.001, t8);
-            const double t22 = pow(p[1], 2)*p[3];
-            const double t23 = p[0]*p[1]*c_q2*p[3];
-            const double t24 = t3/t5;
-            const double t25 = -p[35];
-            const double t26 = -p[42] + t21;
-            const double t27 = 1.0/p[53];
-            const double t28 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t27*(-y[10] - t26) - p[43]*t26));
-            const double t29 = -p[35] + vg_min(p[50], vg_max(p[49], -t25 - t28));
-            const double t30 = -p[41]*t29 + t25 + t8;
-            const double t31 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t27*(-y[9] - t30) - p[36]*t30))/(t0 + t1*t24);
-            const double t32 = t31*(t22 + t23);
-            const double t33 = pow(p[0], 2);
-            const double t34 = p[2]*t33;
-            const double t35 = p[3]*t33;
-            const double t36 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t28)));
-            const double t37 = vg_min(t36, vg_max(p[54], t36*(-p[14] - t9)/p[55]));
-            const double t38 = t37 + t6;
-            const double t39 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*t37 + p[31]*t27*(-y[8] + t38) + p[29]*t38 + t11 + t13));
-            const double t40 = y[2]*y[3];
-            const double t41 = pow(y[2], 2);
-            const double t42 = (1.0/2.0)*t41;
+            const double t15 = fabs(t8);
+            const double t16 = -y[4]/p[9] + 1;
+            const double t17 = p[16] + t16*(-p[16] + p[17]);
+            const double t18 = p[22] + t16*(-p[22] + p[21]);
+            const double t19 = t10*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19];
+            const double t20 = p[8]*t19;
+            const double t21 = p[18]*t18*t20;
+            const double t22 = t21/vg_max(0.001, t15);
+            const double t23 = pow(p[1], 2)*p[3];
+            const double t24 = p[0]*p[1]*c_q2*p[3];
+            const double t25 = t3/t5;
+            const double t26 = -p[35];
+            const double t27 = -p[42] + t22;
+            const double t28 = 1.0/p[53];
+            const double t29 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t28*(-y[10] - t27) - p[43]*t27));
+            const double t30 = -p[35] + vg_min(p[50], vg_max(p[49], -t26 - t29));
+            const double t31 = -p[41]*t30 + t26 + t8;
+            const double t32 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t28*(-y[9] - t31) - p[36]*t31))/(t0 + t1*t25);
+            const double t33 = t32*(t23 + t24);
+            const double t34 = pow(p[0], 2);
+            const double t35 = p[2]*t34;
+            const double t36 = p[3]*t34;
+            const double t37 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t29)));
+            const double t38 = vg_min(t37, vg_max(p[54], t37*(-p[14] - t9)/p[55]));
+            const double t39 = t38 + t6;
+            const double t40 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*t38 + p[31]*t28*(-y[8] + t39) + p[29]*t39 + t11 + t13));
+            const double t41 = y[2]*y[3];
+            const double t42 = pow(y[2], 2);
+            const double t43 = (1.0/2.0)*t42;
             out[0] = t1;
             out[1] = t4;
             out[2] = t7;
@@ -1100,21 +1140,21 @@ void pm2_painting_observe_snubber_batch(int n, const double *restrict ys, int y_
             out[5] = t11;
             out[6] = t14;
             out[7] = t11 + t14;
-            out[8] = t16*fabs(t8);
+            out[8] = t15*t17;
             out[9] = 0;
             out[10] = 0;
             out[11] = 0;
-            out[12] = t20;
-            out[13] = t16;
-            out[14] = t17;
-            out[15] = t18;
-            out[16] = t19;
-            out[17] = t21;
-            out[18] = t24*t31*(t22 + 2*t23 + t34 + t35) + t32 + t39*t5 + p[23];
-            out[19] = t22*t31 + t24*t32 - t3*t39 + p[24];
-            out[20] = t37;
-            out[21] = p[41]*t29 + p[35];
-            out[22] = (1.0/2.0)*pow(y[3], 2)*t22 + t22*t40 + t22*t42 + t23*t40 + t23*t41 + t34*t42 + t35*t42;
+            out[12] = t21;
+            out[13] = t17;
+            out[14] = t18;
+            out[15] = t19;
+            out[16] = t20;
+            out[17] = t22;
+            out[18] = vg_min(p[57], vg_max(-p[57], t25*t32*(t23 + 2*t24 + t35 + t36) + t33 + t40*t5 + p[23]));
+            out[19] = vg_min(p[58], vg_max(-p[58], t23*t32 + t25*t33 - t3*t40 + p[24]));
+            out[20] = t38;
+            out[21] = p[41]*t30 + p[35];
+            out[22] = (1.0/2.0)*pow(y[3], 2)*t23 + t23*t41 + t23*t43 + t24*t41 + t24*t42 + t35*t43 + t36*t43;
             out[23] = p[6]*p[2]*t2 + p[6]*p[3]*t4;
             out[24] = (1.0/2.0)*p[10]*pow(t10, 2) + (1.0/2.0)*p[11]*pow(t12, 2);
             (void)y;
@@ -1125,7 +1165,7 @@ void pm2_painting_observe_snubber_batch(int n, const double *restrict ys, int y_
 
 /* pm2_painting_flow_hard: dy/dt in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_flow_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1135,108 +1175,119 @@ void pm2_painting_flow_hard(const double *y, const double *p, double *out) {
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
     const double t0 = pow(p[0], 2);
-    const double t1 = pow(p[1], 2);
-    const double t2 = p[3]*t1;
-    const double t3 = p[0]*p[1]*p[3];
-    const double t4 = c_q2*t3;
-    const double t5 = p[2]*t0 + p[3]*t0 + t2 + 2*t4;
-    const double t6 = 1.0/t5;
-    const double t7 = t2 + t4;
-    const double t8 = 1.0/(t2 - t6*pow(t7, 2));
-    const double t9 = p[1]*s_q1_q2;
-    const double t10 = p[0]*s_q1 + t9;
-    const double t11 = -t10;
-    const double t12 = t11*t6;
-    const double t13 = -t12*t7 - t9;
-    const double t14 = t8*t9;
-    const double t15 = t7*t8;
-    const double t16 = 1.0/(t11*t6*(-t10 - t13*t15) - t13*t14);
-    const double t17 = p[1]*c_q1_q2;
-    const double t18 = y[3]*t17;
-    const double t19 = y[2]*t17 + t18;
-    const double t20 = p[0]*c_q1;
-    const double t21 = -y[2]*t11 + y[3]*t9;
-    const double t22 = -t21;
-    const double t23 = t17 + t20;
-    const double t24 = p[7] + t23 - p[15];
-    const double t25 = p[10]*t24 + p[11]*(-p[13] + t24);
-    const double t26 = -p[12]*t22 - t25;
-    const double t27 = -y[4]/p[9] + 1;
-    const double t28 = p[16] + t27*(-p[16] + p[17]);
-    const double t29 = -t28;
-    const double t30 = y[2]*t23;
-    const double t31 = t18 + t30;
-    const double t32 = p[6]*t20;
-    const double t33 = p[6]*p[3]*t17;
-    const double t34 = pow(y[3], 2);
-    const double t35 = s_q2*t3;
-    const double t36 = p[54] + t21;
-    const double t37 = 1.0/p[53];
-    const double t38 = t37*(-y[8] + t36);
-    const double t39 = y[5]*p[30] + p[12]*p[54] + p[31]*t38 + p[29]*t36 + t25;
-    const double t40 = vg_min(p[32], vg_max(t39, -p[32]));
-    const double t41 = p[27]*t40;
-    const double t42 = 1.0/t11;
-    const double t43 = t42*t9;
-    const double t44 = 1.0/(t17 + t23*t43);
-    const double t45 = -p[35];
-    const double t46 = p[8]*(p[19] + t24*(p[20] - p[19])/p[7]);
-    const double t47 = p[18]*t46*(p[22] + t27*(-p[22] + p[21]));
-    const double t48 = t47/vg_max(0.001, t31);
-    const double t49 = -p[42] + t48;
-    const double t50 = t37*(-y[10] - t49);
-    const double t51 = y[7]*p[44] + p[45]*t50 - p[43]*t49;
-    const double t52 = vg_min(p[46], vg_max(t51, -p[46]));
-    const double t53 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*t52 - t45));
-    const double t54 = -p[41]*t53 + t31 + t45;
-    const double t55 = t37*(-y[9] - t54);
-    const double t56 = y[6]*p[37] + p[38]*t55 - p[36]*t54;
-    const double t57 = vg_min(p[39], vg_max(t56, -p[39]));
-    const double t58 = p[34]*t44*t57;
-    const double t59 = t58*t7;
-    const double t60 = t11*t41 + t43*t5*t58 + t59 + p[23];
-    const double t61 = -p[25]*y[2] + 2*y[2]*y[3]*t35 - p[2]*t32 - p[3]*t32 + t11*t26 + t23*t29*t31 - t33 + t34*t35 + t60;
-    const double t62 = t6*t7;
-    const double t63 = t41*t9;
-    const double t64 = pow(y[2], 2);
-    const double t65 = -p[1]*c_q1_q2*t29*t31 - p[1]*s_q1_q2*p[34]*t42*t44*t57*t7 + p[25]*y[3] - p[3]*p[34]*t1*t44*t57 + t26*t9 + t33 + t35*t64 + t63 - p[24];
-    const double t66 = -t61*t62 - t65;
-    const double t67 = y[2]*(-y[2]*t20 - t19) - y[3]*t19 + t12*(-t15*t66 + t61) - t14*t66;
-    const double t68 = -t11*t16*t67 + t61;
-    const double t69 = t8*(p[1]*s_q1_q2*t16*t67 - t62*t68 - t65);
-    const double t70 = fabs(t31);
+    const double t1 = pow(p[1], 2)*p[3];
+    const double t2 = p[0]*p[1]*p[3];
+    const double t3 = c_q2*t2;
+    const double t4 = p[2]*t0 + p[3]*t0 + t1 + 2*t3;
+    const double t5 = 1.0/t4;
+    const double t6 = p[25]*y[2];
+    const double t7 = p[0]*c_q1;
+    const double t8 = p[6]*t7;
+    const double t9 = p[2]*t8;
+    const double t10 = p[3]*t8;
+    const double t11 = p[1]*c_q1_q2;
+    const double t12 = p[6]*p[3]*t11;
+    const double t13 = pow(y[3], 2);
+    const double t14 = t11 + t7;
+    const double t15 = y[3]*t11;
+    const double t16 = y[2]*t14;
+    const double t17 = t15 + t16;
+    const double t18 = -y[4]/p[9] + 1;
+    const double t19 = p[16] + t18*(-p[16] + p[17]);
+    const double t20 = -t19;
+    const double t21 = p[1]*s_q1_q2;
+    const double t22 = p[0]*s_q1 + t21;
+    const double t23 = -t22;
+    const double t24 = -y[2]*t23 + y[3]*t21;
+    const double t25 = -t24;
+    const double t26 = p[7] + t14 - p[15];
+    const double t27 = p[10]*t26 + p[11]*(-p[13] + t26);
+    const double t28 = -p[12]*t25 - t27;
+    const double t29 = p[54] + t24;
+    const double t30 = 1.0/p[53];
+    const double t31 = t30*(-y[8] + t29);
+    const double t32 = y[5]*p[30] + p[12]*p[54] + p[31]*t31 + p[29]*t29 + t27;
+    const double t33 = vg_min(p[32], vg_max(t32, -p[32]));
+    const double t34 = p[27]*(1 - p[56]);
+    const double t35 = t33*t34;
+    const double t36 = t1 + t3;
+    const double t37 = 1.0/t23;
+    const double t38 = t21*t37;
+    const double t39 = 1.0/(t11 + t14*t38);
+    const double t40 = -p[35];
+    const double t41 = fabs(t17);
+    const double t42 = p[8]*(t26*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19]);
+    const double t43 = p[18]*t42*(p[22] + t18*(-p[22] + p[21]));
+    const double t44 = t43/vg_max(0.001, t41);
+    const double t45 = -p[42] + t44;
+    const double t46 = t30*(-y[10] - t45);
+    const double t47 = y[7]*p[44] + p[45]*t46 - p[43]*t45;
+    const double t48 = vg_min(p[46], vg_max(t47, -p[46]));
+    const double t49 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*t48 - t40));
+    const double t50 = -p[41]*t49 + t17 + t40;
+    const double t51 = t30*(-y[9] - t50);
+    const double t52 = y[6]*p[37] + p[38]*t51 - p[36]*t50;
+    const double t53 = vg_min(p[39], vg_max(t52, -p[39]));
+    const double t54 = p[34]*t39*t53;
+    const double t55 = t36*t54;
+    const double t56 = t23*t35 + t38*t4*t54 + t55 + p[23];
+    const double t57 = vg_min(p[57], vg_max(t56, -p[57]));
+    const double t58 = -t57;
+    const double t59 = t23*t5;
+    const double t60 = -t21 - t36*t59;
+    const double t61 = 1.0/(t1 - pow(t36, 2)*t5);
+    const double t62 = t21*t61;
+    const double t63 = t36*t61;
+    const double t64 = 1.0/(t23*t5*(-t22 - t60*t63) - t60*t62);
+    const double t65 = y[2]*t11 + t15;
+    const double t66 = s_q2*t2;
+    const double t67 = 2*y[2]*y[3]*t66 - t10 - t12 + t13*t66 + t14*t17*t20 + t23*t28 + t57 - t6 - t9;
+    const double t68 = t36*t5;
+    const double t69 = t1*t54 - t21*t35 + t38*t55 + p[24];
+    const double t70 = vg_min(p[58], vg_max(t69, -p[58]));
+    const double t71 = -t70;
+    const double t72 = pow(y[2], 2);
+    const double t73 = -p[1]*c_q1_q2*t17*t20 + p[25]*y[3] + t12 + t21*t28 + t66*t72 + t71;
+    const double t74 = -t67*t68 - t73;
+    const double t75 = y[2]*(-y[2]*t7 - t65) - y[3]*t65 + t59*(-t63*t74 + t67) - t62*t74;
+    const double t76 = t23*t64*t75;
+    const double t77 = t61*(p[1]*s_q1_q2*t64*t75 - t68*(t67 - t76) - t73);
+    const double t78 = t56 + t58;
+    const double t79 = -t78;
+    const double t80 = t69 + t71;
+    const double t81 = -t68*t79 - t80;
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t6*(t68 - t69*t7);
-    out[3] = t69;
-    out[4] = -t47;
-    out[5] = p[27]*(p[33]*(-t39 + t40) + t36);
-    out[6] = p[34]*(p[41]*t53 + p[40]*(-t56 + t57) + p[35] - t18 - t30);
-    out[7] = p[41]*(p[47]*(-t51 + t52) + p[42] - t48);
-    out[8] = p[27]*t38*vg_min(1, 1000000000000.0*p[31]);
-    out[9] = p[34]*t55*vg_min(1, 1000000000000.0*p[38]);
-    out[10] = p[41]*t50*vg_min(1, 1000000000000.0*p[45]);
-    out[11] = y[2]*t60 + y[3]*(t2*t58 + t43*t59 - t63 + p[24]);
-    out[12] = p[25]*(t34 + t64);
-    out[13] = p[12]*pow(t22, 2);
-    out[14] = t28*pow(t31, 2);
+    out[2] = t5*(2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 + p[0]*p[1]*p[3]*s_q2*t13 - t10 - t12 + t14*t17*t20 + t23*t28 - t36*t77 - t58 - t6 - t76 - t9);
+    out[3] = t77;
+    out[4] = -t43;
+    out[5] = p[33]*t34*t37*(-t14*t39*(p[1]*s_q1_q2*t37*t79 - t80) - t78) + t34*(p[33]*(-t32 + t33) + t29);
+    out[6] = p[40]*p[34]*(t11*t61*t81 + t14*t5*(-t63*t81 - t78)) + p[34]*(p[41]*t49 + p[40]*(-t52 + t53) + p[35] - t15 - t16);
+    out[7] = p[41]*(p[47]*(-t47 + t48) + p[42] - t44);
+    out[8] = t31*t34*vg_min(1, 1000000000000.0*p[31]);
+    out[9] = p[34]*t51*vg_min(1, 1000000000000.0*p[38]);
+    out[10] = p[41]*t46*vg_min(1, 1000000000000.0*p[45]);
+    out[11] = y[2]*t57 + y[3]*t70;
+    out[12] = p[25]*(t13 + t72);
+    out[13] = p[12]*pow(t25, 2);
+    out[14] = pow(t17, 2)*t19;
     out[15] = 0;
-    out[16] = t70;
-    out[17] = t46*t70;
+    out[16] = t41;
+    out[17] = t41*t42;
     (void)y;
     (void)p;
 }
 
 int pm2_painting_flow_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_flow_hard(y, p, out);
     return 0;
 }
 
-/* pm2_painting_guards_hard: [0] lambda < 0: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps
+/* pm2_painting_guards_hard: [0] lambda < 0 on a one-sided hard point: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1245,21 +1296,21 @@ void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
     const double s_q2 = sin(y[1]);
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
-    const double t0 = p[1]*s_q1_q2;
-    const double t1 = pow(p[1], 2);
-    const double t2 = p[3]*t1;
+    const double t0 = 1 - p[56];
+    const double t1 = p[1]*s_q1_q2;
+    const double t2 = pow(p[1], 2)*p[3];
     const double t3 = p[0]*p[1]*p[3];
     const double t4 = c_q2*t3;
     const double t5 = t2 + t4;
     const double t6 = pow(p[0], 2);
     const double t7 = p[2]*t6 + p[3]*t6 + t2 + 2*t4;
     const double t8 = 1.0/t7;
-    const double t9 = p[0]*s_q1 + t0;
+    const double t9 = p[0]*s_q1 + t1;
     const double t10 = -t9;
     const double t11 = t10*t8;
-    const double t12 = -t0 - t11*t5;
+    const double t12 = -t1 - t11*t5;
     const double t13 = 1.0/(t2 - pow(t5, 2)*t8);
-    const double t14 = t0*t13;
+    const double t14 = t1*t13;
     const double t15 = t13*t5;
     const double t16 = p[1]*c_q1_q2;
     const double t17 = y[3]*t16;
@@ -1271,25 +1322,23 @@ void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
     const double t23 = y[2]*t22 + t17;
     const double t24 = -y[4]/p[9] + 1;
     const double t25 = -p[16] - t24*(-p[16] + p[17]);
-    const double t26 = -y[2]*t10 + y[3]*t0;
+    const double t26 = -y[2]*t10 + y[3]*t1;
     const double t27 = p[7] + t22 - p[15];
     const double t28 = p[10]*t27 + p[11]*(-p[13] + t27);
     const double t29 = p[12]*t26 - t28;
     const double t30 = p[54] + t26;
     const double t31 = 1.0/p[53];
-    const double t32 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*p[54] + p[31]*t31*(-y[8] + t30) + p[29]*t30 + t28));
-    const double t33 = 1.0/t10;
-    const double t34 = t0*t33;
-    const double t35 = 1.0/(t16 + t22*t34);
-    const double t36 = -p[35];
-    const double t37 = p[8]*p[18]*(p[22] + t24*(-p[22] + p[21]))*(p[19] + t27*(p[20] - p[19])/p[7])/vg_max(0.001, t23) - p[42];
-    const double t38 = -p[41]*(-p[35] + vg_min(p[50], vg_max(p[49], -p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t31*(-y[10] - t37) - p[43]*t37)) - t36))) + t23 + t36;
-    const double t39 = vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t31*(-y[9] - t38) - p[36]*t38));
-    const double t40 = p[6]*t19;
-    const double t41 = p[34]*t35*t39;
-    const double t42 = -p[25]*y[2] + 2*y[2]*y[3]*t21 + pow(y[3], 2)*t21 - p[2]*t40 - p[3]*t40 + t10*t29 + t10*t32 - t20 + t22*t23*t25 + t34*t41*t7 + t41*t5 + p[23];
-    const double t43 = p[1]*c_q1_q2*t23*t25 + p[1]*s_q1_q2*p[34]*t33*t35*t39*t5 - p[25]*y[3] - pow(y[2], 2)*t21 + p[3]*p[34]*t1*t35*t39 - t0*t29 - t0*t32 - t20 - t42*t5*t8 + p[24];
-    out[0] = -(y[2]*(-y[2]*t19 - t18) - y[3]*t18 + t11*(-t15*t43 + t42) - t14*t43)/(t10*t8*(-t12*t15 - t9) - t12*t14);
+    const double t32 = p[27]*t0*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*p[54] + p[31]*t31*(-y[8] + t30) + p[29]*t30 + t28));
+    const double t33 = t1/t10;
+    const double t34 = -p[35];
+    const double t35 = p[8]*p[18]*(p[22] + t24*(-p[22] + p[21]))*(t27*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19])/vg_max(0.001, fabs(t23)) - p[42];
+    const double t36 = -p[41]*(-p[35] + vg_min(p[50], vg_max(p[49], -p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t31*(-y[10] - t35) - p[43]*t35)) - t34))) + t23 + t34;
+    const double t37 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t31*(-y[9] - t36) - p[36]*t36))/(t16 + t22*t33);
+    const double t38 = t37*t5;
+    const double t39 = p[6]*t19;
+    const double t40 = -p[25]*y[2] + 2*y[2]*y[3]*t21 + pow(y[3], 2)*t21 - p[2]*t39 - p[3]*t39 + t10*t29 - t20 + t22*t23*t25 + vg_min(p[57], vg_max(-p[57], t10*t32 + t33*t37*t7 + t38 + p[23]));
+    const double t41 = p[1]*c_q1_q2*t23*t25 - p[25]*y[3] - pow(y[2], 2)*t21 - t1*t29 - t20 - t40*t5*t8 + vg_min(p[58], vg_max(-p[58], -t1*t32 + t2*t37 + t33*t38 + p[24]));
+    out[0] = -p[56] - t0*(y[2]*(-y[2]*t19 - t18) - y[3]*t18 + t11*(-t15*t41 + t40) - t14*t41)/(t10*t8*(-t12*t15 - t9) - t12*t14);
     out[1] = -y[4];
     out[2] = -pow(s_q2, 2) + pow(p[26], 2);
     (void)y;
@@ -1298,14 +1347,14 @@ void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
 
 int pm2_painting_guards_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_guards_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_guards_hard: (dy/dt, guards) in mode hard: flow_hard then guards_hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_flow_guards_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1315,96 +1364,108 @@ void pm2_painting_flow_guards_hard(const double *y, const double *p, double *out
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
     const double t0 = pow(p[0], 2);
-    const double t1 = pow(p[1], 2);
-    const double t2 = p[3]*t1;
-    const double t3 = p[0]*p[1]*p[3];
-    const double t4 = c_q2*t3;
-    const double t5 = p[2]*t0 + p[3]*t0 + t2 + 2*t4;
-    const double t6 = 1.0/t5;
-    const double t7 = t2 + t4;
-    const double t8 = 1.0/(t2 - t6*pow(t7, 2));
-    const double t9 = p[1]*s_q1_q2;
-    const double t10 = p[0]*s_q1 + t9;
-    const double t11 = -t10;
-    const double t12 = t11*t6;
-    const double t13 = -t12*t7 - t9;
-    const double t14 = t8*t9;
-    const double t15 = t7*t8;
-    const double t16 = 1.0/(t11*t6*(-t10 - t13*t15) - t13*t14);
-    const double t17 = p[1]*c_q1_q2;
-    const double t18 = y[3]*t17;
-    const double t19 = y[2]*t17 + t18;
-    const double t20 = p[0]*c_q1;
-    const double t21 = -y[2]*t11 + y[3]*t9;
-    const double t22 = -t21;
-    const double t23 = t17 + t20;
-    const double t24 = p[7] + t23 - p[15];
-    const double t25 = p[10]*t24 + p[11]*(-p[13] + t24);
-    const double t26 = -p[12]*t22 - t25;
-    const double t27 = -y[4]/p[9] + 1;
-    const double t28 = p[16] + t27*(-p[16] + p[17]);
-    const double t29 = -t28;
-    const double t30 = y[2]*t23;
-    const double t31 = t18 + t30;
-    const double t32 = p[6]*t20;
-    const double t33 = p[6]*p[3]*t17;
-    const double t34 = pow(y[3], 2);
-    const double t35 = s_q2*t3;
-    const double t36 = p[54] + t21;
-    const double t37 = 1.0/p[53];
-    const double t38 = t37*(-y[8] + t36);
-    const double t39 = y[5]*p[30] + p[12]*p[54] + p[31]*t38 + p[29]*t36 + t25;
-    const double t40 = vg_min(p[32], vg_max(t39, -p[32]));
-    const double t41 = p[27]*t40;
-    const double t42 = 1.0/t11;
-    const double t43 = t42*t9;
-    const double t44 = 1.0/(t17 + t23*t43);
-    const double t45 = -p[35];
-    const double t46 = p[8]*(p[19] + t24*(p[20] - p[19])/p[7]);
-    const double t47 = p[18]*t46*(p[22] + t27*(-p[22] + p[21]));
-    const double t48 = t47/vg_max(0.001, t31);
-    const double t49 = -p[42] + t48;
-    const double t50 = t37*(-y[10] - t49);
-    const double t51 = y[7]*p[44] + p[45]*t50 - p[43]*t49;
-    const double t52 = vg_min(p[46], vg_max(t51, -p[46]));
-    const double t53 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*t52 - t45));
-    const double t54 = -p[41]*t53 + t31 + t45;
-    const double t55 = t37*(-y[9] - t54);
-    const double t56 = y[6]*p[37] + p[38]*t55 - p[36]*t54;
-    const double t57 = vg_min(p[39], vg_max(t56, -p[39]));
-    const double t58 = p[34]*t44*t57;
-    const double t59 = t58*t7;
-    const double t60 = t11*t41 + t43*t5*t58 + t59 + p[23];
-    const double t61 = -p[25]*y[2] + 2*y[2]*y[3]*t35 - p[2]*t32 - p[3]*t32 + t11*t26 + t23*t29*t31 - t33 + t34*t35 + t60;
-    const double t62 = t6*t7;
-    const double t63 = t41*t9;
-    const double t64 = pow(y[2], 2);
-    const double t65 = -p[1]*c_q1_q2*t29*t31 - p[1]*s_q1_q2*p[34]*t42*t44*t57*t7 + p[25]*y[3] - p[3]*p[34]*t1*t44*t57 + t26*t9 + t33 + t35*t64 + t63 - p[24];
-    const double t66 = -t61*t62 - t65;
-    const double t67 = y[2]*(-y[2]*t20 - t19) - y[3]*t19 + t12*(-t15*t66 + t61) - t14*t66;
-    const double t68 = t16*t67;
-    const double t69 = -t11*t68 + t61;
-    const double t70 = t8*(p[1]*s_q1_q2*t16*t67 - t62*t69 - t65);
-    const double t71 = fabs(t31);
+    const double t1 = pow(p[1], 2)*p[3];
+    const double t2 = p[0]*p[1]*p[3];
+    const double t3 = c_q2*t2;
+    const double t4 = p[2]*t0 + p[3]*t0 + t1 + 2*t3;
+    const double t5 = 1.0/t4;
+    const double t6 = p[25]*y[2];
+    const double t7 = p[0]*c_q1;
+    const double t8 = p[6]*t7;
+    const double t9 = p[2]*t8;
+    const double t10 = p[3]*t8;
+    const double t11 = p[1]*c_q1_q2;
+    const double t12 = p[6]*p[3]*t11;
+    const double t13 = pow(y[3], 2);
+    const double t14 = t11 + t7;
+    const double t15 = y[3]*t11;
+    const double t16 = y[2]*t14;
+    const double t17 = t15 + t16;
+    const double t18 = -y[4]/p[9] + 1;
+    const double t19 = p[16] + t18*(-p[16] + p[17]);
+    const double t20 = -t19;
+    const double t21 = p[1]*s_q1_q2;
+    const double t22 = p[0]*s_q1 + t21;
+    const double t23 = -t22;
+    const double t24 = -y[2]*t23 + y[3]*t21;
+    const double t25 = -t24;
+    const double t26 = p[7] + t14 - p[15];
+    const double t27 = p[10]*t26 + p[11]*(-p[13] + t26);
+    const double t28 = -p[12]*t25 - t27;
+    const double t29 = p[54] + t24;
+    const double t30 = 1.0/p[53];
+    const double t31 = t30*(-y[8] + t29);
+    const double t32 = y[5]*p[30] + p[12]*p[54] + p[31]*t31 + p[29]*t29 + t27;
+    const double t33 = vg_min(p[32], vg_max(t32, -p[32]));
+    const double t34 = 1 - p[56];
+    const double t35 = p[27]*t34;
+    const double t36 = t33*t35;
+    const double t37 = t1 + t3;
+    const double t38 = 1.0/t23;
+    const double t39 = t21*t38;
+    const double t40 = 1.0/(t11 + t14*t39);
+    const double t41 = -p[35];
+    const double t42 = fabs(t17);
+    const double t43 = p[8]*(t26*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19]);
+    const double t44 = p[18]*t43*(p[22] + t18*(-p[22] + p[21]));
+    const double t45 = t44/vg_max(0.001, t42);
+    const double t46 = -p[42] + t45;
+    const double t47 = t30*(-y[10] - t46);
+    const double t48 = y[7]*p[44] + p[45]*t47 - p[43]*t46;
+    const double t49 = vg_min(p[46], vg_max(t48, -p[46]));
+    const double t50 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*t49 - t41));
+    const double t51 = -p[41]*t50 + t17 + t41;
+    const double t52 = t30*(-y[9] - t51);
+    const double t53 = y[6]*p[37] + p[38]*t52 - p[36]*t51;
+    const double t54 = vg_min(p[39], vg_max(t53, -p[39]));
+    const double t55 = p[34]*t40*t54;
+    const double t56 = t37*t55;
+    const double t57 = t23*t36 + t39*t4*t55 + t56 + p[23];
+    const double t58 = vg_min(p[57], vg_max(t57, -p[57]));
+    const double t59 = -t58;
+    const double t60 = t23*t5;
+    const double t61 = -t21 - t37*t60;
+    const double t62 = 1.0/(t1 - pow(t37, 2)*t5);
+    const double t63 = t21*t62;
+    const double t64 = t37*t62;
+    const double t65 = 1.0/(t23*t5*(-t22 - t61*t64) - t61*t63);
+    const double t66 = y[2]*t11 + t15;
+    const double t67 = s_q2*t2;
+    const double t68 = 2*y[2]*y[3]*t67 - t10 - t12 + t13*t67 + t14*t17*t20 + t23*t28 + t58 - t6 - t9;
+    const double t69 = t37*t5;
+    const double t70 = t1*t55 - t21*t36 + t39*t56 + p[24];
+    const double t71 = vg_min(p[58], vg_max(t70, -p[58]));
+    const double t72 = -t71;
+    const double t73 = pow(y[2], 2);
+    const double t74 = -p[1]*c_q1_q2*t17*t20 + p[25]*y[3] + t12 + t21*t28 + t67*t73 + t72;
+    const double t75 = -t68*t69 - t74;
+    const double t76 = y[2]*(-y[2]*t7 - t66) - y[3]*t66 + t60*(-t64*t75 + t68) - t63*t75;
+    const double t77 = t65*t76;
+    const double t78 = t23*t77;
+    const double t79 = t62*(p[1]*s_q1_q2*t65*t76 - t69*(t68 - t78) - t74);
+    const double t80 = t57 + t59;
+    const double t81 = -t80;
+    const double t82 = t70 + t72;
+    const double t83 = -t69*t81 - t82;
     out[0] = y[2];
     out[1] = y[3];
-    out[2] = t6*(t69 - t7*t70);
-    out[3] = t70;
-    out[4] = -t47;
-    out[5] = p[27]*(p[33]*(-t39 + t40) + t36);
-    out[6] = p[34]*(p[41]*t53 + p[40]*(-t56 + t57) + p[35] - t18 - t30);
-    out[7] = p[41]*(p[47]*(-t51 + t52) + p[42] - t48);
-    out[8] = p[27]*t38*vg_min(1, 1000000000000.0*p[31]);
-    out[9] = p[34]*t55*vg_min(1, 1000000000000.0*p[38]);
-    out[10] = p[41]*t50*vg_min(1, 1000000000000.0*p[45]);
-    out[11] = y[2]*t60 + y[3]*(t2*t58 + t43*t59 - t63 + p[24]);
-    out[12] = p[25]*(t34 + t64);
-    out[13] = p[12]*pow(t22, 2);
-    out[14] = t28*pow(t31, 2);
+    out[2] = t5*(2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 + p[0]*p[1]*p[3]*s_q2*t13 - t10 - t12 + t14*t17*t20 + t23*t28 - t37*t79 - t59 - t6 - t78 - t9);
+    out[3] = t79;
+    out[4] = -t44;
+    out[5] = p[33]*t35*t38*(-t14*t40*(p[1]*s_q1_q2*t38*t81 - t82) - t80) + t35*(p[33]*(-t32 + t33) + t29);
+    out[6] = p[40]*p[34]*(t11*t62*t83 + t14*t5*(-t64*t83 - t80)) + p[34]*(p[41]*t50 + p[40]*(-t53 + t54) + p[35] - t15 - t16);
+    out[7] = p[41]*(p[47]*(-t48 + t49) + p[42] - t45);
+    out[8] = t31*t35*vg_min(1, 1000000000000.0*p[31]);
+    out[9] = p[34]*t52*vg_min(1, 1000000000000.0*p[38]);
+    out[10] = p[41]*t47*vg_min(1, 1000000000000.0*p[45]);
+    out[11] = y[2]*t58 + y[3]*t71;
+    out[12] = p[25]*(t13 + t73);
+    out[13] = p[12]*pow(t25, 2);
+    out[14] = pow(t17, 2)*t19;
     out[15] = 0;
-    out[16] = t71;
-    out[17] = t46*t71;
-    out[18] = -t68;
+    out[16] = t42;
+    out[17] = t42*t43;
+    out[18] = -p[56] - t34*t77;
     out[19] = -y[4];
     out[20] = -pow(s_q2, 2) + pow(p[26], 2);
     (void)y;
@@ -1413,14 +1474,14 @@ void pm2_painting_flow_guards_hard(const double *y, const double *p, double *out
 
 int pm2_painting_flow_guards_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_flow_guards_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_hard: observables in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_observe_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1446,10 +1507,10 @@ void pm2_painting_observe_hard(const double *y, const double *p, double *out) {
     const double t14 = p[11]*t13;
     const double t15 = p[12]*t8 + t14;
     const double t16 = t12 + t15;
-    const double t17 = -y[4]/p[9] + 1;
-    const double t18 = p[16] + t17*(-p[16] + p[17]);
-    const double t19 = pow(p[1], 2);
-    const double t20 = p[3]*t19;
+    const double t17 = fabs(t10);
+    const double t18 = -y[4]/p[9] + 1;
+    const double t19 = p[16] + t18*(-p[16] + p[17]);
+    const double t20 = pow(p[1], 2)*p[3];
     const double t21 = p[0]*p[1]*p[3];
     const double t22 = c_q2*t21;
     const double t23 = t20 + t22;
@@ -1468,35 +1529,32 @@ void pm2_painting_observe_hard(const double *y, const double *p, double *out) {
     const double t36 = t1*t35;
     const double t37 = pow(y[2], 2);
     const double t38 = s_q2*t21;
-    const double t39 = -t18;
+    const double t39 = -t19;
     const double t40 = -t16;
     const double t41 = p[54] + t7;
     const double t42 = 1.0/p[53];
-    const double t43 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*p[54] + p[31]*t42*(-y[8] + t41) + p[29]*t41 + t12 + t14));
-    const double t44 = t4*t43;
-    const double t45 = 1.0/t6;
-    const double t46 = t4*t45;
-    const double t47 = 1.0/(t1 + t2*t46);
-    const double t48 = -p[35];
-    const double t49 = p[22] + t17*(-p[22] + p[21]);
-    const double t50 = p[19] + t11*(p[20] - p[19])/p[7];
-    const double t51 = p[8]*t50;
-    const double t52 = p[18]*t49*t51;
-    const double t53 = t52/vg_max(0.001, t10);
-    const double t54 = -p[42] + t53;
-    const double t55 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t42*(-y[10] - t54) - p[43]*t54)) - t48));
-    const double t56 = -p[41]*t55 + t10 + t48;
-    const double t57 = vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t42*(-y[9] - t56) - p[36]*t56));
-    const double t58 = p[6]*p[2];
-    const double t59 = pow(y[3], 2);
-    const double t60 = y[2]*y[3];
-    const double t61 = p[34]*t47*t57;
-    const double t62 = t23*t61;
-    const double t63 = t27*t46*t61 + t43*t6 + t62 + p[23];
-    const double t64 = -p[25]*y[2] - t0*t35 - t0*t58 + t10*t2*t39 - t36 + t38*t59 + 2*t38*t60 + t40*t6 + t63;
-    const double t65 = p[1]*c_q1_q2*t10*t39 + p[1]*s_q1_q2*p[34]*t23*t45*t47*t57 - p[25]*y[3] + p[3]*p[34]*t19*t47*t57 - t23*t28*t64 - t36 - t37*t38 - t4*t40 - t44 + p[24];
-    const double t66 = (y[2]*(-y[2]*t0 - t34) - y[3]*t34 + t29*(-t33*t65 + t64) - t32*t65)/(t28*t6*(-t30*t33 - t5) - t30*t32);
-    const double t67 = (1.0/2.0)*t37;
+    const double t43 = p[27]*(1 - p[56])*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*p[54] + p[31]*t42*(-y[8] + t41) + p[29]*t41 + t12 + t14));
+    const double t44 = t4/t6;
+    const double t45 = -p[35];
+    const double t46 = p[22] + t18*(-p[22] + p[21]);
+    const double t47 = t11*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19];
+    const double t48 = p[8]*t47;
+    const double t49 = p[18]*t46*t48;
+    const double t50 = t49/vg_max(0.001, t17);
+    const double t51 = -p[42] + t50;
+    const double t52 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t42*(-y[10] - t51) - p[43]*t51)) - t45));
+    const double t53 = -p[41]*t52 + t10 + t45;
+    const double t54 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t42*(-y[9] - t53) - p[36]*t53))/(t1 + t2*t44);
+    const double t55 = t23*t54;
+    const double t56 = vg_min(p[58], vg_max(-p[58], t20*t54 - t4*t43 + t44*t55 + p[24]));
+    const double t57 = p[6]*p[2];
+    const double t58 = pow(y[3], 2);
+    const double t59 = y[2]*y[3];
+    const double t60 = vg_min(p[57], vg_max(-p[57], t27*t44*t54 + t43*t6 + t55 + p[23]));
+    const double t61 = -p[25]*y[2] - t0*t35 - t0*t57 + t10*t2*t39 - t36 + t38*t58 + 2*t38*t59 + t40*t6 + t60;
+    const double t62 = p[1]*c_q1_q2*t10*t39 - p[25]*y[3] - t23*t28*t61 - t36 - t37*t38 - t4*t40 + t56;
+    const double t63 = (y[2]*(-y[2]*t0 - t34) - y[3]*t34 + t29*(-t33*t62 + t61) - t32*t62)/(t28*t6*(-t30*t33 - t5) - t30*t32);
+    const double t64 = (1.0/2.0)*t37;
     out[0] = t2;
     out[1] = t5;
     out[2] = t8;
@@ -1505,22 +1563,22 @@ void pm2_painting_observe_hard(const double *y, const double *p, double *out) {
     out[5] = t12;
     out[6] = t15;
     out[7] = t16;
-    out[8] = t18*fabs(t10);
-    out[9] = t66;
-    out[10] = t66;
+    out[8] = t17*t19;
+    out[9] = t63;
+    out[10] = t63;
     out[11] = 0;
-    out[12] = t52;
-    out[13] = t18;
-    out[14] = t49;
-    out[15] = t50;
-    out[16] = t51;
-    out[17] = t53;
-    out[18] = t63;
-    out[19] = t20*t61 - t44 + t46*t62 + p[24];
+    out[12] = t49;
+    out[13] = t19;
+    out[14] = t46;
+    out[15] = t47;
+    out[16] = t48;
+    out[17] = t50;
+    out[18] = t60;
+    out[19] = t56;
     out[20] = p[54];
-    out[21] = p[41]*t55 + p[35];
-    out[22] = (1.0/2.0)*t20*t59 + t20*t60 + t20*t67 + t22*t37 + t22*t60 + t25*t67 + t26*t67;
-    out[23] = t3*t58 + t35*t5;
+    out[21] = p[41]*t52 + p[35];
+    out[22] = (1.0/2.0)*t20*t58 + t20*t59 + t20*t64 + t22*t37 + t22*t59 + t25*t64 + t26*t64;
+    out[23] = t3*t57 + t35*t5;
     out[24] = (1.0/2.0)*p[10]*pow(t11, 2) + (1.0/2.0)*p[11]*pow(t13, 2);
     (void)y;
     (void)p;
@@ -1528,7 +1586,7 @@ void pm2_painting_observe_hard(const double *y, const double *p, double *out) {
 
 int pm2_painting_observe_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_observe_hard(y, p, out);
     return 0;
 }
@@ -1574,10 +1632,10 @@ void pm2_painting_observe_hard_batch(int n, const double *restrict ys, int y_str
             const double t14 = p[11]*t13;
             const double t15 = p[12]*t8 + t14;
             const double t16 = t12 + t15;
-            const double t17 = -y[4]/p[9] + 1;
-            const double t18 = p[16] + t17*(-p[16] + p[17]);
-            const double t19 = pow(p[1], 2);
-            const double t20 = p[3]*t19;
+            const double t17 = fabs(t10);
+            const double t18 = -y[4]/p[9] + 1;
+            const double t19 = p[16] + t18*(-p[16] + p[17]);
+            const double t20 = pow(p[1], 2)*p[3];
             const double t21 = p[0]*p[1]*p[3];
             const double t22 = c_q2*t21;
             const double t23 = t20 + t22;
@@ -1596,35 +1654,32 @@ void pm2_painting_observe_hard_batch(int n, const double *restrict ys, int y_str
             const double t36 = t1*t35;
             const double t37 = pow(y[2], 2);
             const double t38 = s_q2*t21;
-            const double t39 = -t18;
+            const double t39 = -t19;
             const double t40 = -t16;
             const double t41 = p[54] + t7;
             const double t42 = 1.0/p[53];
-            const double t43 = p[27]*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*p[54] + p[31]*t42*(-y[8] + t41) + p[29]*t41 + t12 + t14));
-            const double t44 = t4*t43;
-            const double t45 = 1.0/t6;
-            const double t46 = t4*t45;
-            const double t47 = 1.0/(t1 + t2*t46);
-            const double t48 = -p[35];
-            const double t49 = p[22] + t17*(-p[22] + p[21]);
-            const double t50 = p[19] + t11*(p[20] - p[19])/p[7];
-            const double t51 = p[8]*t50;
-            const double t52 = p[18]*t49*t51;
-            const double t53 = t52/vg_max(0.001, t10);
-            const double t54 = -p[42] + t53;
-            const double t55 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t42*(-y[10] - t54) - p[43]*t54)) - t48));
-            const double t56 = -p[41]*t55 + t10 + t48;
-            const double t57 = vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t42*(-y[9] - t56) - p[36]*t56));
-            const double t58 = p[6]*p[2];
-            const double t59 = pow(y[3], 2);
-            const double t60 = y[2]*y[3];
-            const double t61 = p[34]*t47*t57;
-            const double t62 = t23*t61;
-            const double t63 = t27*t46*t61 + t43*t6 + t62 + p[23];
-            const double t64 = -p[25]*y[2] - t0*t35 - t0*t58 + t10*t2*t39 - t36 + t38*t59 + 2*t38*t60 + t40*t6 + t63;
-            const double t65 = p[1]*c_q1_q2*t10*t39 + p[1]*s_q1_q2*p[34]*t23*t45*t47*t57 - p[25]*y[3] + p[3]*p[34]*t19*t47*t57 - t23*t28*t64 - t36 - t37*t38 - t4*t40 - t44 + p[24];
-            const double t66 = (y[2]*(-y[2]*t0 - t34) - y[3]*t34 + t29*(-t33*t65 + t64) - t32*t65)/(t28*t6*(-t30*t33 - t5) - t30*t32);
-            const double t67 = (1.0/2.0)*t37;
+            const double t43 = p[27]*(1 - p[56])*vg_min(p[32], vg_max(-p[32], y[5]*p[30] + p[12]*p[54] + p[31]*t42*(-y[8] + t41) + p[29]*t41 + t12 + t14));
+            const double t44 = t4/t6;
+            const double t45 = -p[35];
+            const double t46 = p[22] + t18*(-p[22] + p[21]);
+            const double t47 = t11*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19];
+            const double t48 = p[8]*t47;
+            const double t49 = p[18]*t46*t48;
+            const double t50 = t49/vg_max(0.001, t17);
+            const double t51 = -p[42] + t50;
+            const double t52 = -p[35] + vg_min(p[50], vg_max(p[49], -p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*t42*(-y[10] - t51) - p[43]*t51)) - t45));
+            const double t53 = -p[41]*t52 + t10 + t45;
+            const double t54 = p[34]*vg_min(p[39], vg_max(-p[39], y[6]*p[37] + p[38]*t42*(-y[9] - t53) - p[36]*t53))/(t1 + t2*t44);
+            const double t55 = t23*t54;
+            const double t56 = vg_min(p[58], vg_max(-p[58], t20*t54 - t4*t43 + t44*t55 + p[24]));
+            const double t57 = p[6]*p[2];
+            const double t58 = pow(y[3], 2);
+            const double t59 = y[2]*y[3];
+            const double t60 = vg_min(p[57], vg_max(-p[57], t27*t44*t54 + t43*t6 + t55 + p[23]));
+            const double t61 = -p[25]*y[2] - t0*t35 - t0*t57 + t10*t2*t39 - t36 + t38*t58 + 2*t38*t59 + t40*t6 + t60;
+            const double t62 = p[1]*c_q1_q2*t10*t39 - p[25]*y[3] - t23*t28*t61 - t36 - t37*t38 - t4*t40 + t56;
+            const double t63 = (y[2]*(-y[2]*t0 - t34) - y[3]*t34 + t29*(-t33*t62 + t61) - t32*t62)/(t28*t6*(-t30*t33 - t5) - t30*t32);
+            const double t64 = (1.0/2.0)*t37;
             out[0] = t2;
             out[1] = t5;
             out[2] = t8;
@@ -1633,22 +1688,22 @@ void pm2_painting_observe_hard_batch(int n, const double *restrict ys, int y_str
             out[5] = t12;
             out[6] = t15;
             out[7] = t16;
-            out[8] = t18*fabs(t10);
-            out[9] = t66;
-            out[10] = t66;
+            out[8] = t17*t19;
+            out[9] = t63;
+            out[10] = t63;
             out[11] = 0;
-            out[12] = t52;
-            out[13] = t18;
-            out[14] = t49;
-            out[15] = t50;
-            out[16] = t51;
-            out[17] = t53;
-            out[18] = t63;
-            out[19] = t20*t61 - t44 + t46*t62 + p[24];
+            out[12] = t49;
+            out[13] = t19;
+            out[14] = t46;
+            out[15] = t47;
+            out[16] = t48;
+            out[17] = t50;
+            out[18] = t60;
+            out[19] = t56;
             out[20] = p[54];
-            out[21] = p[41]*t55 + p[35];
-            out[22] = (1.0/2.0)*t20*t59 + t20*t60 + t20*t67 + t22*t37 + t22*t60 + t25*t67 + t26*t67;
-            out[23] = t3*t58 + t35*t5;
+            out[21] = p[41]*t52 + p[35];
+            out[22] = (1.0/2.0)*t20*t58 + t20*t59 + t20*t64 + t22*t37 + t22*t59 + t25*t64 + t26*t64;
+            out[23] = t3*t57 + t35*t5;
             out[24] = (1.0/2.0)*p[10]*pow(t11, 2) + (1.0/2.0)*p[11]*pow(t13, 2);
             (void)y;
             (void)p;
@@ -1658,7 +1713,7 @@ void pm2_painting_observe_hard_batch(int n, const double *restrict ys, int y_str
 
 /* pm2_painting_project_hard: projection onto mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_project_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1704,14 +1759,14 @@ void pm2_painting_project_hard(const double *y, const double *p, double *out) {
 
 int pm2_painting_project_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_project_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_reset_impact: reset 'impact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_reset_impact(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1765,14 +1820,14 @@ void pm2_painting_reset_impact(const double *y, const double *p, double *out) {
 
 int pm2_painting_reset_impact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_reset_impact(y, p, out);
     return 0;
 }
 
 /* pm2_painting_reset_contact: reset 'contact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1786,7 +1841,7 @@ void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
     const double t2 = p[0]*c_q1 + t1;
     const double t3 = y[2]*t2 + y[3]*t1;
     const double t4 = t2 - p[15];
-    const double t5 = p[8]*p[18]*(p[22] + (-p[22] + p[21])*(-y[4]/p[9] + 1))*(p[19] + (p[7] + t4)*(p[20] - p[19])/p[7])/vg_max(0.001, t3) - p[42];
+    const double t5 = p[8]*p[18]*(p[22] + (-p[22] + p[21])*(-y[4]/p[9] + 1))*(p[19] + (p[7] + t4)*(p[20] - p[19])/(p[7] - p[59]*p[14]))/vg_max(0.001, fabs(t3)) - p[42];
     const double t6 = -t5;
     const double t7 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[45]*(-y[10] - t5)/p[53] + p[43]*t6));
     const double t8 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*t7)));
@@ -1815,14 +1870,14 @@ void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
 
 int pm2_painting_reset_contact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_reset_contact(y, p, out);
     return 0;
 }
 
 /* pm2_painting_reset_dry: reset 'dry' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
  */
 void pm2_painting_reset_dry(const double *y, const double *p, double *out) {
     out[0] = y[0];
@@ -1849,7 +1904,7 @@ void pm2_painting_reset_dry(const double *y, const double *p, double *out) {
 
 int pm2_painting_reset_dry_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 56)) return 2;
+    if (!vg_all_finite(p, 60)) return 2;
     pm2_painting_reset_dry(y, p, out);
     return 0;
 }
@@ -1871,7 +1926,7 @@ static const vg_guard vg_pm2_painting_guards_snubber[4] = {
     { VG_TERMINAL_SINGULAR, NULL }, /* [3] |sin q2| < sing_eps */
 };
 static const vg_guard vg_pm2_painting_guards_hard[3] = {
-    { 2, NULL }, /* [0] lambda < 0: the canvas would have to pull */
+    { 2, NULL }, /* [0] lambda < 0 on a one-sided hard point: the canvas would have to pull */
     { VG_TERMINAL_DRY, pm2_painting_reset_dry }, /* [1] paint volume reaches 0 */
     { VG_TERMINAL_SINGULAR, NULL }, /* [2] |sin q2| < sing_eps */
 };
@@ -1898,5 +1953,5 @@ void vg_pm2_painting_info(int *ny, int *n_obs, int *n_modes, int *n_p) {
     *ny = 18;
     *n_obs = 25;
     *n_modes = 4;
-    *n_p = 56;
+    *n_p = 60;
 }

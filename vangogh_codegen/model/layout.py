@@ -49,6 +49,15 @@ class Parameter(Quantity):
 
     key: str = ""
     default: float = 0.0
+    choices: tuple[str, ...] = ()
+    """For a key of kind "choice": its choices; the entry is the chosen one's index (0, 1, ...)."""
+
+    def pack(self, values_si: Mapping[str, Any]) -> float:
+        """This entry's SI value from a scenario's SI values (flags as 0/1, choices as indices)."""
+        if not self.key:
+            return self.default
+        v = values_si[self.key]
+        return float(self.choices.index(v)) if self.choices else float(v)
 
 
 @dataclass(frozen=True)
@@ -113,6 +122,11 @@ def arm_parameters(links: int) -> tuple[Parameter, ...]:
 
 _D, _S, _Q = "control.deformation", "control.speed", "control.quality"
 
+#: the hard point's kinds (``brush.hard_point``), in the order of their P value 0, 1
+HARD_POINT_KINDS: tuple[str, ...] = ("one_sided", "held")
+#: the readings of g in the stroke width (3.29) (``brush.width_reading``), in the order of P's g_hard 0, 1
+WIDTH_READINGS: tuple[str, ...] = ("length", "hard_point")
+
 #: the painting model's parameters after the arm's, in P order (SI; the key's unit is the thesis's)
 WORLD_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("L_b", "m", "brush length", "brush.length"),
@@ -164,6 +178,12 @@ WORLD_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("t_f", "s", "derivative filter time constant of all PIDs", "control.t_f"),
     Parameter("def_land", "m/s", "landing deformation rate on the hard point", f"{_D}.land_mm_s"),
     Parameter("def_ramp", "m", "landing distance before the hard point", f"{_D}.ramp_mm"),
+    Parameter("hard_held", "", "hard point kind: 0 one-sided (left when lambda < 0), 1 held once reached",
+              "brush.hard_point", choices=HARD_POINT_KINDS),
+    Parameter("tau_max1", "N m", "torque limit of joint 1 (|tau1| <= tau_max1, input + control)", "robot.tau_max1"),
+    Parameter("tau_max2", "N m", "torque limit of joint 2 (|tau2| <= tau_max2, input + control)", "robot.tau_max2"),
+    Parameter("g_hard", "", "stroke-width reading: 0 g = delta / L_b (3.29), 1 g = delta / (L_b - h) (5.1.4)",
+              "brush.width_reading", choices=WIDTH_READINGS),
 )
 
 #: recorded with every sample, after the state (docs/MODEL.md "Observables")
@@ -270,7 +290,7 @@ class PaintingLayout:
     # -- packing from a scenario's SI values (key -> value) ---------------------------------------------
     def pack_parameters(self, values_si: Mapping[str, Any]) -> list[float]:
         """P from a scenario's SI values: each entry read by its key (flags as 0/1), or its default."""
-        return [float(values_si[p.key]) if p.key else p.default for p in self.parameters]
+        return [p.pack(values_si) for p in self.parameters]
 
     def pack_initial_state(self, values_si: Mapping[str, Any]) -> list[float]:
         """y0 from a scenario's SI values: each state from its ``initial`` key, or 0."""

@@ -21,6 +21,7 @@ import math
 from dataclasses import MISSING, dataclass, field, fields
 from typing import Any, Callable, Iterable, Mapping
 
+from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS
 from vangogh_codegen.units import UNITS, from_si, to_si
 
 from .params import (
@@ -325,9 +326,15 @@ KEYS: tuple[Key, ...] = (
          "deposition factor of a dry brush (3.30, thesis 5.1.5)"),
     _num("brush.beta_max", "", "paint.beta_max", _iv("[brush.beta_min, inf)"),
          "deposition factor of a wet brush (3.30)"),
-    # [canvas] (Table 4.3; MODEL_NOTES.md 4)
+    _choice("brush.hard_point", None, HARD_POINT_KINDS,
+            "the hard point's kind: held once reached, until the brush is dry (the thesis's model, 5.1.2), "
+            "or one-sided, left when lambda would have to pull (docs/MODEL.md 2)", default="held"),
+    _choice("brush.width_reading", None, WIDTH_READINGS,
+            "g in the stroke width (3.29): delta / brush.length as printed, or delta / (length - h), "
+            "z = z_max on the hard point as 5.1.4 says (docs/CALIBRATION.md 5)", default="length"),
+    # [canvas] (Table 4.3; docs/CALIBRATION.md 4)
     _num("canvas.x", "m", "canvas.x", (_CANVAS_OFF_START,),
-         "canvas plane x = x_c (MODEL_NOTES.md 4: 29 cm / 8 cm from the brush tip in S1 / S2)"),
+         "canvas plane x = x_c (thesis 5.1.1: 29 cm / 8 cm from the brush tip in S1 / S2)"),
     _num("canvas.alpha", "N s/cm", "canvas.alpha", _iv("[0, canvas.mu]"),
          "minimum (wet-brush) viscous friction coefficient (3.26)",
          studied=(0.05, 0.2), studied_doc="Table 4.3; thesis 5.1.6 settles on 0.05-0.1"),
@@ -341,6 +348,12 @@ KEYS: tuple[Key, ...] = (
          studied=(1.0, 5.0), studied_doc="Table 4.4"),
     _num("robot.tau2", "N m", "robot.tau2", _ANY, "constant torque on joint 2",
          studied=(1.0, 5.0), studied_doc="Table 4.4"),
+    _num("robot.tau_max1", "N m", "robot.tau_max1", _POS,
+         "torque limit of joint 1: the total torque (input + control) is saturated to +-tau_max1, "
+         "the loops' integrators see the excess (anti-windup)",
+         studied=(1.0, 5.0), studied_doc="Table 4.4: 1-5 N m"),
+    _num("robot.tau_max2", "N m", "robot.tau_max2", _POS, "torque limit of joint 2 (as robot.tau_max1)",
+         studied=(1.0, 5.0), studied_doc="Table 4.4: 1-5 N m"),
     _num("robot.damping", "N m s/rad", "robot.damping", _NONNEG,
          "joint viscous damping d (both joints)", studied=(0.5, 1.0), studied_doc="Table 4.4"),
     _num("robot.q1", "deg", "robot.q1", _ANY, "initial angle of joint 1"),

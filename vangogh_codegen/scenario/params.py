@@ -132,7 +132,7 @@ class CanvasPaint:
     """Canvas position and canvas-paint coefficients (thesis Table 4.3), SI."""
 
     x: float = 0.408
-    """Canvas plane x = x_c (m); MODEL_NOTES.md 4 (29 cm / 8 cm from the brush tip in S1 / S2)."""
+    """Canvas plane x = x_c (m); thesis 5.1.1 (29 cm / 8 cm from the brush tip in S1 / S2)."""
     alpha: float = 5.0
     """Minimum (wet) viscous friction coefficient (N s/m); thesis N s/cm."""
     mu: float = 20.0
@@ -164,10 +164,14 @@ class PaintTransfer:
 class RobotInput:
     """Constant joint torques, joint damping (thesis Table 4.4) and the initial joint state, SI."""
 
-    tau1: float = 4.33
+    tau1: float = 4.75
     """Constant torque on joint 1 (N m); calibrated, the thesis's 5.1.1 says 3.0 (docs/CALIBRATION.md 2)."""
-    tau2: float = 1.5
+    tau2: float = 2.05
     """Constant torque on joint 2 (N m); calibrated, the thesis's 5.1.1 says 2.6 (docs/CALIBRATION.md 2)."""
+    tau_max1: float = 5.0
+    """Torque limit of joint 1 (N m): the total torque is saturated to +-tau_max1 (Table 4.4: 1-5 N m)."""
+    tau_max2: float = 5.0
+    """Torque limit of joint 2 (N m)."""
     damping: float = 0.9
     """Joint viscous damping d, both joints (N m s/rad)."""
     q1: float = -math.pi / 2

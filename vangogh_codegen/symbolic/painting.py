@@ -97,11 +97,13 @@ class PaintingModel:
         gV = 1 - s["V"] / w["V_max"]
         sigma = (w["mu"] - w["alpha"]) * gV + w["alpha"]
         F_fric_y = -c * sigma * vy
-        z = (w["z_max"] - w["z_min"]) * delta / w["L_b"] + w["z_min"]
+        # g of (3.29): delta / L_b as printed (g_hard = 0), or delta / delta_hard (g_hard = 1: z = z_max on
+        # the hard point, as 5.1.4 says)
+        z = (w["z_max"] - w["z_min"]) * delta / (w["L_b"] - w["g_hard"] * w["h"]) + w["z_min"]
         s_w = w["b_w"] * z
         beta = (w["beta_min"] - w["beta_max"]) * gV + w["beta_max"]
         Vdot = c * s_w * w["eta"] * beta
-        phi = Vdot / sp.Max(vy, VY_FLOOR)
+        phi = Vdot / sp.Max(sp.Abs(vy), VY_FLOOR)  # the painting speed's magnitude: no spike at contact
 
         def pid(e, I, filt, pre, active, feedforward=0):
             kd = w[pre + "_kd"]
@@ -120,11 +122,12 @@ class PaintingModel:
         rate_d = w["def_rate"] + qa * (
             _clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
         )
-        # deformation-rate PID: a force along x mapped through J^T, in every contact mode. It lands
-        # softly: within def_ramp of the hard point the setpoint falls linearly to def_land, and it
-        # stays def_land on the hard point, where dx = 0: the loop keeps pressing (its integral rises
-        # to the saturation def_umax) instead of letting go, which would make the one-sided hard
-        # point chatter (docs/MODEL.md, Controllers).
+        # deformation-rate PID: a force along x mapped through J^T, in every contact mode until the hard
+        # point. It lands softly: within def_ramp of the hard point the setpoint falls linearly to
+        # def_land. On a held hard point (the thesis's) the loop is off, its work done ("until the hard
+        # point", 5.1.4); on a one-sided one it stays on with setpoint def_land, where dx = 0: it keeps
+        # pressing instead of letting go, which would make the hard point chatter (docs/MODEL.md).
+        held = w["hard_held"]
         if hd:
             rate_d = w["def_land"]
         else:
@@ -134,13 +137,23 @@ class PaintingModel:
         # feedforward of the brush's own resistance at the desired rate (the model's spring, snubber and
         # damper), so the PID only corrects the arm's dynamics and can stay gentle (not stiff)
         F_ff = F_spring + snubber(rate_d)
-        u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", c * w["def_on"], F_ff)
+        def_active = c * w["def_on"] * ((1 - held) if hd else 1)
+        u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", def_active, F_ff)
         tau_def = arm.A.T * u_def
         # painting-speed PID: a y acceleration command, tau = M J^-1 (0, a_y) leaves x's acceleration alone
         e_spd = vy_d - vy
         u_spd, dI_spd, df_spd = pid(e_spd, s["I_spd"], s["f_spd"], "spd", c * w["spd_on"])
         tau_spd = arm.M * arm.J.LUsolve(sp.Matrix([0, u_spd]))
-        tau = sp.Matrix([w["tau1"], w["tau2"]]) + tau_def + tau_spd
+        # the actuators' range: each joint's total torque saturated to +-tau_max; the loops' integrators
+        # see what was not delivered, in their own coordinates (back-calculation): the deformation loop
+        # the task force's x part J^-T dtau, the speed loop the task acceleration's y part J M^-1 dtau
+        tau_raw = sp.Matrix([w["tau1"], w["tau2"]]) + tau_def + tau_spd
+        tau = sp.Matrix([_clip(tau_raw[i], -w[f"tau_max{i + 1}"], w[f"tau_max{i + 1}"]) for i in range(2)])
+        dtau = tau - tau_raw
+        dF_x = arm.J.T.LUsolve(dtau)[0]
+        da_y = (arm.J * arm.solve_M(dtau))[1]
+        dI_def = dI_def + def_active * w["def_kaw"] * dF_x
+        dI_spd = dI_spd + c * w["spd_on"] * w["spd_kaw"] * da_y
         # generalised forces besides inertia, c and g
         Q = tau - w["d"] * dq + arm.J.T * sp.Matrix([-F_brush, F_fric_y])
         rhs = Q - arm.h
@@ -252,7 +265,9 @@ class PaintingModel:
                 sing,
             ),
             "hard": (
-                Guard(-t["hard"]["lam"], "snubber", doc="lambda < 0: the canvas would have to pull"),
+                # one-sided: left when lambda < 0; held (hard_held = 1): the guard is -1, never crossed
+                Guard((1 - w["hard_held"]) * (-t["hard"]["lam"]) - w["hard_held"], "snubber",
+                      doc="lambda < 0 on a one-sided hard point: the canvas would have to pull"),
                 dry,
                 sing,
             ),

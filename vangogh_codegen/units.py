@@ -1,7 +1,7 @@
 """The one place where the thesis's units are converted to SI, and back for reports.
 
 Everything inside vangogh-codegen is SI (docs/MODEL.md). The thesis speaks in mixed units
-(shared/MODEL_NOTES.md section 3): brush stiffness in N/cm, damping and friction in N s/cm,
+(docs/MODEL.md, Units): brush stiffness in N/cm, damping and friction in N s/cm,
 paint in mL, brush geometry in mm, absorption eta in mL/(mm s), stroke quality in mL/cm, speeds in
 cm/s, angles in degrees. Scenario files and ``--set`` overrides use the thesis's units; the scenario
 layer converts them here, and reports convert SI results back here.

@@ -6,7 +6,7 @@ without changing the numeric interface (the point-mass model ignores I):
 - ``point_mass``: mass m_i concentrated at the distal end of link i, no rotational inertia
   (thesis 3.1.2, the Lynch & Park 2R example);
 - ``centre_of_mass``: mass m_i at mid-link and inertia I_i about the link's centre of mass
-  (thesis 3.1.2 "for comparison", with the typos of MODEL_NOTES.md 1 corrected).
+  (thesis 3.1.2 "for comparison", with the typos named in docs/MODEL.md 1 corrected).
 
 Gravity g0 acts along -y (the vertical x-y plane of Fig. 3.3). Joint angles are relative: link i's
 absolute angle is q1 + ... + qi.

@@ -211,10 +211,59 @@ def check_gains(recs: Mapping[str, RunRecord]) -> str:
     return "CV of φ along the stroke (0 = uniform): " + ", ".join(parts) + " (thesis: uniform at Kp = 100)."
 
 
+def _phases_of(rec: RunRecord | None) -> dict[str, np.ndarray] | None:
+    """The quality-controlled run's samples split into deformation (contact before the hard point) and
+    the hard point, with its phi (mL/cm), setpoints and rates."""
+    if rec is None or rec.result is None:
+        return None
+    s = rec.result.series
+    c = is_contact(s["phase"])
+    hard = np.asarray(s["phase"]) == 3
+    if not c.any():
+        return None
+    t = np.asarray(s["t"])
+    t0 = float(t[c][0])
+    deform = c & ~hard & (t > t0 + 0.1)  # after the contact transient
+    return dict(deform=deform, hard=hard, vy_d=np.asarray(s["vy_d"]) / M_PER_S_PER_CM_PER_S,
+                rate_d=np.asarray(s["rate_d"]) * 1e3, dx=np.asarray(s["dx"]) * 1e3,
+                phi=np.asarray(s["phi"]) * ML_PER_CM_PER_M3_PER_M)
+
+
+def _span(x: np.ndarray, m: np.ndarray) -> str:
+    return f"{num(float(x[m].min()))}-{num(float(x[m].max()))}" if m.any() else "—"
+
+
 def check_speed_drop(recs: Mapping[str, RunRecord]) -> str:
+    """Fig. 5.31 (thesis 5.3: the painting speed is decreased from 6 to 3 cm/s), checked per phase."""
     out = []
     for run in (QUALITY_OFF, S6):
         rec = recs.get(run)
         v = None if rec is None else rec.outputs.get("average_painting_speed_cm_s")
         out.append(f"{code(run)} {num(v)} cm/s")
-    return "Average painting speed: " + ", ".join(out) + " (thesis: from 6 to 3 cm/s with quality control)."
+    text = "Average painting speed: " + ", ".join(out) + " (thesis: from 6 to 3 cm/s with quality control)."
+    p = _phases_of(recs.get(S6))
+    if p is None:
+        return text
+    d, h = p["deform"], p["hard"]
+    up = d.any() and float(p["vy_d"][d].max()) > 6.0
+    return (text + f" With the quality loop the speed setpoint is {_span(p['vy_d'], d)} cm/s during the "
+            f"deformation, where φ is {_span(p['phi'], d)} mL/cm (setpoint 0.5): the loop "
+            + ("**raises** the speed there, against the thesis's statement: the widening brush deposits more "
+               "per length than the setpoint, so holding φ needs a faster stroke" if up else "lowers it there too")
+            + f"; on the hard point it falls {num(float(p['vy_d'][h][0]) if h.any() else None)} → "
+              f"{num(float(p['vy_d'][h][-1]) if h.any() else None)} cm/s (as the thesis says).")
+
+
+def check_deformation_rise(recs: Mapping[str, RunRecord]) -> str:
+    """Fig. 5.32 (thesis 5.3: the deformation speed is increased), checked per phase."""
+    p = _phases_of(recs.get(S6))
+    if p is None:
+        return "Cannot be checked: the quality-controlled run has no contact."
+    d, h = p["deform"], p["hard"]
+    return (f"With the quality loop the deformation-rate setpoint is {_span(p['rate_d'], d)} mm/s during the "
+            f"deformation (its base 20 mm/s; the landing ramp brings it to 2 mm/s): the loop "
+            + ("**lowers** it there, against the thesis's statement: a faster widening would raise φ above its "
+               "setpoint" if d.any() and float(p["rate_d"][d].max()) < 20.0 else "raises it")
+            + f". On the held hard point the deformation rate is {_span(p['dx'], h)} mm/s: x is fixed, so no "
+              "loop can raise the deformation (and the stroke width) while φ falls there; the quality is held "
+              "by the painting speed alone.")

@@ -1,4 +1,4 @@
-"""The thesis's numbers (copied from thesis.txt, chapter 5) and the limits the report judges them by."""
+"""The thesis's numbers (copied from the thesis, chapter 5) and the limits the report judges them by."""
 
 from __future__ import annotations
 

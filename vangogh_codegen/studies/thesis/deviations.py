@@ -31,25 +31,25 @@ def known_causes() -> dict[str, Cause]:
               "then."),
         Cause("calibration", "unstated choices", "The thesis's unstated choices (calibrated presets and controller gains)",
               "The thesis does not state several values its runs depend on: where the canvas is, whether the "
-              "constant torques press the hard brush to its hard point (MODEL_NOTES.md 4), the controllers' "
+              "constant torques press the hard brush to its hard point (docs/CALIBRATION.md 1), the controllers' "
               "setpoints, integral/derivative gains, saturations and filter (it gives only Kp = 50 and Kp = 100). "
               "The presets fix them as this project's choices (docs/CALIBRATION.md records how they were chosen); "
               "any other choice moves every output."),
         Cause("typos", "equation typos", "Typos in the thesis's equations",
-              "The centre-of-mass arm equations of the thesis carry typos (MODEL_NOTES.md 1: the missing '+' in "
+              "The centre-of-mass arm equations of the thesis carry typos (docs/MODEL.md 1: the missing '+' in "
               "M11, θ2 instead of its rate in D11, the missing /2 in g2); the project uses a fresh Lagrangian "
               "derivation. If the thesis's Simulink model ran the printed equations, its arm approached and slid "
               "differently, which changes times and speeds."),
         Cause("units", "unit readings", "Unit readings of the thesis's coefficients",
               "The thesis gives its brush, friction and paint coefficients without consistent units; the project "
-              "reads k1, k2 in N/cm, b2, α, μ in N s/cm, η in mL/(mm s) and φ in mL/cm (MODEL_NOTES.md 3). The "
+              "reads k1, k2 in N/cm, b2, α, μ in N s/cm, η in mL/(mm s) and φ in mL/cm (docs/MODEL.md, Units). The "
               "deposition rate V̇ = s_w η β, hence the time to a dry brush and the paint per length, scale "
               "directly with the η reading; the friction force with the α, μ reading."),
-        Cause("unilateral", "unilateral hard point", "The unilateral hard-point constraint",
-              "In the project the canvas can only push: the hard mode is left when the constraint force λ would "
-              "have to pull, and contact is lost when the deformation becomes negative (MODEL.md 2). The thesis "
-              "fixes the end-effector in x once the hard point is reached (5.1.1). A run that never reaches the "
-              "hard point, or bounces off the canvas, paints in intervals and with a narrower, varying width."),
+        Cause("unilateral", "hard point not reached", "The hard point not reached, or contact lost",
+              "The hard point is held once reached, as in the thesis's model (5.1.1-5.1.2), but a run that never "
+              "reaches it, or bounces off the canvas (contact is lost when the deformation becomes negative), "
+              "paints in intervals and with a narrower, varying width (docs/MODEL.md 2). The section "
+              "\"Deviations measured\" gives every entry's value with the hard point one-sided instead."),
         Cause("stroke_length", "stroke-length measure", "Stroke length measured by integrated |v_y| from first contact",
               "The project measures the stroke length as the integral of |v_y| over every contact mode from the "
               "first contact (MODEL.md 2, 3), so sliding before the hard point and back-and-forth motion count; "

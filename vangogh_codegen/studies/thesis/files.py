@@ -176,7 +176,7 @@ def figure_plan() -> list[FigureSpec]:
         FigureSpec(sec, "5.32", "fig5_32_deformation_speed_onoff.png", "Deformation speed comparison",
                    "deformation speed dx/dt without and with the quality loop", tuple(onoff),
                    _overlay("dx", onoff, "Fig. 5.32 — deformation speed, without / with quality control"),
-                   "quality control raises the deformation speed"),
+                   "quality control raises the deformation speed", checks.check_deformation_rise),
     ]
     return F
 

@@ -196,8 +196,8 @@ def section_header(records: Sequence[RunRecord], command: str, seconds_runs: flo
     add("# Chapter 5 of the thesis, reproduced by vangogh-codegen")
     add("")
     add("This report re-runs the simulations of chapter 5 of the thesis *Dynamical compliant contact modeling of "
-        "Van Gogh robotic manipulator* (`shared/thesis.txt`) on this project's model (`docs/MODEL.md`, with "
-        "the readings of `MODEL_NOTES.md`), and sets the results beside the thesis's Tables 5.1 and 5.2 and "
+        "Van Gogh robotic manipulator* on this project's model (`docs/MODEL.md`, with the readings of "
+        "docs/CALIBRATION.md), and sets the results beside the thesis's Tables 5.1 and 5.2 and "
         "figures 5.1–5.32.")
     add("")
     add(f"- Made by: `{command}`")
@@ -226,7 +226,7 @@ def section_table_5_1(recs: Mapping[str, RunRecord]) -> tuple[list[str], list[En
     add('<a id="table-51"></a>')
     add("## Table 5.1 — sensitivity to the absorption coefficient η")
     add("")
-    add("η in mL/(mm s) (MODEL_NOTES.md 3). Deviation = (project − thesis) / thesis; deviations beyond "
+    add("η in mL/(mm s) (docs/MODEL.md, Units). Deviation = (project − thesis) / thesis; deviations beyond "
         f"{DEVIATION_LIMIT_PCT:g} % are in bold and link to their paragraph in "
         "[Deviations from the thesis](#deviations-from-the-thesis).")
     add("")
@@ -475,8 +475,10 @@ def section_all_runs(records: Sequence[RunRecord]) -> list[str]:
 
 def write_report(path: Path, *, command: str, records: list[RunRecord],
                  figures: list[tuple[FigureSpec, Path | None, str]], canvas: tuple[Path | None, float | None, str],
-                 seconds_runs: float, started: _dt.datetime, started_wall: float) -> list[Entry]:
-    """Write REPORT.md (every section, then the time it took); returns the table entries."""
+                 seconds_runs: float, started: _dt.datetime, started_wall: float,
+                 measured: Sequence[str] = ()) -> list[Entry]:
+    """Write REPORT.md (every section, then the time it took); returns the table entries. ``measured``:
+    the lines of the "Deviations measured" section (``sensitivity``), after the deviations."""
     import time
 
     recs = {r.name: r for r in records}
@@ -486,7 +488,7 @@ def write_report(path: Path, *, command: str, records: list[RunRecord],
     entries = entries51 + entries52
     md = [*section_header(records, command, seconds_runs, started), *t51, *t52,
           *section_figures(recs, figures, out_dir), *section_canvas(recs, canvas, out_dir),
-          *section_deviations(entries), *section_all_runs(records)]
+          *section_deviations(entries), *measured, *section_all_runs(records)]
     text = "\n".join(md) + f"\n---\n\nReport written in {time.perf_counter() - started_wall:.1f} s.\n"
     path.write_text(text, encoding="utf-8")
     return entries

@@ -75,15 +75,14 @@ def reproduce(out_dir: str | Path, *, progress: bool = True, command: str | None
 
     if command is None:
         command = f"python -c \"from vangogh_codegen.studies.thesis import reproduce; reproduce('{out}')\""
-    measured: list[str] = []
+    measured = band = None
     if plan is None:  # the full report: every candidate cause of a deviation changed alone, by runs
         from . import sensitivity
 
-        measured = [*sensitivity.section(sensitivity.measure(workers=1)),
-                    *sensitivity.torque_band_lines(sensitivity.torque_band(workers=1))]
+        measured, band = sensitivity.measure(workers=1), sensitivity.torque_band(workers=1)
     entries = write_report(out / "REPORT.md", command=command, records=records, figures=figures, canvas=canvas,
                            seconds_runs=seconds_runs, started=started, started_wall=started_wall,
-                           measured=measured)
+                           measured=measured, band=band)
     compared = [e for e in entries if e.deviation is not None]
     return Summary(
         report=out / "REPORT.md", runs=len(records), dry=sum(r.ok for r in records),

@@ -161,7 +161,9 @@ def row_facts(rec: RunRecord | None) -> tuple[str, tuple[str, ...], tuple[str, .
 
 
 def deviation_paragraph(e: Entry, row_entries: Mapping[str, Entry], causes: Mapping[str, Cause],
-                         row_ids: Sequence[str], ruled_out: Sequence[str] = ()) -> str:
+                         row_ids: Sequence[str], ruled_out: Sequence[str] = (), measured: str = "") -> str:
+    """The entry's paragraph; ``measured`` (the candidate causes' measured effects) replaces the list of
+    causes, which is then named only as candidates."""
     p = e.project
     size = "larger" if (p or 0) > (e.thesis or 0) else "smaller"
     thesis_txt = num(e.thesis, e.digits) + (" (derived, see the table's note)" if e.thesis_note else "")
@@ -179,7 +181,9 @@ def deviation_paragraph(e: Entry, row_entries: Mapping[str, Entry], causes: Mapp
             continue
         if i not in ids:
             ids.append(i)
-    if ids:
-        parts.append("Causes, most likely first: "
+    if measured:
+        parts.append(measured)
+    elif ids:
+        parts.append("Candidate causes (not measured for this entry): "
                      + ", ".join(f"[{causes[i].short}](#cause-{i})" for i in ids if i in causes) + ".")
     return " ".join(parts)

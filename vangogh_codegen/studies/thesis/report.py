@@ -8,7 +8,7 @@ import platform
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 from ...results import OUTPUT_COLUMN
 from . import checks, deviations
@@ -394,8 +394,10 @@ def section_canvas(recs: Mapping[str, RunRecord], canvas: tuple[Path | None, flo
     return md
 
 
-def section_deviations(entries: Sequence[Entry]) -> list[str]:
-    """One paragraph per large deviation, and the known causes."""
+def section_deviations(entries: Sequence[Entry], measured: Mapping[tuple[str, str, str], str] | None = None) -> list[str]:
+    """One paragraph per large deviation, and the known causes; ``measured``: (table, row, output) -> the
+    sentence with the entry's measured causes."""
+    measured = measured or {}
     causes = known_causes()
     md: list[str] = []
     add = md.append
@@ -431,7 +433,8 @@ def section_deviations(entries: Sequence[Entry]) -> list[str]:
             if facts:
                 add(facts)
                 add("")
-        add(deviations.deviation_paragraph(e, by_row[(e.table, e.row)], causes, row_ids, ruled_out))
+        add(deviations.deviation_paragraph(e, by_row[(e.table, e.row)], causes, row_ids, ruled_out,
+                                           measured.get((e.table, e.row, e.key), "")))
         add("")
     for e in undefined:
         rec = e.record
@@ -476,9 +479,12 @@ def section_all_runs(records: Sequence[RunRecord]) -> list[str]:
 def write_report(path: Path, *, command: str, records: list[RunRecord],
                  figures: list[tuple[FigureSpec, Path | None, str]], canvas: tuple[Path | None, float | None, str],
                  seconds_runs: float, started: _dt.datetime, started_wall: float,
-                 measured: Sequence[str] = ()) -> list[Entry]:
+                 measured: Mapping[tuple[str, str], Mapping[str, tuple]] | None = None,
+                 band: Sequence[Sequence[Any]] | None = None) -> list[Entry]:
     """Write REPORT.md (every section, then the time it took); returns the table entries. ``measured``:
-    the lines of the "Deviations measured" section (``sensitivity``), after the deviations."""
+    ``sensitivity.measure()``'s runs, ``band``: ``sensitivity.torque_band()``'s rows (the section
+    "Deviations measured"; left out when None)."""
+    from . import sensitivity
     import time
 
     recs = {r.name: r for r in records}
@@ -488,7 +494,11 @@ def write_report(path: Path, *, command: str, records: list[RunRecord],
     entries = entries51 + entries52
     md = [*section_header(records, command, seconds_runs, started), *t51, *t52,
           *section_figures(recs, figures, out_dir), *section_canvas(recs, canvas, out_dir),
-          *section_deviations(entries), *measured, *section_all_runs(records)]
+          *section_deviations(entries, {k: sensitivity.causes_text(x) for k, x in
+                                        sensitivity.by_entry(sensitivity.sensitivities(measured)).items()}
+                              if measured else None),
+          *(sensitivity.section(measured) if measured else []),
+          *(sensitivity.torque_band_lines(band) if band else []), *section_all_runs(records)]
     text = "\n".join(md) + f"\n---\n\nReport written in {time.perf_counter() - started_wall:.1f} s.\n"
     path.write_text(text, encoding="utf-8")
     return entries

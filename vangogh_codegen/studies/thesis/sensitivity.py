@@ -14,8 +14,8 @@ from typing import Any, Mapping, Sequence
 
 from ...results import OUTPUT_COLUMN
 from .data import DEVIATION_LIMIT_PCT, TABLE_KEYS, THESIS_TABLE_5_1, THESIS_TABLE_5_2
-from .plan import OPEN_LOOP, QUALITY_OFF, S2, S6
-from .text import deviation_pct, finite
+from .plan import ETAS, OPEN_LOOP, QUALITY_OFF, S2, S5, S6
+from .text import deviation_pct, finite, g
 
 #: (id, what changes, overrides in thesis units): each changed alone on a row's run
 CANDIDATES: tuple[tuple[str, str, tuple[tuple[str, Any], ...]], ...] = (
@@ -34,7 +34,9 @@ CANDIDATES: tuple[tuple[str, str, tuple[tuple[str, Any], ...]], ...] = (
 
 #: the rows of the thesis's tables: (table, row, preset, the row's overrides, thesis values)
 ROWS: tuple[tuple[str, str, str, tuple[tuple[str, Any], ...], tuple[float, ...]], ...] = (
-    *(("Table 5.1", f"η = {eta:g}", OPEN_LOOP[eta], (), THESIS_TABLE_5_1[eta]) for eta in sorted(OPEN_LOOP)),
+    *(("Table 5.1 (open loop)", f"η = {g(eta)}", OPEN_LOOP[eta], (), THESIS_TABLE_5_1[eta]) for eta in ETAS),
+    *(("Table 5.1 (speed control)", f"η = {g(eta)}", S5, (("canvas.eta", eta),), THESIS_TABLE_5_1[eta])
+      for eta in ETAS),
     ("Table 5.2", "control (−)", S6, (("control.quality.enabled", False),), THESIS_TABLE_5_2["off"]),
     ("Table 5.2", "control (+)", S6, (), THESIS_TABLE_5_2["on"]),
 )
@@ -160,13 +162,22 @@ def measure(*, workers: int | None = 1, progress: bool = False) -> dict[tuple[st
     return out
 
 
+def _capacity_ml(preset: str) -> float:
+    from ...scenario import Scenario
+
+    return float(Scenario.preset(preset).get("brush.capacity"))
+
+
 def sensitivities(measured: Mapping[tuple[str, str], Mapping[str, tuple]]) -> list[Sensitivity]:
     """One :class:`Sensitivity` per table entry off by more than the limit, candidates by effect."""
     labels = {cid: text for cid, text, _ in CANDIDATES}
     found = []
-    for table, row, _, _, thesis in ROWS:
+    for table, row, preset, _, thesis in ROWS:
         runs = measured[(table, row)]
-        for key, want in zip(TABLE_KEYS, thesis):
+        pairs = list(zip(TABLE_KEYS, thesis))
+        if table == "Table 5.2":  # the thesis prints no quality: its definition on its numbers (Table 4.6)
+            pairs.append(("paint_quality_mL_per_cm", _capacity_ml(preset) / thesis[1]))
+        for key, want in pairs:
             base = finite(runs["base"][1].get(key))
             dev = deviation_pct(base, want)
             if dev is None or abs(dev) <= DEVIATION_LIMIT_PCT:
@@ -197,6 +208,25 @@ def consistency_lines() -> list[str]:
 
 def _num(v: float | None, key: str) -> str:
     return "—" if v is None else f"{v:.{OUTPUT_COLUMN[key].digits}f}"
+
+
+def by_entry(found: Sequence[Sensitivity]) -> dict[tuple[str, str, str], Sensitivity]:
+    return {(x.table, x.row, x.key): x for x in found}
+
+
+def causes_text(x: Sensitivity, top: int = 3) -> str:
+    """The entry's largest measured effects, for its deviation paragraph."""
+    parts = []
+    for text, v, status in x.values[:top]:
+        if v is None:
+            continue
+        dev = deviation_pct(v, x.thesis)
+        parts.append(f"{text}: {_num(v, x.key)} ({'—' if dev is None else f'{dev:+.1f} %'} from the thesis"
+                     + ("" if status == "dry" else f", {status}") + ")")
+    why = BY_CONSTRUCTION.get((x.table, x.row, x.key))
+    head = f"By construction: {why}. " if why else ""
+    return (head + "Measured, each changed alone, largest effect first ([Deviations measured](#deviations-measured)): "
+            + "; ".join(parts) + ".")
 
 
 def section(measured: Mapping[tuple[str, str], Mapping[str, tuple]]) -> list[str]:

@@ -108,3 +108,45 @@ def test_width_reading(reading, z_hard):
     r = run("s2", {"brush.width_reading": reading})
     s = r.series
     assert s["z"][s["phase"] == 3] == pytest.approx(z_hard)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name, overrides", [
+    ("s2", {"brush.width_reading": "hard_point"}),
+    ("s4-deformation-control", {"robot.tau_max1": 4.5}),
+    ("s6-quality-control", {"brush.hard_point": "one_sided"}),
+])
+def test_options_agree_with_the_reference(name, overrides):
+    """The new options against the independent reference (as tests/test_reference.py for the presets)."""
+    pytest.importorskip("scipy")
+    pytest.importorskip("sympy")
+    import importlib
+    import sys
+    from pathlib import Path
+
+    from vangogh_codegen.model import painting_layout
+
+    bench_dir = Path(__file__).resolve().parents[1] / "benchmarks"
+    for folder in (bench_dir, bench_dir / "reference"):
+        if str(folder) not in sys.path:
+            sys.path.insert(0, str(folder))
+    bench, ref = importlib.import_module("bench"), importlib.import_module("reference_sim")
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        sc = Scenario.preset(name).with_overrides(overrides)
+    lay = painting_layout(sc.model)
+    P, y0 = np.asarray(sc.hybrid_parameters(), float), np.asarray(sc.initial_state(), float)
+    P_ref = np.array([P[lay.parameter(n)] for n in ref.P_NAMES])
+    y0_ref = np.array([y0[lay.state(n)] for n in ref.Y_NAMES])
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        want = ref.simulate_reference(P_ref, y0_ref, t_max=sc.sim.t_max, link_model=sc.model)
+    got = simulate(sc, check=False)
+    assert got.status == want["status"]
+    for ours, theirs in bench.OUTPUT_MAP:
+        a, b = got.outputs[ours], want[theirs]
+        assert a == b or abs(a - b) <= bench.REF_REL_TOL * abs(b), (ours, a, b)
+    names = ref.MODE_NAMES
+    ours = [e.phase for e in got.events if not e.is_start]
+    theirs = [b if isinstance(b, str) else names[b] for _, _, b in want["events"]]
+    assert ours == theirs

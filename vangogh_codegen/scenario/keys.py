@@ -331,7 +331,7 @@ KEYS: tuple[Key, ...] = (
             "or one-sided, left when lambda would have to pull (docs/MODEL.md 2)", default="held"),
     _choice("brush.width_reading", None, WIDTH_READINGS,
             "g in the stroke width (3.29): delta / brush.length as printed, or delta / (length - h), "
-            "z = z_max on the hard point as 5.1.4 says (docs/CALIBRATION.md 5)", default="length"),
+            "z = z_max on the hard point as 5.1.4 says (docs/CALIBRATION.md 7)", default="length"),
     # [canvas] (Table 4.3; docs/CALIBRATION.md 4)
     _num("canvas.x", "m", "canvas.x", (_CANVAS_OFF_START,),
          "canvas plane x = x_c (thesis 5.1.1: 29 cm / 8 cm from the brush tip in S1 / S2)"),

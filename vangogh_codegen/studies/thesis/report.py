@@ -8,7 +8,7 @@ import platform
 import subprocess
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Mapping, Sequence
+from typing import Any, Mapping, Sequence
 
 from ...results import OUTPUT_COLUMN
 from ...results.atomic import atomic_write
@@ -197,8 +197,8 @@ def section_header(records: Sequence[RunRecord], command: str, seconds_runs: flo
     add("# Chapter 5 of the thesis, reproduced by vangogh-codegen")
     add("")
     add("This report re-runs the simulations of chapter 5 of the thesis *Dynamical compliant contact modeling of "
-        "Van Gogh robotic manipulator* (`shared/thesis.txt`) on this project's model (`docs/MODEL.md`, with "
-        "the readings of `MODEL_NOTES.md`), and sets the results beside the thesis's Tables 5.1 and 5.2 and "
+        "Van Gogh robotic manipulator* on this project's model (`docs/MODEL.md`, with the readings of "
+        "docs/CALIBRATION.md), and sets the results beside the thesis's Tables 5.1 and 5.2 and "
         "figures 5.1–5.32.")
     add("")
     add(f"- Made by: `{command}`")
@@ -227,7 +227,7 @@ def section_table_5_1(recs: Mapping[str, RunRecord]) -> tuple[list[str], list[En
     add('<a id="table-51"></a>')
     add("## Table 5.1 — sensitivity to the absorption coefficient η")
     add("")
-    add("η in mL/(mm s) (MODEL_NOTES.md 3). Deviation = (project − thesis) / thesis; deviations beyond "
+    add("η in mL/(mm s) (docs/MODEL.md, Units). Deviation = (project − thesis) / thesis; deviations beyond "
         f"{DEVIATION_LIMIT_PCT:g} % are in bold and link to their paragraph in "
         "[Deviations from the thesis](#deviations-from-the-thesis).")
     add("")
@@ -395,8 +395,10 @@ def section_canvas(recs: Mapping[str, RunRecord], canvas: tuple[Path | None, flo
     return md
 
 
-def section_deviations(entries: Sequence[Entry]) -> list[str]:
-    """One paragraph per large deviation, and the known causes."""
+def section_deviations(entries: Sequence[Entry], measured: Mapping[tuple[str, str, str], str] | None = None) -> list[str]:
+    """One paragraph per large deviation, and the known causes; ``measured``: (table, row, output) -> the
+    sentence with the entry's measured causes."""
+    measured = measured or {}
     causes = known_causes()
     md: list[str] = []
     add = md.append
@@ -432,7 +434,8 @@ def section_deviations(entries: Sequence[Entry]) -> list[str]:
             if facts:
                 add(facts)
                 add("")
-        add(deviations.deviation_paragraph(e, by_row[(e.table, e.row)], causes, row_ids, ruled_out))
+        add(deviations.deviation_paragraph(e, by_row[(e.table, e.row)], causes, row_ids, ruled_out,
+                                           measured.get((e.table, e.row, e.key), "")))
         add("")
     for e in undefined:
         rec = e.record
@@ -476,8 +479,13 @@ def section_all_runs(records: Sequence[RunRecord]) -> list[str]:
 
 def write_report(path: Path, *, command: str, records: list[RunRecord],
                  figures: list[tuple[FigureSpec, Path | None, str]], canvas: tuple[Path | None, float | None, str],
-                 seconds_runs: float, started: _dt.datetime, started_wall: float) -> list[Entry]:
-    """Write REPORT.md (every section, then the time it took); returns the table entries."""
+                 seconds_runs: float, started: _dt.datetime, started_wall: float,
+                 measured: Mapping[tuple[str, str], Mapping[str, tuple]] | None = None,
+                 band: Sequence[Sequence[Any]] | None = None) -> list[Entry]:
+    """Write REPORT.md (every section, then the time it took); returns the table entries. ``measured``:
+    ``sensitivity.measure()``'s runs, ``band``: ``sensitivity.torque_band()``'s rows (the section
+    "Deviations measured"; left out when None)."""
+    from . import sensitivity
     import time
 
     recs = {r.name: r for r in records}
@@ -487,7 +495,11 @@ def write_report(path: Path, *, command: str, records: list[RunRecord],
     entries = entries51 + entries52
     md = [*section_header(records, command, seconds_runs, started), *t51, *t52,
           *section_figures(recs, figures, out_dir), *section_canvas(recs, canvas, out_dir),
-          *section_deviations(entries), *section_all_runs(records)]
+          *section_deviations(entries, {k: sensitivity.causes_text(x) for k, x in
+                                        sensitivity.by_entry(sensitivity.sensitivities(measured)).items()}
+                              if measured else None),
+          *(sensitivity.section(measured) if measured else []),
+          *(sensitivity.torque_band_lines(band) if band else []), *section_all_runs(records)]
     text = "\n".join(md) + f"\n---\n\nReport written in {time.perf_counter() - started_wall:.1f} s.\n"
     atomic_write(path, text)  # last, and whole: a report that is there is complete
     return entries

@@ -29,6 +29,7 @@ ORACLES = {
     "pinocchio": "Pinocchio (the Python module pinocchio), the independent rigid-body library",
     "scipy": "SciPy (solve_ivp, the reference simulator's integrator)",
     "sympy": "SymPy (the reference simulator's own derivation)",
+    "dask.distributed": "Dask distributed (the sweep's cluster scheduler, the 'distributed' extra)",
 }
 
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import needs_cc
+from conftest import needs_cc, require
 from vangogh_codegen import Scenario
 from vangogh_codegen.results import OUTPUT_KEYS
 from vangogh_codegen.scenario import ScenarioError
@@ -142,7 +142,7 @@ def test_failed_runs_are_rows(base):
 def test_base_travels_as_toml_and_numpy_values_are_plain(base, tmp_path):
     changed = base.with_overrides({"canvas.mu": "0.45", "brush.size": "large"})
     assert Scenario.from_toml_text(changed.to_toml()) == changed  # what a task rebuilds
-    np = pytest.importorskip("numpy")
+    import numpy as np
     res = run_sweep(changed, [{"canvas": {"eta": v}} for v in np.linspace(0.2, 0.3, 2)], workers=1,
                     progress=False)
     assert [type(r["canvas.eta"]) for r in res.rows] == [float, float]
@@ -238,7 +238,7 @@ def test_cli_sweep_bad_input(tmp_path, capsys, argv, match):
 
 
 def test_cli_sweep_bad_scheduler_address(capsys):
-    pytest.importorskip("dask.distributed")
+    require("dask.distributed")
     from vangogh_codegen import cli
 
     assert cli.main(["sweep", "--preset", PRESET, "--vary", "canvas.eta=0.2", "--scheduler", "bogus://x"]) == 2
@@ -261,7 +261,7 @@ def test_cli_sweep_needs_a_scenario(capsys):
 @pytest.mark.slow  # ~4 s on an idle 2-core machine (the workers compile the kernels), >10 s when loaded
 @needs_cc
 def test_dask_local_cluster_matches_local(serial, base, tmp_path):
-    distributed = pytest.importorskip("dask.distributed")
+    distributed = require("dask.distributed")
     worker_cache = tmp_path / "worker-cache"  # empty: the workers build the kernels themselves
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None, env={"VANGOGH_CACHE_DIR": str(worker_cache)}) as cluster:

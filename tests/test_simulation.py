@@ -71,14 +71,77 @@ def check_invariants(r, ctx=None) -> np.ndarray:
     return hard
 
 
-def check_energy_balance(s, ctx=None) -> None:
-    """Work of the joint torques = change of kinetic, gravity and spring energy + energy dissipated by
-    joint damping, the snubber's damper, friction and the impact, to 1e-6 relative."""
+#: The energy balance's limit as a share of the run's rtol. The energy terms (W_tau, E_damp, E_snub,
+#: E_fric) are states integrated by the same error-controlled embedded RK step as the arm, so the balance
+#: closes to the integrator's accuracy, not to rounding: at rtol = 1e-7 the largest measured residual is
+#: 4.0e-9 of the energy scale over the presets and variants (0.04 rtol, s1) and 8.8e-9 over the seeded
+#: random scenarios (0.09 rtol). The limit 0.5 rtol is 12x resp. 6x those. It stays below the smallest thing it must see: the smallest
+#: impact loss of a preset is 8.4e-7 J = 1.7e-7 of s1's scale (the 0.5 rtol limit is 5e-8), and the
+#: 1.6 uJ jump of a snubber engaging at 1.01 a is 6e-7 of s2's scale.
+ENERGY_RTOL_SHARE = 0.5
+
+
+def energy_residual(s) -> tuple[np.ndarray, float]:
+    """(W_tau - stored - dissipated over the run, the run's energy scale)."""
     stored = (s["E_kin"] + s["E_pot"] + s["E_spring"]) - (s["E_kin"][0] + s["E_pot"][0] + s["E_spring"][0])
     dissipated = s["E_damp"] + s["E_snub"] + s["E_fric"] + s["E_impact"]
-    residual = s["W_tau"] - stored - dissipated
-    scale = np.abs(s["W_tau"]).max() + np.abs(dissipated).max()
-    assert np.abs(residual).max() < 1e-6 * scale, ctx
+    scale = float(np.abs(s["W_tau"]).max() + np.abs(dissipated).max())
+    return s["W_tau"] - stored - dissipated, scale
+
+
+def check_energy_balance(s, rtol: float, ctx=None) -> None:
+    """Work of the joint torques = change of kinetic, gravity and spring energy + energy dissipated by
+    joint damping, the snubber's damper, friction and the impact, to ENERGY_RTOL_SHARE * rtol."""
+    residual, scale = energy_residual(s)
+    assert np.abs(residual).max() < ENERGY_RTOL_SHARE * rtol * scale, (np.abs(residual).max() / scale, ctx)
+
+
+def scenario_of(name: str, overrides: dict | None = None) -> Scenario:
+    return Scenario.preset(name).with_overrides(overrides or {})
+
+
+def impacts(r):
+    """The (event, sample before, sample after) of every impact onto the hard point (snubber -> hard)."""
+    s, out = r.series, []
+    for ev in r.events:
+        if (ev.from_phase, ev.phase) == ("snubber", "hard"):
+            at = np.flatnonzero(s["t"] == ev.t)
+            assert at.size == 2, f"impact {ev}: samples {at} (one in each phase expected)"
+            out.append((ev, at[0], at[1]))
+    return out
+
+
+def check_impact_losses(r, scenario: Scenario, ctx=None) -> int:
+    """At every impact the booked loss (the jump of E_impact, and of E_kin) is the kinetic energy of the
+    velocity change, 1/2 (dq- - dq+)^T M(q) (dq- - dq+): the M-weighted projection of dq onto A dq = 0
+    is M-orthogonal, so T- = T+ + that (Pythagoras in the M metric; thesis 3.16 with e = 0). M comes
+    from the compiled arm kernels at the sampled q, dq- and dq+ from the samples around the event."""
+    from vangogh_codegen import load_dynamics
+
+    s = r.series
+    dyn = load_dynamics(scenario.model, "c")
+    p = scenario.arm_parameters()
+    found = impacts(r)
+    for ev, i, j in found:
+        q = np.array([s["q1"][i], s["q2"][i]])
+        # the impact keeps q; entering hard, one Newton step puts x(q) on x_hard, a rounding-size move
+        # (measured <= 7e-15 rad) as the event is located on the guard to event_tol
+        assert np.abs(q - [s["q1"][j], s["q2"][j]]).max() <= 1e-13, (ev, "the impact moved q")
+        dq_minus = np.array([s["dq1"][i], s["dq2"][i]])
+        dq_plus = np.array([s["dq1"][j], s["dq2"][j]])
+        jump = dq_minus - dq_plus
+        loss = 0.5 * jump @ dyn.M(q, p) @ jump
+        # the velocity after the impact is tangent to the canvas (A dq+ = 0, to rounding of |A| |dq-|)
+        A = dyn.A(q, p).ravel()
+        assert abs(A @ dq_plus) <= 1e-12 * np.abs(A).sum() * np.abs(dq_minus).max(), (ev, ctx)
+        assert loss > 0, (ev, ctx)
+        booked = s["E_impact"][j] - s["E_impact"][i]
+        kinetic = s["E_kin"][i] - s["E_kin"][j]
+        # both sides are differences of O(E_kin) numbers: rounding (measured <= 1.2e-15 of E_kin; the
+        # limit 1e-13 is ~80x that and 1e-9 of the smallest loss/E_kin ratio, 3e-3)
+        for got in (booked, kinetic):
+            assert abs(got - loss) <= 1e-13 * s["E_kin"][i], (ev, got, loss, ctx)
+    return len(found)
 
 
 @pytest.mark.parametrize("name, overrides", cases())
@@ -115,7 +178,24 @@ def test_events_are_located_and_ordered(results, name, overrides):
 
 @pytest.mark.parametrize("name, overrides", cases())
 def test_energy_balance(results, name, overrides):
-    check_energy_balance(results(name, overrides).series)
+    check_energy_balance(results(name, overrides).series, scenario_of(name, overrides).get_si("sim.rtol"))
+
+
+@pytest.mark.parametrize("name, overrides", cases())
+def test_impact_loss_is_the_kinetic_energy_of_the_velocity_jump(results, name, overrides):
+    r = results(name, overrides)
+    n = check_impact_losses(r, scenario_of(name, overrides))
+    # the runs that reach the hard point hit it (an impact each), the others book no loss
+    assert (n > 0) == r.reached_hard_point, (n, r.reached_hard_point)
+    if n == 0:
+        assert np.all(r.series["E_impact"] == 0.0)
+
+
+def test_impact_cases_cover_impacts(results):
+    """The impact check above runs on cases with impacts: the thesis's s1, s2 and the three controller
+    runs reach the hard point (5.1.2, 5.2, 5.3), s2 with k2 = 0.6 and the eta = 0.3 / 0.4 runs do not."""
+    with_impact = [n for n in PRESETS if impacts(results(n))]
+    assert with_impact == ["s1", "s2", "s4-deformation-control", "s5-speed-control", "s6-quality-control"]
 
 
 def _peak_approach_speed(r) -> float:
@@ -130,10 +210,19 @@ def test_s1_approaches_faster_than_s2(results):
     assert _peak_approach_speed(results("s1")) > 1.2 * _peak_approach_speed(results("s2"))
 
 
-def test_s2_reaches_the_hard_point_and_paints_tens_of_centimetres(results):
+def test_s2_reaches_the_hard_point_and_paints_its_calibrated_stroke(results):
+    """s2 reaches the hard point (thesis 5.1.2) and paints the calibrated stroke: the golden value
+    (tests/golden/presets.json) to 1e-8 relative. The tolerance is the integrator's: s2's outputs at
+    rtol 1e-7 and 1e-9 differ by 1.1e-9 (measured), so a change of rounding (compiler, CPU) stays
+    inside it while any change of the model moves the stroke far more (the thesis's own 25.00 cm and
+    the deviation are the report's business: tests/test_reproduce.py)."""
+    import json
+    from pathlib import Path
+
+    golden = json.loads((Path(__file__).parent / "golden" / "presets.json").read_text())["s2"]["outputs"]
     r = results("s2")
     assert r.ok and r.reached_hard_point
-    assert 10.0 < r.outputs["stroke_length_cm"] < 100.0
+    assert r.outputs["stroke_length_cm"] == pytest.approx(float(golden["stroke_length_cm"]), rel=1e-8)
 
 
 def test_stiffer_snubber_k2_0_6_does_not_reach_the_hard_point(results):
@@ -162,7 +251,8 @@ def test_singular_configuration_ends_the_run_plainly():
         simulate(scenario)
     partial = info.value.result
     assert partial.status == "singular" and partial.events[-1].phase == "singular"
-    assert abs(np.sin(partial.series["q2"][-1])) <= 0.05 + 1e-9
+    # the run stops on the guard |sin q2| = sing_eps (0.05), located to the event tolerance
+    assert abs(np.sin(partial.series["q2"][-1])) == pytest.approx(0.05, abs=1e-9)
     assert partial.outputs["stroke_length_cm"] > 0  # what was painted until then is kept
 
 
@@ -172,20 +262,45 @@ def test_point_mass_arm_reports_the_unreached_canvas(results):
     assert r.to_json_dict()["reached_hard_point"] is False
 
 
-def test_phase_times_are_reported(results):
-    r = results("s2")
-    j = r.to_json_dict()
-    phases = [e["phase"] for e in j["events"]]
-    assert phases[0] == "approach" and "spring" in phases and phases[-1] == "dry"
-    assert j["reached_hard_point"] is True
-    for key in ("total_time_s", "stroke_length_cm", "average_painting_speed_cm_s", "paint_area_cm2",
-                "paint_consumption_cm2_per_mL", "paint_quality_mL_per_cm", "paint_quality_cv"):
-        assert isinstance(j[key], float), key
+#: The trapezoid rule on the 1 ms samples against the integrated s_len / area / V states: measured
+#: <= 4.8e-5 relative over the presets (s1); the limit is 10x that.
+TRAPEZOID_RTOL = 5e-4
+
+
+@pytest.mark.parametrize("name", PRESETS)
+def test_outputs_from_the_series_and_events(results, name):
+    """Table 4.6's outputs rebuilt here from the samples and the events (not through results/outputs.py):
+    the stroke length and area as trapezoid integrals of |v_y| and s_w |v_y| over the contact samples,
+    the painted volume as the integral of Vdot, and the event times."""
+    r = results(name)
+    s, o, ev = r.series, r.outputs, r.to_json_dict()["events"]
+    phases = [e["phase"] for e in ev]
+    assert phases[0] == "approach" and phases[1] == "spring" and phases[-1] == "dry", phases
+    first = {}
+    for e in ev:
+        first.setdefault(e["phase"], e["t"])
+    contact = np.isin(r.phase_names(), ["spring", "snubber", "hard"])
+    vy = np.where(contact, np.abs(s["dy"]), 0.0)
+    length_cm = np.trapezoid(vy, s["t"]) * 100.0
+    area_cm2 = np.trapezoid(vy * s["stroke_width"], s["t"]) * 1e4
+    used = np.trapezoid(s["Vdot"], s["t"])
+    V_max_mL = r.V_max * 1e6
+    assert o["total_time_s"] == s["t"][-1] - s["t"][0] == first["dry"]
+    assert o["t_contact_s"] == first["spring"] and o["t_dry_s"] == first["dry"]
+    assert o["t_hard_point_s"] == first.get("hard") and o["reached_hard_point"] == ("hard" in first)
+    assert o["stroke_length_cm"] == pytest.approx(length_cm, rel=TRAPEZOID_RTOL)
+    assert o["paint_area_cm2"] == pytest.approx(area_cm2, rel=TRAPEZOID_RTOL)
+    assert used == pytest.approx(r.V_max, rel=TRAPEZOID_RTOL) and s["V"][-1] == 0.0  # dry: all paint used
+    # the derived columns, to rounding
+    assert o["average_painting_speed_cm_s"] == pytest.approx(o["stroke_length_cm"] / o["total_time_s"], rel=1e-14)
+    assert o["paint_consumption_cm2_per_mL"] == pytest.approx(o["paint_area_cm2"] / V_max_mL, rel=1e-14)
+    assert o["paint_quality_mL_per_cm"] == pytest.approx(V_max_mL / o["stroke_length_cm"], rel=1e-14)
 
 
 def test_invariants_hold_on_random_scenarios():
-    """Seeded random overrides across the thesis's ranges: whatever the outcome, the invariants and the
-    energy balance hold, and the outputs are finite or None."""
+    """Seeded random overrides across the thesis's ranges: the run ends dry, at t_max or at the
+    singularity guard (never in an integrator error), and the invariants, the energy balance and the
+    impact losses hold; the outputs are finite or None."""
     import random
 
     from vangogh_codegen.scenario import ScenarioError
@@ -202,19 +317,28 @@ def test_invariants_hold_on_random_scenarios():
         "brush.k2": lambda: round(rng.uniform(0.2, 0.8), 2),
         "robot.q1": lambda: round(rng.uniform(-100, -60), 1),
     }
-    outcomes = set()
+    outcomes, checked_impacts, invalid = [], 0, 0
     for _ in range(80):
         overrides = {k: f() for k, f in choices.items() if rng.random() < 0.35}
         try:
             scenario = Scenario.preset(rng.choice(PRESETS)).with_overrides(overrides)
         except ScenarioError:
+            invalid += 1
             continue
         r = simulate(scenario, check=False)
-        outcomes.add(r.status)
-        assert r.status in ("dry", "t_max", "singular", "error"), r.message
+        outcomes.append(r.status)
+        # an integrator "error" is never an acceptable outcome of a valid scenario
+        assert r.status in ("dry", "t_max", "singular"), (r.status, r.message, overrides)
+        if r.status == "singular":
+            assert abs(np.sin(r.series["q2"][-1])) <= scenario.get_si("sim.sing_eps") + 1e-9, overrides
         check_invariants(r, overrides)
-        check_energy_balance(r.series, overrides)
-    assert {"dry", "t_max"} <= outcomes
+        check_energy_balance(r.series, scenario.get_si("sim.rtol"), overrides)
+        checked_impacts += check_impact_losses(r, scenario, overrides)
+    # what the loop checked: a scenario is invalid only when the seed draws an impossible combination
+    # (2 of 80 today); every outcome occurs, and impacts were checked
+    assert len(outcomes) + invalid == 80 and invalid <= 8, invalid
+    assert {"dry", "t_max", "singular"} == set(outcomes), outcomes
+    assert checked_impacts >= 21, checked_impacts  # 42 today; at least half of them
 
 
 @pytest.mark.parametrize("name, overrides", cases())

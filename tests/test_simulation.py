@@ -152,6 +152,10 @@ def test_invariants(results, name, overrides):
     assert np.all(r.series["lambda_"][hard] >= -1e-9)
 
 
+#: the cases whose arm never reaches the canvas: their only event is the start
+UNREACHED = {("s2", (("arm.model", "point_mass"),))}
+
+
 @pytest.mark.parametrize("name, overrides", cases())
 def test_events_are_located_and_ordered(results, name, overrides):
     r = results(name, overrides)
@@ -159,21 +163,34 @@ def test_events_are_located_and_ordered(results, name, overrides):
     delta_hard = P["L_b"] - P["h"]
     times = [e.t for e in r.events]
     assert times == sorted(times)
+    checked = 0
     for prev, ev in zip(r.events, r.events[1:]):
         assert ev.from_phase == prev.phase, (prev, ev)
-        # the sample at the event time in the new phase sits on the guard surface
+        # the samples at the event time, the last one in the new phase, sit on the guard surface
         at = np.flatnonzero(np.isclose(s["t"], ev.t, rtol=0, atol=1e-15))
         assert at.size, f"no sample at event {ev}"
         i = at[-1]
         d = s["deformation"][i]
-        if (prev.phase, ev.phase) in (("approach", "spring"), ("spring", "approach")):
+        pair = (prev.phase, ev.phase)
+        if pair in (("approach", "spring"), ("spring", "approach")):
             assert abs(d) < 1e-9, (ev, d)
-        elif {prev.phase, ev.phase} == {"spring", "snubber"}:
+        elif pair in (("spring", "snubber"), ("snubber", "spring")):
             assert abs(d - P["a"]) < 1e-9, (ev, d)
-        elif ev.phase == "hard":
+        elif pair == ("snubber", "hard"):
             assert abs(d - delta_hard) < 1e-9, (ev, d)
+        elif pair == ("hard", "snubber"):
+            # leaves the hard point where lambda crosses 0 (the sample before the switch, in hard):
+            # measured 1.6e-13 N (located to event_tol); 1e-9 N is 1e-8 of lambda's peak (0.12 N)
+            assert abs(d - delta_hard) < 1e-9 and abs(s["lambda_"][at[0]]) < 1e-9, (ev, s["lambda_"][at[0]])
         elif ev.phase == "dry":
             assert abs(s["V"][i]) < 1e-9 * P["V_max"], (ev, s["V"][i])
+        else:
+            pytest.fail(f"an event this test does not check: {prev.phase} -> {ev.phase}")
+        checked += 1
+    # every event after the start was checked; only an arm that never reaches the canvas has none
+    assert checked == len(r.events) - 1
+    key = (name, tuple(sorted((overrides or {}).items())))
+    assert (checked == 0) == (key in UNREACHED), (checked, r.status)
 
 
 @pytest.mark.parametrize("name, overrides", cases())

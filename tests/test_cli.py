@@ -6,9 +6,11 @@ import json
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from conftest import needs_cc
+from vangogh_codegen import Scenario, simulate
 
 pytestmark = needs_cc
 
@@ -27,7 +29,10 @@ def test_simulate_s2_json():
                 "paint_consumption_cm2_per_mL", "paint_quality_mL_per_cm", "paint_quality_cv", "reached_hard_point",
                 "events"):
         assert key in j, key
-    assert j["reached_hard_point"] is True and 10 < j["stroke_length_cm"] < 100
+    # the same numbers as the run in this process (JSON carries a float's repr: equal to the bit)
+    direct = simulate(Scenario.preset("s2"))
+    assert j["reached_hard_point"] is True
+    assert {k: j[k] for k in direct.outputs} == direct.outputs
     assert j["events"][0] == {"phase": "approach", "t": 0.0} and j["events"][-1]["phase"] == "dry"
     assert "NaN" not in out
 
@@ -39,7 +44,26 @@ def test_simulate_writes_outputs_and_plots(tmp_path):
     header = (tmp_path / "timeseries.csv").read_text().splitlines()[0].split(",")
     for col in ("t_s", "phase", "x_m", "F_brush_N", "lambda_N", "V_m3", "phi_m3_m"):
         assert col in header
-    assert len(list(tmp_path.glob("*.png"))) >= 8
+    # every figure of report.plots, each a decodable image drawn from the run's data: the same
+    # figures of another run (s5, the same stroke without the quality loop) differ in their pixels
+    from PIL import Image
+
+    from vangogh_codegen.report.plots import FIGURES
+
+    other = tmp_path / "s5"
+    code, _, err = vangogh("simulate", "--preset", "s5-speed-control", "--out", str(other), "--plot")
+    assert code == 0, err
+    for d in (tmp_path, other):
+        assert sorted(p.name for p in d.glob("*.png")) == sorted(FIGURES)
+    for name in FIGURES:
+        with Image.open(tmp_path / name) as im, Image.open(other / name) as im5:
+            px, px5 = np.asarray(im.convert("L"), dtype=float), np.asarray(im5.convert("L"), dtype=float)
+        # measured: grey-level std >= 31 and mean |s6 - s5| >= 1.7 grey levels on every figure
+        assert min(px.shape) > 200 and px.std() > 10, name
+        assert px.shape != px5.shape or np.abs(px - px5).mean() > 0.5, f"{name}: s5's and s6's figures are the same"
+    # the written outputs are the run's
+    direct = simulate(Scenario.preset("s6-quality-control"))
+    assert json.loads((tmp_path / "outputs.json").read_text())["stroke_length_cm"] == direct.outputs["stroke_length_cm"]
 
 
 def test_scenario_file_with_overrides(tmp_path):
@@ -47,7 +71,14 @@ def test_scenario_file_with_overrides(tmp_path):
     scenario.write_text('extends = "s2"\n[canvas]\neta = 0.3\n')
     code, out, err = vangogh("simulate", str(scenario), "--set", "brush.type=medium", "--json")
     assert code == 0, err
-    assert json.loads(out)["stroke_length_cm"] > 0
+    # both the file's value and the --set override were applied: the stroke is the one of the same
+    # scenario built here, and differs from the run without the override
+    base = Scenario.preset("s2").with_overrides({"canvas.eta": 0.3})
+    want = simulate(base.with_overrides({"brush.type": "medium"}), check=False).outputs
+    got = json.loads(out)
+    assert got["stroke_length_cm"] == want["stroke_length_cm"]
+    assert got["stroke_length_cm"] != simulate(base, check=False).outputs["stroke_length_cm"]
+    assert got["stroke_length_cm"] != simulate(Scenario.preset("s2"), check=False).outputs["stroke_length_cm"]
 
 
 def test_unreachable_canvas_exits_1_with_one_line_and_keeps_the_partial_run(tmp_path):

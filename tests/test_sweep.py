@@ -124,7 +124,12 @@ def test_failed_runs_are_rows(base):
         res = run_sweep(base, runs, workers=1, progress=False)
     good, far, negative, text, pressed = res.rows
     assert res.override_keys == ["canvas.eta", "canvas.x"]
-    assert good["message"] == "" or good["status"] != "dry"
+    # the valid run paints to dry, as the same scenario run directly does (its outputs, to the bit)
+    from vangogh_codegen import simulate
+
+    direct = simulate(base.with_overrides({"canvas.eta": 0.3}), check=False)
+    assert good["status"] == "dry" and good["message"] == "", good
+    assert all(good[k] == direct.outputs[k] for k in OUTPUT_KEYS)
     # the brush never reaches the canvas: the simulator's t_max, with its outputs
     assert far["status"] == "t_max" and "never reached the canvas" in far["message"]
     assert far["canvas.x"] == 0.7 and far["canvas.eta"] is None
@@ -135,7 +140,7 @@ def test_failed_runs_are_rows(base):
     assert pressed["status"] == "invalid" and "the brush must start off the canvas" in pressed["message"]
     for row in (negative, text, pressed):
         assert all(row[k] is None for k in OUTPUT_KEYS)
-    assert res.n_failed == len(res.failed) == 4 + (good["status"] != "dry")
+    assert res.n_failed == len(res.failed) == 4
 
 
 @needs_cc

@@ -29,6 +29,7 @@ ORACLES = {
     "pinocchio": "Pinocchio (the Python module pinocchio), the independent rigid-body library",
     "scipy": "SciPy (solve_ivp, the reference simulator's integrator)",
     "sympy": "SymPy (the reference simulator's own derivation)",
+    "thesis": "the thesis's text (shared/thesis.txt beside the checkout), the report test's source of its tables",
     "dask.distributed": "Dask distributed (the sweep's cluster scheduler, the 'distributed' extra)",
 }
 
@@ -37,6 +38,10 @@ def oracle_missing(name: str) -> str | None:
     """Why the oracle ``name`` cannot be used here, or None when it can."""
     if name == "cc":
         return None if HAVE_CC else f"no {ORACLES['cc']}"
+    if name == "thesis":
+        from report_tables import thesis_text
+
+        return None if thesis_text() is not None else f"no {ORACLES['thesis']}"
     try:
         importlib.import_module(name)
     except ImportError as exc:
@@ -51,7 +56,7 @@ def require(name: str):
         if IN_CI:
             pytest.fail(f"CI is set and an oracle is missing: {reason}", pytrace=False)
         pytest.skip(reason)
-    return None if name == "cc" else importlib.import_module(name)
+    return None if name in ("cc", "thesis") else importlib.import_module(name)
 
 
 def needs(*names: str) -> pytest.MarkDecorator:

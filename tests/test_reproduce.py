@@ -13,7 +13,8 @@ from pathlib import Path
 
 import pytest
 
-from conftest import needs_cc
+import report_tables as rt
+from conftest import needs_cc, require
 from vangogh_codegen.studies import thesis as rp
 
 pytestmark = needs_cc
@@ -35,28 +36,124 @@ def _section(text: str, title: str) -> str:
     return rest[: nxt.start()] if nxt else rest
 
 
-def _check_report_tables_carry_the_thesis_numbers_and_deviations(report: Path) -> None:
+def _check_report_structure(report: Path) -> None:
+    """The sections and their fixed sentences (the numbers: _check_report_numbers)."""
     text = report.read_text(encoding="utf-8")
     t51 = _section(text, "Table 5.1")
     t52 = _section(text, "Table 5.2")
-    for section in (t51, t52):
-        assert "| thesis | project | deviation |" in section
-    # Table 5.1 appears twice (open loop, speed controlled), each with every thesis number
-    assert t51.count("| thesis | project | deviation |") == 2
-    for row in rp.THESIS_TABLE_5_1.values():
-        for v in row:
-            assert t51.count(f"| {v:.2f} |") >= 2 or t51.count(f"{v:.2f}") >= 2, v
-    for row in rp.THESIS_TABLE_5_2.values():
-        for v in row:
-            assert f"| {v:.2f} |" in t52, v
-    # deviation cells: a signed percentage or n/a, never empty
-    devs = re.findall(r"\| ([^|]*) \|$", t51 + t52, re.MULTILINE)
-    devs = [d for d in devs if d.strip() not in ("deviation", "---:")]
-    assert devs and all(re.search(r"[+-]\d+\.\d %|n/a", d) for d in devs)
+    assert t51.count("| thesis | project | deviation |") == 2  # open loop, speed controlled
+    assert t52.count("| thesis | project | deviation |") == 1
     assert "stroke length × η" in t51 and "shortens the stroke" in t52
     assert "## Deviations from the thesis" in text and "### Known causes" in text
     assert "Every number in this report is computed by this run" in text
     assert "vangogh-codegen" in text.split("## Table 5.1")[0]
+
+#: REPORT.md's "All runs" columns (its legend: T total time, L stroke length, ...) -> output keys
+ALL_RUNS_COLUMNS = {
+    "T (s)": "total_time_s", "L (cm)": "stroke_length_cm", "v̄ (cm/s)": "average_painting_speed_cm_s",
+    "A (cm²)": "paint_area_cm2", "C (cm²/mL)": "paint_consumption_cm2_per_mL",
+    "φ (mL/cm)": "paint_quality_mL_per_cm", "CV": "paint_quality_cv", "contact (s)": "t_contact_s",
+    "hard (s)": "t_hard_point_s",
+}
+#: the report's flag: "deviations beyond 10 % are in bold and link to their paragraph" (issue 16)
+FLAG_PCT = 10.0
+
+
+def plan_outputs() -> dict[str, tuple[dict, float]]:
+    """Every run of the plan simulated here, independently of the study: name -> (outputs, V_max in mL)."""
+    from vangogh_codegen import Scenario, simulate
+
+    out = {}
+    for spec in rp.run_plan():
+        scenario = Scenario.preset(spec.preset).with_overrides(dict(spec.overrides))
+        r = simulate(scenario, check=False)
+        out[spec.name] = (r.outputs, r.V_max * 1e6)
+    return out
+
+
+def printed(value, key: str) -> str:
+    from vangogh_codegen.results import OUTPUT_COLUMN
+
+    return "n/a" if value is None else f"{value:.{OUTPUT_COLUMN[key].digits}f}"
+
+
+def _check_report_numbers(report: Path, runs: dict[str, tuple[dict, float]]) -> None:
+    """Every project value of the comparison tables is the run's output (to the printed digits), every
+    thesis value the thesis's (its text), every deviation (project - thesis) / thesis, and every entry
+    beyond 10 % is bold, links to its paragraph, and that paragraph gives its numbers."""
+    from vangogh_codegen.results import OUTPUT_COLUMNS
+
+    text = report.read_text(encoding="utf-8")
+    thesis_path = rt.thesis_text()
+    if thesis_path is None:
+        require("thesis")
+    thesis = rt.thesis_tables(thesis_path.read_text(encoding="utf-8"))
+    assert sorted(thesis) == ["5.1", "5.2"] and len(thesis["5.1"]) == 3 and len(thesis["5.2"]) == 2
+    by_label = {c.label: c.key for c in OUTPUT_COLUMNS}
+    paragraphs = {m.group(1): line for line in text.splitlines()
+                  for m in re.finditer(r'<a id="(dev-[^"]+)"></a>', line)}
+    tables = rt.comparison_tables(text)
+    chapters = [t.chapter.split(" —")[0] for t in tables]
+    assert chapters.count("Table 5.1") == 2 and chapters.count("Table 5.2") == 1, chapters
+    compared = flagged = 0
+    anchors = set()
+    for t in tables:
+        m = re.match(r"Table (5\.\d)\b", t.chapter)
+        number = m.group(1) if m else None
+        group_col = t.header[0]
+        assert t.runs and set(t.runs) == {r[group_col] for r in t.rows}, (t.heading, t.runs)
+        for row in t.rows:
+            group, cell = row[group_col], row["output"]
+            key = by_label[cell.rsplit(" (", 1)[0]]
+            outputs, v_max_ml = runs[t.runs[group]]
+            project = outputs[key]
+            assert row["project"] == printed(project, key), (t.heading, group, key, row)
+            # the thesis's value: its table (thesis.txt), or derived (starred), or none ("—")
+            row_key = group.removeprefix("η = ").replace("−", "-")
+            if number in thesis:  # a table of the thesis: its values from its text
+                tv = thesis[number][row_key].get(key)
+            else:  # a comparison the thesis prints elsewhere: the deviation against the printed value
+                tv = None if row["thesis"] == "—" else float(row["thesis"].strip("()*"))
+            if row["thesis"] == "—":
+                assert tv is None and rt.deviation(row["deviation"]) is None, row
+                continue
+            if row["thesis"].endswith("*") and number in thesis:  # V_max / the thesis's stroke length (4.6)
+                assert tv is None and key == "paint_quality_mL_per_cm", row
+                tv = v_max_ml / thesis[number][row_key]["stroke_length_cm"]
+                assert row["thesis"] == f"({tv:.3f})*", (row, tv)
+            else:
+                assert float(row["thesis"].strip("()*")) == tv, (t.heading, group, key, row["thesis"], tv)
+            dev = rt.deviation(row["deviation"])
+            assert dev is not None, row
+            pct, anchor, bold = dev
+            want = 100.0 * (project - tv) / tv
+            assert pct == pytest.approx(want, abs=0.05 + 1e-9), (t.heading, group, key, pct, want)
+            compared += 1
+            assert bold == (abs(want) > FLAG_PCT) == (anchor is not None), (t.heading, group, key, row)
+            if bold:
+                flagged += 1
+                anchors.add(anchor)
+                para = paragraphs.get(anchor)
+                assert para, f"no paragraph for {anchor}"
+                assert f"project {row['project']} " in para and f"{pct:+.1f} %" in para, (anchor, para)
+                thesis_shown = row["thesis"].strip("()*")
+                assert f"thesis {thesis_shown}" in para, (anchor, para)
+    # no paragraph without its flagged cell, and the section's count is the tables' count
+    assert anchors == {a for a in paragraphs if a.startswith("dev-table-")}, set(paragraphs) ^ anchors
+    m = re.search(r"(\d+) of the (\d+) compared table entries deviate by more than 10 %", text)
+    assert m and (int(m.group(1)), int(m.group(2))) == (flagged, compared), (m and m.group(0), flagged, compared)
+    assert flagged > 0 and compared >= 40
+
+    # the All runs table: every run, its status and every output, to the printed digits
+    (all_runs,) = [t for t in rt.tables(text) if t.header[:2] == ["run", "scenario"]]
+    unknown = set(all_runs.header) - set(ALL_RUNS_COLUMNS) - {"run", "scenario", "status", "hard point"}
+    assert not unknown, f"columns this test does not check: {unknown}"
+    assert [r["run"].strip("`") for r in all_runs.rows] == list(runs)
+    for r in all_runs.rows:
+        outputs, _ = runs[r["run"].strip("`")]
+        for col, key in ALL_RUNS_COLUMNS.items():
+            assert r[col] == printed(outputs[key], key), (r["run"], col, r[col], outputs[key])
+        assert r["hard point"].startswith("yes" if outputs["reached_hard_point"] else "no"), r
 
 
 def _check_every_figure_exists_as_png(report: Path) -> None:
@@ -106,7 +203,8 @@ def test_full_report(tmp_path: Path) -> None:
     """One full report (one test, so that pytest-xdist builds it once), checked from several sides."""
     path = rp.reproduce(tmp_path, progress=False).report
     assert path == tmp_path / "REPORT.md"
-    _check_report_tables_carry_the_thesis_numbers_and_deviations(path)
+    _check_report_structure(path)
+    _check_report_numbers(path, plan_outputs())
     _check_every_figure_exists_as_png(path)
     _check_outputs_csv_has_a_row_per_run_and_no_nan(path)
     _check_runs_that_do_not_end_dry_are_reported(path)

@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed-stamp
 DEMO_OUT ?= out/demo
 PYTEST_ARGS ?=
 
-.PHONY: all venv generate check-generated test test-fast demo bench clean
+.PHONY: all venv generate check-generated test test-fast demo bench mutants mutants-c mutants-py clean
 
 all: test
 
@@ -37,6 +37,24 @@ demo: $(STAMP) generate
 ## benchmarks (times and ratios measured side by side in one run)
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
+
+## mutation testing on a scratch copy: the curated C and physics mutants, then mutmut over the Python
+## modules (MUTANTS_PATHS; the default is the units, outputs and deviations modules and painting.py,
+## which takes hours: give fewer paths for a quick look). The score: README "How it is checked".
+MUTANTS_PATHS ?= vangogh_codegen/units.py vangogh_codegen/results/outputs.py vangogh_codegen/studies/thesis/deviations.py vangogh_codegen/symbolic/painting.py
+MUTANTS_STAMP := $(VENV)/.mutants-stamp
+
+$(MUTANTS_STAMP): $(STAMP)
+	$(PY) -m pip install --quiet -e ".[test,bench,distributed,mutants]"
+	@touch $(MUTANTS_STAMP)
+
+mutants: mutants-c mutants-py
+
+mutants-c: $(STAMP)
+	$(PY) tools/mutants.py c
+
+mutants-py: $(MUTANTS_STAMP)
+	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) tools/mutants.py py --paths $(MUTANTS_PATHS)
 
 clean:
 	rm -rf $(VENV) out .pytest_cache

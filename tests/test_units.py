@@ -148,3 +148,20 @@ def test_preset_initial_state(name):
     want.update(q1=math.radians(EXPECTED_Q0[name][0]), q2=math.radians(EXPECTED_Q0[name][1]), V=12.8e-6)
     for n, w in want.items():
         assert math.isclose(y0[lay.state(n)], w, rel_tol=1e-15, abs_tol=0.0), (name, n, y0[lay.state(n)], w)
+
+
+def test_report_only_factors():
+    """Factors only the report uses (mutation testing found them unchecked, docs/MUTANTS.md)."""
+    # 1 m^3 of paint on 1 m^2 = 1e6 mL on 1e4 cm^2 = 100 mL/cm^2 (report/canvas.py's paint density)
+    assert math.isclose(units.ML_PER_CM2_PER_M, 100.0, rel_tol=1e-15)
+
+
+def test_units_are_immutable_and_a_zero_factor_is_no_power_of_ten():
+    import dataclasses
+
+    u = units.UNITS["N/cm"]
+    with pytest.raises(dataclasses.FrozenInstanceError):
+        u.factor = 1.0
+    # decimal-exact scaling applies to positive powers of ten only: 0 and negatives are not (no log10 error)
+    assert units._power_of_ten(0.0) is None and units._power_of_ten(-10.0) is None
+    assert units._power_of_ten(1e-3) == -3 and units._power_of_ten(2e-3) is None

@@ -149,10 +149,11 @@ def run_c(names: list[str], tests: list[str] | None = None) -> int:
 
 
 # --- mutmut over the Python modules -----------------------------------------------------------
-#: module -> the tests that judge it
+#: module -> the tests that judge it (pytest arguments)
 PY_TARGETS = {
     "vangogh_codegen/units.py": ("tests/test_units.py", "tests/test_scenario.py"),
-    "vangogh_codegen/results/outputs.py": ("tests/test_report.py", "tests/test_simulation.py"),
+    "vangogh_codegen/results/outputs.py": ("tests/test_simulation.py", "tests/test_report.py", "-k",
+                                           "outputs or cv or json or hard_point or speed or stroke"),
     "vangogh_codegen/studies/thesis/deviations.py": ("tests/test_reproduce.py",),
     PAINTING: ("tests/test_observables.py", "tests/test_simulation.py", "tests/test_controllers.py"),
 }
@@ -162,14 +163,17 @@ def runner() -> int:
     """mutmut's runner, inside the copy: regenerate when the mutant is in symbolic/, run its tests."""
     diff = subprocess.run(["git", "diff", "--name-only"], capture_output=True, text=True, check=True).stdout.split()
     env = env_for(Path.cwd())
-    tests = sorted({t for f in diff for t in PY_TARGETS.get(f, ())}) or sorted(
-        {t for ts in PY_TARGETS.values() for t in ts})
+    target = os.environ["MUTANTS_TARGET"]  # the module being mutated (set by run_py)
+    tests = PY_TARGETS[target]
+    diff = diff or [target]  # mutmut's baseline run: nothing mutated yet
     try:
         if any(f.startswith("vangogh_codegen/symbolic/") for f in diff):
             regenerate(Path.cwd(), env)
     except subprocess.CalledProcessError:
         return 1  # a mutant that breaks the generator is killed
-    return subprocess.run(pytest_cmd(tests), env=env, capture_output=True).returncode
+    # one process, first failure stops: a mutant is killed as soon as one test fails
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", *tests]
+    return subprocess.run(cmd, env=env, capture_output=True).returncode
 
 
 def run_py(paths: list[str], keep: Path | None) -> int:
@@ -178,6 +182,9 @@ def run_py(paths: list[str], keep: Path | None) -> int:
     env = env_for(copy)
     mutmut = shutil.which("mutmut") or str(Path(sys.executable).parent / "mutmut")
     for p in paths:
+        if p not in PY_TARGETS:
+            raise SystemExit(f"mutants: no tests are named for {p} (tools/mutants.py PY_TARGETS)")
+        env["MUTANTS_TARGET"] = p
         cmd = [mutmut, "run", "--paths-to-mutate", p, "--runner", f"{sys.executable} tools/mutants.py runner",
                "--tests-dir", "tests", "--no-progress", "--simple-output"]
         print("$", " ".join(cmd), flush=True)

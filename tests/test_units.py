@@ -165,3 +165,18 @@ def test_units_are_immutable_and_a_zero_factor_is_no_power_of_ten():
     # decimal-exact scaling applies to positive powers of ten only: 0 and negatives are not (no log10 error)
     assert units._power_of_ten(0.0) is None and units._power_of_ten(-10.0) is None
     assert units._power_of_ten(1e-3) == -3 and units._power_of_ten(2e-3) is None
+
+
+def test_arrays_convert_both_ways():
+    """NumPy arrays are scaled by plain multiplication, both ways (mutation testing: from_si of an
+    array was unchecked)."""
+    import numpy as np
+
+    for symbol, (_, factor) in FACTORS.items():
+        a = np.array([0.4, 12.8, -3.0])
+        np.testing.assert_allclose(units.to_si(a, symbol), a * factor, rtol=1e-15)
+        np.testing.assert_allclose(units.from_si(a * factor, symbol), a, rtol=1e-15)
+
+
+def test_is_si_marks_the_units_without_conversion():
+    assert {s for s, u in units.UNITS.items() if u.is_si} == {s for s, (_, f) in FACTORS.items() if f == 1.0}

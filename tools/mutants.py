@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import re
 import shutil
 import subprocess
 import sys
@@ -195,6 +196,42 @@ def run_py(paths: list[str], keep: Path | None) -> int:
     return 0
 
 
+def _ids(spec: str) -> list[int]:
+    out = []
+    for part in spec.replace(" ", "").split(","):
+        if part:
+            a, _, b = part.partition("-")
+            out += list(range(int(a), int(b or a) + 1))
+    return out
+
+
+def verify(copy: Path, target: str) -> int:
+    """Judge again, one by one (``mutmut apply`` + the runner), every mutant that mutmut's cache in
+    ``copy`` lists as survived or untested; print the ids that survive."""
+    mutmut = shutil.which("mutmut") or str(Path(sys.executable).parent / "mutmut")
+    env = env_for(copy) | {"MUTANTS_TARGET": target}
+    res = subprocess.run([mutmut, "results"], cwd=copy, env=env, capture_output=True, text=True).stdout
+    ids, take = [], False
+    for line in res.splitlines():
+        if line.startswith(("Survived", "Untested", "Suspicious", "Timed out")):
+            take = True
+        elif line.startswith("Killed"):
+            take = False
+        elif take and re.match(r"^[\d, -]+$", line.strip()) and line.strip():
+            ids += _ids(line)
+    survived = []
+    for i in sorted(set(ids)):
+        subprocess.run(["git", "checkout", "-q", target], cwd=copy, check=True)
+        subprocess.run([mutmut, "apply", str(i)], cwd=copy, env=env, check=True, capture_output=True)
+        rc = subprocess.run([sys.executable, "tools/mutants.py", "runner"], cwd=copy, env=env).returncode
+        if rc == 0:
+            survived.append(i)
+        print(f"mutant {i}: {'SURVIVED' if rc == 0 else 'killed'}", flush=True)
+    subprocess.run(["git", "checkout", "-q", target], cwd=copy, check=True)
+    print(f"{target}: {len(ids)} re-judged, {len(survived)} survive: {survived}")
+    return 0
+
+
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     sub = ap.add_subparsers(dest="what", required=True)
@@ -205,11 +242,16 @@ def main(argv=None) -> int:
     py.add_argument("--paths", nargs="*", default=list(PY_TARGETS))
     py.add_argument("--keep", type=Path, default=None, help="where to put the copy (default: a temp dir)")
     sub.add_parser("runner", help="(mutmut's runner, inside the copy)")
+    v = sub.add_parser("verify", help="re-judge the survived/untested mutants of a copy one by one")
+    v.add_argument("copy", type=Path)
+    v.add_argument("target")
     a = ap.parse_args(argv)
     if a.what == "c":
         return run_c(a.names, a.tests)
     if a.what == "py":
         return run_py(a.paths, a.keep)
+    if a.what == "verify":
+        return verify(a.copy.resolve(), a.target)
     return runner()
 
 

@@ -190,8 +190,9 @@ def run_py(paths: list[str], keep: Path | None) -> int:
                "--tests-dir", "tests", "--no-progress", "--simple-output"]
         print("$", " ".join(cmd), flush=True)
         subprocess.run(cmd, cwd=copy, env=env)
-    out = subprocess.run([mutmut, "results"], cwd=copy, env=env, capture_output=True, text=True).stdout
-    print(out)
+        # mutmut 2's cache has misjudged mutants after an interrupted run: its survivors are judged
+        # again one by one, and that verdict is the one reported
+        verify(copy, p)
     print(f"(the copy and mutmut's cache are in {copy})")
     return 0
 

@@ -212,13 +212,15 @@ def verify(copy: Path, target: str) -> int:
     mutmut = shutil.which("mutmut") or str(Path(sys.executable).parent / "mutmut")
     env = env_for(copy) | {"MUTANTS_TARGET": target}
     res = subprocess.run([mutmut, "results"], cwd=copy, env=env, capture_output=True, text=True).stdout
-    ids, take = [], False
+    ids, take, mine = [], False, False
     for line in res.splitlines():
         if line.startswith(("Survived", "Untested", "Suspicious", "Timed out")):
             take = True
         elif line.startswith("Killed"):
             take = False
-        elif take and re.match(r"^[\d, -]+$", line.strip()) and line.strip():
+        elif line.startswith("---- "):
+            mine = line.startswith(f"---- {target} (")
+        elif take and mine and re.match(r"^[\d, -]+$", line.strip()) and line.strip():
             ids += _ids(line)
     survived = []
     for i in sorted(set(ids)):

@@ -180,3 +180,8 @@ def test_arrays_convert_both_ways():
 
 def test_is_si_marks_the_units_without_conversion():
     assert {s for s, u in units.UNITS.items() if u.is_si} == {s for s, (_, f) in FACTORS.items() if f == 1.0}
+
+
+def test_an_unknown_unit_is_named_with_the_known_ones():
+    with pytest.raises(KeyError, match=r"unknown unit 'furlong'; known: \[.*'N/cm'"):
+        units.unit("furlong")

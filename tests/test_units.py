@@ -183,5 +183,7 @@ def test_is_si_marks_the_units_without_conversion():
 
 
 def test_an_unknown_unit_is_named_with_the_known_ones():
-    with pytest.raises(KeyError, match=r"unknown unit 'furlong'; known: \[.*'N/cm'"):
+    with pytest.raises(KeyError) as info:
         units.unit("furlong")
+    msg = info.value.args[0]
+    assert msg.startswith("unknown unit 'furlong'; known: [") and msg.endswith("]") and "'N/cm'" in msg

@@ -29,7 +29,8 @@ ORACLES = {
     "pinocchio": "Pinocchio (the Python module pinocchio), the independent rigid-body library",
     "scipy": "SciPy (solve_ivp, the reference simulator's integrator)",
     "sympy": "SymPy (the reference simulator's own derivation)",
-    "thesis": "the thesis's text (shared/thesis.txt beside the checkout), the report test's source of its tables",
+    "thesis": "the thesis's text (shared/thesis.txt beside the checkout, or $VANGOGH_THESIS_TXT), the report "
+              "test's source of its tables",
     "dask.distributed": "Dask distributed (the sweep's cluster scheduler, the 'distributed' extra)",
 }
 

@@ -83,7 +83,13 @@ def deviation(cell: str) -> tuple[float, str | None, bool] | None:
 
 
 def thesis_text() -> Path | None:
-    """shared/thesis.txt beside the checkout (as CI lays it) or beside its parent (a worktree)."""
+    """$VANGOGH_THESIS_TXT, else shared/thesis.txt beside the checkout (as CI lays it) or beside its
+    parent (a worktree)."""
+    import os
+
+    env = os.environ.get("VANGOGH_THESIS_TXT")
+    if env:
+        return Path(env) if Path(env).is_file() else None
     root = Path(__file__).resolve().parents[1]
     for base in (root.parent, root.parent.parent):
         p = base / "shared" / "thesis.txt"

@@ -78,6 +78,12 @@ C_MUTANTS: tuple[Mutant, ...] = (
            'impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus',
            'impact[self.layout.state("E_impact")] = self.s["E_impact"]', ("tests/test_simulation.py",),
            "the impact's energy loss not booked (regenerated)"),
+    Mutant("deviation-sign", "vangogh_codegen/studies/thesis/text.py", "return 100.0 * (p - t) / t",
+           "return 100.0 * (t - p) / t", ("tests/test_reproduce.py",),
+           "the sign of the deviation in the reproduction report (issue 16's survivor)"),
+    Mutant("mm-per-s-10x", "vangogh_codegen/units.py", "M_PER_S_PER_MM_PER_S: float = 1e-3",
+           "M_PER_S_PER_MM_PER_S: float = 1e-2", ("tests/test_units.py", "tests/test_simulation.py"),
+           "the mm/s conversion factor 10x (issue 16's table)"),
     Mutant("snubber-at-1.01a", PAINTING, 'Guard(d["spring"] - w["a"], "snubber"',
            'Guard(d["spring"] - 1.01 * w["a"], "snubber"', ("tests/test_simulation.py",),
            "the snubber engaging at 1.01 a instead of a (regenerated)"),
@@ -102,7 +108,11 @@ def env_for(copy: Path) -> dict:
     env = dict(os.environ)
     env["VANGOGH_CACHE_DIR"] = str(copy / ".mutant-cache")  # the library built from the mutated source
     env["PYTHONPATH"] = str(copy)
-    env.pop("CI", None)
+    env.pop("CI", None)  # a missing oracle skips (and run_c reports the skip), it does not kill
+    # the report test's oracle, the thesis's text, lies beside the checkout, not beside the copy
+    for base in (ROOT.parent, ROOT.parent.parent):
+        if (base / "shared" / "thesis.txt").is_file() and "VANGOGH_THESIS_TXT" not in env:
+            env["VANGOGH_THESIS_TXT"] = str(base / "shared" / "thesis.txt")
     return env
 
 
@@ -134,7 +144,11 @@ def run_c(names: list[str], tests: list[str] | None = None) -> int:
             proc = subprocess.run(pytest_cmd(tests or m.tests), cwd=copy, env=env, capture_output=True, text=True)
             dt = time.perf_counter() - t0
             failed = [ln.split(" ")[1] for ln in proc.stdout.splitlines() if ln.startswith("FAILED ")]
-            if proc.returncode == 0:
+            summary = proc.stdout.strip().splitlines()[-1] if proc.stdout.strip() else ""
+            if proc.returncode == 0 and "skipped" in summary:  # a test that did not run judged nothing
+                errors += 1
+                verdict = f"ERROR (tests skipped: {summary})"
+            elif proc.returncode == 0:
                 verdict = "SURVIVED"
             elif proc.returncode == 1 and failed:
                 killed += 1

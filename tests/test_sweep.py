@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import needs_cc
+from conftest import needs_cc, require
 from vangogh_codegen import Scenario
 from vangogh_codegen.results import OUTPUT_KEYS
 from vangogh_codegen.scenario import ScenarioError
@@ -124,7 +124,12 @@ def test_failed_runs_are_rows(base):
         res = run_sweep(base, runs, workers=1, progress=False)
     good, far, negative, text, pressed = res.rows
     assert res.override_keys == ["canvas.eta", "canvas.x"]
-    assert good["message"] == "" or good["status"] != "dry"
+    # the valid run paints to dry, as the same scenario run directly does (its outputs, to the bit)
+    from vangogh_codegen import simulate
+
+    direct = simulate(base.with_overrides({"canvas.eta": 0.3}), check=False)
+    assert good["status"] == "dry" and good["message"] == "", good
+    assert all(good[k] == direct.outputs[k] for k in OUTPUT_KEYS)
     # the brush never reaches the canvas: the simulator's t_max, with its outputs
     assert far["status"] == "t_max" and "never reached the canvas" in far["message"]
     assert far["canvas.x"] == 0.7 and far["canvas.eta"] is None
@@ -135,14 +140,14 @@ def test_failed_runs_are_rows(base):
     assert pressed["status"] == "invalid" and "the brush must start off the canvas" in pressed["message"]
     for row in (negative, text, pressed):
         assert all(row[k] is None for k in OUTPUT_KEYS)
-    assert res.n_failed == len(res.failed) == 4 + (good["status"] != "dry")
+    assert res.n_failed == len(res.failed) == 4
 
 
 @needs_cc
 def test_base_travels_as_toml_and_numpy_values_are_plain(base, tmp_path):
     changed = base.with_overrides({"canvas.mu": "0.45", "brush.size": "large"})
     assert Scenario.from_toml_text(changed.to_toml()) == changed  # what a task rebuilds
-    np = pytest.importorskip("numpy")
+    import numpy as np
     res = run_sweep(changed, [{"canvas": {"eta": v}} for v in np.linspace(0.2, 0.3, 2)], workers=1,
                     progress=False)
     assert [type(r["canvas.eta"]) for r in res.rows] == [float, float]
@@ -238,7 +243,7 @@ def test_cli_sweep_bad_input(tmp_path, capsys, argv, match):
 
 
 def test_cli_sweep_bad_scheduler_address(capsys):
-    pytest.importorskip("dask.distributed")
+    require("dask.distributed")
     from vangogh_codegen import cli
 
     assert cli.main(["sweep", "--preset", PRESET, "--vary", "canvas.eta=0.2", "--scheduler", "bogus://x"]) == 2
@@ -261,7 +266,7 @@ def test_cli_sweep_needs_a_scenario(capsys):
 @pytest.mark.slow  # ~4 s on an idle 2-core machine (the workers compile the kernels), >10 s when loaded
 @needs_cc
 def test_dask_local_cluster_matches_local(serial, base, tmp_path):
-    distributed = pytest.importorskip("dask.distributed")
+    distributed = require("dask.distributed")
     worker_cache = tmp_path / "worker-cache"  # empty: the workers build the kernels themselves
     with distributed.LocalCluster(n_workers=2, threads_per_worker=1, processes=True, host="127.0.0.1",
                                   dashboard_address=None, env={"VANGOGH_CACHE_DIR": str(worker_cache)}) as cluster:

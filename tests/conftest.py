@@ -29,8 +29,13 @@ ORACLES = {
     "pinocchio": "Pinocchio (the Python module pinocchio), the independent rigid-body library",
     "scipy": "SciPy (solve_ivp, the reference simulator's integrator)",
     "sympy": "SymPy (the reference simulator's own derivation)",
-    "thesis": "the thesis's text (shared/thesis.txt beside the checkout, or $VANGOGH_THESIS_TXT), the report "
-              "test's source of its tables",
+    "thesis": "the thesis's Tables 5.1 and 5.2 (tests/data/thesis_tables.txt, or $VANGOGH_THESIS_TXT), the "
+              "report test's source of the thesis's numbers",
+    "sphinx": "Sphinx (the 'docs' extra), which builds the API reference",
+    "pandas": "pandas (the 'pandas' extra)",
+    "casadi": "CasADi",
+    "make": "make on PATH",
+    "tmpfs": "a tmpfs mount (root), for a real full or read-only disk",
     "dask.distributed": "Dask distributed (the sweep's cluster scheduler, the 'distributed' extra)",
 }
 
@@ -39,6 +44,10 @@ def oracle_missing(name: str) -> str | None:
     """Why the oracle ``name`` cannot be used here, or None when it can."""
     if name == "cc":
         return None if HAVE_CC else f"no {ORACLES['cc']}"
+    if name == "make":
+        return None if shutil.which("make") else f"no {ORACLES['make']}"
+    if name == "tmpfs":
+        return None if _can_mount_tmpfs() else f"no {ORACLES['tmpfs']}"
     if name == "thesis":
         from report_tables import thesis_text
 
@@ -50,6 +59,26 @@ def oracle_missing(name: str) -> str | None:
     return None
 
 
+_MOUNTS: list[bool] = []
+
+
+def _can_mount_tmpfs() -> bool:
+    """Whether this process may mount a tmpfs (tried once: root in a sandbox may still be refused)."""
+    if not _MOUNTS:
+        import subprocess
+        import tempfile
+
+        ok = False
+        if hasattr(os, "geteuid") and os.geteuid() == 0 and shutil.which("mount"):
+            d = tempfile.mkdtemp(prefix="vangogh-tmpfs-probe-")
+            ok = subprocess.run(["mount", "-t", "tmpfs", "-o", "size=64k", "tmpfs", d], capture_output=True).returncode == 0
+            if ok:
+                subprocess.run(["umount", d], capture_output=True)
+            os.rmdir(d)
+        _MOUNTS.append(ok)
+    return _MOUNTS[0]
+
+
 def require(name: str):
     """The oracle ``name`` (its module; None for "cc"), else skip the test, or fail it when ``CI`` is set."""
     reason = oracle_missing(name)
@@ -57,7 +86,7 @@ def require(name: str):
         if IN_CI:
             pytest.fail(f"CI is set and an oracle is missing: {reason}", pytrace=False)
         pytest.skip(reason)
-    return None if name in ("cc", "thesis") else importlib.import_module(name)
+    return None if name in ("cc", "thesis", "make", "tmpfs") else importlib.import_module(name)
 
 
 def needs(*names: str) -> pytest.MarkDecorator:

@@ -83,19 +83,13 @@ def deviation(cell: str) -> tuple[float, str | None, bool] | None:
 
 
 def thesis_text() -> Path | None:
-    """$VANGOGH_THESIS_TXT, else shared/thesis.txt beside the checkout (as CI lays it) or beside its
-    parent (a worktree)."""
+    """The thesis's Tables 5.1 and 5.2 as printed: a verbatim excerpt kept in tests/data (the project is
+    self-contained), or $VANGOGH_THESIS_TXT (the whole text) when set."""
     import os
 
     env = os.environ.get("VANGOGH_THESIS_TXT")
-    if env:
-        return Path(env) if Path(env).is_file() else None
-    root = Path(__file__).resolve().parents[1]
-    for base in (root.parent, root.parent.parent):
-        p = base / "shared" / "thesis.txt"
-        if p.is_file():
-            return p
-    return None
+    path = Path(env) if env else Path(__file__).resolve().parent / "data" / "thesis_tables.txt"
+    return path if path.is_file() else None
 
 
 def thesis_tables(text: str) -> dict[str, dict[str, dict[str, float]]]:

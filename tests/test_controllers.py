@@ -49,7 +49,8 @@ def test_painting_speed_within_2_percent_from_half_a_second_after_sliding_starts
 
 def test_painting_speed_torque_does_not_disturb_x(runs):
     """The emitted flow kernel, same state with the speed loop on and off: the tip's x acceleration is
-    the same, its y acceleration differs."""
+    the same, its y acceleration differs. This is a property of the control law M J^-1 (0, a_y) (thesis
+    5.2), so the joints' torque limits are lifted here: a saturated joint couples the axes again."""
     import ctypes
 
     from vangogh_codegen.runtime.dynamics import load_dynamics
@@ -59,8 +60,10 @@ def test_painting_speed_torque_does_not_disturb_x(runs):
     r = runs["s5-speed-control"]
     s = r.series
     P_on = np.array(list(r.params.values()))
-    P_off = P_on.copy()
     L = painting_layout("centre_of_mass")
+    for limit in ("tau_max1", "tau_max2"):
+        P_on[L.parameter(limit)] = 1e9
+    P_off = P_on.copy()
     P_off[L.parameter("spd_on")] = 0.0
     dyn = load_dynamics("centre_of_mass", "c")
     p_arm = P_on[: L.n_arm_parameters]

@@ -8,19 +8,14 @@ import sys
 from pathlib import Path
 
 import pytest
-from conftest import IN_CI
+from conftest import require
 
 ROOT = Path(__file__).resolve().parents[1]
 
 
 @pytest.mark.slow
 def test_the_api_reference_builds_without_warnings(tmp_path):
-    try:
-        import sphinx  # noqa: F401
-    except ImportError as exc:
-        if IN_CI:
-            pytest.fail(f"CI is set and Sphinx (the docs extra) is missing: {exc}", pytrace=False)
-        pytest.skip(f"no Sphinx (pip install -e '.[docs]'): {exc}")
+    require("sphinx")
     make = (ROOT / "Makefile").read_text()
     assert "-m sphinx -W --keep-going -q -b html docs/api docs/_build/html" in make  # what is run here
     proc = subprocess.run([sys.executable, "-m", "sphinx", "-W", "--keep-going", "-q", "-b", "html",

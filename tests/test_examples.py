@@ -11,7 +11,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import needs_cc
+from conftest import needs_cc, require
 
 ROOT = Path(__file__).resolve().parents[1]
 EXPECT = {
@@ -38,7 +38,7 @@ def test_every_example_is_run_here():
 def test_example_runs(example, tmp_path):
     script = example.split()[0]
     if script in NEEDS:
-        pytest.importorskip(NEEDS[script])
+        require(NEEDS[script])
     argv, expected = EXPECT[example]
     argv = [a.format(tmp=tmp_path) for a in argv]
     proc = subprocess.run([sys.executable, str(ROOT / "examples" / script), *argv], cwd=ROOT,
@@ -55,8 +55,7 @@ def test_example_runs(example, tmp_path):
 @needs_cc
 def test_the_standalone_c_program_prints_the_python_numbers(tmp_path):
     """examples/c_standalone: make in a copy of the folder (the generated C and runtime from here)."""
-    if not shutil.which("make"):
-        pytest.skip("no make on PATH")
+    require("make")
     from vangogh_codegen import Scenario, load_dynamics, quanser_parameters, simulate
     from vangogh_codegen.paths import generated_dir
     from vangogh_codegen.runtime.build import RUNTIME_C_DIR

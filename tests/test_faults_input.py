@@ -26,7 +26,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from conftest import ALL_BACKENDS, needs_cc
+from conftest import ALL_BACKENDS, needs_cc, require
 
 REPO = Path(__file__).resolve().parent.parent
 
@@ -203,24 +203,6 @@ def test_an_unusable_cache_folder_falls_back_with_one_warning(tmp_path, monkeypa
 
 
 @needs_cc
-@pytest.mark.skipif(hasattr(os, "geteuid") and os.geteuid() == 0, reason="root writes into read-only folders")
-def test_a_read_only_cache_folder_falls_back(tmp_path, monkeypatch):
-    from vangogh_codegen.runtime import build
-
-    monkeypatch.setattr(build, "_FALLBACK", [])
-    folder = tmp_path / "ro"
-    folder.mkdir()
-    folder.chmod(0o555)
-    monkeypatch.setenv("VANGOGH_CACHE_DIR", str(folder))
-    try:
-        with pytest.warns(build.CacheWarning, match="VANGOGH_CACHE_DIR"):
-            path = build.build_shared_library(TOY_NAME, _toy_sources())
-        assert path.parent != folder and _stretched_tip_x(path) == pytest.approx(0.61)
-    finally:
-        folder.chmod(0o755)
-
-
-@needs_cc
 def test_cli_heals_a_truncated_kernel_library(tmp_path):
     """The reproducer: a truncated library in the cache (a SIGBUS on every later run before)."""
     from vangogh_codegen.runtime.library import c_library_path
@@ -286,7 +268,7 @@ def test_complex_bool_object_none_and_strings_are_refused_naming_the_argument(ba
 
 
 def test_casadi_symbolic_arguments_still_compose_and_numeric_ones_beside_them_are_checked():
-    ca = pytest.importorskip("casadi")
+    ca = require("casadi")
     from vangogh_codegen import load_dynamics, quanser_parameters
 
     d = load_dynamics("centre_of_mass", "casadi")

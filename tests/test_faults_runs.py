@@ -18,7 +18,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import needs_cc
+from conftest import needs_cc, require
 from vangogh_codegen import Scenario
 from vangogh_codegen.pool import MAX_START_FAILURES, WorkerLostError, run_chunks, usable_cores
 from vangogh_codegen.results.atomic import OutputError, atomic_write, check_output_dir, staged_folder
@@ -57,10 +57,10 @@ def s2_result() -> SimulationResult:
 
 
 def _mount(target: Path, options: str) -> Path:
+    require("tmpfs")
     target.mkdir()
     done = subprocess.run(["mount", "-t", "tmpfs", "-o", options, "tmpfs", str(target)], capture_output=True)
-    if done.returncode:
-        pytest.skip(f"cannot mount a tmpfs here (needs root): {done.stderr.decode().strip()}")
+    assert done.returncode == 0, done.stderr.decode()
     return target
 
 

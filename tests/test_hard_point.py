@@ -13,7 +13,7 @@ import numpy as np
 import pytest
 
 from vangogh_codegen import Scenario, simulate
-from conftest import needs_cc
+from conftest import needs_cc, require
 
 pytestmark = needs_cc
 
@@ -118,8 +118,8 @@ def test_width_reading(reading, z_hard):
 ])
 def test_options_agree_with_the_reference(name, overrides):
     """The new options against the independent reference (as tests/test_reference.py for the presets)."""
-    pytest.importorskip("scipy")
-    pytest.importorskip("sympy")
+    require("scipy")
+    require("sympy")
     import importlib
     import sys
     from pathlib import Path

@@ -7,7 +7,7 @@ import sys
 
 import numpy as np
 import pytest
-from conftest import needs, needs_cc
+from conftest import needs, needs_cc, require
 
 from vangogh_codegen.report import plots
 from vangogh_codegen.report.canvas import gaussian_blur
@@ -77,7 +77,7 @@ def test_to_pandas_names_the_optional_dependency_when_missing(monkeypatch, s2):
 
 
 def test_result_to_pandas(s2):
-    pd = pytest.importorskip("pandas")
+    pd = require("pandas")
     df = s2.to_pandas()
     assert list(df.columns) == [csv_column_name(n) for n in SERIES_FIELDS]
     assert isinstance(df["phase"].dtype, pd.CategoricalDtype)
@@ -92,7 +92,7 @@ def test_result_to_pandas(s2):
 
 @needs_cc
 def test_sweep_to_pandas():
-    pd = pytest.importorskip("pandas")
+    pd = require("pandas")
     from vangogh_codegen import Scenario
     from vangogh_codegen.sweep import grid, run_sweep
 

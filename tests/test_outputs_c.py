@@ -40,7 +40,9 @@ def _check(scenario: Scenario) -> str:
 
 @pytest.mark.parametrize("name", preset_names())
 def test_c_outputs_equal_python_outputs_on_presets(name):
-    assert _check(Scenario.preset(name)) == "dry"
+    # every preset paints to a dry brush, but s2 with k2 = 0.6, which loses contact (thesis 5.1.2) and
+    # swings into the singular configuration
+    assert _check(Scenario.preset(name)) == ("singular" if name == "s2-k2-0.6" else "dry")
 
 
 def test_c_outputs_equal_python_outputs_on_random_scenarios():

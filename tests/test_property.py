@@ -17,9 +17,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-hypothesis = pytest.importorskip("hypothesis")
-from hypothesis import HealthCheck, given, settings  # noqa: E402
-from hypothesis import strategies as st  # noqa: E402
+import hypothesis  # a test dependency (the test extra)
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from vangogh_codegen.scenario import KEYS, SECTIONS, Scenario, ScenarioError  # noqa: E402
 

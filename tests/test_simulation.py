@@ -155,7 +155,7 @@ def test_invariants(results, name, overrides):
 
 
 #: the cases whose arm never reaches the canvas: their only event is the start
-UNREACHED = {("s2", (("arm.model", "point_mass"),))}
+UNREACHED = {("s2", (("arm.model", "point_mass"), ("robot.tau1", 4.33), ("robot.tau2", 1.5)))}
 
 
 @pytest.mark.parametrize("name, overrides", cases())
@@ -186,6 +186,8 @@ def test_events_are_located_and_ordered(results, name, overrides):
             assert abs(d - delta_hard) < 1e-9 and abs(s["lambda_"][at[0]]) < 1e-9, (ev, s["lambda_"][at[0]])
         elif ev.phase == "dry":
             assert abs(s["V"][i]) < 1e-9 * P["V_max"], (ev, s["V"][i])
+        elif ev.phase == "singular":  # the guard sing_eps^2 - sin(q2)^2 crosses 0 (located to event_tol)
+            assert abs(abs(np.sin(s["q2"][i])) - P["sing_eps"]) < 1e-9, (ev, s["q2"][i])
         else:
             pytest.fail(f"an event this test does not check: {prev.phase} -> {ev.phase}")
         checked += 1
@@ -211,10 +213,12 @@ def test_impact_loss_is_the_kinetic_energy_of_the_velocity_jump(results, name, o
 
 
 def test_impact_cases_cover_impacts(results):
-    """The impact check above runs on cases with impacts: the thesis's s1, s2 and the three controller
-    runs reach the hard point (5.1.2, 5.2, 5.3), s2 with k2 = 0.6 and the eta = 0.3 / 0.4 runs do not."""
+    """The impact check above runs on cases with impacts: the thesis's s1, s2 (and its one-sided twin) and
+    the three controller runs reach the hard point (5.1.1, 5.2, 5.3); s2 with k2 = 0.6 does not (5.1.2)."""
     with_impact = [n for n in PRESETS if impacts(results(n))]
-    assert with_impact == ["s1", "s2", "s4-deformation-control", "s5-speed-control", "s6-quality-control"]
+    assert "s2-k2-0.6" not in with_impact
+    assert {"s1", "s2", "s2-one-sided", "s4-deformation-control", "s5-speed-control",
+            "s6-quality-control"} <= set(with_impact)
 
 
 def _peak_approach_speed(r) -> float:
@@ -286,7 +290,11 @@ def test_point_mass_arm_reports_the_unreached_canvas(results):
 TRAPEZOID_RTOL = 5e-4
 
 
-@pytest.mark.parametrize("name", PRESETS)
+#: the presets that paint until the brush is dry (s2 with k2 = 0.6 loses contact and ends singular)
+DRY_PRESETS = [n for n in PRESETS if n != "s2-k2-0.6"]
+
+
+@pytest.mark.parametrize("name", DRY_PRESETS)
 def test_outputs_from_the_series_and_events(results, name):
     """Table 4.6's outputs rebuilt here from the samples and the events (not through results/outputs.py):
     the stroke length and area as trapezoid integrals of |v_y| and s_w |v_y| over the contact samples,

@@ -166,7 +166,8 @@ def run_c(names: list[str], tests: list[str] | None = None) -> int:
 # --- mutmut over the Python modules -----------------------------------------------------------
 #: module -> the tests that judge it (pytest arguments)
 PY_TARGETS = {
-    "vangogh_codegen/units.py": ("tests/test_units.py", "tests/test_scenario.py"),
+    "vangogh_codegen/units.py": ("tests/test_units.py", "tests/test_scenario.py", "tests/test_scenario_input.py",
+                                 "tests/test_scenario_cli.py"),  # test_scenario.py before its split
     "vangogh_codegen/results/outputs.py": ("tests/test_simulation.py", "tests/test_report.py", "-k",
                                            "outputs or cv or json or hard_point or speed or stroke"),
     "vangogh_codegen/studies/thesis/deviations.py": ("tests/test_reproduce.py",),

@@ -211,18 +211,14 @@ def test_nothing_imports_the_cli():
 # Module size and the templates folder
 # ----------------------------------------------------------------------------------------------
 
-#: modules over the limit today, being split by other helpers (issue 10): remove after merging
-BEING_SPLIT = {
-}
+#: every hand-written Python file of the repository (generated/ holds none; build/ and .venv are not ours)
+HAND_WRITTEN = ("vangogh_codegen", "tests", "benchmarks", "examples", "tools")
 
 
 def _python_modules() -> list:
-    out = []
-    for path in sorted((ROOT / PACKAGE).rglob("*.py")):
-        rel = path.relative_to(ROOT / PACKAGE).as_posix()
-        marks = [pytest.mark.xfail(reason=BEING_SPLIT[rel], strict=False)] if rel in BEING_SPLIT else []
-        out.append(pytest.param(path, id=rel, marks=marks))
-    return out
+    paths = sorted(p for d in HAND_WRITTEN for p in (ROOT / d).rglob("*.py") if "__pycache__" not in p.parts)
+    assert len(paths) > 60, "the repository's Python files were not found"
+    return [pytest.param(p, id=p.relative_to(ROOT).as_posix()) for p in paths]
 
 
 @pytest.mark.parametrize("path", _python_modules())
@@ -231,17 +227,9 @@ def test_module_is_small(path):
     assert n <= MAX_LINES, f"{path.relative_to(ROOT)} has {n} lines (> {MAX_LINES}): split it"
 
 
-#: non-template files in templates/ today, being moved (remove after merging)
-NOT_TEMPLATES_YET: dict[str, str] = {}
-
-
 def _template_files() -> list:
-    out = []
-    for path in sorted(p for p in (ROOT / "templates").rglob("*") if p.is_file()):
-        rel = path.relative_to(ROOT / "templates").as_posix()
-        marks = [pytest.mark.xfail(reason=NOT_TEMPLATES_YET[rel], strict=False)] if rel in NOT_TEMPLATES_YET else []
-        out.append(pytest.param(path, id=rel, marks=marks))
-    return out
+    paths = sorted(p for p in (ROOT / "templates").rglob("*") if p.is_file() and "__pycache__" not in p.parts)
+    return [pytest.param(p, id=p.relative_to(ROOT / "templates").as_posix()) for p in paths]
 
 
 @pytest.mark.parametrize("path", _template_files())

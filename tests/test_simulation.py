@@ -9,6 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from vangogh_codegen.results import OUTPUT_KEYS
+
 from vangogh_codegen import Scenario, simulate
 from vangogh_codegen.runtime.errors import SimulationError
 from conftest import needs_cc
@@ -66,8 +68,10 @@ def check_invariants(r, ctx=None) -> np.ndarray:
         x_hard = P["x_c"] - P["L_b"] + delta_hard
         assert np.abs(s["x"][hard] - x_hard).max() < 1e-9, ctx
     # outputs are finite numbers (no NaN in the table)
-    for k, v in r.outputs.items():
+    for k in OUTPUT_KEYS:
+        v = r.outputs[k]
         assert v is None or isinstance(v, bool) or np.isfinite(v), (k, ctx)
+    assert r.outputs["events"] == r.to_json_dict()["events"], ctx  # as simulate --json prints them
     return hard
 
 

@@ -102,7 +102,7 @@ def test_rows_in_input_order_with_outputs(serial, base):
     for row, eta in zip(serial.rows, ETAS):
         direct = simulate(base.with_overrides({"canvas.eta": eta}), check=False)
         assert row["status"] == direct.status
-        assert {k: row[k] for k in OUTPUT_KEYS} == direct.outputs  # the same floats as a direct run
+        assert {k: row[k] for k in OUTPUT_KEYS} == {k: direct.outputs[k] for k in OUTPUT_KEYS}  # same floats
         assert not any(isinstance(v, float) and v != v for v in row.values())  # no NaN
 
 

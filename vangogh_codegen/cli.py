@@ -234,7 +234,9 @@ def _human(scenario: Scenario, result: Any) -> str:
     if message:
         rows.append(["message", _one_line(message)])
     outputs = getattr(result, "outputs", {}) or {}
-    rows += [[str(k), _fmt(v)] for k, v in outputs.items()]
+    rows += [[str(k), _fmt(v)] for k, v in outputs.items() if k != "events"]
+    if outputs.get("events"):
+        rows.append(["events", " > ".join(f"{e['phase']} {e['t']:.4f} s" for e in outputs["events"][1:])])
     width = max(len(r[0]) for r in rows)
     return "\n".join(f"{k.ljust(width)}  {v}" for k, v in rows)
 

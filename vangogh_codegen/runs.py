@@ -134,7 +134,8 @@ def _resolved_key(scenario: Scenario) -> tuple:
 def _with_result(outcome: RunOutcome, result: Any, keep_result: bool) -> bool:
     """Take ``result``'s outputs (and the result); False (an error outcome) if they cannot be computed."""
     try:
-        outcome.outputs = {str(k): _clean(v) for k, v in result.outputs.items()}
+        outputs = result.outputs
+        outcome.outputs = {k: _clean(outputs[k]) for k in OUTPUT_KEYS}  # the table (a sweep row's columns)
     except Exception as exc:
         outcome.status, outcome.message = ERROR, one_line(f"computing the outputs failed: {type(exc).__name__}: {exc}")
         return False

@@ -236,13 +236,18 @@ class SimulationResult:
         if "outputs" not in self._cache:
             source = self._cache.get("source")
             out, notes = source() if source else compute_outputs_with_notes(self.series, self.events, self.V_max)
-            self._cache["outputs"] = out
+            self._cache["outputs"] = {**out, "events": self.event_list()}
             self._cache["notes"] = notes
         return self._cache["outputs"], self._cache["notes"]
 
+    def event_list(self) -> list[dict[str, Any]]:
+        """The events as ``simulate --json`` prints them: ``[{"phase": ..., "t": ...}, ...]``."""
+        return [{"phase": e.phase, "t": e.t} for e in self.events]
+
     @property
     def outputs(self) -> dict[str, Any]:
-        """Table 4.6 outputs (see ``report.outputs.compute_outputs``), cached."""
+        """Table 4.6 outputs (the keys of ``OUTPUT_KEYS``; see ``results.outputs``) and ``"events"``, the
+        events as ``simulate --json`` prints them; cached."""
         return self._computed()[0]
 
     @property
@@ -274,7 +279,7 @@ class SimulationResult:
         d: dict[str, Any] = {"scenario_name": self.scenario_name, "status": self.status,
                              "message": self.report_message}
         d.update({k: out[k] for k in OUTPUT_KEYS})
-        d["events"] = [{"phase": e.phase, "t": e.t} for e in self.events]
+        d["events"] = self.event_list()
         d["V_max_m3"] = self.V_max
         d["params"] = dict(self.params)
         d["stats"] = dict(self.stats)

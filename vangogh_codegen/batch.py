@@ -23,8 +23,7 @@ from typing import Any, Mapping
 
 import numpy as np
 
-from .runs import ERROR, INVALID, OS_ERROR, RunOutcome, _with_result, one_line, run_one
-from .runtime.errors import BuildError, SimulationError
+from .runs import ERROR, INVALID, RunOutcome, apply_policy, one_line, run_one
 from .scenario import Scenario, ScenarioError
 from .scenario.keys import KEY_INDEX, KEYS, key
 from .scenario.scenario import flatten_overrides
@@ -139,31 +138,12 @@ def run_outputs(base: Scenario, overrides: Mapping[str, Any] | None = None) -> R
 
 
 def _run_fast(b: _Base, flat: Mapping[str, Any]) -> RunOutcome:
-    """runs._run's error policy around the packed run."""
+    """The packed run under runs' one error policy."""
     from .runtime.simulate import simulate_packed
 
     try:
         P, y0 = _packed(b, flat)
     except ScenarioError as exc:
         return RunOutcome(INVALID, one_line(exc))
-    outcome = RunOutcome(ERROR)
-    try:
-        result = simulate_packed(b.scenario, P, y0, check=False, series=False)
-    except BuildError:
-        raise  # the environment, not this run
-    except SimulationError as exc:  # could not finish: keep what was simulated
-        outcome.message = one_line(exc)
-        if exc.result is not None:
-            outcome.status = str(exc.result.status)
-            _with_result(outcome, exc.result, False)
-    except OSError as exc:
-        where = f" ({exc.filename})" if exc.filename else ""
-        outcome.status, outcome.message = OS_ERROR, one_line(f"{type(exc).__name__}: {exc.strerror or exc}{where}")
-    except Exception as exc:  # a failed run is an outcome, whatever went wrong
-        outcome.message = one_line(f"{type(exc).__name__}: {exc}")
-    else:
-        outcome.status = str(result.status)
-        if _with_result(outcome, result, False):
-            outcome.message = one_line(result.report_message if result.ok
-                                       else (result.message or result.report_message))
-    return outcome
+    return apply_policy(RunOutcome(ERROR), lambda: simulate_packed(b.scenario, P, y0, check=False, series=False),
+                        False)

@@ -143,24 +143,15 @@ def _with_result(outcome: RunOutcome, result: Any, keep_result: bool) -> bool:
     return True
 
 
-def _run(base: Scenario, overrides: Mapping[str, Any] | None, name: str | None, keep_result: bool,
-         known: dict[tuple, RunOutcome] | None) -> RunOutcome:
-    from .runtime.simulate import simulate
-
+def apply_policy(outcome: RunOutcome, run: Callable[[], Any], keep_result: bool) -> RunOutcome:
+    """THE error policy of one run, filling ``outcome`` from ``run()`` (a ``SimulationResult``): a
+    finished or stopped run gives its status, message and outputs; a rejected scenario is ``invalid``; a
+    run that cannot finish keeps what was simulated; an OS error is ``os_error`` naming the file; any other
+    failure is an ``error`` outcome. Only a BuildError (the environment, not this run) is raised."""
     try:
-        scenario = base.with_overrides(overrides, name=name) if overrides else base
-    except ScenarioError as exc:
-        return RunOutcome(INVALID, one_line(exc))
-    key = None
-    if known is not None:
-        key = _resolved_key(scenario)
-        if key in known:
-            return known[key]
-    outcome = RunOutcome(ERROR, scenario=scenario if keep_result else None)
-    try:
-        result = simulate(scenario, check=False)
+        result = run()
     except BuildError:
-        raise  # the environment, not this run
+        raise
     except ScenarioError as exc:
         outcome.status, outcome.message = INVALID, one_line(exc)
     except SimulationError as exc:  # could not finish: keep what was simulated
@@ -178,6 +169,24 @@ def _run(base: Scenario, overrides: Mapping[str, Any] | None, name: str | None, 
         if _with_result(outcome, result, keep_result):
             outcome.message = one_line(result.report_message if result.ok
                                        else (result.message or result.report_message))
+    return outcome
+
+
+def _run(base: Scenario, overrides: Mapping[str, Any] | None, name: str | None, keep_result: bool,
+         known: dict[tuple, RunOutcome] | None) -> RunOutcome:
+    from .runtime.simulate import simulate
+
+    try:
+        scenario = base.with_overrides(overrides, name=name) if overrides else base
+    except ScenarioError as exc:
+        return RunOutcome(INVALID, one_line(exc))
+    key = None
+    if known is not None:
+        key = _resolved_key(scenario)
+        if key in known:
+            return known[key]
+    outcome = RunOutcome(ERROR, scenario=scenario if keep_result else None)
+    apply_policy(outcome, lambda: simulate(scenario, check=False), keep_result)
     if known is not None and outcome.result is not None:
         known[key] = outcome  # type: ignore[index]
     return outcome

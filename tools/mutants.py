@@ -168,7 +168,8 @@ def run_c(names: list[str], tests: list[str] | None = None) -> int:
 PY_TARGETS = {
     "vangogh_codegen/units.py": ("tests/test_units.py", "tests/test_scenario.py", "tests/test_scenario_input.py",
                                  "tests/test_scenario_cli.py"),  # test_scenario.py before its split
-    "vangogh_codegen/results/outputs.py": ("tests/test_simulation.py", "tests/test_report.py", "-k",
+    "vangogh_codegen/results/outputs.py": ("tests/test_simulation.py", "tests/test_report.py",
+                                           "tests/test_outputs_c.py", "tests/test_outputs_mutants.py", "-k",
                                            "outputs or cv or json or hard_point or speed or stroke"),
     "vangogh_codegen/studies/thesis/deviations.py": ("tests/test_reproduce.py",),
     PAINTING: ("tests/test_observables.py", "tests/test_simulation.py", "tests/test_controllers.py"),

@@ -186,10 +186,13 @@ def test_quality_cv_leaves_out_non_contact_and_nan_samples():
     base = _linear_stroke(2, [0.1, 0.3])
     s = np.concatenate([_run([0, 0], [0.0, 0.0], [10 * ML] * 2, t=np.array([-2.0, -1.0])), base])
     assert quality_cv(s)[0] == pytest.approx(0.5, rel=1e-12)
-    s2 = base.copy()
-    s2 = np.insert(s2, 1, s2[1])
-    s2["V"][1] = np.nan
-    assert quality_cv(s2)[0] == pytest.approx(0.5, rel=1e-12)
+    # uniform 0.2 mL/cm sampled at 0, 0.4, 1.2, 2 cm, V not recorded at 1.2 cm: the edge at 1 cm is
+    # interpolated between 0.4 and 2 cm, the same V (linear in s), CV 0
+    s_cm = np.array([0.0, 0.4, 1.2, 2.0])
+    s3 = _run(np.ones(4, int), s_cm * CM, (10 - 0.2 * s_cm) * ML)
+    s3["V"][2] = np.nan
+    cv, note = quality_cv(s3)
+    assert cv == pytest.approx(0.0, abs=1e-9) and note == ""
 
 
 @dataclasses.dataclass
@@ -218,6 +221,8 @@ def test_quality_cv_from_stroke_matches_the_samples():
 
 def test_stroke_ends():
     assert StrokeEnds.of_series(_run([], [], [])) == StrokeEnds(0)
+    with pytest.raises(dataclasses.FrozenInstanceError):  # a value: the C outputs build one too
+        StrokeEnds(0).n = 1  # type: ignore[misc]
     e = StrokeEnds(0)
     assert all(math.isnan(v) for v in (*e.t, *e.s_len, *e.area, e.V_end)) and e.in_hard is False
     s = _run([0, 1, 3, -1], [0.0, 0.0, 0.01, 0.02], [4.0, 4.0, 3.0, 2.0], t=np.array([0.5, 1.0, 2.0, 3.5]))

@@ -15,8 +15,20 @@ from vangogh_codegen.results.outputs import (
     OUTPUT_COLUMN,
     OUTPUT_COLUMNS,
     OUTPUT_KEYS,
+    QUALITY_BIN,
     OutputColumn,
+    StrokeEnds,
+    _finite,
+    compute_outputs_with_notes,
+    contact_intervals,
+    event_time,
+    outputs_with_notes,
+    quality_cv,
+    quality_cv_from_stroke,
+    stretch_edges,
 )
+
+CM, ML = 1e-2, 1e-6  # m per cm, m^3 per mL (hand conversions, independent of units.py)
 
 # Table 4.6 of the thesis (names and units of the outputs; cm2 written cm^2, "S" as s)
 TABLE_4_6 = (("total time", "s"), ("stroke length", "cm"), ("average painting speed", "cm/s"),
@@ -82,20 +94,6 @@ def test_column_is_frozen_and_header_is_a_property():
 # Outputs on small hand-made runs
 # ----------------------------------------------------------------------------------------------
 
-from vangogh_codegen.results.outputs import (  # noqa: E402
-    QUALITY_BIN,
-    StrokeEnds,
-    _finite,
-    compute_outputs_with_notes,
-    contact_intervals,
-    event_time,
-    outputs_with_notes,
-    quality_cv,
-    quality_cv_from_stroke,
-    stretch_edges,
-)
-
-CM, ML = 1e-2, 1e-6
 
 
 def _run(phase, s_len, V, t=None, area=None):

@@ -128,6 +128,22 @@ def random_states(seed: int, links: int, count: int = 10):
     return out
 
 
+def random_overrides(rng) -> dict:
+    """Draws of seeded random scenario overrides across the thesis's ranges (``rng`` a ``random.Random``):
+    key -> a function drawing its value, in a fixed order (the draws follow it)."""
+    return {
+        "canvas.eta": lambda: round(rng.uniform(0.1, 0.6), 3),
+        "canvas.mu": lambda: round(rng.uniform(0.1, 0.6), 3),
+        "brush.type": lambda: rng.choice(["hard", "medium", "soft"]),
+        "brush.size": lambda: rng.choice(["long", "medium", "short"]),
+        "robot.tau1": lambda: round(rng.uniform(1, 5), 2),
+        "robot.tau2": lambda: round(rng.uniform(1, 5), 2),
+        "robot.damping": lambda: round(rng.uniform(0.5, 1), 2),
+        "brush.k2": lambda: round(rng.uniform(0.2, 0.8), 2),
+        "robot.q1": lambda: round(rng.uniform(-100, -60), 1),
+    }
+
+
 def backend_param(backend: str):
     marks = [needs_cc] if backend == "c" else []
     return pytest.param(backend, marks=marks, id=backend)

@@ -120,28 +120,13 @@ def test_options_agree_with_the_reference(name, overrides):
     """The new options against the independent reference (as tests/test_reference.py for the presets)."""
     require("scipy")
     require("sympy")
-    import importlib
-    import sys
-    from pathlib import Path
+    from reference_runs import bench_and_reference, run_both
 
-    from vangogh_codegen.model import painting_layout
-
-    bench_dir = Path(__file__).resolve().parents[1] / "benchmarks"
-    for folder in (bench_dir, bench_dir / "reference"):
-        if str(folder) not in sys.path:
-            sys.path.insert(0, str(folder))
-    bench, ref = importlib.import_module("bench"), importlib.import_module("reference_sim")
+    bench, ref = bench_and_reference()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sc = Scenario.preset(name).with_overrides(overrides)
-    lay = painting_layout(sc.model)
-    P, y0 = np.asarray(sc.hybrid_parameters(), float), np.asarray(sc.initial_state(), float)
-    P_ref = np.array([P[lay.parameter(n)] for n in ref.P_NAMES])
-    y0_ref = np.array([y0[lay.state(n)] for n in ref.Y_NAMES])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        want = ref.simulate_reference(P_ref, y0_ref, t_max=sc.sim.t_max, link_model=sc.model)
-    got = simulate(sc, check=False)
+    got, want = run_both(sc)
     assert got.status == want["status"]
     for ours, theirs in bench.OUTPUT_MAP:
         a, b = got.outputs[ours], want[theirs]

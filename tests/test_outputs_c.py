@@ -14,6 +14,7 @@ from vangogh_codegen import Scenario, simulate
 from vangogh_codegen.results.outputs import compute_outputs_with_notes
 from vangogh_codegen.scenario import ScenarioError
 from vangogh_codegen.scenario.files import preset_names
+from conftest import random_overrides
 
 REL = 1e-12
 
@@ -48,15 +49,7 @@ def test_c_outputs_equal_python_outputs_on_presets(name):
 def test_c_outputs_equal_python_outputs_on_random_scenarios():
     rng = random.Random(17)
     choices = {
-        "canvas.eta": lambda: round(rng.uniform(0.1, 0.6), 3),
-        "canvas.mu": lambda: round(rng.uniform(0.1, 0.6), 3),
-        "brush.type": lambda: rng.choice(["hard", "medium", "soft"]),
-        "brush.size": lambda: rng.choice(["long", "medium", "short"]),
-        "robot.tau1": lambda: round(rng.uniform(1, 5), 2),
-        "robot.tau2": lambda: round(rng.uniform(1, 5), 2),
-        "robot.damping": lambda: round(rng.uniform(0.5, 1), 2),
-        "brush.k2": lambda: round(rng.uniform(0.2, 0.8), 2),
-        "robot.q1": lambda: round(rng.uniform(-100, -60), 1),
+        **random_overrides(rng),
         "sim.dt_out": lambda: rng.choice([1e-3, 2.5e-4, 7e-3]),
         "sim.t_max": lambda: rng.choice([20.0, 3.0, 0.5]),
     }

@@ -13,25 +13,15 @@ are separate cases, so ``pytest -n`` runs them in parallel.
 
 from __future__ import annotations
 
-import importlib
-import sys
 import warnings
-from pathlib import Path
 
 import numpy as np
 import pytest
 
 from conftest import needs
-
-BENCH_DIR = Path(__file__).resolve().parents[1] / "benchmarks"
+from reference_runs import bench_and_reference, run_both
 
 pytestmark = [needs("cc", "scipy", "sympy"), pytest.mark.slow]
-
-
-def _module(name: str, folder: Path):
-    if str(folder) not in sys.path:
-        sys.path.insert(0, str(folder))
-    return importlib.import_module(name)
 
 
 def preset_names():
@@ -42,22 +32,13 @@ def preset_names():
 
 @pytest.mark.parametrize("name", preset_names())
 def test_simulate_agrees_with_the_reference(name):
-    from vangogh_codegen import Scenario, simulate
-    from vangogh_codegen.model import painting_layout
+    from vangogh_codegen import Scenario
 
-    bench = _module("bench", BENCH_DIR)
-    ref = _module("reference_sim", BENCH_DIR / "reference")
+    bench, ref = bench_and_reference()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         sc = Scenario.preset(name)
-    lay = painting_layout(sc.model)
-    P, y0 = np.asarray(sc.hybrid_parameters(), float), np.asarray(sc.initial_state(), float)
-    P_ref = np.array([P[lay.parameter(n)] for n in ref.P_NAMES])
-    y0_ref = np.array([y0[lay.state(n)] for n in ref.Y_NAMES])
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        want = ref.simulate_reference(P_ref, y0_ref, t_max=sc.sim.t_max, link_model=sc.model)
-    got = simulate(sc, check=False)
+    got, want = run_both(sc)
 
     assert got.status == want["status"], got.message
     assert bool(got.outputs["reached_hard_point"]) == bool(want["reached_hard_point"])

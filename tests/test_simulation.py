@@ -13,7 +13,7 @@ from vangogh_codegen.results import OUTPUT_KEYS
 
 from vangogh_codegen import Scenario, simulate
 from vangogh_codegen.runtime.errors import SimulationError
-from conftest import needs_cc
+from conftest import needs_cc, random_overrides
 
 pytestmark = needs_cc
 
@@ -337,17 +337,7 @@ def test_invariants_hold_on_random_scenarios():
     from vangogh_codegen.scenario import ScenarioError
 
     rng = random.Random(2026)
-    choices = {
-        "canvas.eta": lambda: round(rng.uniform(0.1, 0.6), 3),
-        "canvas.mu": lambda: round(rng.uniform(0.1, 0.6), 3),
-        "brush.type": lambda: rng.choice(["hard", "medium", "soft"]),
-        "brush.size": lambda: rng.choice(["long", "medium", "short"]),
-        "robot.tau1": lambda: round(rng.uniform(1, 5), 2),
-        "robot.tau2": lambda: round(rng.uniform(1, 5), 2),
-        "robot.damping": lambda: round(rng.uniform(0.5, 1), 2),
-        "brush.k2": lambda: round(rng.uniform(0.2, 0.8), 2),
-        "robot.q1": lambda: round(rng.uniform(-100, -60), 1),
-    }
+    choices = random_overrides(rng)
     outcomes, checked_impacts, invalid = [], 0, 0
     for _ in range(80):
         overrides = {k: f() for k, f in choices.items() if rng.random() < 0.35}

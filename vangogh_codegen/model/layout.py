@@ -80,11 +80,6 @@ class Terminal:
     code: int
     doc: str = ""
 
-    @property
-    def c_name(self) -> str:
-        return f"VG_TERMINAL_{self.name.upper()}"
-
-
 def arm_states(links: int) -> tuple[State, ...]:
     """The arm's states: ``q1..qn`` then ``dq1..dqn``, starting at ``robot.q<i>``, ``robot.dq<i>``."""
     return (*(State(f"q{i}", "rad", f"angle of joint {i}", f"robot.q{i}") for i in range(1, links + 1)),

@@ -1,7 +1,7 @@
 """``simulate(scenario)``: one brushstroke on the compiled painting automaton.
 
 The whole run, every phase and every event, happens in one call into C (the generated kernels plus
-the hybrid integrator of templates/c/vg_hybrid.c); Python only prepares the parameter vector and
+the hybrid integrator of runtime/c/vg_hybrid.c); Python only prepares the parameter vector and
 turns the sample buffers into a ``SimulationResult``. Nothing here imports SymPy.
 """
 
@@ -25,6 +25,7 @@ from . import hybrid_ctypes as hc
 from .errors import BuildError, SimulationError
 from .index import painting_entry
 from .library import c_library
+
 #: mode switches one run may record (a run that chatters past it stops with a clear message)
 CAP_EVENTS = 10000
 #: samples of the sample buffer's first chunk (a typical stroke fits: s6 keeps 5,300); it doubles when full
@@ -180,12 +181,11 @@ def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> 
                       f"(sim.on_sample_cap = \"decimate\")", RuntimeWarning, stacklevel=3)
     params = dict(zip(layout.parameter_names, P.tolist()))
     return SimulationResult(
-        series=series, events=events, status=status, message=message, V_max=params["V_max"],
+        series=series, events=events, status=status, message=message,
         scenario_name=getattr(scenario, "name", ""), params=params,
         stats=dict(steps=int(raw.n_steps), rejected=int(raw.n_rejected), flow_evals=int(raw.n_flow_evals),
                    wall_time_s=wall, samples=int(raw.n_samples), run_status=raw.status_name,
                    dt_out_end=float(raw.dt_out_end)),
-        x_canvas=params["x_c"], brush_length=params["L_b"],
     )
 
 

@@ -152,7 +152,7 @@ def painting_kernels(model: str) -> list[Kernel]:
 class GuardSpec:
     """A guard of a mode: it fires when its value crosses from < 0 to >= 0 (``direction``)."""
 
-    target: str  # C: a mode index, or a terminal's code name (VG_TERMINAL_DRY)
+    target: str  # C: a mode index, or a terminal's code in parentheses (the layout's, < 0)
     reset: str | None  # the reset kernel's name
     doc: str
     direction: str = "rising"

@@ -19,6 +19,9 @@ import pytest
 MODELS = ("point_mass", "centre_of_mass")
 BACKENDS = ("sympy", "casadi", "c")
 ARMS = [(m, n) for n in (2, 3) for m in MODELS]
+#: the spatial RRR arm's token (vangogh_codegen.model.naming.SPATIAL): the arms the invariants run on
+SPATIAL = "spatial3"
+ALL_ARMS = [*ARMS, *((m, SPATIAL) for m in MODELS)]
 
 IN_CI = os.environ.get("CI", "").strip().lower() not in ("", "0", "false", "no")
 HAVE_CC = any(shutil.which(c) for c in ("cc", "gcc", "clang"))
@@ -117,14 +120,42 @@ def random_parameters(rng: np.random.Generator, links: int) -> np.ndarray:
     return np.concatenate([L, m, inertia, [rng.uniform(5.0, 12.0)]])
 
 
-def random_states(seed: int, links: int, count: int = 10):
-    """(q, dq, tau, p) tuples away from the singularity q2 = 0."""
+def random_spatial_parameters(rng: np.random.Generator) -> np.ndarray:
+    """Random p = (L1, L2, m1, m2, I1, I2, Ix1, Ix2, Iy1, Iy2, I0, g0) of the spatial arm."""
+    L, m, inertia = rng.uniform(0.2, 1.2, 2), rng.uniform(0.3, 3.0, 2), rng.uniform(0.005, 0.2, 2)
+    axial, transverse, base = rng.uniform(0.0005, 0.02, 2), rng.uniform(0.005, 0.2, 2), rng.uniform(0.005, 0.1)
+    return np.concatenate([L, m, inertia, axial, transverse, [base, rng.uniform(5.0, 12.0)]])
+
+
+def joints(links) -> int:
+    """The number of joints of an arm (a number of links, or SPATIAL: 3)."""
+    return 3 if links == SPATIAL else links
+
+
+def arm_dynamics(model: str, backend: str, links):
+    """``load_dynamics`` of a planar arm (links 2, 3) or of the spatial one (SPATIAL)."""
+    from vangogh_codegen import load_dynamics
+
+    return load_dynamics(model, backend, kind=SPATIAL) if links == SPATIAL else load_dynamics(model, backend, links)
+
+
+def random_states(seed: int, links, count: int = 10):
+    """(q, dq, tau, p) tuples away from the singularity q2 = 0 (the spatial arm: away from its elbow's
+    singularity and from the vertical axis, where its position Jacobian is singular too)."""
     rng = np.random.default_rng(seed)
     out = []
-    for _ in range(count):
-        q = rng.uniform(-np.pi, np.pi, links)
-        q[1:] = np.sign(q[1:]) * np.clip(np.abs(q[1:]), 0.2, np.pi - 0.2)
-        out.append((q, rng.uniform(-3, 3, links), rng.uniform(-5, 5, links), random_parameters(rng, links)))
+    n = joints(links)
+    while len(out) < count:
+        q = rng.uniform(-np.pi, np.pi, n)
+        bent = q[2:] if links == SPATIAL else q[1:]
+        bent[:] = np.sign(bent) * np.clip(np.abs(bent), 0.2, np.pi - 0.2)
+        if links == SPATIAL:
+            p = random_spatial_parameters(rng)
+            if abs(p[0] * np.cos(q[1]) + p[1] * np.cos(q[1] + q[2])) < 0.1:  # the tip near the vertical axis
+                continue
+        else:
+            p = random_parameters(rng, links)
+        out.append((q, rng.uniform(-3, 3, n), rng.uniform(-5, 5, n), p))
     return out
 
 

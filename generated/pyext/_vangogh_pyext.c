@@ -19,6 +19,8 @@
 #include "vangogh_com2.h"
 #include "vangogh_pm3.h"
 #include "vangogh_com3.h"
+#include "vangogh_pms3.h"
+#include "vangogh_coms3.h"
 
 static int vg_vec(PyObject *o, npy_intp n, const double **ptr)
 {
@@ -1288,6 +1290,634 @@ static PyObject *py_com3_energy(PyObject *self, PyObject *const *args, Py_ssize_
     return out;
 }
 
+static PyObject *py_pms3_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 3, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_mass_matrix_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_coriolis_matrix(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 3, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_coriolis_matrix_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_coriolis_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_gravity(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_gravity_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_forward_kinematics(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_forward_kinematics_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 3, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_jacobian_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_jacobian_dot(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 3, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_jacobian_dot_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_constraint_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 1, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_constraint_jacobian_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_constraint_jacobian_dot(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 1, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_constraint_jacobian_dot_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_forward_dynamics(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[4];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 4) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 3, &in[2])) Py_RETURN_NONE;
+    if (!vg_vec(args[3], 12, &in[3])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_forward_dynamics_checked(in[0], in[1], in[2], in[3], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_lagrange_multiplier(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[4];
+    npy_intp dims[2] = { 1, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 4) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 3, &in[2])) Py_RETURN_NONE;
+    if (!vg_vec(args[3], 12, &in[3])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_lagrange_multiplier_checked(in[0], in[1], in[2], in[3], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_constrained_forward_dynamics(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[4];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 4) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 3, &in[2])) Py_RETURN_NONE;
+    if (!vg_vec(args[3], 12, &in[3])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_constrained_forward_dynamics_checked(in[0], in[1], in[2], in[3], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_tip_force(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[4];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 4) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 3, &in[2])) Py_RETURN_NONE;
+    if (!vg_vec(args[3], 12, &in[3])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_tip_force_checked(in[0], in[1], in[2], in[3], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_impact_projection(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_impact_projection_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_pms3_energy(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 2, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = pms3_energy_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_mass_matrix(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 3, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_mass_matrix_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_coriolis_matrix(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 3, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_coriolis_matrix_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_coriolis(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_coriolis_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_gravity(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_gravity_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_forward_kinematics(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_forward_kinematics_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 3, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_jacobian_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_jacobian_dot(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 3, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_jacobian_dot_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_constraint_jacobian(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[2];
+    npy_intp dims[2] = { 1, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 2) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 12, &in[1])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_constraint_jacobian_checked(in[0], in[1], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_constraint_jacobian_dot(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 1, 3 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(2, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_constraint_jacobian_dot_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_forward_dynamics(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[4];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 4) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 3, &in[2])) Py_RETURN_NONE;
+    if (!vg_vec(args[3], 12, &in[3])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_forward_dynamics_checked(in[0], in[1], in[2], in[3], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_lagrange_multiplier(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[4];
+    npy_intp dims[2] = { 1, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 4) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 3, &in[2])) Py_RETURN_NONE;
+    if (!vg_vec(args[3], 12, &in[3])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_lagrange_multiplier_checked(in[0], in[1], in[2], in[3], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_constrained_forward_dynamics(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[4];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 4) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 3, &in[2])) Py_RETURN_NONE;
+    if (!vg_vec(args[3], 12, &in[3])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_constrained_forward_dynamics_checked(in[0], in[1], in[2], in[3], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_tip_force(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[4];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 4) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 3, &in[2])) Py_RETURN_NONE;
+    if (!vg_vec(args[3], 12, &in[3])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_tip_force_checked(in[0], in[1], in[2], in[3], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_impact_projection(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 3, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_impact_projection_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
+static PyObject *py_coms3_energy(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
+{
+    const double *in[3];
+    npy_intp dims[2] = { 2, 1 };
+    PyObject *out;
+    int bad;
+    (void)self;
+    if (nargs != 3) Py_RETURN_NONE;
+    if (!vg_vec(args[0], 3, &in[0])) Py_RETURN_NONE;
+    if (!vg_vec(args[1], 3, &in[1])) Py_RETURN_NONE;
+    if (!vg_vec(args[2], 12, &in[2])) Py_RETURN_NONE;
+    out = PyArray_SimpleNew(1, dims, NPY_DOUBLE);
+    if (!out) return NULL;
+    bad = coms3_energy_checked(in[0], in[1], in[2], (double *)PyArray_DATA((PyArrayObject *)out));
+    if (bad) {
+        Py_DECREF(out);
+        return PyLong_FromLong(bad);
+    }
+    return out;
+}
+
 static PyMethodDef vg_methods[] = {
     {"pm2_mass_matrix", (PyCFunction)(void (*)(void))py_pm2_mass_matrix, METH_FASTCALL, "M(q), n x n, symmetric positive definite"},
     {"pm2_coriolis_matrix", (PyCFunction)(void (*)(void))py_pm2_coriolis_matrix, METH_FASTCALL, "C(q, dq) from Christoffel symbols, n x n"},
@@ -1349,6 +1979,36 @@ static PyMethodDef vg_methods[] = {
     {"com3_tip_force", (PyCFunction)(void (*)(void))py_com3_tip_force, METH_FASTCALL, "F_tip = J^-T A^T lambda (3.19)"},
     {"com3_impact_projection", (PyCFunction)(void (*)(void))py_com3_impact_projection, METH_FASTCALL, "dq+ after an inelastic impact"},
     {"com3_energy", (PyCFunction)(void (*)(void))py_com3_energy, METH_FASTCALL, "(kinetic, potential) energy"},
+    {"pms3_mass_matrix", (PyCFunction)(void (*)(void))py_pms3_mass_matrix, METH_FASTCALL, "M(q), n x n, symmetric positive definite"},
+    {"pms3_coriolis_matrix", (PyCFunction)(void (*)(void))py_pms3_coriolis_matrix, METH_FASTCALL, "C(q, dq) from Christoffel symbols, n x n"},
+    {"pms3_coriolis", (PyCFunction)(void (*)(void))py_pms3_coriolis, METH_FASTCALL, "c(q, dq) = C dq, Coriolis and centripetal torques"},
+    {"pms3_gravity", (PyCFunction)(void (*)(void))py_pms3_gravity, METH_FASTCALL, "g(q), gravity torques (gravity along -y)"},
+    {"pms3_forward_kinematics", (PyCFunction)(void (*)(void))py_pms3_forward_kinematics, METH_FASTCALL, "tip position (x, y, z)"},
+    {"pms3_jacobian", (PyCFunction)(void (*)(void))py_pms3_jacobian, METH_FASTCALL, "J = d(x, y, z)/dq, 3 x 3"},
+    {"pms3_jacobian_dot", (PyCFunction)(void (*)(void))py_pms3_jacobian_dot, METH_FASTCALL, "dJ/dt (the thesis's j), n x n"},
+    {"pms3_constraint_jacobian", (PyCFunction)(void (*)(void))py_pms3_constraint_jacobian, METH_FASTCALL, "A = J[0, :], the canvas constraint row, 1 x n"},
+    {"pms3_constraint_jacobian_dot", (PyCFunction)(void (*)(void))py_pms3_constraint_jacobian_dot, METH_FASTCALL, "dA/dt = Jdot[0, :], 1 x n"},
+    {"pms3_forward_dynamics", (PyCFunction)(void (*)(void))py_pms3_forward_dynamics, METH_FASTCALL, "ddq = M^-1 (tau - c - g)"},
+    {"pms3_lagrange_multiplier", (PyCFunction)(void (*)(void))py_pms3_lagrange_multiplier, METH_FASTCALL, "lambda (3.17)"},
+    {"pms3_constrained_forward_dynamics", (PyCFunction)(void (*)(void))py_pms3_constrained_forward_dynamics, METH_FASTCALL, "ddq of (3.15)-(3.16) with the canvas constraint"},
+    {"pms3_tip_force", (PyCFunction)(void (*)(void))py_pms3_tip_force, METH_FASTCALL, "F_tip = J^-T A^T lambda (3.19)"},
+    {"pms3_impact_projection", (PyCFunction)(void (*)(void))py_pms3_impact_projection, METH_FASTCALL, "dq+ after an inelastic impact"},
+    {"pms3_energy", (PyCFunction)(void (*)(void))py_pms3_energy, METH_FASTCALL, "(kinetic, potential) energy"},
+    {"coms3_mass_matrix", (PyCFunction)(void (*)(void))py_coms3_mass_matrix, METH_FASTCALL, "M(q), n x n, symmetric positive definite"},
+    {"coms3_coriolis_matrix", (PyCFunction)(void (*)(void))py_coms3_coriolis_matrix, METH_FASTCALL, "C(q, dq) from Christoffel symbols, n x n"},
+    {"coms3_coriolis", (PyCFunction)(void (*)(void))py_coms3_coriolis, METH_FASTCALL, "c(q, dq) = C dq, Coriolis and centripetal torques"},
+    {"coms3_gravity", (PyCFunction)(void (*)(void))py_coms3_gravity, METH_FASTCALL, "g(q), gravity torques (gravity along -y)"},
+    {"coms3_forward_kinematics", (PyCFunction)(void (*)(void))py_coms3_forward_kinematics, METH_FASTCALL, "tip position (x, y, z)"},
+    {"coms3_jacobian", (PyCFunction)(void (*)(void))py_coms3_jacobian, METH_FASTCALL, "J = d(x, y, z)/dq, 3 x 3"},
+    {"coms3_jacobian_dot", (PyCFunction)(void (*)(void))py_coms3_jacobian_dot, METH_FASTCALL, "dJ/dt (the thesis's j), n x n"},
+    {"coms3_constraint_jacobian", (PyCFunction)(void (*)(void))py_coms3_constraint_jacobian, METH_FASTCALL, "A = J[0, :], the canvas constraint row, 1 x n"},
+    {"coms3_constraint_jacobian_dot", (PyCFunction)(void (*)(void))py_coms3_constraint_jacobian_dot, METH_FASTCALL, "dA/dt = Jdot[0, :], 1 x n"},
+    {"coms3_forward_dynamics", (PyCFunction)(void (*)(void))py_coms3_forward_dynamics, METH_FASTCALL, "ddq = M^-1 (tau - c - g)"},
+    {"coms3_lagrange_multiplier", (PyCFunction)(void (*)(void))py_coms3_lagrange_multiplier, METH_FASTCALL, "lambda (3.17)"},
+    {"coms3_constrained_forward_dynamics", (PyCFunction)(void (*)(void))py_coms3_constrained_forward_dynamics, METH_FASTCALL, "ddq of (3.15)-(3.16) with the canvas constraint"},
+    {"coms3_tip_force", (PyCFunction)(void (*)(void))py_coms3_tip_force, METH_FASTCALL, "F_tip = J^-T A^T lambda (3.19)"},
+    {"coms3_impact_projection", (PyCFunction)(void (*)(void))py_coms3_impact_projection, METH_FASTCALL, "dq+ after an inelastic impact"},
+    {"coms3_energy", (PyCFunction)(void (*)(void))py_coms3_energy, METH_FASTCALL, "(kinetic, potential) energy"},
     {NULL, NULL, 0, NULL}
 };
 

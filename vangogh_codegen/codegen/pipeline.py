@@ -28,7 +28,8 @@ def units() -> list[tuple[str, str, list, K.HybridSpec | None]]:
     """(unit name, title, kernels, system) for every C translation unit."""
     out: list[tuple[str, str, list, K.HybridSpec | None]] = []
     for model, links in K.ARMS:
-        out.append((naming.arm_unit(model, links), f"{links}-link {model} arm kernels", K.arm_kernels(model, links),
+        title = "spatial RRR" if links == naming.SPATIAL else f"{links}-link"
+        out.append((naming.arm_unit(model, links), f"{title} {model} arm kernels", K.arm_kernels(model, links),
                     None))
     for model in K.PAINTING_MODELS:
         out.append((naming.painting_unit(model), f"painting automaton kernels, 2-link {model} arm",

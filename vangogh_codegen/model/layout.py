@@ -80,8 +80,11 @@ class Terminal:
     code: int
     doc: str = ""
 
-def arm_states(links: int) -> tuple[State, ...]:
-    """The arm's states: ``q1..qn`` then ``dq1..dqn``, starting at ``robot.q<i>``, ``robot.dq<i>``."""
+def arm_states(links: naming.Arm) -> tuple[State, ...]:
+    """The arm's states: ``q1..qn`` then ``dq1..dqn``, starting at ``robot.q<i>``, ``robot.dq<i>``
+    (the spatial arm's: ``spatial_arm_states``)."""
+    if links == naming.SPATIAL:
+        return spatial_arm_states()
     return (*(State(f"q{i}", "rad", f"angle of joint {i}", f"robot.q{i}") for i in range(1, links + 1)),
             *(State(f"dq{i}", "rad/s", f"rate of joint {i}", f"robot.dq{i}") for i in range(1, links + 1)))
 
@@ -105,14 +108,41 @@ WORLD_STATES: tuple[State, ...] = (
 )
 
 
-def arm_parameters(links: int) -> tuple[Parameter, ...]:
-    """The arm's parameters ``p = (L1..Ln, m1..mn, I1..In, g0)`` (docs/MODEL.md section 1)."""
+def arm_parameters(links: naming.Arm) -> tuple[Parameter, ...]:
+    """The arm's parameters ``p = (L1..Ln, m1..mn, I1..In, g0)`` (docs/MODEL.md section 1; the spatial
+    arm's: ``spatial_arm_parameters``)."""
+    if links == naming.SPATIAL:
+        return spatial_arm_parameters()
     r = range(1, links + 1)
     return (
         *(Parameter(f"L{i}", "m", f"length of link {i}", f"arm.L{i}") for i in r),
         *(Parameter(f"m{i}", "kg", f"mass of link {i}", f"arm.m{i}") for i in r),
         *(Parameter(f"I{i}", "kg m^2", f"inertia of link {i} about its centre of mass", f"arm.I{i}") for i in r),
         Parameter("g0", "m/s^2", "gravity, along -y", "arm.g0"),
+    )
+
+
+def spatial_arm_states() -> tuple[State, ...]:
+    """The spatial arm's states: ``q0`` (the base, about the vertical), ``q1``, ``q2`` (the planar joints),
+    then their rates, starting at ``robot.q<i>``, ``robot.dq<i>``."""
+    return (*(State(f"q{i}", "rad", f"angle of joint {i}", f"robot.q{i}") for i in range(3)),
+            *(State(f"dq{i}", "rad/s", f"rate of joint {i}", f"robot.dq{i}") for i in range(3)))
+
+
+def spatial_arm_parameters() -> tuple[Parameter, ...]:
+    """The spatial arm's parameters ``p = (L1, L2, m1, m2, I1, I2, Ix1, Ix2, Iy1, Iy2, I0, g0)``: the
+    2-link arm's, then each link's two other principal inertias and the base's (docs/MODEL.md, the
+    spatial arm); with the base held they reduce to the 2-link arm's."""
+    planar = arm_parameters(2)
+    r = (1, 2)
+    return (
+        *planar[:-1],
+        *(Parameter(f"Ix{i}", "kg m^2", f"inertia of link {i} about its own axis (centre of mass)", f"arm.Ix{i}")
+          for i in r),
+        *(Parameter(f"Iy{i}", "kg m^2", f"inertia of link {i} about its third principal axis, in the arm's plane "
+                    "(centre of mass)", f"arm.Iy{i}") for i in r),
+        Parameter("I0", "kg m^2", "inertia of the base (turntable) about the vertical axis", "arm.I0"),
+        planar[-1],
     )
 
 
@@ -258,7 +288,7 @@ class PaintingLayout:
 
     @property
     def n_arm_parameters(self) -> int:
-        return 3 * self.links + 1
+        return len(arm_parameters(self.links))
 
     @property
     def arm_parameters(self) -> tuple[Parameter, ...]:
@@ -270,7 +300,7 @@ class PaintingLayout:
 
     @property
     def world_states(self) -> tuple[State, ...]:
-        return self.states[2 * self.links :]
+        return self.states[2 * naming.arm_joints(self.links) :]
 
     def state(self, name: str) -> int:
         return _index(self.state_names, name, "state")

@@ -64,20 +64,22 @@ def generic_parameters(g0: float = 9.81) -> np.ndarray:
 class Dynamics:
     """The kernels of one arm (model, links) through one backend."""
 
-    def __init__(self, model: str, backend: str, links: int = 2):
+    def __init__(self, model: str, backend: str, links: naming.Arm = 2):
         model, backend = _checked_choice("model", model, MODELS), _checked_choice("backend", backend, BACKENDS)
-        links = _checked_links(links)
+        links = links if links == naming.SPATIAL else _checked_links(links)
         self.model, self.backend, self.links = model, backend, links
+        self.kind = next(k for k, v in naming.ARM_KINDS.items() if v == links)
         self.prefix = naming.arm_prefix(model, links)
         entry = arm_entry(model, links)
         self.unit = entry["unit"]
         self.kernels: dict[str, dict] = entry["kernels"]
         self.quantities = tuple(name[len(self.prefix) + 1 :] for name in self.kernels)
-        self._lens = {"q": links, "dq": links, "tau": links, "p": 3 * links + 1}
+        joints = naming.arm_joints(links)
+        self._lens = {"q": joints, "dq": joints, "tau": joints, "p": len(arm_parameters(links))}
         self._fns: dict[str, Callable] = {}
 
     def __repr__(self) -> str:
-        return f"Dynamics(model={self.model!r}, backend={self.backend!r}, links={self.links})"
+        return f"Dynamics(model={self.model!r}, backend={self.backend!r}, kind={self.kind!r})"
 
     def __dir__(self):
         aliases = [a for a, q in ALIASES.items() if q in self.quantities]
@@ -278,7 +280,7 @@ def _cffi_call(ffi, cfn, quantity: str, args, shape):
 
 
 @cache
-def _lambdified(model: str, links: int, quantity: str):
+def _lambdified(model: str, links: naming.Arm, quantity: str):
     import sympy as sp
 
     from ..symbolic.kernels import arm_kernels
@@ -300,17 +302,25 @@ def painting_functions(model: str = "centre_of_mass") -> dict:
     return {name: casadi_function(name, compiled=False) for name in names}
 
 
-def load_dynamics(model: str = "centre_of_mass", backend: str = "c", links: int = 2) -> Dynamics:
+def load_dynamics(model: str = "centre_of_mass", backend: str = "c", links: int = 2, *,
+                  kind: str | None = None) -> Dynamics:
     """The arm's kernels for ``model`` in {"point_mass", "centre_of_mass"} through ``backend`` in
     {"sympy", "casadi", "c"}; ``links`` 2 (the thesis's arm) or 3, an integer (a Python or NumPy
-    int; 2.0, "2" or True are refused with a ValueError)."""
+    int; 2.0, "2" or True are refused with a ValueError). ``kind`` names the arm instead: "planar2",
+    "planar3" or "spatial3" (the spatial RRR arm: a base joint about the vertical, then the 2-link arm;
+    p = (L1, L2, m1, m2, I1, I2, Ix1, Ix2, Iy1, Iy2, I0, g0), fk the tip's (x, y, z))."""
     model, backend, links = _checked_choice("model", model, MODELS), _checked_choice("backend", backend, BACKENDS), \
         _checked_links(links)
+    if kind is not None:
+        arm = naming.ARM_KINDS[_checked_choice("kind", kind, tuple(naming.ARM_KINDS))]
+        if links != 2 and arm != links:
+            raise ValueError(f"links = {links} and kind = {kind!r} disagree: give one of them")
+        return _load_dynamics(model, backend, arm)
     return _load_dynamics(model, backend, links)
 
 
 @cache
-def _load_dynamics(model: str, backend: str, links: int) -> Dynamics:
+def _load_dynamics(model: str, backend: str, links: naming.Arm) -> Dynamics:
     return Dynamics(model, backend, links)
 
 

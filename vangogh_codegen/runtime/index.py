@@ -22,7 +22,8 @@ def _entry(kind: str, model: str, links: int) -> dict:
     try:
         return kernel_index()[kind][model][str(links)]
     except KeyError:
-        raise BuildError(f"generated/kernels.json has no {kind} entry for the {links}-link {model} arm: "
+        arm = f"{links}-link" if isinstance(links, int) else links
+        raise BuildError(f"generated/kernels.json has no {kind} entry for the {arm} {model} arm: "
                          "run `make generate`") from None
 
 

@@ -16,7 +16,9 @@ import sympy as sp
 
 from ..model import naming
 from ..model.naming import MODELS
+from ..model.naming import SPATIAL, Arm
 from .arm import PlanarArm
+from .manipulator import Manipulator
 from .painting import PaintingModel
 
 
@@ -52,7 +54,7 @@ class Kernel:
 class Quantity:
     name: str
     inputs: tuple[str, ...]  # among "q", "dq", "tau", "p"
-    expr: Callable[[PlanarArm], sp.Matrix]
+    expr: Callable[[Manipulator], sp.Matrix]
     doc: str
 
 
@@ -80,8 +82,12 @@ ARM_QUANTITIES: tuple[Quantity, ...] = (
     Quantity("energy", ("q", "dq", "p"), lambda a: a.energy, "(kinetic, potential) energy"),
 )
 
-#: the arms the pipeline emits: both link models, 2 links (the thesis's arm) and 3 (its future work)
-ARMS: tuple[tuple[str, int], ...] = tuple((m, n) for n in (2, 3) for m in MODELS)
+#: the spatial arm's kernels whose doc differs from the planar arms' (its tip has a position, no angle)
+SPATIAL_DOCS = {"forward_kinematics": "tip position (x, y, z)", "jacobian": "J = d(x, y, z)/dq, 3 x 3"}
+
+#: the arms the pipeline emits: both link models, 2 links (the thesis's arm) and 3 (its future work), and
+#: the spatial RRR arm (``naming.SPATIAL``: the two links on a base turning about the vertical)
+ARMS: tuple[tuple[str, Arm], ...] = (*((m, n) for n in (2, 3) for m in MODELS), *((m, SPATIAL) for m in MODELS))
 #: the link models the painting automaton is emitted for (2 links)
 PAINTING_MODELS: tuple[str, ...] = MODELS
 
@@ -90,12 +96,18 @@ _ARG_DOCS = {
     "dq": "joint rates (rad/s)",
     "tau": "generalised forces besides c and g (N m)",
     "p": "parameters (L1..Ln m, m1..mn kg, I1..In kg m^2, g0 m/s^2)",
+    "p_spatial": "parameters (L1, L2 m, m1, m2 kg, I1, I2, Ix1, Ix2, Iy1, Iy2, I0 kg m^2, g0 m/s^2)",
     "y": "hybrid state (docs/MODEL.md)",
 }
 
 
 @cache
-def arm(model: str, links: int) -> PlanarArm:
+def arm(model: str, links: Arm) -> Manipulator:
+    """The symbolic arm: the ``links``-link planar arm, or the spatial arm for ``links = SPATIAL``."""
+    if links == SPATIAL:
+        from .spatial import SpatialArm
+
+        return SpatialArm(model)
     return PlanarArm(links, model)
 
 
@@ -104,15 +116,16 @@ def painting(model: str) -> PaintingModel:
     return PaintingModel(model)
 
 
-def arm_kernels(model: str, links: int) -> list[Kernel]:
+def arm_kernels(model: str, links: Arm) -> list[Kernel]:
     a = arm(model, links)
     syms = {"q": a.q, "dq": a.dq, "tau": a.tau, "p": a.p}
+    docs = {**_ARG_DOCS, "p": _ARG_DOCS["p_spatial"]} if links == SPATIAL else _ARG_DOCS
     return [
         Kernel(
             name=naming.arm_kernel(model, links, qty.name),
-            inputs=tuple(Arg(i, tuple(syms[i]), _ARG_DOCS[i]) for i in qty.inputs),
+            inputs=tuple(Arg(i, tuple(syms[i]), docs[i]) for i in qty.inputs),
             output=sp.Matrix(qty.expr(a)),
-            doc=qty.doc,
+            doc=SPATIAL_DOCS.get(qty.name, qty.doc) if links == SPATIAL else qty.doc,
         )
         for qty in ARM_QUANTITIES
     ]

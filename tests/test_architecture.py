@@ -202,8 +202,8 @@ def test_sympy_and_matplotlib_stay_in_their_layers():
 
 def test_nothing_imports_the_cli():
     # ``python -m vangogh_codegen`` (__main__) is the CLI's entry point, not a layer below it
-    top = {f"{PACKAGE}.cli", f"{PACKAGE}.__main__"}
-    bad = [i for i in imports() if i.target == f"{PACKAGE}.cli" and i.source not in top]
+    bad = [i for i in imports() if layer(i.target) == "cli" and layer(i.source) != "cli"
+           and i.source != f"{PACKAGE}.__main__"]
     assert not bad, f"the CLI is the top layer: {_fmt(bad)}"
 
 
@@ -235,3 +235,13 @@ def _template_files() -> list:
 @pytest.mark.parametrize("path", _template_files())
 def test_templates_holds_templates_only(path):
     assert path.suffix == ".jinja", f"{path.relative_to(ROOT)} is not a Jinja template: it belongs elsewhere"
+
+
+def test_every_package_travels_in_the_wheel():
+    """pyproject.toml's package list is every package folder of vangogh_codegen (a new package missing
+    from it would be absent from the wheel), plus the generated tree and the templates."""
+    import tomllib
+
+    listed = set(tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["setuptools"]["packages"])
+    found = {name for name, (_, is_pkg) in modules().items() if is_pkg}
+    assert listed == found | {f"{PACKAGE}._generated", f"{PACKAGE}._templates"}

@@ -66,7 +66,7 @@ def test_progress_bars_only_on_a_terminal(monkeypatch, argv, tty, shown):
     quiet = [a for a in argv if a == "-q"]
     args = cli.build_parser().parse_args([*quiet, "sweep", "--preset", "s2", "--vary", "canvas.eta=0.2",
                                           *[a for a in argv if a != "-q"]])
-    assert cli._progress(args) is shown
+    assert cli.progress(args) is shown
 
 
 def test_reprs_are_short():

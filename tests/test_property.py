@@ -203,8 +203,8 @@ def test_cli_set_parsing_gives_a_scenario_or_a_named_error(items):
     argv = ["simulate", "--preset", "s2", *(a for k, v in items for a in ("--set", f"{k}={v}"))]
     try:
         args = cli.build_parser().parse_args(argv)
-        _quiet(cli._scenario_from_args, args)
-    except (ScenarioError, cli._UsageError) as exc:
+        _quiet(cli.scenario_from_args, args)
+    except (ScenarioError, cli.UsageError) as exc:
         _names_its_cause(str(exc))
         assert "--set" in str(exc) or any(k in str(exc) for k, _ in items if len(k) <= 40) or \
             "unknown key" in str(exc) or _names_a_related_key(str(exc)), str(exc)

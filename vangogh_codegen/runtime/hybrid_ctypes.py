@@ -51,6 +51,7 @@ ERR_ARGS = _VG["VG_ERR_ARGS"]
 ERR_SAMPLE_CAP = _VG["VG_ERR_SAMPLE_CAP"]
 ERR_MAX_STEPS = _VG["VG_ERR_MAX_STEPS"]
 ERR_EVENT_CAP = _VG["VG_ERR_EVENT_CAP"]
+ERR_HOOK = _VG["VG_ERR_HOOK"]
 # what a grow callback answers
 GROW_OK = _VG["VG_GROW_OK"]
 GROW_DECIMATE = _VG["VG_GROW_DECIMATE"]
@@ -66,6 +67,7 @@ STATUS_NAMES = {
     ERR_SAMPLE_CAP: "sample_cap",
     ERR_MAX_STEPS: "max_steps",
     ERR_EVENT_CAP: "event_cap",
+    ERR_HOOK: "hook",
 }
 #: what a full sample buffer does once the cap on kept samples is reached (``sim.on_sample_cap``)
 ON_SAMPLE_CAP = ("stop", "decimate")
@@ -104,6 +106,8 @@ class VgOutput(ctypes.Structure):
 GROW_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.POINTER(VgOutput))
 #: ``vg_sample_fn``
 SAMPLE_FN = ctypes.CFUNCTYPE(None, ctypes.c_void_p, ctypes.c_double, _dp, ctypes.c_int, ctypes.c_int)
+#: ``vg_hook_fn``
+HOOK_FN = ctypes.CFUNCTYPE(ctypes.c_int, ctypes.c_void_p, ctypes.c_double, _dp, ctypes.c_int)
 
 VgOutput._fields_ = [
     ("cap_samples", ctypes.c_int),
@@ -131,7 +135,30 @@ VgOutput._fields_ = [
     ("on_sample", SAMPLE_FN),
     ("sample_user", ctypes.c_void_p),
     ("discard_samples", ctypes.c_int),
+    ("hook_period", ctypes.c_double),
+    ("hook", HOOK_FN),
+    ("hook_user", ctypes.c_void_p),
+    ("n_hook_calls", ctypes.c_long),
 ]
+
+
+class VgInputTable(ctypes.Structure):
+    """``vg_input_table`` (runtime/c/vg_inputs.h): the table hook's inputs."""
+
+    _c_name_ = "vg_input_table"
+    _fields_ = [
+        ("p", _dp),
+        ("n_u", ctypes.c_int),
+        ("p_index", _ip),
+        ("n_knots", ctypes.c_int),
+        ("t0", ctypes.c_double),
+        ("dt", ctypes.c_double),
+        ("u", _dp),
+        ("n_x", ctypes.c_int),
+        ("y_index", _ip),
+        ("x_ref", _dp),
+        ("K", _dp),
+    ]
 
 
 class VgStroke(ctypes.Structure):
@@ -382,6 +409,7 @@ class HybridRun:
     stroke: object = None  # the stroke accumulator's results (StrokeBuffer.finish) when one was attached
     n_decimations: int = 0
     grow_error: str = ""  # a failed allocation of a larger sample buffer
+    n_hook_calls: int = 0  # calls of the sampled-input hook
 
     @property
     def status_name(self) -> str:
@@ -466,6 +494,8 @@ def check_abi(lib: ctypes.CDLL) -> None:
     check_constants(abi)
     if hasattr(lib, "vg_stroke_abi"):
         check_structures(library_abi(lib, "vg_stroke_abi"), (VgStroke,))
+    if hasattr(lib, "vg_inputs_abi"):
+        check_structures(library_abi(lib, "vg_inputs_abi"), (VgInputTable,))
 
 
 def _declare(fn):
@@ -516,16 +546,20 @@ def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
         dt_out_end=float(out.dt_out_end),
         n_decimations=int(out.n_decimations),
         grow_error=buf.grow_error,
+        n_hook_calls=int(out.n_hook_calls),
     )
 
 
 def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: int, cap_events: int,
         copy: bool = True, rows: bool = False, max_samples: int | None = None, on_full: str = "stop",
-        stroke: StrokeBuffer | None = None, discard: bool = False) -> HybridRun:
+        stroke: StrokeBuffer | None = None, discard: bool = False, hook=None) -> HybridRun:
     """Call the compiled run wrapper ``fn`` and return its result as NumPy copies (views into the
     buffers with ``copy=False``). With ``max_samples``, ``cap_samples`` is the first chunk of a sample
     buffer that grows up to ``max_samples`` (see ``OutputBuffers``). ``stroke`` sees every sample
     (``HybridRun.stroke`` its results); with ``discard`` no sample is kept (``n_samples`` counts them).
+    ``hook``: sampled inputs, an object with ``fn`` (a ``HOOK_FN`` or a C function's address), ``user``
+    (an address), ``period`` (s), kept alive by the caller; the hook writes into ``p``, which is passed
+    as it is (a contiguous float64 array is not copied).
 
     Errors of the run are reported in ``status`` (nothing is raised for them); what was computed
     before an error is in the arrays.
@@ -542,6 +576,10 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
     buf = allocate_output(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full, discard)
     if stroke is not None:
         stroke.attach(buf.out)
+    if hook is not None:
+        buf.out.hook_period = float(hook.period)
+        buf.out.hook = hook.fn if isinstance(hook.fn, HOOK_FN) else ctypes.cast(hook.fn, HOOK_FN)
+        buf.out.hook_user = hook.user
     status = fn(
         float(t0),
         _ptr(y0, _dp),

@@ -83,11 +83,12 @@ def max_samples(model: str, max_samples_mb: float) -> int:
 def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: float, atol: float,
             dt_out: float, h_max: float = 0.0, event_tol: float = 1e-12, mode0: int = 0,
             max_steps: int | None = None, cap_events: int = CAP_EVENTS, max_samples_mb: float = 256.0,
-            on_sample_cap: str = "stop", outputs: bool = False, series: bool = True):
+            on_sample_cap: str = "stop", outputs: bool = False, series: bool = True, inputs=None):
     """The compiled run, as the ctypes layer returns it (no result object). The sample buffer starts at
     what the run can need, at most ``FIRST_CHUNK`` samples, and doubles when full, up to
     ``max_samples_mb``; there the run stops (VG_ERR_SAMPLE_CAP) or decimates (``on_sample_cap``).
-    ``outputs``: the stroke accumulator sees the samples (``raw.stroke``); ``series=False``: none is kept."""
+    ``outputs``: the stroke accumulator sees the samples (``raw.stroke``); ``series=False``: none is kept.
+    ``inputs``: sampled inputs (``runtime.inputs.InputTable`` or ``CHook``), writing into a copy of P."""
     sysm = painting_system(model)
     cap_samples = min(int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16, FIRST_CHUNK)
     # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
@@ -95,14 +96,18 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
                               "dt_out": dt_out, "event_tol": event_tol,
                               "max_steps": int(MAX_STEPS if max_steps is None else max_steps)})
     layout = sysm.layout
+    P = np.array(P, dtype=float) if inputs is not None else np.ascontiguousarray(P, dtype=float)
+    hook = inputs.bind(layout, P) if inputs is not None else None  # (it writes into this copy of P)
     return hc.run(sysm.run, 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
-                  np.ascontiguousarray(P, dtype=float), options, len(layout.states),
+                  P, options, len(layout.states),
                   len(layout.observables), cap_samples, cap_events, copy=False, rows=True,
                   max_samples=max_samples(model, max_samples_mb), on_full=on_sample_cap,
-                  stroke=stroke_buffer(model) if outputs or not series else None, discard=not series)
+                  stroke=stroke_buffer(model) if outputs or not series else None, discard=not series,
+                  hook=hook)
 
 
-def simulate(scenario, *, check: bool = True, dt_out: float | None = None, series: bool = True) -> SimulationResult:
+def simulate(scenario, *, check: bool = True, dt_out: float | None = None, series: bool = True,
+             inputs=None) -> SimulationResult:
     """Simulate one stroke of ``scenario`` (a ``vangogh_codegen.Scenario``).
 
     A run that does not end with a dry brush (the brush never reaches the canvas before t_max, a
@@ -112,23 +117,27 @@ def simulate(scenario, *, check: bool = True, dt_out: float | None = None, serie
     The outputs are computed in C as the run goes (runtime/c/vg_stroke.c, the same numbers as
     results/outputs.py from the samples). ``series=False`` keeps no sample: the result's series is
     empty, its outputs, events, status and message are those of the full run.
+
+    ``inputs`` drives the run with sampled inputs (``vangogh_codegen.runtime.inputs``: an ``InputTable``
+    schedule of parameters such as the joint torques tau1/tau2, or a compiled ``CHook``), applied at t0 and
+    every ``inputs.period`` s, held in between; the result's ``params`` are the scenario's (before them).
     """
     P = np.asarray(scenario.hybrid_parameters(), dtype=float)
     y0 = np.asarray(scenario.initial_state(), dtype=float)
-    return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=series)
+    return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=series, inputs=inputs)
 
 
 def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = True, dt_out: float | None = None,
-                    series: bool = True) -> SimulationResult:
+                    series: bool = True, inputs=None) -> SimulationResult:
     """:func:`simulate` with the parameter vector and initial state already packed from ``scenario``."""
     sysm = painting_system(scenario.model)
     options = run_raw_options(scenario, dt_out)
     t0 = time.perf_counter()
-    raw = run_raw(scenario.model, P, y0, **options, outputs=True, series=series)
+    raw = run_raw(scenario.model, P, y0, **options, outputs=True, series=series, inputs=inputs)
     wall = time.perf_counter() - t0
     st = raw.stroke
     if not series and (st.overflow or st.nonmonotonic):  # beyond the accumulator: the samples decide
-        return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=True)
+        return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=True, inputs=inputs)
     result = _result(scenario, sysm, P, raw, wall)
     if not raw.n_decimations and not st.overflow and not st.nonmonotonic:
         ends = StrokeEnds(int(st.n), (st.t_first, st.t_last), (st.len_first, st.len_last),
@@ -185,6 +194,7 @@ def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> 
         scenario_name=getattr(scenario, "name", ""), params=params,
         stats=dict(steps=int(raw.n_steps), rejected=int(raw.n_rejected), flow_evals=int(raw.n_flow_evals),
                    wall_time_s=wall, samples=int(raw.n_samples), run_status=raw.status_name,
+                   **({"hook_calls": int(raw.n_hook_calls)} if raw.n_hook_calls else {}),
                    dt_out_end=float(raw.dt_out_end)),
     )
 
@@ -248,4 +258,7 @@ RUN_FAILURES = {
     hc.ERR_NONFINITE: lambda raw, sc: "the state became non-finite (NaN/Inf)",
     hc.ERR_CAPACITY: lambda raw, sc: "the sample buffer is full (raise sim.dt_out)",
     hc.ERR_ARGS: lambda raw, sc: "invalid simulation settings",
+    hc.ERR_HOOK: lambda raw, sc: (
+        f"its sampled inputs stopped it after {raw.n_hook_calls} calls (an input came out non-finite, or "
+        "the controller in the loop asked to stop)"),
 }

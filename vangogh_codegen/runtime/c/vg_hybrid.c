@@ -204,6 +204,23 @@ static void observe_pending(vg_ctx *c)
     }
 }
 
+/* The observables of the pending samples before time t (those at t wait: a hook about to change p at t
+ * gives them its new inputs, as the t0 sample gets the first ones). */
+static void observe_before(vg_ctx *c, double t)
+{
+    vg_output *o = c->out;
+    const int n = o->n_samples, w = 2 + c->ny + c->sys->n_obs;
+    int keep = n;
+    if (o->discard_samples) {
+        observe_pending(c);
+        return;
+    }
+    while (keep > c->obs_done && (o->rows ? o->rows[(size_t)(keep - 1) * w] : o->t[keep - 1]) >= t) keep--;
+    o->n_samples = keep;
+    observe_pending(c);
+    o->n_samples = n;
+}
+
 /* Sample `from` moved to index `to` (< from) of the buffers. */
 static void move_sample(vg_ctx *c, int from, int to)
 {
@@ -555,6 +572,7 @@ static int check_args(const vg_system *sys, double t0, const double *y0, int mod
     if (out->cap_samples > 0 && !out->rows && (!out->t || !out->y || !out->mode || (sys->n_obs > 0 && !out->obs)))
         return 0;
     if (out->cap_events > 0 && (!out->ev_t || !out->ev_from || !out->ev_to || !out->ev_guard)) return 0;
+    if (out->hook && !(out->hook_period > 0.0 && isfinite(out->hook_period))) return 0;
     return 1;
 }
 
@@ -627,6 +645,9 @@ typedef struct {
     /* the current step */
     double hh, err, tnew, hnext;               /* its size, error norm, end time, the size after it */
     int last, project_samples;                 /* cut short by t_max; samples projected */
+    int hook_cut;                              /* cut short to end at the next hook time */
+    double t_hook;                             /* the next hook time (with out->hook) */
+    long hook_k;                               /* ... its index k: t_hook = t0 + k hook_period */
     int best_i;                                /* the guard of its earliest crossing (< 0: none) ... */
     double best_t;                             /* ... and its time */
 } vg_run;
@@ -668,6 +689,10 @@ static void start(vg_ctx *c, vg_run *s, const vg_system *sys, double t0, const d
     s->rejected_last = 0;
     s->nf_rejects = 0;
     s->n_zero = 0;
+    s->hook_cut = 0;
+    s->hook_k = 0;
+    s->t_hook = t0;
+    out->n_hook_calls = 0;
 }
 
 /* Entering the mode (and t0): the projection, the entry sample, the entry guards (a guard firing at
@@ -717,6 +742,12 @@ static int trial_step(vg_ctx *c, vg_run *s, const vg_mode *m)
     if (hh >= opt->t_max - s->t) {
         hh = opt->t_max - s->t;
         s->last = 1;
+    }
+    s->hook_cut = 0;
+    if (c->out->hook && s->t_hook < opt->t_max && hh >= s->t_hook - s->t) {
+        hh = s->t_hook - s->t;
+        s->hook_cut = 1;
+        s->last = 0;
     }
     /* the stages, unchecked: their finiteness is tested once, below */
     for (i = 0; i < ny; ++i) yt[i] = y[i] + hh * C_A21 * f[i];
@@ -784,9 +815,10 @@ static int accept_or_reject(vg_ctx *c, vg_run *s, int finite)
         return STEP_AGAIN;
     }
     out->n_steps++;
-    s->tnew = s->last ? c->opt->t_max : s->t + hh;
+    s->tnew = s->last ? c->opt->t_max : s->hook_cut ? s->t_hook : s->t + hh;
     s->hnext = hh * step_factor(s->err, s->rejected_last ? 1.0 : FAC_MAX);
-    if (s->last && s->hnext < s->h) s->hnext = s->h;  /* a step cut short by t_max says nothing about h */
+    /* a step cut short by t_max or a hook time says nothing about h */
+    if ((s->last || s->hook_cut) && s->hnext < s->h) s->hnext = s->h;
     s->rejected_last = 0;
     return STEP_ON;
 }
@@ -985,6 +1017,33 @@ static int advance(vg_ctx *c, vg_run *s, const vg_mode *m)
     return STEP_ON;
 }
 
+/* The hook at its time s->t_hook (= s->t): the call, the next hook time, then (unless the mode is about
+ * to be entered, which evaluates them anyway) the flow and the guards at the new inputs; a guard the
+ * call moved from < 0 to >= 0 (armed: threshold 0) fires at once. -> STEP_ON, STEP_AGAIN (a transition)
+ * or the final status. */
+static int call_hook(vg_ctx *c, vg_run *s, const vg_mode *m)
+{
+    vg_output *out = c->out;
+    double g[VG_MAX_GUARDS];
+    int i, fire = -1, rc;
+    out->n_hook_calls++;
+    observe_before(c, s->t);  /* the samples so far see the inputs they were taken under */
+    if (out->hook(out->hook_user, s->t, s->y, s->mode) != 0) return finish(c, VG_ERR_HOOK, s->t, s->y, s->mode);
+    s->hook_k++;
+    s->t_hook = c->t0 + (double)s->hook_k * out->hook_period;
+    if (s->entering) return STEP_ON;
+    if (!call_stage_guards(c, m, s->y, s->f, g)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
+    for (i = 0; i < m->n_guards; ++i) {
+        if (fire < 0 && s->thr[i] <= 0.0 && s->gs[0][i] < 0.0 && g[i] >= 0.0) fire = i;
+        s->gs[0][i] = g[i];
+    }
+    if (fire < 0) return STEP_ON;
+    rc = transition(c, s->t, s->y, &s->mode, fire, &s->t_entry, &s->n_zero);
+    if (rc >= 0) return rc;
+    s->entering = 1;
+    return STEP_AGAIN;
+}
+
 /* The run itself (vg_hybrid_run adds the observables of the last samples): every iteration enters the
  * mode when it has just begun, then takes one trial step; each step returns a final status (>= 0),
  * STEP_ON or STEP_AGAIN. */
@@ -1006,6 +1065,11 @@ static int integrate(vg_ctx *c, const vg_system *sys, double t0, const double *y
     for (;;) {
         const vg_mode *m = &sys->modes[s->mode];
         int rc;
+        if (out->hook && s->t >= s->t_hook && s->t < opt->t_max) {
+            rc = call_hook(c, s, m);
+            if (rc == STEP_AGAIN) continue;
+            if (rc >= 0) return rc;
+        }
         if (s->entering) {
             rc = enter_mode(c, s, m);
             if (rc == STEP_AGAIN) continue;
@@ -1055,11 +1119,13 @@ const vg_abi_entry *vg_abi(void)
         ABI_FIELD(vg_output, rows), ABI_FIELD(vg_output, grow), ABI_FIELD(vg_output, dt_out_end),
         ABI_FIELD(vg_output, n_decimations), ABI_FIELD(vg_output, on_sample),
         ABI_FIELD(vg_output, sample_user), ABI_FIELD(vg_output, discard_samples),
+        ABI_FIELD(vg_output, hook_period), ABI_FIELD(vg_output, hook), ABI_FIELD(vg_output, hook_user),
+        ABI_FIELD(vg_output, n_hook_calls),
         ABI_CONST(VG_MAX_NY), ABI_CONST(VG_MAX_GUARDS),
         ABI_CONST(VG_TERMINAL_DRY), ABI_CONST(VG_TERMINAL_SINGULAR), ABI_CONST(VG_TERMINAL_USER),
         ABI_CONST(VG_OK_TERMINAL), ABI_CONST(VG_OK_TMAX), ABI_CONST(VG_ERR_CAPACITY), ABI_CONST(VG_ERR_STEP),
         ABI_CONST(VG_ERR_NONFINITE), ABI_CONST(VG_ERR_ZENO), ABI_CONST(VG_ERR_ARGS),
-        ABI_CONST(VG_ERR_SAMPLE_CAP), ABI_CONST(VG_ERR_MAX_STEPS), ABI_CONST(VG_ERR_EVENT_CAP),
+        ABI_CONST(VG_ERR_SAMPLE_CAP), ABI_CONST(VG_ERR_MAX_STEPS), ABI_CONST(VG_ERR_EVENT_CAP), ABI_CONST(VG_ERR_HOOK),
         ABI_CONST(VG_GROW_OK), ABI_CONST(VG_GROW_DECIMATE), ABI_CONST(VG_GROW_STOP),
         {NULL, 0L, 0L},
     };

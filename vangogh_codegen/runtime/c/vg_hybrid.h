@@ -38,6 +38,8 @@
  *   VG_ERR_NONFINITE at once. max_steps counts attempted steps (accepted + rejected); reaching it is
  *   VG_ERR_MAX_STEPS, a step size below the time's resolution after a rejected step VG_ERR_STEP, a full
  *   event buffer VG_ERR_EVENT_CAP.
+ * - With out->hook (sampled inputs), steps end at every hook time t0 + k hook_period; samples, events
+ *   and projections are as without it (see vg_output.hook).
  * - A full sample buffer calls out->grow (when set), which gives larger buffers, refuses (the run ends
  *   with VG_ERR_SAMPLE_CAP, the last sample being the last that fitted), or asks for a decimation: the
  *   grid samples t0 + j dt_out with an odd j are dropped (event samples, the first and the last stay),
@@ -117,6 +119,7 @@ typedef struct {
 #define VG_ERR_SAMPLE_CAP 7   /* the grow callback refused more samples (the caller's cap) */
 #define VG_ERR_MAX_STEPS 8    /* max_steps attempted steps (accepted + rejected) taken */
 #define VG_ERR_EVENT_CAP 9    /* the event buffer is full (cap_events transitions: chatter) */
+#define VG_ERR_HOOK 10        /* the sampled-input hook asked to stop (see vg_output.hook) */
 
 /* What a grow callback answers (see vg_output.grow). */
 #define VG_GROW_OK 0          /* the buffers were replaced by larger ones (cap_samples raised) */
@@ -140,6 +143,8 @@ typedef struct vg_output vg_output;
  * or answer VG_GROW_DECIMATE / VG_GROW_STOP. Every sample has its observables when it is called. */
 typedef int (*vg_grow_fn)(vg_output *out);
 typedef void (*vg_sample_fn)(void *user, double t, const double *y, int mode, int replace);
+/* A sampled-input hook (see vg_output.hook): 0 to go on, anything else ends the run (VG_ERR_HOOK). */
+typedef int (*vg_hook_fn)(void *user, double t, const double *y, int mode);
 
 struct vg_output {
     /* caller-allocated buffers and their capacities */
@@ -173,6 +178,20 @@ struct vg_output {
     /* 1: samples are not kept, only passed to on_sample (t, y, mode, rows: one sample of scratch
        space, cap_samples >= 1 ignored beyond it; n_samples counts them; no observables computed) */
     int discard_samples;
+    /* optional: sampled inputs (a digital controller, a feedforward schedule). hook(hook_user, t, y, mode)
+       is called at t0 (before the first mode entry) and at every t0 + k hook_period (k = 1, 2, ...) the
+       run reaches: steps end exactly there. It may change the run's parameter vector p in place (the
+       caller owns it, e.g. through hook_user; the run reads p at every kernel call), so p is held
+       constant between calls (zero-order hold). After a call the flow and the guards are evaluated
+       again; a guard the call moved from < 0 to >= 0 fires at once (an event at the hook time). A
+       sample's observables are those of the inputs held when it was taken (a sample at a hook time,
+       like the t0 sample, gets the new ones). A
+       non-zero return ends the run with VG_ERR_HOOK (y_end the state it was called with). NULL: none
+       (hook_period is then ignored; with a hook it must be > 0) */
+    double hook_period;
+    vg_hook_fn hook;
+    void *hook_user;
+    long n_hook_calls;   /* filled by the run: calls of hook */
 };
 
 /* The ABI, for bindings to check theirs against (runtime/hybrid_ctypes.py does at load): one entry per

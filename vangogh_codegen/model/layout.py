@@ -52,12 +52,16 @@ class Parameter(Quantity):
     default: float = 0.0
     choices: tuple[str, ...] = ()
     """For a key of kind "choice": its choices; the entry is the chosen one's index (0, 1, ...)."""
+    component: int = -1
+    """For a key whose SI value is a vector (a stroke's path): the entry's index in it."""
 
     def pack(self, values_si: Mapping[str, Any]) -> float:
         """This entry's SI value from a scenario's SI values (flags as 0/1, choices as indices)."""
         if not self.key:
             return self.default
         v = values_si[self.key]
+        if self.component >= 0:
+            return float(v[self.component])
         return float(self.choices.index(v)) if self.choices else float(v)
 
 

@@ -10,7 +10,7 @@ integrator runs the automaton. Nothing here knows about files or numbers.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, partial
 
 import sympy as sp
 
@@ -54,6 +54,18 @@ class Mode:
 
 def _clip(x: sp.Expr, lo: sp.Expr, hi: sp.Expr) -> sp.Expr:
     return sp.Min(sp.Max(x, lo), hi)
+
+
+def pid_terms(w: dict, e, I, filt, pre: str, active, feedforward=0, clip=_clip) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """A PID of the controllers (5.1.4, 5.2, 5.3) on error e, its parameters ``<pre>_kp`` ... in ``w``:
+    (output, d(integrator)/dt with back-calculation, d(filter)/dt), each times ``active``."""
+    kd = w[pre + "_kd"]
+    u_raw = feedforward + w[pre + "_kp"] * e + w[pre + "_ki"] * I + kd * (e - filt) / w["t_f"]
+    u = clip(u_raw, -w[pre + "_umax"], w[pre + "_umax"])
+    # the derivative filter runs only when kd > 0 (kd >= 0 is validated): an inert filter
+    # would only hold the integrator's steps to the fast parts of e
+    d_on = sp.Min(1, kd * 1e12)
+    return active * u, active * (e + w[pre + "_kaw"] * (u - u_raw)), active * d_on * (e - filt) / w["t_f"]
 
 
 class PaintingModel:
@@ -105,14 +117,7 @@ class PaintingModel:
         Vdot = c * s_w * w["eta"] * beta
         phi = Vdot / sp.Max(sp.Abs(vy), VY_FLOOR)  # the painting speed's magnitude: no spike at contact
 
-        def pid(e, I, filt, pre, active, feedforward=0):
-            kd = w[pre + "_kd"]
-            u_raw = feedforward + w[pre + "_kp"] * e + w[pre + "_ki"] * I + kd * (e - filt) / w["t_f"]
-            u = _clip(u_raw, -w[pre + "_umax"], w[pre + "_umax"])
-            # the derivative filter runs only when kd > 0 (kd >= 0 is validated): an inert filter
-            # would only hold the integrator's steps to the fast parts of e
-            d_on = sp.Min(1, kd * 1e12)
-            return active * u, active * (e + w[pre + "_kaw"] * (u - u_raw)), active * d_on * (e - filt) / w["t_f"]
+        pid = partial(pid_terms, w)
 
         # quality loop -> setpoints of the two speed loops
         qa = c * w["q_on"]

@@ -1,0 +1,294 @@
+"""The two-axis painting model: the thesis's brush, friction and paint on the spatial arm, painting a
+curve on the canvas x = x_c, and the path follower that draws it (docs/MODEL.md 4).
+
+The same automaton as ``painting.py`` (its modes, guards, resets, terminals and controllers' PIDs),
+with these differences, each written in docs/MODEL.md:
+
+- the tip moves in 3-D; the brush stays normal to the canvas (along x), so its deformation, spring,
+  snubber and hard point (A = J_x) are the 2-link model's;
+- friction is viscous in the canvas plane, ``F = -sigma (v_y, v_z)`` (the thesis's law with the
+  sliding velocity a vector: smooth at rest by construction, no sign function to regularise);
+- paint is laid along the path: ``s_len`` integrates the tip's speed in the canvas plane, ``phi =
+  Vdot / max(speed, 1 mm/s)``;
+- the painting-speed loop acts along the path's tangent, a cross-track loop holds the tip on the path,
+  an in-plane computed torque (the arm's own dynamics, the brush's and friction's forces, the hard
+  point's multiplier) makes the tip's (y, z) acceleration the loops' command exactly, and leaves x to
+  the thesis's deformation loop, whose force the arm's gravity and Coriolis compensation no longer
+  disturbs.
+"""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import sympy as sp
+
+from ..model.layout import PaintingLayout
+from ..model.two_axis import PATH_SEGMENTS, two_axis_layout
+from .painting import VY_FLOOR, Guard, Mode, ModeFlags, pid_terms
+from .spatial import SpatialArm
+
+
+def _clip(x: sp.Expr, lo: sp.Expr, hi: sp.Expr) -> sp.Expr:
+    """min(max(x, lo), hi), unevaluated: SymPy's Min/Max would compare the arguments symbolically
+    (minutes on this model's torques); the emitters print it as it is."""
+    return sp.Min(sp.Max(x, lo, evaluate=False), hi, evaluate=False)
+
+
+def bezier_chain(B: list[sp.Expr], u: sp.Expr, segments: int) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
+    """p(u), p'(u), p''(u) of a chain of cubic Bezier segments (control points ``B``, segment k over
+    u in [k, k + 1] with points B[3k .. 3k + 3]), without a branch: each segment's own parameter
+    ``t_k = clip(u - k, 0, 1)`` and p(u) = B[0] + sum_k (b_k(t_k) - b_k(0)), which telescopes to the
+    segment that holds u. p' and p'' telescope the same way when the chain is C2 (what the planner
+    gives); past the last point p stays there and p' is its end tangent."""
+    p, dp, ddp = B[0], 3 * (B[1] - B[0]), 6 * (B[2] - 2 * B[1] + B[0])
+    for k in range(segments):
+        b0, b1, b2, b3 = B[3 * k : 3 * k + 4]
+        t = _clip(u - k, 0, 1)
+        s = 1 - t
+        p += s**3 * b0 + 3 * s**2 * t * b1 + 3 * s * t**2 * b2 + t**3 * b3 - b0
+        dp += 3 * (s**2 * (b1 - b0) + 2 * s * t * (b2 - b1) + t**2 * (b3 - b2)) - 3 * (b1 - b0)
+        ddp += 6 * (s * (b2 - 2 * b1 + b0) + t * (b3 - 2 * b2 + b1)) - 6 * (b2 - 2 * b1 + b0)
+    return p, dp, ddp
+
+
+class TwoAxisPainting:
+    """The painting robot on the spatial arm, painting the path of its parameters."""
+
+    def __init__(self, model: str):
+        self.layout: PaintingLayout = two_axis_layout(model)
+        self.arm = SpatialArm(model)
+        self.model = model
+        L = self.layout
+        world_states = sp.symbols([q.name for q in L.world_states], real=True)
+        world_parameters = sp.symbols([p.name for p in L.world_parameters], real=True)
+        self.y = sp.Matrix([*self.arm.q, *self.arm.dq, *world_states])
+        self.P = sp.Matrix([*self.arm.p, *world_parameters])
+        if tuple(map(str, self.y)) != L.state_names or tuple(map(str, self.P)) != L.parameter_names:
+            raise AssertionError("the arm's symbols disagree with the two-axis layout")
+        self.s = dict(zip(L.state_names, self.y))
+        self.w = dict(zip(L.parameter_names[L.n_arm_parameters :], world_parameters))
+        self.flags = {m.name: ModeFlags.of(m) for m in L.modes}
+
+    @cached_property
+    def path(self) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+        """p(u), p'(u), p''(u) as (y, z) columns."""
+        n = 3 * PATH_SEGMENTS + 1
+        cols = [bezier_chain([self.w[f"path_{c}{i}"] for i in range(n)], self.s["u"], PATH_SEGMENTS) for c in "yz"]
+        return tuple(sp.Matrix([cols[0][j], cols[1][j]]) for j in range(3))
+
+    @property
+    def delta_hard(self) -> sp.Expr:
+        return self.w["L_b"] - self.w["h"]
+
+    # --- the shared physics, for given mode flags -------------------------------------------------
+    def _terms(self, f: ModeFlags) -> dict[str, sp.Expr]:
+        arm, s, w = self.arm, self.s, self.w
+        dq = arm.dq
+        x, y, z = arm.fk
+        v = arm.J * dq
+        dx, vy, vz = v
+        v_plane = sp.Matrix([vy, vz])
+        speed = sp.sqrt(vy**2 + vz**2)
+        delta = x + w["L_b"] - w["x_c"]
+        c, sn, hd = f.contact, f.snubber, f.hard
+        F_spring = c * w["k1"] * delta
+
+        def snubber(rate):
+            return sn * (w["k2"] * (delta - w["a"]) + w["b2"] * rate)
+
+        F_snub = snubber(dx)
+        F_brush = F_spring + F_snub
+        gV = 1 - s["V"] / w["V_max"]
+        sigma = (w["mu"] - w["alpha"]) * gV + w["alpha"]
+        F_fric = -c * sigma * v_plane
+        zr = (w["z_max"] - w["z_min"]) * delta / (w["L_b"] - w["g_hard"] * w["h"]) + w["z_min"]
+        s_w = w["b_w"] * zr
+        beta = (w["beta_min"] - w["beta_max"]) * gV + w["beta_max"]
+        Vdot = c * s_w * w["eta"] * beta
+        phi = Vdot / sp.Max(speed, VY_FLOOR, evaluate=False)
+        pid = lambda *a, **k: pid_terms(w, *a, **k, clip=_clip)  # noqa: E731
+
+        # the quality loop -> the setpoints of the speed (now along the path) and deformation loops
+        qa = c * w["q_on"]
+        e_q = w["q_phi"] - phi
+        u_q, dI_q, df_q = pid(e_q, s["I_q"], s["f_q"], "q", qa)
+        vt_d = w["spd_vy"] + qa * (_clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
+        rate_d = w["def_rate"] + qa * (
+            _clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
+        )
+        held = w["hard_held"]
+        if hd:
+            rate_d = w["def_land"]
+        else:
+            to_go = (self.delta_hard - delta) / w["def_ramp"]
+            rate_d = sp.Min(rate_d, sp.Max(w["def_land"], rate_d * to_go, evaluate=False), evaluate=False)
+        # the deformation-rate loop, a force along x through A^T as in the 2-link model; it also brings
+        # the brush to the canvas (approach at rate_d), the path follower holding the tip at the start
+        e_def = rate_d - dx
+        F_ff = F_spring + snubber(rate_d)
+        def_active = w["def_on"] * ((1 - held) if hd else 1)
+        u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", def_active, F_ff)
+
+        # the path: its reference point p(u), unit tangent t and normal n (t turned +90 deg in (y, z))
+        p, dp, ddp = self.path
+        dp_norm = sp.sqrt(dp[0] ** 2 + dp[1] ** 2)
+        t = dp / dp_norm
+        n = sp.Matrix([-t[1], t[0]])
+        kappa = (dp[0] * ddp[1] - dp[1] * ddp[0]) / dp_norm**3
+        e = sp.Matrix([y, z]) - p
+        e_t, e_n = (e.T * t)[0], (e.T * n)[0]
+        v_t, v_n = (v_plane.T * t)[0], (v_plane.T * n)[0]
+        # along the path: the painting-speed PID (contact), or a hold at the start (approach)
+        e_spd = vt_d - v_t
+        u_spd, dI_spd, df_spd = pid(e_spd, s["I_spd"], s["f_spd"], "spd", c * w["spd_on"])
+        a_t = u_spd if c else -w["path_kp"] * e_t - w["path_kd"] * v_t
+        a_n = c * kappa * v_t**2 - w["path_kp"] * e_n - w["path_kd"] * v_n
+        du = c * (v_t + w["path_ku"] * e_t) / dp_norm  # u follows the tip's closest point of the path
+        a_plane = a_t * t + a_n * n
+
+        # torques: the inputs, the deformation loop, gravity and Coriolis compensation, then the in-plane
+        # computed torque tau_path = M J^-1 (0, a_y - b_y, a_z - b_z), b the tip's (y, z) acceleration
+        # without it (with the hard point's multiplier, which tau_path does not change: A M^-1 tau_path = 0)
+        on = w["path_on"]
+        F_ext = sp.Matrix([-F_brush, *F_fric])
+        tau_in = sp.Matrix([w["tau0"], w["tau1"], w["tau2"]])
+        tau_rest = tau_in + arm.A.T * u_def + on * arm.h
+        rhs_rest = tau_rest - w["d"] * dq + arm.J.T * F_ext - arm.h
+        if hd:
+            lam_rest = ((arm.A * arm.solve_M(rhs_rest))[0] + (arm.Adot * dq)[0]) / (arm.A * arm.solve_M(arm.A.T))[0]
+            rhs_rest = rhs_rest - arm.A.T * lam_rest
+        b = arm.J * arm.solve_M(rhs_rest) + arm.Jdot * dq
+        tau_path = on * arm.M * arm.J.LUsolve(sp.Matrix([0, a_plane[0] - b[1], a_plane[1] - b[2]]))
+        tau_raw = tau_rest + tau_path
+        tau = sp.Matrix([_clip(tau_raw[i], -w[f"tau_max{i}"], w[f"tau_max{i}"]) for i in range(3)])
+        rhs = tau - w["d"] * dq + arm.J.T * F_ext - arm.h
+        if hd:
+            lam = ((arm.A * arm.solve_M(rhs))[0] + (arm.Adot * dq)[0]) / (arm.A * arm.solve_M(arm.A.T))[0]
+            ddq = arm.solve_M(rhs - arm.A.T * lam)
+        else:
+            lam = sp.Integer(0)
+            ddq = arm.solve_M(rhs)
+        T, Pg = arm.energies
+        E_spring = c * w["k1"] * delta**2 / 2 + sn * w["k2"] * (delta - w["a"]) ** 2 / 2
+        return dict(
+            x=x, y=y, z=z, dx=dx, vy=vy, vz=vz, speed=speed, delta=delta, F_spring=F_spring, F_snub=F_snub,
+            F_brush=F_brush, F_friction=c * sigma * speed, sigma=sigma, zr=zr, s_w=s_w, beta=beta, Vdot=Vdot,
+            phi=phi, vt_d=vt_d, rate_d=rate_d, tau=tau, lam=lam, ddq=ddq, du=du, e_def=e_def, e_spd=e_spd,
+            e_q=e_q, dI_def=dI_def, dI_spd=dI_spd, dI_q=dI_q, df_def=df_def, df_spd=df_spd, df_q=df_q,
+            E_kin=T, E_pot=Pg, E_spring=E_spring, p=p, e_t=e_t, e_n=e_n, kappa=kappa,
+        )  # fmt: skip
+
+    def _flow(self, t: dict, f: ModeFlags) -> sp.Matrix:
+        w, dq = self.w, self.arm.dq
+        c = f.contact
+        return sp.Matrix(
+            [
+                *dq, *t["ddq"], -t["Vdot"],
+                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"], t["df_spd"], t["df_q"],
+                (t["tau"].T * dq)[0],
+                w["d"] * (dq.T * dq)[0],
+                f.snubber * w["b2"] * t["dx"] ** 2,
+                c * t["sigma"] * t["speed"] ** 2,
+                0,
+                c * t["speed"],
+                c * t["s_w"] * t["speed"],
+                t["du"],
+            ]
+        )  # fmt: skip
+
+    def _observe(self, t: dict) -> sp.Matrix:
+        F_tip = self.arm.J.T.LUsolve(self.arm.A.T * t["lam"])  # (3.19)
+        vals = dict(
+            x=t["x"], y=t["y"], dx=t["dx"], dy=t["vy"], deformation=t["delta"], F_spring=t["F_spring"],
+            F_snubber=t["F_snub"], F_brush=t["F_brush"], F_friction=t["F_friction"], lambda_=t["lam"],
+            F_tip_x=F_tip[0], F_tip_y=F_tip[1], Vdot=t["Vdot"], sigma=t["sigma"], beta=t["beta"], z=t["zr"],
+            stroke_width=t["s_w"], phi=t["phi"], tau1=t["tau"][1], tau2=t["tau"][2], rate_d=t["rate_d"],
+            vy_d=t["vt_d"], E_kin=t["E_kin"], E_pot=t["E_pot"], E_spring=t["E_spring"],
+            z_tip=t["z"], dz_tip=t["vz"], speed=t["speed"], F_tip_z=F_tip[2], tau0=t["tau"][0],
+            path_y=t["p"][0], path_z=t["p"][1], e_t=t["e_t"], e_n=t["e_n"], kappa=t["kappa"],
+        )  # fmt: skip
+        return sp.Matrix([vals[k] for k in self.layout.observable_names])
+
+    @cached_property
+    def terms(self) -> dict[str, dict[str, sp.Expr]]:
+        return {name: self._terms(f) for name, f in self.flags.items()}
+
+    # --- resets and projection ---------------------------------------------------------------------
+    def _with_rates(self, dq_new: sp.Matrix) -> sp.Matrix:
+        out = sp.Matrix(self.y)
+        n = self.arm.n
+        for i in range(n):
+            out[n + i] = dq_new[i]
+        return out
+
+    @cached_property
+    def resets(self) -> dict[str, sp.Matrix]:
+        arm = self.arm
+        T = arm.energies[0]
+        dq_plus = arm.impact_projection
+        T_plus = T.subs(dict(zip(arm.dq, dq_plus)), simultaneous=True)
+        impact = self._with_rates(dq_plus)
+        impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus
+        ts = self.terms["spring"]
+        contact = sp.Matrix(self.y)
+        for st, e in (("f_def", "e_def"), ("f_spd", "e_spd"), ("f_q", "e_q")):
+            contact[self.layout.state(st)] = ts[e]
+        dry = sp.Matrix(self.y)
+        dry[self.layout.state("V")] = 0
+        return {"impact": impact, "contact": contact, "dry": dry}
+
+    @cached_property
+    def hard_projection(self) -> sp.Matrix:
+        """One Newton step of q onto x(q) = x_hard, then dq onto A dq = 0 (M-weighted)."""
+        arm = self.arm
+        x_hard = self.w["x_c"] - self.w["L_b"] + self.delta_hard
+        r = arm.fk[0] - x_hard
+        q_new = arm.q - arm.A.T * (r / (arm.A * arm.A.T)[0])
+        out = self._with_rates(arm.impact_projection)
+        for i in range(arm.n):
+            out[i] = q_new[i]
+        return out
+
+    # --- the automaton -----------------------------------------------------------------------------
+    @cached_property
+    def modes(self) -> tuple[Mode, ...]:
+        w, s = self.w, self.s
+        sing = Guard(w["sing_eps"] ** 2 - sp.sin(self.arm.q[2]) ** 2, "singular", doc="|sin q2| < sing_eps")
+        dry = Guard(-s["V"], "dry", "dry", doc="paint volume reaches 0")
+        # the elbow on the canvas's side (the tip is the brush holder, kept off it by the brush): its x
+        # is L1 cos(q0) cos(q1), written as cos(q0) cos(q1) - x_c / L1 (its sign)
+        L1 = self.arm.L[0]
+        collide = tuple(Guard(sp.expand(jx[0] / L1) - w["x_c"] / L1, "collision",
+                              doc=f"joint {i} reaches the canvas: x = x_c")
+                        for i, jx in enumerate(self.arm.joint_points, 2))
+        t = self.terms
+        d = {name: t[name]["delta"] for name in self.flags}
+        guards = {
+            "approach": (Guard(d["approach"], "spring", "contact", "first touch: delta = 0"), *collide),
+            "spring": (
+                Guard(-d["spring"], "approach", doc="contact lost: delta = 0"),
+                Guard(d["spring"] - w["a"], "snubber", doc="snubber engages: delta = a"),
+                dry, sing, *collide,
+            ),
+            "snubber": (
+                Guard(w["a"] - d["snubber"], "spring", doc="snubber released: delta = a"),
+                Guard(d["snubber"] - self.delta_hard, "hard", "impact", "hard point: delta = L_b - h"),
+                dry, sing, *collide,
+            ),
+            "hard": (
+                Guard((1 - w["hard_held"]) * (-t["hard"]["lam"]) - w["hard_held"], "snubber",
+                      doc="lambda < 0 on a one-sided hard point: the canvas would have to pull"),
+                dry, sing, *collide,
+            ),
+        }  # fmt: skip
+        modes = tuple(
+            Mode(name=name, flags=f, flow=self._flow(t[name], f), guards=guards[name], observe=self._observe(t[name]),
+                 project=self.hard_projection if f.hard else None)
+            for name, f in self.flags.items()
+        )
+        L = self.layout
+        for m in modes:
+            if m.flow.shape != (len(L.states), 1) or m.observe.shape != (len(L.observables), 1):
+                raise AssertionError(f"mode {m.name}: flow or observables disagree with the two-axis layout")
+        return modes

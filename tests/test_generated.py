@@ -136,20 +136,22 @@ def test_repository_layout():
 def test_the_generated_automata_carry_the_painting_layout():
     """kernels.json's painting entries are their layout (names and units), and the series is its rows."""
     from vangogh_codegen.model import painting_layout
-    from vangogh_codegen.results import SERIES_FIELDS
+    from vangogh_codegen.results import SERIES_FIELDS, series_fields
+    from vangogh_codegen.symbolic.kernels import PAINTING_MODELS
 
+    assert SERIES_FIELDS == series_fields("planar2")
     checked = 0
-    for model, by_links in json.loads((GEN / "kernels.json").read_text())["painting"].items():
-        for links, entry in by_links.items():
-            L = painting_layout(model, int(links))
+    for model, by_kind in json.loads((GEN / "kernels.json").read_text())["painting"].items():
+        for kind, entry in by_kind.items():
+            L = painting_layout(model, kind)
             assert entry["parameters"] == [[p.name, p.unit] for p in L.parameters]
             assert entry["state"] == [[q.name, q.unit] for q in L.states]
             assert entry["observables"] == [[q.name, q.unit] for q in L.observables]
             assert entry["modes"] == [[m.name, m.contact] for m in L.modes]
             assert entry["system"] == L.system and entry["unit"] == L.unit
-            assert SERIES_FIELDS == ("t", "phase", *L.state_names, *L.observable_names)
+            assert series_fields(kind) == ("t", "phase", *L.state_names, *L.observable_names)
             checked += 1
-    assert checked == 2
+    assert checked == len(PAINTING_MODELS)
 
 
 @pytest.mark.slow

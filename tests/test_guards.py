@@ -31,7 +31,7 @@ def guard_docs(L, mode):
     from pathlib import Path
 
     index = json.loads((Path(__file__).resolve().parents[1] / "generated" / "kernels.json").read_text())
-    return index["painting"][L.model][str(L.links)]["guards"][mode]
+    return index["painting"][L.model][L.kind]["guards"][mode]
 
 
 def guards(L, mode, y, P):

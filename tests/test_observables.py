@@ -46,7 +46,7 @@ def kernel(model: str, what: str, mode: str | None = None):
 
     lay = layout(model)
     name = lay.kernel(what, mode)
-    meta = painting_entry(model, lay.links)["kernels"][name]
+    meta = painting_entry(model, lay.kind)["kernels"][name]
     n_out = int(np.prod(meta["shape"]))
     fn = getattr(c_library(), f"{name}_checked")
     dp = ctypes.POINTER(ctypes.c_double)

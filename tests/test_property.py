@@ -21,6 +21,7 @@ import hypothesis  # a test dependency (the test extra)
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from vangogh_codegen.model.layout import kind_keys  # noqa: E402
 from vangogh_codegen.scenario import KEYS, SECTIONS, Scenario, ScenarioError  # noqa: E402
 
 REPO = Path(__file__).resolve().parent.parent
@@ -192,7 +193,8 @@ def test_api_overrides_give_a_scenario_or_an_error_naming_the_key(base, key, val
     else:
         v = s.get(key)
         assert not isinstance(v, float) or math.isfinite(v)
-        assert type(v) in (float, bool, str)
+        # unset: only a joint the scenario's arm kind does not have (arm.L3 on the thesis's arm)
+        assert type(v) in (float, bool, str) or (v is None and key not in kind_keys()[s.kind])
 
 
 @FAST

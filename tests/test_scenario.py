@@ -185,7 +185,10 @@ def test_values_si_is_read_only_typed_and_cached():
         si["canvas.eta"] = 1.0  # type: ignore[index]
     assert si["canvas.eta"] == s.canvas.eta == s.get_si("canvas.eta") == 2e-4
     assert si["control.quality.enabled"] is True and si["brush.size"] == "long"
-    assert all(type(si[k.name]) is {"float": float, "bool": bool, "choice": str}[k.kind] for k in KEYS)
+    # the keys of joints the thesis's arm does not have (arm.L3 ...) are unset: None
+    assert all(type(si[k.name]) is {"float": float, "bool": bool, "choice": str}[k.kind] for k in KEYS
+               if si[k.name] is not None)
+    assert [k.name for k in KEYS if si[k.name] is None] == [k.name for k in KEYS if k.default_doc.startswith("unset")]
     assert pickle.loads(pickle.dumps(s)).values_si() == si
 
 

@@ -30,9 +30,11 @@ def units() -> list[tuple[str, str, list, K.HybridSpec | None]]:
     for model, links in K.ARMS:
         out.append((naming.arm_unit(model, links), f"{links}-link {model} arm kernels", K.arm_kernels(model, links),
                     None))
-    for model in K.PAINTING_MODELS:
-        out.append((naming.painting_unit(model), f"painting automaton kernels, 2-link {model} arm",
-                    K.painting_kernels(model), K.painting_system(model)))
+    for model, kind in K.PAINTING_MODELS:
+        links = naming.ARM_KINDS[kind].links
+        out.append((naming.painting_unit(model, kind), f"painting automaton kernels, {links}-link {model} arm"
+                    + ("" if kind == naming.DEFAULT_KIND else f" ({kind})"),
+                    K.painting_kernels(model, kind), K.painting_system(model, kind)))
     return out
 
 
@@ -53,7 +55,7 @@ def generate(out_dir: Path | str | None = None, *, casadi: bool = True) -> list[
     written.append(c_backend.render_python_extension(arm_units, ext_dir))
     written.append(_write_kernel_index(out))
     layout_md = out / "LAYOUT.md"
-    layout_md.write_text(layout_doc.render([painting_layout(m) for m in K.PAINTING_MODELS]) + "\n")
+    layout_md.write_text(layout_doc.render([painting_layout(m, k) for m, k in K.PAINTING_MODELS]) + "\n")
     written.append(layout_md)
     if casadi:
         from . import casadi_backend  # CasADi is only needed here
@@ -61,15 +63,17 @@ def generate(out_dir: Path | str | None = None, *, casadi: bool = True) -> list[
         arm_kernels = [k for model, links in K.ARMS for k in K.arm_kernels(model, links)]
         written += casadi_backend.emit(arm_kernels, cas_dir, "vangogh_casadi")
         # the painting automata's kernels as saved SX Functions (runtime.dynamics.painting_functions)
-        written += casadi_backend.save([k for m in K.PAINTING_MODELS for k in K.painting_kernels(m)], cas_dir)
+        written += casadi_backend.save([k for m, kind in K.PAINTING_MODELS for k in K.painting_kernels(m, kind)],
+                                     cas_dir)
     written.append(_write_manifest(out, written))
     return written
 
 
 def _write_kernel_index(out: Path) -> Path:
     """``kernels.json``: every kernel's name, C unit, inputs and output shape, keyed by link model and
-    number of links, for the runtime (which never imports SymPy) and for readers; the painting models
-    carry their layout (state, parameters, observables with units, modes, terminals)."""
+    number of links (the arms) or arm kind (the painting models), for the runtime (which never imports
+    SymPy) and for readers; the painting models carry their layout (state, parameters, observables with
+    units, modes, terminals)."""
 
     def entries(unit: str, kernels: list) -> dict:
         return {k.name: {"unit": unit, "inputs": [[a.name, len(a.symbols)] for a in k.inputs],
@@ -83,9 +87,9 @@ def _write_kernel_index(out: Path) -> Path:
         unit = naming.arm_unit(model, links)
         index["arms"].setdefault(model, {})[str(links)] = {
             "unit": unit, "kernels": entries(unit, K.arm_kernels(model, links))}
-    for model in K.PAINTING_MODELS:
-        system, L = K.painting_system(model), painting_layout(model)
-        index["painting"].setdefault(model, {})[str(L.links)] = {
+    for model, kind in K.PAINTING_MODELS:
+        system, L = K.painting_system(model, kind), painting_layout(model, kind)
+        index["painting"].setdefault(model, {})[kind] = {
             "unit": L.unit,
             "system": system.name,
             "modes": [[m.name, m.contact] for m in L.modes],
@@ -94,7 +98,7 @@ def _write_kernel_index(out: Path) -> Path:
             "parameters": quantities(L.parameters),
             "observables": quantities(L.observables),
             "guards": {m.name: [g.doc for g in m.guards] for m in system.modes},
-            "kernels": entries(L.unit, K.painting_kernels(model)),
+            "kernels": entries(L.unit, K.painting_kernels(model, kind)),
         }
     path = out / "kernels.json"
     path.write_text(json.dumps(index, indent=1, sort_keys=True) + "\n")

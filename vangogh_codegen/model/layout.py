@@ -7,8 +7,12 @@ series dtype and the CSV headers with their units, ``kernels.json``, the C syste
 ``generated/LAYOUT.md`` come from it. No code outside this module indexes P, the state or the
 observables by number.
 
-The arm's part is derived from the number of links (``q1..qn``, ``dq1..dqn``; ``L1..Ln, m1..mn, I1..In,
-g0``), so a painting model for another arm gets its own layout from the same declaration.
+A painting model is a link model and an arm kind (``naming.ARM_KINDS``, scenario key ``arm.kind``). The
+arm's part is derived from the kind's number of links (``q1..qn``, ``dq1..dqn``; ``L1..Ln, m1..mn,
+I1..In, g0``); the world's part is shared by every kind (``WORLD_STATES``, ``WORLD_PARAMETERS``,
+``OBSERVABLES``), and a kind may append its own entries (``KIND_LAYOUTS``: the third joint's torque and
+limit, the brush angle and its loop ...) after them, so the thesis's model (``planar2``) keeps its
+layout and every kind's P and state are packed the same way.
 SymPy-free and NumPy-free: every layer may import it.
 """
 
@@ -116,6 +120,21 @@ def arm_parameters(links: int) -> tuple[Parameter, ...]:
     )
 
 
+def joint_torque(i: int) -> Parameter:
+    """The constant torque of joint ``i`` (``robot.tau<i>``)."""
+    return Parameter(f"tau{i}", "N m", f"constant torque on joint {i}", f"robot.tau{i}")
+
+
+def joint_torque_limit(i: int) -> Parameter:
+    """The torque limit of joint ``i`` (``robot.tau_max<i>``)."""
+    return Parameter(f"tau_max{i}", "N m", f"torque limit of joint {i} (|tau{i}| <= tau_max{i}, input + control)",
+                     f"robot.tau_max{i}")
+
+
+def joint_torque_observable(i: int) -> Quantity:
+    return Quantity(f"tau{i}", "N m", f"torque on joint {i} (input + control)")
+
+
 _D, _S, _Q = "control.deformation", "control.speed", "control.quality"
 
 #: the hard point's kinds (``brush.hard_point``), in the order of their P value 0, 1
@@ -141,8 +160,8 @@ WORLD_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("z_max", "", "stroke width / brush width at full deformation", "brush.z_max"),
     Parameter("beta_min", "", "deposition factor of a dry brush", "brush.beta_min"),
     Parameter("beta_max", "", "deposition factor of a wet brush", "brush.beta_max"),
-    Parameter("tau1", "N m", "constant torque on joint 1", "robot.tau1"),
-    Parameter("tau2", "N m", "constant torque on joint 2", "robot.tau2"),
+    joint_torque(1),
+    joint_torque(2),
     Parameter("d", "N m s/rad", "joint viscous damping, both joints", "robot.damping"),
     Parameter("sing_eps", "", "singularity guard threshold on abs(sin q2)", "sim.sing_eps"),
     Parameter("def_on", "", "deformation-rate PID on (0/1)", f"{_D}.enabled"),
@@ -176,8 +195,8 @@ WORLD_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("def_ramp", "m", "landing distance before the hard point", f"{_D}.ramp_mm"),
     Parameter("hard_held", "", "hard point kind: 0 one-sided (left when lambda < 0), 1 held once reached",
               "brush.hard_point", choices=HARD_POINT_KINDS),
-    Parameter("tau_max1", "N m", "torque limit of joint 1 (|tau1| <= tau_max1, input + control)", "robot.tau_max1"),
-    Parameter("tau_max2", "N m", "torque limit of joint 2 (|tau2| <= tau_max2, input + control)", "robot.tau_max2"),
+    joint_torque_limit(1),
+    joint_torque_limit(2),
     Parameter("g_hard", "", "stroke-width reading: 0 g = delta / L_b (3.29), 1 g = delta / (L_b - h) (5.1.4)",
               "brush.width_reading", choices=WIDTH_READINGS),
 )
@@ -202,8 +221,8 @@ OBSERVABLES: tuple[Quantity, ...] = (
     Quantity("z", "", "stroke width / brush width"),
     Quantity("stroke_width", "m", "stroke width s_w = b_w z"),
     Quantity("phi", "m^3/m", "stroke quality Vdot / v_y"),
-    Quantity("tau1", "N m", "torque on joint 1 (input + control)"),
-    Quantity("tau2", "N m", "torque on joint 2 (input + control)"),
+    joint_torque_observable(1),
+    joint_torque_observable(2),
     Quantity("rate_d", "m/s", "deformation-rate setpoint"),
     Quantity("vy_d", "m/s", "painting-speed setpoint"),
     Quantity("E_kin", "J", "kinetic energy"),
@@ -228,16 +247,45 @@ TERMINALS: tuple[Terminal, ...] = (
 
 
 @dataclass(frozen=True)
+class KindLayout:
+    """What an arm kind appends to the shared layout, after the world's entries (in this order)."""
+
+    states: tuple[State, ...] = ()
+    parameters: tuple[Parameter, ...] = ()
+    observables: tuple[Quantity, ...] = ()
+
+
+def extra_joints(first: int, links: int) -> KindLayout:
+    """The joints ``first..links`` beyond the two of the shared layout: their torques, limits and
+    observed torques (their angles and rates are the arm's states, their links the arm's parameters)."""
+    r = range(first, links + 1)
+    return KindLayout(parameters=(*(joint_torque(i) for i in r), *(joint_torque_limit(i) for i in r)),
+                      observables=tuple(joint_torque_observable(i) for i in r))
+
+
+#: THE per-kind entries after the shared ones (``planar2`` has none: the thesis's layout)
+KIND_LAYOUTS: dict[str, KindLayout] = {
+    "planar2": KindLayout(),
+    "planar3": extra_joints(3, 3),
+}
+
+
+@dataclass(frozen=True)
 class PaintingLayout:
-    """The layout of one painting model (one link model, one number of links)."""
+    """The layout of one painting model (one link model, one arm kind)."""
 
     model: str
-    links: int
+    kind: str
     states: tuple[State, ...]
     parameters: tuple[Parameter, ...]
     observables: tuple[Quantity, ...]
     modes: tuple[ModeSpec, ...]
     terminals: tuple[Terminal, ...]
+
+    @property
+    def links(self) -> int:
+        """The arm's number of joints (the kind's)."""
+        return naming.ARM_KINDS[self.kind].links
 
     # -- names and indices ------------------------------------------------------------------------
     @property
@@ -314,14 +362,14 @@ class PaintingLayout:
     # -- generated names ----------------------------------------------------------------------------
     @property
     def unit(self) -> str:
-        return naming.painting_unit(self.model, self.links)
+        return naming.painting_unit(self.model, self.kind)
 
     @property
     def system(self) -> str:
-        return naming.painting_system(self.model, self.links)
+        return naming.painting_system(self.model, self.kind)
 
     def kernel(self, what: str, mode: str | None = None) -> str:
-        return naming.painting_kernel(self.model, self.links, what, mode)
+        return naming.painting_kernel(self.model, self.kind, what, mode)
 
 
 def _index(names: tuple[str, ...], name: str, what: str) -> int:
@@ -332,15 +380,27 @@ def _index(names: tuple[str, ...], name: str, what: str) -> int:
 
 
 @cache
-def painting_layout(model: str = "centre_of_mass", links: int = 2) -> PaintingLayout:
-    """The layout of the painting model on the ``links``-link arm of link model ``model``."""
+def painting_layout(model: str = "centre_of_mass", kind: str = naming.DEFAULT_KIND) -> PaintingLayout:
+    """The layout of the painting model of arm kind ``kind`` (``naming.ARM_KINDS``) and link model ``model``."""
     naming.check_model(model)
+    links = naming.check_kind(kind).links
+    extra = KIND_LAYOUTS[kind]
     return PaintingLayout(
         model=model,
-        links=links,
-        states=(*arm_states(links), *WORLD_STATES),
-        parameters=(*arm_parameters(links), *WORLD_PARAMETERS),
-        observables=OBSERVABLES,
+        kind=kind,
+        states=(*arm_states(links), *WORLD_STATES, *extra.states),
+        parameters=(*arm_parameters(links), *WORLD_PARAMETERS, *extra.parameters),
+        observables=(*OBSERVABLES, *extra.observables),
         modes=MODES,
         terminals=TERMINALS,
     )
+
+
+def kind_keys() -> dict[str, tuple[str, ...]]:
+    """Arm kind -> the scenario keys its layout reads (parameters and initial states), in layout order."""
+    out = {}
+    for kind in naming.ARM_KINDS:
+        L = painting_layout(naming.MODELS[0], kind)
+        out[kind] = tuple(dict.fromkeys([*(p.key for p in L.parameters if p.key),
+                                         *(q.initial for q in L.states if q.initial)]))
+    return out

@@ -4,14 +4,50 @@ Kernel names follow one scheme, ``<model><links>_<quantity>`` with model ``pm`` 
 ``com`` (centre of mass): ``com2_mass_matrix`` is the 2-link centre-of-mass mass matrix,
 ``com2_painting_flow_hard`` the painting model's flow in the hard mode, ``vangogh_com2_painting`` the C
 translation unit that holds it and ``vg_com2_painting`` the hybrid system (its ``_run`` entry point).
+
+A painting model is named by its link model and its arm kind (:data:`ARM_KINDS`): the kind's tag
+replaces the number of links, ``com2_painting`` (``planar2``, the thesis's arm), ``com3_painting``
+(``planar3``, the tilted brush on a third joint).
 """
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 #: link model -> the short prefix of its generated names
 MODEL_PREFIX: dict[str, str] = {"point_mass": "pm", "centre_of_mass": "com"}
 #: the link models (docs/MODEL.md section 1)
 MODELS: tuple[str, ...] = tuple(MODEL_PREFIX)
+
+
+
+
+@dataclass(frozen=True)
+class ArmKind:
+    """An arm kind of the painting models (scenario key ``arm.kind``): its number of joints and the tag
+    of its generated names (``com<tag>_painting``)."""
+
+    name: str
+    links: int
+    tag: str
+    doc: str
+
+
+#: THE arm kinds, by name (the first is the default: the thesis's arm). A new painting model adds its
+#: kind here, its layout in ``layout.py`` (``KIND_LAYOUTS``) and its class in ``symbolic/kernels.py``.
+ARM_KINDS: dict[str, ArmKind] = {k.name: k for k in (
+    ArmKind("planar2", 2, "2", "the thesis's 2-link planar arm, the brush perpendicular to the canvas"),
+    ArmKind("planar3", 3, "3", "a 3-link planar arm whose last link holds the brush at an angle"),
+)}
+#: the default arm kind (today's model)
+DEFAULT_KIND: str = next(iter(ARM_KINDS))
+
+
+def check_kind(kind: str) -> ArmKind:
+    """The arm kind called ``kind``; a ValueError naming the kinds otherwise."""
+    if not isinstance(kind, str) or kind not in ARM_KINDS:
+        raise ValueError(f"arm kind {kind!r:.80} is not one of {', '.join(ARM_KINDS)}")
+    return ARM_KINDS[kind]
 
 
 def check_model(model: str) -> str:
@@ -35,21 +71,21 @@ def arm_unit(model: str, links: int) -> str:
     return f"vangogh_{arm_prefix(model, links)}"
 
 
-def painting_prefix(model: str, links: int = 2) -> str:
+def painting_prefix(model: str, kind: str = DEFAULT_KIND) -> str:
     """``com2_painting``: the prefix of a painting model's kernels."""
-    return f"{arm_prefix(model, links)}_painting"
+    return f"{MODEL_PREFIX[check_model(model)]}{check_kind(kind).tag}_painting"
 
 
-def painting_kernel(model: str, links: int, what: str, mode: str | None = None) -> str:
+def painting_kernel(model: str, kind: str, what: str, mode: str | None = None) -> str:
     """``com2_painting_flow_hard`` (``what`` = flow, guards, flow_guards, observe, project, reset, ...)."""
-    return f"{painting_prefix(model, links)}_{what}" + (f"_{mode}" if mode is not None else "")
+    return f"{painting_prefix(model, kind)}_{what}" + (f"_{mode}" if mode is not None else "")
 
 
-def painting_unit(model: str, links: int = 2) -> str:
+def painting_unit(model: str, kind: str = DEFAULT_KIND) -> str:
     """``vangogh_com2_painting``: the C translation unit of a painting model."""
-    return f"vangogh_{painting_prefix(model, links)}"
+    return f"vangogh_{painting_prefix(model, kind)}"
 
 
-def painting_system(model: str, links: int = 2) -> str:
+def painting_system(model: str, kind: str = DEFAULT_KIND) -> str:
     """``vg_com2_painting``: the hybrid system (its C entry point is ``<system>_run``)."""
-    return f"vg_{painting_prefix(model, links)}"
+    return f"vg_{painting_prefix(model, kind)}"

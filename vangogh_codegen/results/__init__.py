@@ -25,14 +25,18 @@ from .series import (
     phase_index,
     phase_name,
     phase_names,
+    series_columns,
+    series_dtype,
+    series_fields,
     series_from_block,
     series_from_columns,
+    series_kind,
 )
 
 __all__ = [
     "CONTACT_NAMES", "CONTACT_PHASES", "Event", "OUTPUT_COLUMN", "OUTPUT_COLUMNS", "OUTPUT_KEYS", "OutputColumn",
     "PHASES", "SERIES_DTYPE", "SERIES_FIELDS", "SERIES_UNITS", "START", "STATUSES", "SimulationResult",
     "TERMINAL_PHASES", "compute_outputs", "compute_outputs_with_notes", "csv_column_name", "empty_series",
-    "first_sample", "is_contact", "phase_index", "phase_name", "phase_names", "series_from_block",
-    "series_from_columns",
+    "first_sample", "is_contact", "phase_index", "phase_name", "phase_names", "series_columns",
+    "series_dtype", "series_fields", "series_from_block", "series_from_columns", "series_kind",
 ]

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from typing import Any
 
-from .series import PHASES, SERIES_FIELDS, START, SERIES_UNITS, TERMINAL_PHASES, csv_column_name, phase_names
+from .series import PHASES, START, TERMINAL_PHASES, csv_column_name, phase_names, series_columns
 
 #: the categories of a ``phase`` column: the modes in index order, then the terminal outcomes
 PHASE_CATEGORIES: tuple[str, ...] = (*PHASES, *TERMINAL_PHASES.values())
@@ -30,14 +30,16 @@ def require_pandas() -> Any:
 def series_frame(result: Any) -> Any:
     pd = require_pandas()
     s = result.series
+    kind = result.kind
+    columns = series_columns(kind)
     data: dict[str, Any] = {}
-    for name in SERIES_FIELDS:
+    for name, _ in columns:
         if name == "phase":
-            data[csv_column_name(name)] = pd.Categorical(phase_names(s["phase"]), categories=PHASE_CATEGORIES)
+            data[csv_column_name(name, kind)] = pd.Categorical(phase_names(s["phase"]), categories=PHASE_CATEGORIES)
         else:
-            data[csv_column_name(name)] = s[name].copy()
+            data[csv_column_name(name, kind)] = s[name].copy()
     df = pd.DataFrame(data)
-    df.attrs["units"] = {csv_column_name(n): SERIES_UNITS[n] or "" for n in SERIES_FIELDS if n != "phase"}
+    df.attrs["units"] = {csv_column_name(n, kind): unit or "" for n, unit in columns if n != "phase"}
     df.attrs.update(scenario_name=result.scenario_name, status=result.status)
     return df
 

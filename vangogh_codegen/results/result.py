@@ -37,6 +37,8 @@ from .series import (
     csv_column_name,
     phase_name,
     phase_names,
+    series_fields,
+    series_kind,
 )
 
 # ----------------------------------------------------------------------------------------------
@@ -187,6 +189,11 @@ class SimulationResult:
         """Brush length L_b (m) from ``params``; None when unknown."""
         return self.param("L_b")
 
+    @property
+    def kind(self) -> str:
+        """The arm kind (``arm.kind``) of the painting model whose series this is (from its fields)."""
+        return series_kind(self.series.dtype.names)
+
     # -- phases -------------------------------------------------------------------------------
     @staticmethod
     def phase_name(index: int) -> str:
@@ -320,13 +327,15 @@ class SimulationResult:
         paths = {kind: Path(folder) / name for kind, name in RUN_FILE_NAMES.items()}
         s = self.series
         with paths["timeseries"].open("w", newline="") as fh:
-            fh.write(",".join(csv_column_name(n) for n in SERIES_FIELDS) + "\n")
+            kind = self.kind
+            fields = series_fields(kind)
+            fh.write(",".join(csv_column_name(n, kind) for n in fields) + "\n")
             # one printf-style format per row (%.17g round-trips a double) instead of one repr per value
-            numeric = [n for n in SERIES_FIELDS if n != "phase"]
+            numeric = [n for n in fields if n != "phase"]
             buf = io.StringIO()
             if len(s):
                 np.savetxt(buf, np.column_stack([s[n] for n in numeric]), fmt="%.17g", delimiter=",")
-            at = SERIES_FIELDS.index("phase")
+            at = fields.index("phase")
             for name, line in zip(phase_names(s["phase"]), buf.getvalue().splitlines()):
                 cells = line.split(",", at)
                 fh.write(",".join([*cells[:at], name, *cells[at:]]) + "\n")

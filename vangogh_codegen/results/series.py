@@ -8,13 +8,18 @@ increasing time.
 
 from __future__ import annotations
 
+from functools import cache
 from typing import Any, Iterable, Mapping
 
 import numpy as np
 
-from ..model.layout import painting_layout
+from ..model.layout import KIND_LAYOUTS, painting_layout
+from ..model.naming import ARM_KINDS, DEFAULT_KIND
 
-#: the painting layout the series of a run follows (model/layout.py; both link models share it)
+#: the painting layout the series of a run follows (model/layout.py; both link models share it); the
+#: module's constants are those of the default arm kind, ``series_fields(kind)`` / ``series_dtype(kind)``
+#: those of any kind (every kind shares the modes and terminals, and holds every field of the default
+#: kind's series: a 3-joint arm adds q3, dq3, tau3 ... after them)
 LAYOUT = painting_layout()
 
 # ----------------------------------------------------------------------------------------------
@@ -95,17 +100,44 @@ SERIES_UNITS: dict[str, str | None] = dict(SERIES_COLUMNS)
 SERIES_DTYPE = np.dtype([(name, np.float64) for name in SERIES_FIELDS])
 
 
-def series_from_block(block: np.ndarray) -> np.ndarray:
-    """View a C-contiguous (n, len(SERIES_FIELDS)) float64 array as a series (no copy)."""
+@cache
+def series_columns(kind: str = DEFAULT_KIND) -> tuple[tuple[str, str | None], ...]:
+    """:data:`SERIES_COLUMNS` of the painting model of arm kind ``kind`` (its layout's)."""
+    return painting_layout(LAYOUT.model, kind).series_columns
+
+
+@cache
+def series_fields(kind: str = DEFAULT_KIND) -> tuple[str, ...]:
+    """:data:`SERIES_FIELDS` of arm kind ``kind``."""
+    return tuple(name for name, _ in series_columns(kind))
+
+
+@cache
+def series_dtype(kind: str = DEFAULT_KIND) -> np.dtype:
+    """:data:`SERIES_DTYPE` of arm kind ``kind``."""
+    return np.dtype([(name, np.float64) for name in series_fields(kind)])
+
+
+def series_from_block(block: np.ndarray, kind: str = DEFAULT_KIND) -> np.ndarray:
+    """View a C-contiguous (n, len(series_fields(kind))) float64 array as a series (no copy)."""
     block = np.ascontiguousarray(block, dtype=np.float64)
-    if block.ndim != 2 or block.shape[1] != len(SERIES_FIELDS):
-        raise ValueError(f"a series block has shape (n, {len(SERIES_FIELDS)}), got {block.shape}")
-    return block.view(SERIES_DTYPE).reshape(-1)
+    n = len(series_fields(kind))
+    if block.ndim != 2 or block.shape[1] != n:
+        raise ValueError(f"a series block has shape (n, {n}), got {block.shape}")
+    return block.view(series_dtype(kind)).reshape(-1)
 
 
-def csv_column_name(name: str) -> str:
-    """Header of a series field in ``timeseries.csv``: ``x`` -> ``x_m``, ``lambda_`` -> ``lambda_N``."""
-    unit = SERIES_UNITS[name]
+def series_kind(names: Iterable[str]) -> str:
+    """The arm kind whose series has exactly the fields ``names`` (in order); the default kind for any
+    other table (one that holds the default kind's fields, in another order or with more)."""
+    names = tuple(names)
+    return next((k for k in ARM_KINDS if k in KIND_LAYOUTS and series_fields(k) == names), DEFAULT_KIND)
+
+
+def csv_column_name(name: str, kind: str = DEFAULT_KIND) -> str:
+    """Header of a series field in ``timeseries.csv``: ``x`` -> ``x_m``, ``lambda_`` -> ``lambda_N``
+    (a field of another arm kind's series, ``q3``: give its ``kind``)."""
+    unit = SERIES_UNITS[name] if kind == DEFAULT_KIND else dict(series_columns(kind))[name]
     base = name.rstrip("_")
     return base if not unit else f"{base}_{unit}"
 

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..model import naming
 from ..model.layout import arm_parameters
-from ..model.naming import MODELS
+from ..model.naming import ARM_KINDS, DEFAULT_KIND, MODELS
 from .index import arm_entry, painting_entry
 from .library import c_kernels_ffi, casadi_function, python_extension
 
@@ -289,14 +289,15 @@ def _lambdified(model: str, links: int, quantity: str):
 
 
 @cache
-def painting_functions(model: str = "centre_of_mass") -> dict:
-    """The painting automaton of ``model`` (2 links) as CasADi SX Functions, name -> Function:
+def painting_functions(model: str = "centre_of_mass", kind: str = DEFAULT_KIND) -> dict:
+    """The painting automaton of ``model`` on arm kind ``kind`` as CasADi SX Functions, name -> Function:
     ``com2_painting_flow_<mode>``, ``_guards_<mode>``, ``_flow_guards_<mode>``, ``_observe_<mode>``,
     ``_project_<mode>`` and ``_reset_<name>``, each ``(y, p) -> out`` with the state, parameter and
     observable order of the painting layout (``model/layout.py``, kept in generated/kernels.json), the
     same numbers as the C kernels of the same names."""
     _checked_choice("model", model, MODELS)
-    names = painting_entry(model)["kernels"]
+    _checked_choice("kind", kind, tuple(ARM_KINDS))
+    names = painting_entry(model, kind)["kernels"]
     return {name: casadi_function(name, compiled=False) for name in names}
 
 

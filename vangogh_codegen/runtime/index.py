@@ -1,11 +1,13 @@
-"""The generated kernel index (``generated/kernels.json``), looked up by link model and number of links:
-the runtime finds a model's kernels and its painting layout by the model, never by rebuilding a name."""
+"""The generated kernel index (``generated/kernels.json``), looked up by link model and number of links
+(the arms) or arm kind (the painting models): the runtime finds a model's kernels and its painting
+layout by the model, never by rebuilding a name."""
 
 from __future__ import annotations
 
 import json
 from functools import cache
 
+from ..model.naming import DEFAULT_KIND
 from ..paths import generated_dir
 from .errors import BuildError
 
@@ -18,23 +20,23 @@ def kernel_index() -> dict:
     return json.loads(path.read_text())
 
 
-def _entry(kind: str, model: str, links: int) -> dict:
+def _entry(section: str, model: str, which: str, what: str) -> dict:
     try:
-        return kernel_index()[kind][model][str(links)]
+        return kernel_index()[section][model][which]
     except KeyError:
-        raise BuildError(f"generated/kernels.json has no {kind} entry for the {links}-link {model} arm: "
+        raise BuildError(f"generated/kernels.json has no {section} entry for the {what} {model} arm: "
                          "run `make generate`") from None
 
 
 def arm_entry(model: str, links: int) -> dict:
     """``{"unit": <C unit>, "kernels": {name: {"inputs", "shape", "doc", "unit"}}}`` of one arm."""
-    return _entry("arms", model, links)
+    return _entry("arms", model, str(links), f"{links}-link")
 
 
-def painting_entry(model: str, links: int = 2) -> dict:
-    """One painting model: its C unit and system, modes, terminals, state, parameters and observables
-    (``[name, SI unit]`` pairs, the layout's), guards and kernels."""
-    return _entry("painting", model, links)
+def painting_entry(model: str, kind: str = DEFAULT_KIND) -> dict:
+    """One painting model (link model, arm kind): its C unit and system, modes, terminals, state,
+    parameters and observables (``[name, SI unit]`` pairs, the layout's), guards and kernels."""
+    return _entry("painting", model, kind, kind)
 
 
 def arm_units() -> list[str]:

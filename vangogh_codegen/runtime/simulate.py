@@ -18,7 +18,8 @@ from typing import Any
 import numpy as np
 
 from ..model.layout import PaintingLayout, painting_layout
-from ..results import SERIES_FIELDS, Event, SimulationResult, series_from_block
+from ..model.naming import DEFAULT_KIND
+from ..results import Event, SimulationResult, series_fields, series_from_block
 from ..results.outputs import QUALITY_BIN, StrokeEnds, outputs_with_notes, quality_cv_from_stroke
 from ..units import from_si
 from . import hybrid_ctypes as hc
@@ -45,16 +46,16 @@ class PaintingSystem:
 
 
 @cache
-def painting_system(model: str) -> PaintingSystem:
-    """The automaton of link model ``model``, checked against its layout."""
-    layout = painting_layout(model)
-    meta = painting_entry(model, layout.links)
+def painting_system(model: str, kind: str = DEFAULT_KIND) -> PaintingSystem:
+    """The automaton of link model ``model`` on arm kind ``kind``, checked against its layout."""
+    layout = painting_layout(model, kind)
+    meta = painting_entry(model, kind)
     generated = tuple(n for n, _ in (*meta["state"], *meta["observables"], *meta["parameters"]))
     if meta["system"] != layout.system or generated != (
             *layout.state_names, *layout.observable_names, *layout.parameter_names):
         raise BuildError("generated/kernels.json disagrees with the painting layout (model/layout.py): "
                          "run `make generate`")
-    if SERIES_FIELDS != ("t", "phase", *layout.state_names, *layout.observable_names):  # rows = the series
+    if series_fields(kind) != ("t", "phase", *layout.state_names, *layout.observable_names):  # rows = the series
         raise BuildError("the series layout (results.SERIES_COLUMNS) is not the painting layout's")
     return PaintingSystem(layout, meta["kernels"], hc.bind(c_library(), f"{layout.system}_run"))
 
@@ -62,20 +63,21 @@ def painting_system(model: str) -> PaintingSystem:
 _strokes = threading.local()
 
 
-def stroke_buffer(model: str) -> hc.StrokeBuffer:
+def stroke_buffer(model: str, kind: str = DEFAULT_KIND) -> hc.StrokeBuffer:
     """This thread's stroke accumulator for ``model``'s runs (results/outputs.py's definitions: the
     painted length s_len, area, V, the contact modes, the hard mode, QUALITY_BIN)."""
     cache = _strokes.__dict__.setdefault("by_model", {})
-    if model not in cache:
-        layout = painting_system(model).layout
-        cache[model] = hc.StrokeBuffer(c_library(), layout.state("s_len"), layout.state("area"), layout.state("V"),
-                                       layout.contact_modes, layout.mode_names.index("hard"), QUALITY_BIN)
-    return cache[model]
+    if (model, kind) not in cache:
+        layout = painting_system(model, kind).layout
+        cache[model, kind] = hc.StrokeBuffer(c_library(), layout.state("s_len"), layout.state("area"),
+                                             layout.state("V"), layout.contact_modes, layout.mode_names.index("hard"),
+                                             QUALITY_BIN)
+    return cache[model, kind]
 
 
-def max_samples(model: str, max_samples_mb: float) -> int:
+def max_samples(model: str, max_samples_mb: float, kind: str = DEFAULT_KIND) -> int:
     """How many samples (rows) of ``model``'s series fit in ``max_samples_mb`` MB (at least 16)."""
-    layout = painting_system(model).layout
+    layout = painting_system(model, kind).layout
     row = 8 * (2 + len(layout.states) + len(layout.observables))
     return int(min(max(max_samples_mb * _MB // row, 16), 2**31 - 1))
 
@@ -83,12 +85,13 @@ def max_samples(model: str, max_samples_mb: float) -> int:
 def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: float, atol: float,
             dt_out: float, h_max: float = 0.0, event_tol: float = 1e-12, mode0: int = 0,
             max_steps: int | None = None, cap_events: int = CAP_EVENTS, max_samples_mb: float = 256.0,
-            on_sample_cap: str = "stop", outputs: bool = False, series: bool = True):
+            on_sample_cap: str = "stop", outputs: bool = False, series: bool = True, kind: str = DEFAULT_KIND):
     """The compiled run, as the ctypes layer returns it (no result object). The sample buffer starts at
     what the run can need, at most ``FIRST_CHUNK`` samples, and doubles when full, up to
     ``max_samples_mb``; there the run stops (VG_ERR_SAMPLE_CAP) or decimates (``on_sample_cap``).
-    ``outputs``: the stroke accumulator sees the samples (``raw.stroke``); ``series=False``: none is kept."""
-    sysm = painting_system(model)
+    ``outputs``: the stroke accumulator sees the samples (``raw.stroke``); ``series=False``: none is kept.
+    ``kind``: the arm kind (``arm.kind``) of the painting model whose P and y0 these are."""
+    sysm = painting_system(model, kind)
     cap_samples = min(int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16, FIRST_CHUNK)
     # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
     options = hc.VgOptions(**{**hc.DEFAULT_OPTIONS, "t_max": t_max, "rtol": rtol, "atol": atol, "h_max": h_max,
@@ -98,8 +101,8 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
     return hc.run(sysm.run, 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   np.ascontiguousarray(P, dtype=float), options, len(layout.states),
                   len(layout.observables), cap_samples, cap_events, copy=False, rows=True,
-                  max_samples=max_samples(model, max_samples_mb), on_full=on_sample_cap,
-                  stroke=stroke_buffer(model) if outputs or not series else None, discard=not series)
+                  max_samples=max_samples(model, max_samples_mb, kind), on_full=on_sample_cap,
+                  stroke=stroke_buffer(model, kind) if outputs or not series else None, discard=not series)
 
 
 def simulate(scenario, *, check: bool = True, dt_out: float | None = None, series: bool = True) -> SimulationResult:
@@ -121,7 +124,7 @@ def simulate(scenario, *, check: bool = True, dt_out: float | None = None, serie
 def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = True, dt_out: float | None = None,
                     series: bool = True) -> SimulationResult:
     """:func:`simulate` with the parameter vector and initial state already packed from ``scenario``."""
-    sysm = painting_system(scenario.model)
+    sysm = painting_system(scenario.model, scenario.kind)
     options = run_raw_options(scenario, dt_out)
     t0 = time.perf_counter()
     raw = run_raw(scenario.model, P, y0, **options, outputs=True, series=series)
@@ -157,7 +160,8 @@ def run_raw_options(scenario, dt_out: float | None = None) -> dict:
     """The integrator settings ``simulate`` passes to ``run_raw`` for ``scenario``."""
     sim = scenario.sim
     return dict(t_max=sim.t_max, rtol=sim.rtol, atol=sim.atol, dt_out=dt_out or sim.dt_out, h_max=sim.h_max,
-                event_tol=sim.event_tol, max_samples_mb=sim.max_samples_mb, on_sample_cap=sim.on_sample_cap)
+                event_tol=sim.event_tol, max_samples_mb=sim.max_samples_mb, on_sample_cap=sim.on_sample_cap,
+                kind=scenario.kind)
 
 
 def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> SimulationResult:
@@ -166,7 +170,7 @@ def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> 
     terminals = {t.code: t.name for t in layout.terminals}
     # the C run wrote its samples as rows in the series layout (checked in painting_system): view them,
     # no copy, no per-field work
-    series = series_from_block(raw.rows)
+    series = series_from_block(raw.rows, layout.kind)
 
     def name_of(m: int) -> str:
         return terminals.get(int(m), "?") if m < 0 else modes[int(m)]
@@ -202,11 +206,13 @@ def _status(raw, events: list[Event], scenario, layout) -> tuple[str, str]:
                 f"|sin q2| < sim.sing_eps) at t = {t_end:.4f} s; the stroke is cut there"
             )
         if raw.final_mode == layout.terminal("collision").code:
-            q = [from_si(raw.y_end[layout.state(f"q{i}")], "deg") for i in (1, 2)]
+            joints = range(1, layout.links + 1)
+            q = ", ".join(f"q{i} = {from_si(raw.y_end[layout.state(f'q{i}')], 'deg'):.2f} deg" for i in joints)
+            keys = ", ".join(f"robot.q{i}" for i in joints)
             return "collision", (
                 f"a joint of the arm reached the canvas plane (canvas.x) at t = {t_end:.4f} s "
-                f"(q1 = {q[0]:.2f} deg, q2 = {q[1]:.2f} deg): the arm would pass through the canvas; the "
-                "run is stopped there (start farther from it: robot.q1, robot.q2, canvas.x, or lower the torques)"
+                f"({q}): the arm would pass through the canvas; the "
+                f"run is stopped there (start farther from it: {keys}, canvas.x, or lower the torques)"
             )
     if raw.status == hc.OK_TMAX:
         if not touched:

@@ -25,7 +25,8 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
-from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS
+from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS, kind_keys
+from vangogh_codegen.model.naming import ARM_KINDS, DEFAULT_KIND
 from vangogh_codegen.units import UNITS, from_si, to_si
 
 from .params import (
@@ -52,14 +53,15 @@ from .text import ScenarioError, closest, num_text, show, suggest, with_unit
 
 
 def _arm_x_max(values: Mapping[str, Any]) -> float:
-    """The largest x of the arm and brush at the initial joint angles (m): the base (x = 0), the
-    elbow and the tip + brush length (each link is a segment between them, so no point of it is
-    farther)."""
-    q1 = to_si(float(values["robot.q1"]), "deg")
-    q2 = to_si(float(values["robot.q2"]), "deg")
-    elbow = float(values["arm.L1"]) * math.cos(q1)
-    tip = elbow + float(values["arm.L2"]) * math.cos(q1 + q2)
-    return max(0.0, elbow, tip + to_si(float(values["brush.length"]), "mm"))
+    """The largest x of the arm and brush at the initial joint angles (m): the base (x = 0), every
+    joint (the elbow ...) and the tip + brush length (each link is a segment between them, so no point
+    of it is farther), over the links of the arm kind (``arm.kind``)."""
+    x, angle, joints = 0.0, 0.0, [0.0]
+    for i in range(1, ARM_KINDS[values.get("arm.kind", DEFAULT_KIND)].links + 1):
+        angle += to_si(float(values[f"robot.q{i}"]), "deg")
+        x += float(values[f"arm.L{i}"]) * math.cos(angle)
+        joints.append(x)
+    return max(*joints[:-1], x + to_si(float(values["brush.length"]), "mm"))
 
 
 _CANVAS_OFF_START = Interval(
@@ -132,10 +134,10 @@ class Key:
         return UNITS[self.unit].si_symbol
 
     def to_si(self, value: Any) -> Any:
-        return to_si(float(value), self.unit) if self.kind == "float" else value
+        return to_si(float(value), self.unit) if self.kind == "float" and value is not UNSET else value
 
     def from_si(self, value: Any) -> Any:
-        return from_si(float(value), self.unit) if self.kind == "float" else value
+        return from_si(float(value), self.unit) if self.kind == "float" and value is not UNSET else value
 
     # -- parsing --------------------------------------------------------------------------------
     def _bad(self, value: Any, must: str) -> ScenarioError:
@@ -217,8 +219,9 @@ class Key:
         return v
 
     def check(self, value: Any, values: Mapping[str, Any], *, constant: bool) -> None:
-        """Check the allowed ranges (the constant ones, or those referring to other keys)."""
-        if self.kind != "float":
+        """Check the allowed ranges (the constant ones, or those referring to other keys); a key left
+        unset (:data:`UNSET`: a joint the arm kind does not have) has none."""
+        if self.kind != "float" or value is UNSET:
             return
         for iv in self.allowed:
             if iv.is_constant != constant:
@@ -231,7 +234,7 @@ class Key:
         if self.kind == "float" and self.loose is not None and float(value) > self.loose[0]:
             return (f"{self.name} = {with_unit(num_text(float(value)), self.unit)} is above "
                     f"{num_text(self.loose[0])}: {self.loose[1]}")
-        if self.studied is None or self.kind != "float":
+        if self.studied is None or self.kind != "float" or value is UNSET:
             return None
         lo, hi = self.studied
         if lo <= float(value) <= hi:
@@ -292,6 +295,46 @@ _NONNEG = _iv("[0, inf)")
 _ANY: tuple[Interval, ...] = ()
 
 
+#: the value of a key that only some arm kinds read (a third joint's) when it is not set: it has no
+#: default, the kinds that read it require it (``Scenario`` names the key); its SI value is also None
+UNSET = None
+
+
+def is_unset(value: Any) -> bool:
+    """A key left unset (:data:`UNSET`)."""
+    return value is UNSET
+
+
+def _required(kinds: str) -> dict[str, Any]:
+    return dict(default=UNSET, default_doc=f"unset; required by arm.kind = {kinds}")
+
+
+def _joint_keys(section: str, links: range) -> tuple[Key, ...]:
+    """The keys of the joints and links in ``links`` beyond the thesis's two, in section ``section``:
+    those the arm kinds with more joints read (their layouts, ``model.layout.kind_keys``), each with
+    the doc of its link-1 twin."""
+    out: list[Key] = []
+    for i in links:
+        kinds = " or ".join(json.dumps(k) for k, v in ARM_KINDS.items() if v.links >= i)
+        req = _required(kinds)
+        if section == "arm":
+            out += [_num(f"arm.L{i}", "m", None, _POS, f"length of link {i}", **req),
+                    _num(f"arm.m{i}", "kg", None, _POS, f"mass of link {i}", **req),
+                    _num(f"arm.I{i}", "kg m^2", None, _NONNEG,
+                         f"inertia of link {i} about its centre of mass (centre_of_mass only)", **req)]
+        else:
+            out += [_num(f"robot.tau{i}", "N m", None, _ANY, f"constant torque on joint {i}", **req),
+                    _num(f"robot.tau_max{i}", "N m", None, _POS, f"torque limit of joint {i} (as robot.tau_max1)",
+                         **req),
+                    _num(f"robot.q{i}", "deg", None, _ANY, f"initial angle of joint {i}", **req),
+                    _num(f"robot.dq{i}", "deg/s", None, _ANY, f"initial rate of joint {i}", **req)]
+    return tuple(out)
+
+
+#: the joints beyond the thesis's two that some arm kind has
+_MORE_JOINTS = range(3, max(k.links for k in ARM_KINDS.values()) + 1)
+
+
 def _arm(attr: str, unit: str, allowed: tuple[Interval, ...], doc: str) -> Key:
     return _num(f"arm.{attr}", unit, f"arm.{attr}", allowed, doc,
                 default=_row("arm", "arm.robot", lambda r: getattr(r, attr), unit),
@@ -319,6 +362,9 @@ KEYS: tuple[Key, ...] = (
             "link model: masses at the link ends, or at mid-link with inertia (MODEL.md 1)",
             aliases=(("center_of_mass", "centre_of_mass"), ("com", "centre_of_mass"),
                      ("pointmass", "point_mass")), default="centre_of_mass"),
+    _choice("arm.kind", "arm.kind", tuple(ARM_KINDS),
+            "arm kind of the painting model: " + "; ".join(f"{k.name}, {k.doc}" for k in ARM_KINDS.values())
+            + " (docs/MODEL.md)", default=DEFAULT_KIND),
     _choice("arm.robot", "arm.robot", tuple(ARMS), "Table 4.5 row that fills arm.L1 .. arm.I2",
             default="quanser"),
     _arm("L1", "m", _POS, "length of link 1"),
@@ -327,6 +373,7 @@ KEYS: tuple[Key, ...] = (
     _arm("m2", "kg", _POS, "mass of link 2"),
     _arm("I1", "kg m^2", _NONNEG, "inertia of link 1 about its centre of mass (centre_of_mass only)"),
     _arm("I2", "kg m^2", _NONNEG, "inertia of link 2 about its centre of mass (centre_of_mass only)"),
+    *_joint_keys("arm", _MORE_JOINTS),
     _num("arm.g0", "m/s^2", "arm.g0", _NONNEG, "gravity, along -y"),
     # [brush] (Tables 4.1, 4.2; 3.27-3.31)
     _choice("brush.size", "brush_size.name", tuple(BRUSH_SIZES),
@@ -391,6 +438,7 @@ KEYS: tuple[Key, ...] = (
     _num("robot.q2", "deg", "robot.q2", _ANY, "initial angle of joint 2"),
     _num("robot.dq1", "deg/s", "robot.dq1", _ANY, "initial rate of joint 1"),
     _num("robot.dq2", "deg/s", "robot.dq2", _ANY, "initial rate of joint 2"),
+    *_joint_keys("robot", _MORE_JOINTS),
     # [control] (thesis 5.1.4, 5.2, 5.3; MODEL.md P 27-53)
     _num("control.t_f", "s", "control.t_f", _POS, "derivative filter time constant of all PIDs"),
     _flag(f"{_D}.enabled", f"{_D}.enabled", "deformation-rate PID on (thesis 5.1.4)"),
@@ -471,6 +519,8 @@ def _check_table() -> None:
         for f in fields(cls):
             nested = f"{group}.{f.name}" in GROUPS
             assert nested or f"{group}.{f.name}" in targets, f"no key fills {group}.{f.name}"
+    for kind, names in kind_keys().items():  # every key an arm kind's layout reads is in the table
+        assert all(n in KEY_INDEX for n in names), (kind, [n for n in names if n not in KEY_INDEX])
     for k in KEYS:
         assert k.unit in UNITS, f"{k.name}: unknown unit {k.unit!r}"
         for iv in k.allowed:
@@ -519,4 +569,4 @@ def keys_markdown() -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["GROUPS", "KEYS", "KEY_INDEX", "Key", "SECTIONS", "key", "key_rows", "keys_markdown"]
+__all__ = ["GROUPS", "KEYS", "KEY_INDEX", "Key", "SECTIONS", "UNSET", "is_unset", "key", "key_rows", "keys_markdown"]

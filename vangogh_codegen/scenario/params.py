@@ -52,6 +52,9 @@ class ArmParameters:
     """Inertia of link 2 about its centre of mass (kg m^2); ignored by the point-mass model."""
     g0: float = 9.81
     """Gravity along -y (m/s^2)."""
+    kind: str = "planar2"
+    """Arm kind of the painting model (``arm.kind``, model/naming.py ARM_KINDS): ``"planar2"`` the
+    thesis's arm; a kind with more joints reads their keys (``arm.L3`` ...) by name, not from here."""
 
     def vector(self) -> np.ndarray:
         """``p = (L1, L2, m1, m2, I1, I2, g0)`` (MODEL.md section 1)."""

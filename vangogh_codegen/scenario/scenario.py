@@ -21,11 +21,12 @@ from typing import Any, Iterator, Mapping
 
 import numpy as np
 
-from vangogh_codegen.model.layout import PaintingLayout, painting_layout
+from vangogh_codegen.model.layout import PaintingLayout, kind_keys, painting_layout
+from vangogh_codegen.model.naming import ARM_KINDS
 from vangogh_codegen.units import to_si
 
 from .files import load, load_named, parse_toml, preset_names, preset_path, read_toml, toml_value
-from .keys import GROUPS, KEYS, SECTIONS, key
+from .keys import GROUPS, KEY_INDEX, KEYS, SECTIONS, is_unset, key
 from .params import (
     ArmParameters,
     BrushSize,
@@ -76,6 +77,7 @@ class Scenario:
         values: dict[str, Any] = {}
         for k in KEYS:
             values[k.name] = clean[k.name] if k.name in clean else k.default_value(values)
+        _check_kind_keys(values)
         for constant in (True, False):
             for k in KEYS:
                 k.check(values[k.name], values, constant=constant)
@@ -132,11 +134,19 @@ class Scenario:
             warnings.warn(f"{q} = true has no effect: it acts through the setpoints of the "
                           f"deformation-rate and painting-speed loops, and both are off "
                           f"({d} = false, {s} = false)", ScenarioWarning, stacklevel=4)
-        reach = (values["arm.L1"] + values["arm.L2"] + to_si(values["brush.length"], "mm"))
-        if values["canvas.x"] >= reach and changed("canvas.x", "arm.L1", "arm.L2", "brush.length"):
+        kind = values["arm.kind"]
+        links = [f"arm.L{i}" for i in range(1, ARM_KINDS[kind].links + 1)]
+        reach = sum(values[n] for n in links) + to_si(values["brush.length"], "mm")
+        if values["canvas.x"] >= reach and changed("canvas.x", *links, "brush.length"):
             warnings.warn(f"canvas.x = {num_text(values['canvas.x'])} m is beyond the reach of the "
-                          f"arm and brush (arm.L1 + arm.L2 + brush.length = {num_text(reach)} m): "
+                          f"arm and brush ({' + '.join(links)} + brush.length = {num_text(reach)} m): "
                           "the brush can never touch the canvas", ScenarioWarning, stacklevel=4)
+        read = set(kind_keys()[kind])
+        for name in (n for names in kind_keys().values() for n in names if n not in read):
+            if not is_unset(values[name]) and changed(name, "arm.kind"):
+                warnings.warn(f"{name} has no effect with arm.kind = \"{kind}\" (an arm without that joint)",
+                              ScenarioWarning, stacklevel=4)
+                read.add(name)
 
     @classmethod
     def preset(cls, name: str) -> "Scenario":
@@ -234,9 +244,14 @@ class Scenario:
         return self.arm.model
 
     @property
+    def kind(self) -> str:
+        """Arm kind of the painting model (``arm.kind``): ``"planar2"`` (the thesis's arm), ``"planar3"``."""
+        return self.arm.kind
+
+    @property
     def layout(self) -> PaintingLayout:
         """The painting model's layout (``model/layout.py``): what P and the state hold, by name."""
-        return painting_layout(self.model)
+        return painting_layout(self.model, self.kind)
 
     def hybrid_parameter_dict(self) -> dict[str, float]:
         """P as layout name -> SI value (``L_b``, ``x_c``, ``V_max``, ...), in P order."""
@@ -248,8 +263,8 @@ class Scenario:
         return np.array(self.layout.pack_parameters(self._si), dtype=float)
 
     def arm_parameters(self) -> np.ndarray:
-        """p = (L1, L2, m1, m2, I1, I2, g0), SI."""
-        return self.arm.vector()
+        """p = (L1..Ln, m1..mn, I1..In, g0), SI: (L1, L2, m1, m2, I1, I2, g0) for the thesis's arm."""
+        return np.array(self.layout.pack_parameters(self._si)[: self.layout.n_arm_parameters], dtype=float)
 
     def initial_state(self) -> np.ndarray:
         """The layout's initial state: q0 (rad), dq0 (rad/s), V = V_max, every integral 0."""
@@ -293,8 +308,8 @@ class Scenario:
                     lines.append(f"{k.leaf} = {toml_value(spec[k.name])}{unit}")
                 else:
                     note = ", ".join(x for x in (k.unit, k.default_doc) if x)
-                    lines.append(f"# {k.leaf} = {toml_value(values[k.name])}"
-                                 + (f"  # {note}" if note else ""))
+                    shown = "(unset)" if is_unset(values[k.name]) else toml_value(values[k.name])
+                    lines.append(f"# {k.leaf} = {shown}" + (f"  # {note}" if note else ""))
         return "\n".join(lines) + "\n"
 
     # -- identity -------------------------------------------------------------------------------
@@ -316,6 +331,16 @@ class Scenario:
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (_restore, (dict(self._spec), self.name, self.description))
+
+
+def _check_kind_keys(values: Mapping[str, Any]) -> None:
+    """Every key the arm kind's layout reads is set (a third joint's keys have no default)."""
+    kind = values["arm.kind"]
+    for name in kind_keys()[kind]:
+        if is_unset(values[name]):
+            k = KEY_INDEX[name]
+            raise ScenarioError(f"arm.kind = \"{kind}\" needs {name} ({k.doc}{', ' + k.unit if k.unit else ''}), "
+                                "which is not set: set it in the scenario or with --set")
 
 
 @contextlib.contextmanager

@@ -82,8 +82,11 @@ ARM_QUANTITIES: tuple[Quantity, ...] = (
 
 #: the arms the pipeline emits: both link models, 2 links (the thesis's arm) and 3 (its future work)
 ARMS: tuple[tuple[str, int], ...] = tuple((m, n) for n in (2, 3) for m in MODELS)
-#: the link models the painting automaton is emitted for (2 links)
-PAINTING_MODELS: tuple[str, ...] = MODELS
+#: THE painting model class of every arm kind (``model/naming.py`` ARM_KINDS); a kind is emitted when
+#: it has one here
+PAINTING_CLASSES: dict[str, type[PaintingModel]] = {cls.KIND: cls for cls in (PaintingModel,)}
+#: the painting automata the pipeline emits: (link model, arm kind), each link model on each kind
+PAINTING_MODELS: tuple[tuple[str, str], ...] = tuple((m, k) for k in PAINTING_CLASSES for m in MODELS)
 
 _ARG_DOCS = {
     "q": "joint angles (rad)",
@@ -100,8 +103,10 @@ def arm(model: str, links: int) -> PlanarArm:
 
 
 @cache
-def painting(model: str) -> PaintingModel:
-    return PaintingModel(model)
+def painting(model: str, kind: str = naming.DEFAULT_KIND) -> PaintingModel:
+    """The painting model of link model ``model`` on an arm of kind ``kind``."""
+    naming.check_kind(kind)
+    return PAINTING_CLASSES[kind](model)
 
 
 def arm_kernels(model: str, links: int) -> list[Kernel]:
@@ -118,9 +123,9 @@ def arm_kernels(model: str, links: int) -> list[Kernel]:
     ]
 
 
-def painting_kernels(model: str) -> list[Kernel]:
+def painting_kernels(model: str, kind: str = naming.DEFAULT_KIND) -> list[Kernel]:
     """Per mode: flow, guards, both fused (flow_guards), observe (and project); plus the resets."""
-    pm = painting(model)
+    pm = painting(model, kind)
     name = pm.layout.kernel
     args = (
         Arg("y", tuple(pm.y), _ARG_DOCS["y"]),
@@ -192,8 +197,8 @@ class HybridSpec:
 
 
 @cache
-def painting_system(model: str) -> HybridSpec:
-    pm = painting(model)
+def painting_system(model: str, kind: str = naming.DEFAULT_KIND) -> HybridSpec:
+    pm = painting(model, kind)
     L, name = pm.layout, pm.layout.kernel
     # a terminal's code from the layout (the C header defines only the codes its own tests use)
     terminals = {t.name: f"({t.code})" for t in L.terminals}

@@ -63,9 +63,12 @@ class PaintingModel:
     symbols are built from the layout's names, and the flows, guards and observables are checked to
     have the layout's lengths."""
 
-    def __init__(self, model: str, links: int = 2):
-        self.layout: PaintingLayout = painting_layout(model, links)
-        self.arm = PlanarArm(links, model)
+    #: the arm kind this class models (``model/naming.py`` ARM_KINDS)
+    KIND = "planar2"
+
+    def __init__(self, model: str):
+        self.layout: PaintingLayout = painting_layout(model, self.KIND)
+        self.arm = PlanarArm(self.layout.links, model)
         self.model = model
         L = self.layout
         world_states = sp.symbols([q.name for q in L.world_states], real=True)

@@ -162,9 +162,9 @@ def test_invariants(results, name, overrides):
 UNREACHED = {("s2", (("arm.model", "point_mass"), ("robot.tau1", 4.33), ("robot.tau2", 1.5)))}
 
 
-@pytest.mark.parametrize("name, overrides", cases())
-def test_events_are_located_and_ordered(results, name, overrides):
-    r = results(name, overrides)
+def check_events(r) -> int:
+    """Events in time order, each from the phase the previous one entered, each sample at an event on
+    its guard's surface; returns how many events after the start were checked (all of them)."""
     s, P = r.series, r.params
     delta_hard = P["L_b"] - P["h"]
     times = [e.t for e in r.events]
@@ -195,6 +195,13 @@ def test_events_are_located_and_ordered(results, name, overrides):
         else:
             pytest.fail(f"an event this test does not check: {prev.phase} -> {ev.phase}")
         checked += 1
+    return checked
+
+
+@pytest.mark.parametrize("name, overrides", cases())
+def test_events_are_located_and_ordered(results, name, overrides):
+    r = results(name, overrides)
+    checked = check_events(r)
     # every event after the start was checked; only an arm that never reaches the canvas has none
     assert checked == len(r.events) - 1
     key = (name, tuple(sorted((overrides or {}).items())))

@@ -121,3 +121,17 @@ def test_spatial_arm_bad_arguments_are_one_line_value_errors():
         dyn.M(np.zeros(3), np.ones(7))
     with pytest.raises(ValueError, match=r"argument q must have shape \(3,\)"):
         dyn.g(np.zeros(2), np.ones(12))
+
+
+@pytest.mark.parametrize("backend", ["sympy", "casadi", pytest.param("c", marks=needs_cc)])
+def test_at_base_angle_zero_every_kernel_is_finite(backend):
+    """q0 = 0 (the arm's plane is the x-y plane) zeroes J's first pivot, -r sin(q0): J is solved by its
+    adjugate, so the tip force is finite there and still satisfies J^T F_tip = A^T lambda (3.18)."""
+    dyn = arm_dynamics("centre_of_mass", backend, SPATIAL)
+    for q, dq, tau, p in random_states(91, SPATIAL, 4):
+        q = q.copy()
+        q[0] = 0.0
+        F = dyn.tip_force(q, dq, tau, p)
+        assert np.all(np.isfinite(F))
+        lam = dyn.lagrange_multiplier(q, dq, tau, p)
+        np.testing.assert_allclose(dyn.J(q, p).T @ F, dyn.A(q, p).ravel() * lam, rtol=1e-9, atol=1e-9)

@@ -28,7 +28,7 @@ import numpy as np
 
 from ..model import naming
 from ..model.layout import arm_parameters
-from ..model.naming import MODELS
+from ..model.naming import ARM_KINDS, DEFAULT_KIND, MODELS
 from .index import arm_entry, painting_entry
 from .library import c_kernels_ffi, casadi_function, python_extension
 
@@ -68,7 +68,7 @@ class Dynamics:
         model, backend = _checked_choice("model", model, MODELS), _checked_choice("backend", backend, BACKENDS)
         links = links if links == naming.SPATIAL else _checked_links(links)
         self.model, self.backend, self.links = model, backend, links
-        self.kind = next(k for k, v in naming.ARM_KINDS.items() if v == links)
+        self.kind = next(k for k in naming.ARM_KINDS if naming.kind_arm(k) == links)
         self.prefix = naming.arm_prefix(model, links)
         entry = arm_entry(model, links)
         self.unit = entry["unit"]
@@ -291,14 +291,15 @@ def _lambdified(model: str, links: naming.Arm, quantity: str):
 
 
 @cache
-def painting_functions(model: str = "centre_of_mass") -> dict:
-    """The painting automaton of ``model`` (2 links) as CasADi SX Functions, name -> Function:
+def painting_functions(model: str = "centre_of_mass", kind: str = DEFAULT_KIND) -> dict:
+    """The painting automaton of ``model`` on arm kind ``kind`` as CasADi SX Functions, name -> Function:
     ``com2_painting_flow_<mode>``, ``_guards_<mode>``, ``_flow_guards_<mode>``, ``_observe_<mode>``,
     ``_project_<mode>`` and ``_reset_<name>``, each ``(y, p) -> out`` with the state, parameter and
     observable order of the painting layout (``model/layout.py``, kept in generated/kernels.json), the
     same numbers as the C kernels of the same names."""
     _checked_choice("model", model, MODELS)
-    names = painting_entry(model)["kernels"]
+    _checked_choice("kind", kind, tuple(ARM_KINDS))
+    names = painting_entry(model, kind)["kernels"]
     return {name: casadi_function(name, compiled=False) for name in names}
 
 
@@ -312,7 +313,7 @@ def load_dynamics(model: str = "centre_of_mass", backend: str = "c", links: int 
     model, backend, links = _checked_choice("model", model, MODELS), _checked_choice("backend", backend, BACKENDS), \
         _checked_links(links)
     if kind is not None:
-        arm = naming.ARM_KINDS[_checked_choice("kind", kind, tuple(naming.ARM_KINDS))]
+        arm = naming.kind_arm(_checked_choice("kind", kind, tuple(naming.ARM_KINDS)))
         if links != 2 and arm != links:
             raise ValueError(f"links = {links} and kind = {kind!r} disagree: give one of them")
         return _load_dynamics(model, backend, arm)

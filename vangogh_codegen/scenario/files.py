@@ -156,6 +156,8 @@ def toml_value(value: Any) -> str:
         return repr(value)
     if isinstance(value, int):
         return repr(float(value))
+    if isinstance(value, (list, tuple)):  # a path: [[y, z], ...]
+        return "[" + ", ".join(toml_value(v) for v in value) + "]"
     return json.dumps(str(value), ensure_ascii=False)
 
 

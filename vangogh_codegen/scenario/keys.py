@@ -25,7 +25,9 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
-from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS
+from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS, kind_keys
+from vangogh_codegen.model.layout import kind_keys
+from vangogh_codegen.model.naming import ARM_KINDS, DEFAULT_KIND
 from vangogh_codegen.units import UNITS, from_si, to_si
 
 from .params import (
@@ -47,29 +49,10 @@ from .params import (
     RobotInput,
     SimSettings,
 )
-from .ranges import Bound, Interval
+from .ranges import Interval
+from .reach import CANVAS_OFF_START as _CANVAS_OFF_START
 from .text import ScenarioError, closest, num_text, show, suggest, with_unit
 
-
-def _arm_x_max(values: Mapping[str, Any]) -> float:
-    """The largest x of the arm and brush at the initial joint angles (m): the base (x = 0), the
-    elbow and the tip + brush length (each link is a segment between them, so no point of it is
-    farther)."""
-    q1 = to_si(float(values["robot.q1"]), "deg")
-    q2 = to_si(float(values["robot.q2"]), "deg")
-    elbow = float(values["arm.L1"]) * math.cos(q1)
-    tip = elbow + float(values["arm.L2"]) * math.cos(q1 + q2)
-    return max(0.0, elbow, tip + to_si(float(values["brush.length"]), "mm"))
-
-
-_CANVAS_OFF_START = Interval(
-    Bound(label="largest x of the arm at (robot.q1, robot.q2) with arm.L1, arm.L2: base, elbow, tip + brush.length",
-          fn=_arm_x_max),
-    Bound(const=math.inf),
-    True,
-    True,
-    "the whole arm and the brush must start off the canvas, on their side of it",
-)
 
 # ----------------------------------------------------------------------------------------------
 # The key table
@@ -132,10 +115,14 @@ class Key:
         return UNITS[self.unit].si_symbol
 
     def to_si(self, value: Any) -> Any:
-        return to_si(float(value), self.unit) if self.kind == "float" else value
+        if self.kind == "path" and value is not UNSET:  # the planner: a polyline -> the Bezier chain
+            from .path import path_parameters
+
+            return path_parameters(np.array(value, dtype=float) * to_si(1.0, self.unit))
+        return to_si(float(value), self.unit) if self.kind == "float" and value is not UNSET else value
 
     def from_si(self, value: Any) -> Any:
-        return from_si(float(value), self.unit) if self.kind == "float" else value
+        return from_si(float(value), self.unit) if self.kind == "float" and value is not UNSET else value
 
     # -- parsing --------------------------------------------------------------------------------
     def _bad(self, value: Any, must: str) -> ScenarioError:
@@ -144,6 +131,8 @@ class Key:
         return ScenarioError(f"{self.name} = {with_unit(show(value), unit)} is not allowed: {must}")
 
     def allowed_text(self, values: Mapping[str, Any] | None = None) -> str:
+        if self.kind == "path":
+            return f"a list of at least 2 distinct [y, z] points ({self.unit})"
         if self.kind == "bool":
             return "true or false"
         if self.kind == "choice":
@@ -167,6 +156,8 @@ class Key:
                 hint = f" (did you mean {json.dumps(aliases.get(match, match))}?)" if match else ""
                 raise self._bad(value, f"it must be {self.allowed_text()}{hint}")
             return text
+        if self.kind == "path":
+            return self._path(value, from_text)
         if self.kind == "bool":
             if isinstance(value, bool) or isinstance(value, np.bool_):  # NumPy's bool too
                 return bool(value)
@@ -199,6 +190,11 @@ class Key:
             raise self._bad(v, must.replace("a number", "a finite number"))
         return v
 
+    def _path(self, value: Any, from_text: bool) -> tuple[tuple[float, float], ...]:
+        from .path import parse_points
+
+        return parse_points(value, from_text, lambda must: self._bad(value, f"it must be {self.allowed_text()}{must}"))
+
     def _number_text(self, value: str, must: str) -> float:
         """A number as written on a command line: ``0.3``, ``-2``, ``1e-5``; a decimal comma and digit
         separators (``1_0``, which Python's float() reads as 10) are refused with a hint."""
@@ -217,8 +213,9 @@ class Key:
         return v
 
     def check(self, value: Any, values: Mapping[str, Any], *, constant: bool) -> None:
-        """Check the allowed ranges (the constant ones, or those referring to other keys)."""
-        if self.kind != "float":
+        """Check the allowed ranges (the constant ones, or those referring to other keys); a key left
+        unset (:data:`UNSET`: a joint the arm kind does not have) has none."""
+        if self.kind != "float" or value is UNSET:
             return
         for iv in self.allowed:
             if iv.is_constant != constant:
@@ -231,7 +228,7 @@ class Key:
         if self.kind == "float" and self.loose is not None and float(value) > self.loose[0]:
             return (f"{self.name} = {with_unit(num_text(float(value)), self.unit)} is above "
                     f"{num_text(self.loose[0])}: {self.loose[1]}")
-        if self.studied is None or self.kind != "float":
+        if self.studied is None or self.kind != "float" or value is UNSET:
             return None
         lo, hi = self.studied
         if lo <= float(value) <= hi:
@@ -292,6 +289,75 @@ _NONNEG = _iv("[0, inf)")
 _ANY: tuple[Interval, ...] = ()
 
 
+#: the value of a key that only some arm kinds read (a third joint's) when it is not set: it has no
+#: default, the kinds that read it require it (``Scenario`` names the key); its SI value is also None
+UNSET = None
+
+
+def is_unset(value: Any) -> bool:
+    """A key left unset (:data:`UNSET`)."""
+    return value is UNSET
+
+
+def _required(kinds: str) -> dict[str, Any]:
+    return dict(default=UNSET, default_doc=f"unset; required by arm.kind = {kinds}")
+
+
+def _required_by(name: str) -> dict[str, Any]:
+    """Unset by default, required by the arm kinds whose layout reads ``name``."""
+    return _required(" or ".join(json.dumps(k) for k, names in kind_keys().items() if name in names))
+
+
+def _spatial_keys(section: str) -> tuple[Key, ...]:
+    """The keys only the spatial arm (``spatial3``) reads: its links' other principal inertias and its
+    base's, its base joint, the path follower and the stroke's path (docs/MODEL.md 1.1, 4)."""
+    if section == "robot":
+        return _joint_keys("robot", range(0, 1))
+    docs = {"arm.Ix1": "inertia of link 1 about its own axis", "arm.Ix2": "inertia of link 2 about its own axis",
+            "arm.Iy1": "inertia of link 1 about its third principal axis (I1 for a rod)",
+            "arm.Iy2": "inertia of link 2 about its third principal axis (I2 for a rod)",
+            "arm.I0": "inertia of the base (turntable) about the vertical axis"}
+    if section == "arm":
+        return tuple(_num(n, "kg m^2", None, _NONNEG, doc + " (spatial arm)", **_required_by(n)) for n, doc in docs.items())
+    P = "control.path"
+    gains = {f"{P}.kp": ("1/s^2", "cross-track (and approach hold) proportional gain"),
+             f"{P}.kd": ("1/s", "cross-track (and approach hold) derivative gain"),
+             f"{P}.ku": ("1/s", "the path parameter's pull towards the tip's closest point")}
+    return (
+        _flag(f"{P}.enabled", None, "path follower on: in-plane computed torque, cross-track and along-track "
+              "loops (docs/MODEL.md 4)", **_required_by(f"{P}.enabled")),
+        *(_num(n, unit, None, _NONNEG, doc, **_required_by(n)) for n, (unit, doc) in gains.items()),
+        Key(name="stroke.path", kind="path", target=None, unit="cm", **_required_by("stroke.path"),
+            doc="the stroke's path on the canvas: [y, z] points (y the height, z along the canvas), a C2 "
+                "spline through them (docs/MODEL.md 4)"),
+    )
+
+
+def _joint_keys(section: str, links: range) -> tuple[Key, ...]:
+    """The keys of the joints and links in ``links`` beyond the thesis's two, in section ``section``:
+    those the arm kinds with more joints read (their layouts, ``model.layout.kind_keys``), each with
+    the doc of its link-1 twin."""
+    out: list[Key] = []
+    for i in links:
+        req = _required_by(f"robot.q{i}" if section == "robot" else f"arm.L{i}")
+        if section == "arm":
+            out += [_num(f"arm.L{i}", "m", None, _POS, f"length of link {i}", **req),
+                    _num(f"arm.m{i}", "kg", None, _POS, f"mass of link {i}", **req),
+                    _num(f"arm.I{i}", "kg m^2", None, _NONNEG,
+                         f"inertia of link {i} about its centre of mass (centre_of_mass only)", **req)]
+        else:
+            out += [_num(f"robot.tau{i}", "N m", None, _ANY, f"constant torque on joint {i}", **req),
+                    _num(f"robot.tau_max{i}", "N m", None, _POS, f"torque limit of joint {i} (as robot.tau_max1)",
+                         **req),
+                    _num(f"robot.q{i}", "deg", None, _ANY, f"initial angle of joint {i}", **req),
+                    _num(f"robot.dq{i}", "deg/s", None, _ANY, f"initial rate of joint {i}", **req)]
+    return tuple(out)
+
+
+#: the joints beyond the thesis's two that some arm kind has
+_MORE_JOINTS = range(3, max(k.links for k in ARM_KINDS.values()) + 1)
+
+
 def _arm(attr: str, unit: str, allowed: tuple[Interval, ...], doc: str) -> Key:
     return _num(f"arm.{attr}", unit, f"arm.{attr}", allowed, doc,
                 default=_row("arm", "arm.robot", lambda r: getattr(r, attr), unit),
@@ -319,6 +385,9 @@ KEYS: tuple[Key, ...] = (
             "link model: masses at the link ends, or at mid-link with inertia (MODEL.md 1)",
             aliases=(("center_of_mass", "centre_of_mass"), ("com", "centre_of_mass"),
                      ("pointmass", "point_mass")), default="centre_of_mass"),
+    _choice("arm.kind", "arm.kind", tuple(ARM_KINDS),
+            "arm kind of the painting model: " + "; ".join(f"{k.name}, {k.doc}" for k in ARM_KINDS.values())
+            + " (docs/MODEL.md)", default=DEFAULT_KIND),
     _choice("arm.robot", "arm.robot", tuple(ARMS), "Table 4.5 row that fills arm.L1 .. arm.I2",
             default="quanser"),
     _arm("L1", "m", _POS, "length of link 1"),
@@ -327,6 +396,8 @@ KEYS: tuple[Key, ...] = (
     _arm("m2", "kg", _POS, "mass of link 2"),
     _arm("I1", "kg m^2", _NONNEG, "inertia of link 1 about its centre of mass (centre_of_mass only)"),
     _arm("I2", "kg m^2", _NONNEG, "inertia of link 2 about its centre of mass (centre_of_mass only)"),
+    *_joint_keys("arm", _MORE_JOINTS),
+    *_spatial_keys("arm"),
     _num("arm.g0", "m/s^2", "arm.g0", _NONNEG, "gravity, along -y"),
     # [brush] (Tables 4.1, 4.2; 3.27-3.31)
     _choice("brush.size", "brush_size.name", tuple(BRUSH_SIZES),
@@ -391,6 +462,8 @@ KEYS: tuple[Key, ...] = (
     _num("robot.q2", "deg", "robot.q2", _ANY, "initial angle of joint 2"),
     _num("robot.dq1", "deg/s", "robot.dq1", _ANY, "initial rate of joint 1"),
     _num("robot.dq2", "deg/s", "robot.dq2", _ANY, "initial rate of joint 2"),
+    *_joint_keys("robot", _MORE_JOINTS),
+    *_spatial_keys("robot"),
     # [control] (thesis 5.1.4, 5.2, 5.3; MODEL.md P 27-53)
     _num("control.t_f", "s", "control.t_f", _POS, "derivative filter time constant of all PIDs"),
     _flag(f"{_D}.enabled", f"{_D}.enabled", "deformation-rate PID on (thesis 5.1.4)"),
@@ -426,6 +499,7 @@ KEYS: tuple[Key, ...] = (
     _num(f"{_Q}.rate_min_mm_s", "mm/s", f"{_Q}.rate_min", _ANY, "lowest deformation-rate setpoint"),
     _num(f"{_Q}.rate_max_mm_s", "mm/s", f"{_Q}.rate_max", _iv(f"[{_Q}.rate_min_mm_s, inf)"),
          "highest deformation-rate setpoint"),
+    *_spatial_keys("control"),
     # [sim]
     _num("sim.t_max", "s", "sim.t_max", _POS, "end time (the run ends earlier when the brush is dry)"),
     _num("sim.rtol", "", "sim.rtol",
@@ -471,6 +545,8 @@ def _check_table() -> None:
         for f in fields(cls):
             nested = f"{group}.{f.name}" in GROUPS
             assert nested or f"{group}.{f.name}" in targets, f"no key fills {group}.{f.name}"
+    for kind, names in kind_keys().items():  # every key an arm kind's layout reads is in the table
+        assert all(n in KEY_INDEX for n in names), (kind, [n for n in names if n not in KEY_INDEX])
     for k in KEYS:
         assert k.unit in UNITS, f"{k.name}: unknown unit {k.unit!r}"
         for iv in k.allowed:
@@ -519,4 +595,4 @@ def keys_markdown() -> str:
     return "\n".join(lines) + "\n"
 
 
-__all__ = ["GROUPS", "KEYS", "KEY_INDEX", "Key", "SECTIONS", "key", "key_rows", "keys_markdown"]
+__all__ = ["GROUPS", "KEYS", "KEY_INDEX", "Key", "SECTIONS", "UNSET", "is_unset", "key", "key_rows", "keys_markdown"]

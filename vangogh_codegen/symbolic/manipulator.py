@@ -94,10 +94,18 @@ class Manipulator:
         """ddq of (3.15)-(3.16): M^-1 (tau - h - A^T lambda)."""
         return self.solve_M(self.tau - self.h - self.A.T * self.lagrange_multiplier)
 
+    def solve_J(self, rhs: sp.Matrix) -> sp.Matrix:
+        """J^-1 rhs (symbolic LU; an arm whose J may have a zero first pivot overrides it)."""
+        return self.J.LUsolve(rhs)
+
+    def solve_JT(self, rhs: sp.Matrix) -> sp.Matrix:
+        """J^-T rhs (symbolic LU; an arm whose J may have a zero first pivot overrides it)."""
+        return self.J.T.LUsolve(rhs)
+
     @cached_property
     def tip_force(self) -> sp.Matrix:
         """F_tip = J^-T A^T lambda (3.19), in the task coordinates of J; singular where J is."""
-        return self.J.T.LUsolve(self.A.T * self.lagrange_multiplier)
+        return self.solve_JT(self.A.T * self.lagrange_multiplier)
 
     @cached_property
     def impact_projection(self) -> sp.Matrix:

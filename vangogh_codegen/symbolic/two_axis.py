@@ -23,8 +23,7 @@ from functools import cached_property
 
 import sympy as sp
 
-from ..model.layout import PaintingLayout
-from ..model.two_axis import PATH_SEGMENTS, two_axis_layout
+from ..model.layout import PATH_SEGMENTS, PaintingLayout, painting_layout
 from .painting import VY_FLOOR, Guard, Mode, ModeFlags, pid_terms
 from .spatial import SpatialArm
 
@@ -55,8 +54,11 @@ def bezier_chain(B: list[sp.Expr], u: sp.Expr, segments: int) -> tuple[sp.Expr, 
 class TwoAxisPainting:
     """The painting robot on the spatial arm, painting the path of its parameters."""
 
+    #: the arm kind this class models (``model/naming.py`` ARM_KINDS)
+    KIND = "spatial3"
+
     def __init__(self, model: str):
-        self.layout: PaintingLayout = two_axis_layout(model)
+        self.layout: PaintingLayout = painting_layout(model, self.KIND)
         self.arm = SpatialArm(model)
         self.model = model
         L = self.layout
@@ -159,7 +161,7 @@ class TwoAxisPainting:
             lam_rest = ((arm.A * arm.solve_M(rhs_rest))[0] + (arm.Adot * dq)[0]) / (arm.A * arm.solve_M(arm.A.T))[0]
             rhs_rest = rhs_rest - arm.A.T * lam_rest
         b = arm.J * arm.solve_M(rhs_rest) + arm.Jdot * dq
-        tau_path = on * arm.M * arm.J.LUsolve(sp.Matrix([0, a_plane[0] - b[1], a_plane[1] - b[2]]))
+        tau_path = on * arm.M * arm.solve_J(sp.Matrix([0, a_plane[0] - b[1], a_plane[1] - b[2]]))
         tau_raw = tau_rest + tau_path
         tau = sp.Matrix([_clip(tau_raw[i], -w[f"tau_max{i}"], w[f"tau_max{i}"]) for i in range(3)])
         rhs = tau - w["d"] * dq + arm.J.T * F_ext - arm.h
@@ -198,7 +200,7 @@ class TwoAxisPainting:
         )  # fmt: skip
 
     def _observe(self, t: dict) -> sp.Matrix:
-        F_tip = self.arm.J.T.LUsolve(self.arm.A.T * t["lam"])  # (3.19)
+        F_tip = self.arm.solve_JT(self.arm.A.T * t["lam"])  # (3.19)
         vals = dict(
             x=t["x"], y=t["y"], dx=t["dx"], dy=t["vy"], deformation=t["delta"], F_spring=t["F_spring"],
             F_snubber=t["F_snub"], F_brush=t["F_brush"], F_friction=t["F_friction"], lambda_=t["lam"],

@@ -18,7 +18,9 @@ inflates every case alike; every figure is a median over rounds, with min and IQ
 4. a lower bound: fixed-step RK4 in C over com2_forward_dynamics (tau = constant torques minus joint
    damping, no contact model) at h = 1 ms for the simulated time of the s6 stroke; for context the
    same RK4 over SymPy's own C printer output of the reference's textbook derivation (not judged);
-5. sweep throughput with 1 and 2 workers (``vangogh_codegen.sweep.run_sweep``, if importable).
+5. sweep throughput with 1 and 2 workers (``vangogh_codegen.sweep.run_sweep``, if importable);
+6. the new models' strokes (s9-two-axis-curve) side by side with RK4 over their own generated forward
+   dynamics (benchmarks/bench_models.py).
 
 Targets are printed as PASS/MISS next to the measurements; nothing here asserts on a time.
 The report is printed and written to benchmarks/results/latest.md and latest.json.
@@ -62,6 +64,7 @@ from bench_sweep import (  # noqa: E402,F401 - re-exported: `bench.<name>` as be
 from bench_report import (  # noqa: E402,F401 - re-exported: `bench.<name>` as before the split
     verdict, build_report,
 )
+from bench_models import models_report, run_models  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -100,6 +103,7 @@ def main(argv=None) -> int:
             refcmp[name] = dict(ok=False, rows=[], error=ref_note)
         else:
             refcmp[name] = compare_reference(name, d)
+    models = run_models(cfg, bench_library()[0])
     progress("sweep")
     try:
         sweep = run_sweep_section(cfg)
@@ -112,10 +116,12 @@ def main(argv=None) -> int:
         meta["machine"]["loadavg_end"] = [float("nan")] * 3
     meta["total_s"] = pc() - t_start
     md, targets = build_report(meta, kern, strokes, refcmp, sweep, ref_note)
+    models_md, model_targets = models_report(models)
+    md, targets = md + "\n" + models_md, [*targets, *model_targets]
     print(md)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.md").write_text(md)
-    doc = dict(meta=meta, kernels=kern, strokes=strokes, reference_comparison=refcmp, sweep=sweep,
+    doc = dict(meta=meta, kernels=kern, strokes=strokes, models=models, reference_comparison=refcmp, sweep=sweep,
                targets=targets, tolerances=dict(ref_rel=REF_REL_TOL, ref_event_s=REF_EVENT_TOL))
     (args.out / "latest.json").write_text(json.dumps(doc, indent=1, default=_json_default) + "\n")
     print(f"written: {os.path.relpath(args.out / 'latest.md')}, {os.path.relpath(args.out / 'latest.json')}")

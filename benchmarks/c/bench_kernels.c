@@ -87,3 +87,27 @@ long vgb_rk4_free_arm_with(vgb_fd fd, const double *y0, const double *p, double 
     for (j = 0; j < 4; ++j) y_end[j] = y[j];
     return 4 * nsteps;
 }
+
+/* vgb_rk4_free_arm_with for an arm of n <= 8 joints (the 3-joint arms: coms3, com3): y = (q, dq),
+ * tau_i = tau[i] - d dq_i, nsteps RK4 steps of h; returns the number of evaluations (4 per step). */
+long vgb_rk4_free_arm_n(vgb_fd fd, int n, const double *y0, const double *p, const double *tau_in, double d,
+                        double h, long nsteps, double *y_end)
+{
+    double y[16], k[4][16], tmp[16], tau[8];
+    const double c[4] = {0.0, 0.5, 0.5, 1.0};
+    long s;
+    int j, st;
+    if (n < 1 || n > 8) return -1;
+    for (j = 0; j < 2 * n; ++j) y[j] = y0[j];
+    for (s = 0; s < nsteps; ++s) {
+        for (st = 0; st < 4; ++st) {
+            for (j = 0; j < 2 * n; ++j) tmp[j] = st ? y[j] + c[st] * h * k[st - 1][j] : y[j];
+            for (j = 0; j < n; ++j) tau[j] = tau_in[j] - d * tmp[n + j];
+            fd(tmp, tmp + n, tau, p, k[st] + n);
+            for (j = 0; j < n; ++j) k[st][j] = tmp[n + j];
+        }
+        for (j = 0; j < 2 * n; ++j) y[j] += h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+    }
+    for (j = 0; j < 2 * n; ++j) y_end[j] = y[j];
+    return 4 * nsteps;
+}

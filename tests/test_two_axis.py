@@ -51,6 +51,24 @@ def test_a_short_path_is_padded_straight_and_a_long_one_resampled():
     assert gap.max() < 1e-3  # the smoothed path stays within 1 mm of the polyline
 
 
+def test_start_angles_put_the_tip_on_the_point():
+    from vangogh_codegen import load_dynamics
+    from vangogh_codegen.scenario.path import start_angles
+
+    dyn = load_dynamics("centre_of_mass", "casadi", kind="spatial3")
+    p = Scenario.preset(PRESET).arm_parameters()
+    for point in ((0.30, -0.40, 0.0), (0.32, -0.25, 0.06), (0.28, -0.30, -0.08)):
+        q = np.array(start_angles(*point, p[0], p[1]))
+        np.testing.assert_allclose(dyn.fk(q, p), point, atol=1e-12)
+        assert q[2] > 0
+    with pytest.raises(ValueError, match=r"out of the arm's reach \(0.076 to 0.61 m"):
+        start_angles(0.7, 0.0, 0.0, p[0], p[1])
+    # the preset starts there: 2 cm in front of the canvas at the path's first point
+    s = Scenario.preset(PRESET)
+    x = s.get_si("canvas.x") - s.get_si("brush.length") - 0.02
+    np.testing.assert_allclose(start_angles(x, -0.40, 0.0, p[0], p[1]), s.initial_state()[:3], atol=1e-12)
+
+
 @pytest.mark.parametrize("path, says", [
     ([], "at least 2"),
     ([[1.0, 2.0]], "at least 2"),

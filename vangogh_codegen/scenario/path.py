@@ -82,6 +82,21 @@ def bezier_chain_points(points: np.ndarray) -> np.ndarray:
     return np.array(B)
 
 
+def start_angles(x: float, y: float, z: float, L1: float, L2: float) -> tuple[float, float, float]:
+    """The spatial arm's joint angles (q0, q1, q2), rad, that put its tip at (x, y, z) with the elbow
+    bent below the shoulder-tip line (q2 > 0, as the presets): q0 turns the arm's plane to the point
+    (``z = -r sin q0``, ``x = r cos q0``), then the 2-link arm's inverse kinematics in that plane. A
+    point out of reach raises a ValueError saying so (for a stroke's start: the approach begins there)."""
+    r = math.hypot(x, z)
+    c2 = (r * r + y * y - L1 * L1 - L2 * L2) / (2 * L1 * L2)
+    if not -1.0 < c2 < 1.0:
+        raise ValueError(f"the point (x, y, z) = ({x:g}, {y:g}, {z:g}) m is out of the arm's reach "
+                         f"({abs(L1 - L2):g} to {L1 + L2:g} m from the shoulder)")
+    q2 = math.acos(c2)
+    q1 = math.atan2(y, r) - math.atan2(L2 * math.sin(q2), L1 + L2 * math.cos(q2))
+    return math.atan2(-z, x), q1, q2
+
+
 def path_parameters(points_m: np.ndarray) -> tuple[float, ...]:
     """``stroke.path``'s SI value: the control points' y, then their z (m)."""
     B = bezier_chain_points(points_m)
@@ -99,4 +114,4 @@ def bezier_chain_eval(values: np.ndarray, u: np.ndarray) -> np.ndarray:
     return (1 - t) ** 3 * b0 + 3 * (1 - t) ** 2 * t * b1 + 3 * (1 - t) * t**2 * b2 + t**3 * b3
 
 
-__all__ = ["parse_points", "bezier_chain_eval", "bezier_chain_points", "natural_spline_slopes", "path_parameters", "resample"]
+__all__ = ["parse_points", "start_angles", "bezier_chain_eval", "bezier_chain_points", "natural_spline_slopes", "path_parameters", "resample"]

@@ -26,6 +26,8 @@ PRESETS = [
     "s1", "s2", "s2-k2-0.6", "s2-one-sided", "s3-eta-0.3", "s3-eta-0.4",
     "s4-deformation-control", "s5-speed-control", "s6-quality-control",
 ]  # fmt: skip
+#: the presets of the models beyond the thesis's arm (issue 15): listed, loaded and round-tripped too
+MODEL_PRESETS = ["s9-two-axis-curve"]
 
 
 def P(scenario: Scenario, name: str) -> float:
@@ -73,13 +75,13 @@ def test_unit_factors_are_consistent():
 
 
 def test_preset_list():
-    assert preset_names() == sorted(PRESETS)
+    assert preset_names() == sorted(PRESETS + MODEL_PRESETS)
     listed = Scenario.presets()
-    assert list(listed) == sorted(PRESETS)
+    assert list(listed) == sorted(PRESETS + MODEL_PRESETS)
     assert all(desc and "\n" not in desc for desc in listed.values())
 
 
-@pytest.mark.parametrize("name", PRESETS)
+@pytest.mark.parametrize("name", PRESETS + MODEL_PRESETS)
 def test_preset_loads_without_warnings_and_round_trips(name, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")

@@ -100,13 +100,29 @@ S5 = dict(S4, spd_on=1.0, spd_vy=0.06, spd_kp=50.0, spd_ki=2500.0, spd_umax=30.0
 # v_y in 2..10 cm/s, deformation rate in 0..30 mm/s
 S6 = dict(S5, q_on=1.0, q_phi=5e-5, q_kp=1e4, q_ki=5e4, q_umax=0.04, q_kaw=1e-4, q_def_gain=0.1,
           vy_min=0.02, vy_max=0.10, def_rate_min=0.0, def_rate_max=0.030)
+# S9 (the spatial arm, arm.kind = "spatial3"): S6 with x_c 0.37 m, inputs (0, 1, 1) N m, gentler loops
+# (deformation kp 200, ki 5000, umax 5 N, kaw 5e-3; speed kp 20, ki 200, umax 2 m/s^2, kaw 0.05), the
+# links' other inertias and the base's, the path follower (2500, 100, 50), the path's control points
+# (the planner's, tests/test_two_axis.py checks them; here their packing: cm -> m, y then z)
+def _s9() -> dict:
+    from vangogh_codegen.scenario.path import path_parameters
+
+    knots = [[-0.40 + 0.025 * k, 0.0 if k % 4 == 0 else 0.05 * math.sin(2 * math.pi * k / 8)] for k in range(9)]
+    values = path_parameters(knots)
+    path = {f"path_{c}{i}": values[j * 25 + i] for j, c in enumerate("yz") for i in range(25)}
+    return dict(S6, x_c=0.37, tau0=0.0, tau1=1.0, tau2=1.0, tau_max0=5.0, def_kp=200.0, def_ki=5000.0, def_umax=5.0,
+                def_kaw=0.005, spd_kp=20.0, spd_ki=200.0, spd_umax=2.0, spd_kaw=0.05, Ix1=0.0005, Ix2=0.0003,
+                Iy1=0.0392, Iy2=0.00808, I0=0.01, path_on=1.0, path_kp=2500.0, path_kd=100.0, path_ku=50.0, **path)
+
+
 EXPECTED_P = {
     "s1": S1, "s2": S1, "s2-k2-0.6": dict(S1, k2=60.0), "s2-one-sided": dict(S1, tau1=4.33, tau2=1.5, hard_held=0.0),
     "s3-eta-0.3": dict(S1, eta=3e-4), "s3-eta-0.4": dict(S1, eta=4e-4),
-    "s4-deformation-control": S4, "s5-speed-control": S5, "s6-quality-control": S6,
+    "s4-deformation-control": S4, "s5-speed-control": S5, "s6-quality-control": S6, "s9-two-axis-curve": _s9(),
 }
-#: initial joint angles (deg) of each preset: S1 (-90, 15), the others S2's (-75, 30)
+#: initial joint angles (deg) of each preset: S1 (-90, 15), S9 its path's start, the others S2's (-75, 30)
 EXPECTED_Q0 = {name: (-90.0, 15.0) if name == "s1" else (-75.0, 30.0) for name in EXPECTED_P}
+EXPECTED_Q0["s9-two-axis-curve"] = (-83.35873434994018, 70.52612502240079)
 
 
 def preset(name):
@@ -128,7 +144,7 @@ def test_preset_si_parameters(name):
     from vangogh_codegen.model import painting_layout
 
     sc = preset(name)
-    lay = painting_layout(sc.model)
+    lay = painting_layout(sc.model, sc.kind)
     P = sc.hybrid_parameters()
     assert len(P) == len(lay.parameter_names)
     want = EXPECTED_P[name]
@@ -143,7 +159,7 @@ def test_preset_initial_state(name):
     from vangogh_codegen.model import painting_layout
 
     sc = preset(name)
-    lay = painting_layout(sc.model)
+    lay = painting_layout(sc.model, sc.kind)
     y0 = sc.initial_state()
     want = dict.fromkeys(lay.state_names, 0.0)
     want.update(q1=math.radians(EXPECTED_Q0[name][0]), q2=math.radians(EXPECTED_Q0[name][1]), V=12.8e-6)

@@ -79,7 +79,8 @@ class Dynamics:
         self._fns: dict[str, Callable] = {}
 
     def __repr__(self) -> str:
-        return f"Dynamics(model={self.model!r}, backend={self.backend!r}, kind={self.kind!r})"
+        arm = f"kind={self.kind!r}" if self.links == naming.SPATIAL else f"links={self.links}"
+        return f"Dynamics(model={self.model!r}, backend={self.backend!r}, {arm})"
 
     def __dir__(self):
         aliases = [a for a, q in ALIASES.items() if q in self.quantities]

@@ -105,6 +105,7 @@ def test_spatial_arm_names_and_shapes():
     dyn = load_dynamics("centre_of_mass", "casadi", kind="spatial3")
     assert dyn.parameter_names == ("L1", "L2", "m1", "m2", "I1", "I2", "Ix1", "Ix2", "Iy1", "Iy2", "I0", "g0")
     assert dyn.kind == "spatial3" and "coms3" in repr(dyn.function("M"))
+    assert repr(dyn) == "Dynamics(model='centre_of_mass', backend='casadi', kind='spatial3')"
     q, p = np.zeros(3), np.ones(12)
     assert dyn.M(q, p).shape == (3, 3) and dyn.J(q, p).shape == (3, 3) and dyn.A(q, p).shape == (1, 3)
     assert dyn.fk(np.zeros((4, 3)), p).shape == (4, 3)  # a batch

@@ -25,9 +25,15 @@ pytestmark = [needs("cc", "scipy", "sympy"), pytest.mark.slow]
 
 
 def preset_names():
+    """The presets of the thesis's arm (arm.kind = "planar2"): the reference models only that one."""
+    import warnings
+
+    from vangogh_codegen import Scenario
     from vangogh_codegen.scenario import preset_names
 
-    return preset_names()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        return [n for n in preset_names() if Scenario.preset(n).kind == "planar2"]
 
 
 @pytest.mark.parametrize("name", preset_names())

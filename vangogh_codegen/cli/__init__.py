@@ -34,13 +34,13 @@ from typing import Sequence
 
 from vangogh_codegen.scenario import ScenarioError
 
-from . import commands
+from . import commands, optimize
 from .common import (EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, PROG, OutputFailed, Parser, SubParser, Unavailable,
                      UsageError, error, logging_to_stderr, progress, scenario_from_args, verbosity_arguments,
                      warnings_to_stderr)
 
 #: THE command modules, in the order ``vangogh --help`` lists them
-COMMANDS = (commands,)
+COMMANDS = (commands, optimize)
 
 __all__ = ["COMMANDS", "build_parser", "main", "progress", "scenario_from_args", "UsageError"]
 

@@ -66,6 +66,10 @@ class OptimalError(Exception):
     """A plan that cannot be made: a bad option, a warm start off the mode sequence (one line)."""
 
 
+class WarmStartError(OptimalError):
+    """The warm-start run does not follow the plan's mode sequence (a run, not an option: exit 1)."""
+
+
 class SolveFailed(OptimalError):
     """IPOPT did not converge; ``solution`` holds its last iterate."""
 
@@ -80,7 +84,7 @@ class OcpOptions:
 
     intervals: tuple[int, ...] | None = None  # shooting intervals per phase (PHASES order); None: from step_ms
     substeps: int = 2  # RK4 steps per shooting interval
-    step_ms: float = 8.0  # the RK4 step (ms) the warm start's phase durations are cut into (intervals None)
+    step_ms: float = 10.0  # the RK4 step (ms) the warm start's phase durations are cut into (intervals None)
     objective: str = "uniform"  # "uniform": phi's deviation + torque rate; "shortest": + the time
     length_cm: float | None = None  # a target stroke length (cm), None: free
     rate_weight: float = 1e-6  # weight of the torque rate (1/(N m/s)^2, per second)
@@ -164,9 +168,30 @@ class Problem:
         self.ix = [L.state(n) for n in PLAN_STATES]
         self.itau = [L.parameter("tau1"), L.parameter("tau2")]
         self.tau_max = np.array([self.P[L.parameter("tau_max1")], self.P[L.parameter("tau_max2")]])
-        self.phi_d = float(self.P[L.parameter("q_phi")])
+        # the setpoint: the scenario's quality setpoint, or with a target length the uniform stroke of
+        # that length (the brush's paint spread over it)
+        V_max = float(self.P[L.parameter("V_max")])
+        o = self.options
+        self.phi_d = (V_max / (o.length_cm * 1e-2) if o.length_cm is not None
+                      else float(self.P[L.parameter("q_phi")]))
+        if o.length_cm is not None:
+            reach = self.reach_cm()
+            if o.length_cm > reach:
+                raise OptimalError(f"optimize: length_cm = {o.length_cm:g} cm is out of reach: a stroke on the "
+                                   f"hard point (x = {self.x_hard():.3f} m) is at most {reach:.1f} cm long "
+                                   "(the arm's reach L1 + L2)")
         self.scale = np.array([1.0, 1.0, 1.0, 1.0, self.P[L.parameter("V_max")], 0.1])
         self._interval = {ph.mode: self._interval_function(ph.mode) for ph in PHASES}
+
+    def x_hard(self) -> float:
+        L = self.layout
+        return float(self.P[L.parameter("x_c")] - self.P[L.parameter("h")])
+
+    def reach_cm(self) -> float:
+        """The longest stroke the arm can paint on the hard point: the chord of its reach circle."""
+        L = self.layout
+        R = sum(float(self.P[L.parameter(f"L{i}")]) for i in range(1, L.links + 1))
+        return 2 * math.sqrt(max(R**2 - self.x_hard() ** 2, 0.0)) / 1e-2
 
     # -- the generated functions on the plan's states --------------------------------------------------
     def full_state(self, x):
@@ -248,7 +273,7 @@ class Problem:
         names = [e.phase for e in result.events]
         want = [ph.mode for ph in PHASES] + ["dry"]
         if names[: len(want)] != want or len(names) != len(want):
-            raise OptimalError(f"optimize: the warm-start run ({result.scenario_name}) goes "
+            raise WarmStartError(f"optimize: the warm-start run ({result.scenario_name}) goes "
                                f"{' -> '.join(names)}, not {' -> '.join(want)}: the plan's mode sequence "
                                "needs a stroke that reaches the hard point and ends dry (raise the torques "
                                "robot.tau1/tau2 or the deformation rate)")
@@ -391,4 +416,4 @@ def optimize(scenario, options: OcpOptions | None = None, warm=None) -> Solution
 
 
 __all__ = ["PHASES", "PLAN_STATES", "LOOPS_OFF", "OcpOptions", "Problem", "Solution", "OptimalError",
-           "SolveFailed", "optimize", "replace"]
+           "WarmStartError", "SolveFailed", "optimize", "replace"]

@@ -14,10 +14,11 @@ from pathlib import Path
 
 import numpy as np
 
+from ..results import csv_column_name
 from ..runtime.simulate import simulate
 from ..units import from_si
 from .problem import PLAN_STATES, OcpOptions, Problem, Solution
-from .replay import ReplayOptions, dense_plan, replay, share_within
+from .replay import INPUTS, ReplayOptions, dense_plan, replay, share_within
 
 #: the bands (relative) the summary measures phi in
 BANDS = (0.002, 0.005, 0.01, 0.05)
@@ -64,7 +65,7 @@ class OptimalRun:
         modes = [ph.mode for ph in self.solution.phases]
         with open(path, "w", newline="") as f:
             w = csv.writer(f)
-            w.writerow(["t_s", "phase", *PLAN_STATES, "tau1_N_m", "tau2_N_m"])
+            w.writerow([csv_column_name(n) for n in ("t", "phase", *PLAN_STATES, *INPUTS)])
             for i in range(len(t)):
                 w.writerow([f"{t[i]:.9g}", modes[k[i]], *(f"{v:.12g}" for v in x[i]), *(f"{v:.9g}" for v in u[i])])
 

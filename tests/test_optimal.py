@@ -212,7 +212,9 @@ def test_ipopt_failure_names_status_iteration_and_the_worst_constraint():
     msg = str(exc.value)
     assert "\n" not in msg
     assert "status Maximum_Iterations_Exceeded after 1 iterations" in msg
-    assert "the constraint violated most: #" in msg
+    import re
+
+    assert re.search(r"the constraint violated most: (phase \w+|\w+ -> \w+|the \w+).*\(by [0-9.e+-]+\)$", msg), msg
     sol = exc.value.solution
     assert not sol.success and sol.iterations == 1 and len(sol.x) == len(PHASES)
 

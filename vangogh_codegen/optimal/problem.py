@@ -30,6 +30,7 @@ import numpy as np
 
 from ..model.layout import painting_layout
 from ..runtime.dynamics import painting_functions
+from ..runtime.index import painting_entry
 
 
 @dataclass(frozen=True)
@@ -224,9 +225,14 @@ class Problem:
         g = self.fn("guards", ph.mode, x, u)
         mode = self.layout.modes[self.layout.mode(ph.mode)]
         lam = [-self.observable(ph.mode, "lambda_", x, u)] if mode.hard else []
+        docs = [f"guard '{d}' < 0" for d in painting_entry(self.scenario.model)["guards"][ph.mode]]
+        extra = ["lambda >= 0"] if mode.hard else []
         if mode.contact:  # the stroke goes one way (the warm start's), at least VY_MIN: phi is smooth
             lam.append(VY_MIN - self.direction * self.observable(ph.mode, "dy", x, u))
+            extra.append(f"|v_y| >= {VY_MIN * 1e3:g} mm/s one way")
         others = ca.vertcat(g[: ph.guard], g[ph.guard + 1 :], *lam)
+        self._names[ph.mode] = ([*docs, *extra], [*docs[: ph.guard], *docs[ph.guard + 1 :], *extra],
+                                docs[ph.guard].removesuffix(" < 0"))
         return (ca.Function(f"side_{ph.mode}", [x, u], [ca.vertcat(g, *lam)]),
                 ca.Function(f"switch_{ph.mode}", [x, u], [ca.vertcat(g[ph.guard] / self._guard_scale(ph), others)]))
 
@@ -298,9 +304,11 @@ class Problem:
         xw, uw, Tw, intervals = self.warm_start(warm)
         contact = warm.series["phase"] > 0
         self.direction = 1.0 if np.median(warm.series["dy"][contact]) >= 0 else -1.0
+        self._names: dict[str, tuple] = {}
         self._node = {ph.mode: self._node_functions(ph) for ph in PHASES}
         length_w = float(warm.series["s_len"][-1])
         opti = ca.Opti()
+        rows = _Rows(opti)
         sc = ca.DM(self.scale)
         nx = len(PLAN_STATES)
         X, U, T = [], [], opti.variable(len(PHASES))
@@ -315,35 +323,44 @@ class Problem:
             U.append(Uk)
             h = T[k] / n
             xn, c = self._interval[ph.mode].map(n)(Xk[:, :-1], Uk[:, :-1], Uk[:, 1:], h)
-            opti.subject_to(ca.vec((Xk[:, 1:] - xn) / ca.repmat(sc, 1, n)) == 0)
+            rows.add(ca.vec((Xk[:, 1:] - xn) / ca.repmat(sc, 1, n)) == 0, lambda r, m=ph.mode, n=n:
+                     f"phase {m}: continuity of {PLAN_STATES[r % nx]} over interval {r // nx + 1} of {n}")
             cost_phi += ca.sum2(c)
             du = (Uk[:, 1:] - Uk[:, :-1]) / h
             cost_rate += ca.sum1(ca.sum2(du**2)) * h
-            opti.subject_to(opti.bounded(-ca.repmat(umax, 1, n + 1), Uk, ca.repmat(umax, 1, n + 1)))
+            rows.add(opti.bounded(-ca.repmat(umax, 1, n + 1), Uk, ca.repmat(umax, 1, n + 1)),
+                     lambda r, m=ph.mode: f"phase {m}: |tau{r % 2 + 1}| within its limit at node {r // 2}")
             # every guard of the mode on its side at the nodes (its own switch: 0 at the last node),
             # lambda >= 0 on the hard point
             side, switch = self._node[ph.mode]
-            opti.subject_to(ca.vec(side.map(n)(Xk[:, :-1], Uk[:, :-1])) <= 0)
-            opti.subject_to(switch(Xk[:, -1], Uk[:, -1])[1:] <= 0)
-            opti.subject_to(switch(Xk[:, -1], Uk[:, -1])[0] == 0)
+            at_nodes, at_end, end = self._names[ph.mode]
+            rows.add(ca.vec(side.map(n)(Xk[:, :-1], Uk[:, :-1])) <= 0, lambda r, m=ph.mode, a=at_nodes:
+                     f"phase {m}: {a[r % len(a)]} at node {r // len(a)}")
+            rows.add(switch(Xk[:, -1], Uk[:, -1])[1:] <= 0, lambda r, m=ph.mode, a=at_end: f"phase {m}: {a[r]} at its end")
+            rows.add(switch(Xk[:, -1], Uk[:, -1])[0] == 0, lambda r, m=ph.mode, e=end: f"phase {m}: its switch {e} at its end")
             # at most twice the step: RK4 stays stable on the flows' fastest rate (about 100/s)
-            opti.subject_to(opti.bounded(1e-2, T[k], 2 * n * o.substeps * o.step_ms * 1e-3))
+            T_max = 2 * n * o.substeps * o.step_ms * 1e-3
+            rows.add(opti.bounded(1e-2, T[k], T_max),
+                     lambda r, m=ph.mode, T_max=T_max: f"phase {m}: its duration within [0.01, {T_max:.3g}] s")
             opti.set_initial(Z, xw[k] / self.scale[:, None])
             opti.set_initial(Uk if k == 0 else Uk[:, 1:], uw[k] if k == 0 else uw[k][:, 1:])
         opti.set_initial(T, Tw)
-        opti.subject_to((X[0][:, 0] - ca.DM(self.y0[self.ix])) / sc == 0)
+        rows.add((X[0][:, 0] - ca.DM(self.y0[self.ix])) / sc == 0, lambda r: f"the start state {PLAN_STATES[r]}")
         for k in range(len(PHASES) - 1):  # a phase starts where the previous one switched, reset
             ph, xe, ue = PHASES[k], X[k][:, -1], U[k][:, -1]
             y = self.full_state(xe)
             if ph.reset:
                 y = self.fns[self.layout.kernel("reset", ph.reset)](y, self.full_parameters(ue))
-            opti.subject_to((X[k + 1][:, 0] - self.reduced(y)) / sc == 0)
+            switch = f"{ph.mode} -> {PHASES[k + 1].mode}"
+            rows.add((X[k + 1][:, 0] - self.reduced(y)) / sc == 0,
+                     lambda r, sw=switch, rs=ph.reset: f"{sw}: {PLAN_STATES[r]} after the reset {rs or '(none)'}")
             # the guard crosses from < 0: it is rising there
             dg = self._guard_rate(ph, xe, ue)
-            opti.subject_to(dg >= (o.land_min_mm_s * 1e-3 if ph.mode == "snubber" else 0))
+            rows.add(dg >= (o.land_min_mm_s * 1e-3 if ph.mode == "snubber" else 0),
+                     lambda r, sw=switch: f"{sw}: the guard rising at the switch")
         length = X[-1][PLAN_STATES.index("s_len"), -1]
         if o.length_cm is not None:
-            opti.subject_to(length == o.length_cm * 1e-2)
+            rows.add(length == o.length_cm * 1e-2, lambda r: f"the stroke length {o.length_cm:g} cm")
         J = cost_phi / length_w + o.rate_weight * cost_rate
         if o.objective == "shortest":
             J += o.time_weight * ca.sum1(T)
@@ -371,7 +388,7 @@ class Problem:
             success=ok and bool(stats.get("success", False)), iterations=int(stats.get("iter_count", -1)),
             solve_time_s=wall, objective=float(value(J)), stats=dict(stats))
         if not solution.success:
-            solution.message = self._failure(opti, value, stats, status)
+            solution.message = self._failure(opti, rows, value, stats, status)
             raise SolveFailed(solution.message, solution)
         return solution
 
@@ -389,7 +406,7 @@ class Problem:
         return f(x, u)
 
     @staticmethod
-    def _failure(opti, value, stats, status) -> str:
+    def _failure(opti, rows, value, stats, status) -> str:
         """One line: the status, the iteration, the constraint violated most (its description)."""
         g = np.atleast_1d(np.asarray(value(opti.g), dtype=float)).ravel()
         lo = np.atleast_1d(np.asarray(value(opti.lbg), dtype=float)).ravel()
@@ -398,10 +415,28 @@ class Problem:
         i = int(np.argmax(viol)) if viol.size else 0
         where = ""
         if viol.size:
-            desc = opti.debug.g_describe(i).splitlines()[0].strip()
-            where = f"; the constraint violated most: #{i} by {viol[i]:.3g} ({desc[:120]})"
+            where = f"; the constraint violated most: {rows.describe(i)} (by {viol[i]:.3g})"
         return (f"optimize: IPOPT stopped with status {status} after {stats.get('iter_count', '?')} "
                 f"iterations{where}")
+
+
+class _Rows:
+    """The NLP's constraints as blocks of rows, each with a description of its rows (for the message
+    naming the constraint violated most)."""
+
+    def __init__(self, opti):
+        self.opti, self.blocks = opti, []
+
+    def add(self, constraint, label) -> None:
+        start = self.opti.ng
+        self.opti.subject_to(constraint)
+        self.blocks.append((start, self.opti.ng - start, label))
+
+    def describe(self, i: int) -> str:
+        for start, n, label in self.blocks:
+            if start <= i < start + n:
+                return label(i - start)
+        return f"row {i}"
 
 
 def optimize(scenario, options: OcpOptions | None = None, warm=None) -> Solution:

@@ -18,7 +18,8 @@ inflates every case alike; every figure is a median over rounds, with min and IQ
 4. a lower bound: fixed-step RK4 in C over com2_forward_dynamics (tau = constant torques minus joint
    damping, no contact model) at h = 1 ms for the simulated time of the s6 stroke; for context the
    same RK4 over SymPy's own C printer output of the reference's textbook derivation (not judged);
-5. sweep throughput with 1 and 2 workers (``vangogh_codegen.sweep.run_sweep``, if importable).
+5. sweep throughput with 1 and 2 workers (``vangogh_codegen.sweep.run_sweep``, if importable);
+6. the optimal stroke (benchmarks/bench_optimal.py): the s6 plan's IPOPT solve time and its replay.
 
 Targets are printed as PASS/MISS next to the measurements; nothing here asserts on a time.
 The report is printed and written to benchmarks/results/latest.md and latest.json.
@@ -62,6 +63,7 @@ from bench_sweep import (  # noqa: E402,F401 - re-exported: `bench.<name>` as be
 from bench_report import (  # noqa: E402,F401 - re-exported: `bench.<name>` as before the split
     verdict, build_report,
 )
+from bench_optimal import run_optimal_section, optimal_markdown  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -106,16 +108,20 @@ def main(argv=None) -> int:
     except Exception as exc:
         sweep = dict(available=False, reason=f"failed: {err_text(exc)}", runs={}, base="s6-quality-control",
                      varied="", serial_loop=dict(strokes=0, wall_s=float("nan"), strokes_per_s=float("nan")))
+    optimal = run_optimal_section(cfg)
     try:
         meta["machine"]["loadavg_end"] = list(os.getloadavg())
     except OSError:
         meta["machine"]["loadavg_end"] = [float("nan")] * 3
     meta["total_s"] = pc() - t_start
     md, targets = build_report(meta, kern, strokes, refcmp, sweep, ref_note)
+    optimal_md, optimal_target = optimal_markdown(optimal)
+    md += "\n" + optimal_md
+    targets.append(optimal_target)
     print(md)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.md").write_text(md)
-    doc = dict(meta=meta, kernels=kern, strokes=strokes, reference_comparison=refcmp, sweep=sweep,
+    doc = dict(meta=meta, kernels=kern, strokes=strokes, reference_comparison=refcmp, sweep=sweep, optimal=optimal,
                targets=targets, tolerances=dict(ref_rel=REF_REL_TOL, ref_event_s=REF_EVENT_TOL))
     (args.out / "latest.json").write_text(json.dumps(doc, indent=1, default=_json_default) + "\n")
     print(f"written: {os.path.relpath(args.out / 'latest.md')}, {os.path.relpath(args.out / 'latest.json')}")

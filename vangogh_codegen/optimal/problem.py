@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 
 import casadi as ca
 import numpy as np
@@ -365,9 +365,11 @@ class Problem:
         if o.objective == "shortest":
             J += o.time_weight * ca.sum1(T)
         opti.minimize(J)
-        opti.solver("ipopt", {"print_time": False, "expand": bool(int(__import__("os").environ.get("VG_EXPAND", "0")))},
-                    {"print_level": int(__import__("os").environ.get("VG_IPOPT_PRINT", "0")), "sb": "yes", "max_iter": o.max_iter, "tol": o.tol,
-                     "acceptable_tol": 1e-6, "acceptable_iter": 5, **({"hessian_approximation": "limited-memory"} if __import__("os").environ.get("VG_LBFGS") else {})})
+        # the mapped interval Functions stay MX (expand=True would inline the whole NLP into SX: 20 s of
+        # set-up for 3 s less per solve); IPOPT's exact Hessian (limited-memory does not converge in 500)
+        opti.solver("ipopt", {"print_time": False},
+                    {"print_level": 0, "sb": "yes", "max_iter": o.max_iter, "tol": o.tol,
+                     "acceptable_tol": 1e-6, "acceptable_iter": 5})
         t0 = time.perf_counter()
         try:
             sol = opti.solve()
@@ -451,4 +453,4 @@ def optimize(scenario, options: OcpOptions | None = None, warm=None) -> Solution
 
 
 __all__ = ["PHASES", "PLAN_STATES", "LOOPS_OFF", "OcpOptions", "Problem", "Solution", "OptimalError",
-           "WarmStartError", "SolveFailed", "optimize", "replace"]
+           "WarmStartError", "SolveFailed", "optimize"]

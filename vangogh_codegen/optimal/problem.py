@@ -59,6 +59,9 @@ PLAN_STATES = ("q1", "q2", "dq1", "dq2", "V", "s_len")
 LOOPS_OFF = {"control.deformation.enabled": False, "control.speed.enabled": False,
              "control.quality.enabled": False}
 OBJECTIVES = ("uniform", "shortest")
+#: the fewest shooting intervals of a phase cut from the warm start (a short warm phase may grow: its
+#: duration is bounded by twice its intervals' steps)
+MIN_INTERVALS = 10
 #: the least painting speed along the stroke (m/s; above the phi floor VY_FLOOR of the model)
 VY_MIN = 2e-3
 
@@ -286,7 +289,7 @@ class Problem:
         bounds = [e.t for e in result.events]
         o = self.options
         per = o.substeps * o.step_ms * 1e-3
-        intervals = o.intervals or tuple(max(2, math.ceil(T / per)) for T in np.diff(bounds))
+        intervals = o.intervals or tuple(max(MIN_INTERVALS, math.ceil(T / per)) for T in np.diff(bounds))
         xs, us = [], []
         for k, ph in enumerate(PHASES):
             n = intervals[k]

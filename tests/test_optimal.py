@@ -235,3 +235,12 @@ def test_warm_start_off_the_mode_sequence_is_named():
     scenario = Scenario.preset("s2-k2-0.6")
     with pytest.raises(WarmStartError, match="not approach -> spring -> snubber -> hard -> dry"):
         Problem(scenario).solve(simulate(scenario, check=False))
+
+
+def test_another_arm_kind_is_refused_naming_it(capsys):
+    """The plan's states are the 2-link arm's: a planar3 scenario is one line, exit 2."""
+    sets = ["arm.kind=planar3", "arm.L3=0.1", "arm.m3=0.1", "arm.I3=0.0001", "robot.q3=0", "robot.dq3=0",
+            "robot.tau3=0", "robot.tau_max3=5"]
+    code, out, err = _run(capsys, "optimize", "--preset", S6, *(a for s in sets for a in ("--set", s)))
+    line = _one_error_line(err)
+    assert code == 2 and out == "" and "not arm.kind = 'planar3'" in line

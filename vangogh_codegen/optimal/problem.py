@@ -28,7 +28,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
-from ..model.layout import painting_layout
+from ..model.naming import DEFAULT_KIND
 from ..runtime.dynamics import painting_functions
 from ..runtime.index import painting_entry
 
@@ -164,9 +164,12 @@ class Problem:
 
     def __init__(self, scenario, options: OcpOptions | None = None):
         self.options = (options or OcpOptions()).checked()
+        if scenario.kind != DEFAULT_KIND:
+            raise OptimalError(f"optimize: the plan is written for the {DEFAULT_KIND} arm (its states "
+                               f"{', '.join(PLAN_STATES)}), not arm.kind = {scenario.kind!r}")
         self.scenario = scenario.with_overrides(LOOPS_OFF)
-        self.layout = L = painting_layout(scenario.model)
-        self.fns = painting_functions(scenario.model)
+        self.layout = L = scenario.layout
+        self.fns = painting_functions(scenario.model, scenario.kind)
         self.P = np.asarray(self.scenario.hybrid_parameters(), dtype=float)
         self.y0 = np.asarray(self.scenario.initial_state(), dtype=float)
         self.ix = [L.state(n) for n in PLAN_STATES]
@@ -228,7 +231,7 @@ class Problem:
         g = self.fn("guards", ph.mode, x, u)
         mode = self.layout.modes[self.layout.mode(ph.mode)]
         lam = [-self.observable(ph.mode, "lambda_", x, u)] if mode.hard else []
-        docs = [f"guard '{d}' < 0" for d in painting_entry(self.scenario.model)["guards"][ph.mode]]
+        docs = [f"guard '{d}' < 0" for d in painting_entry(self.scenario.model, self.scenario.kind)["guards"][ph.mode]]
         extra = ["lambda >= 0"] if mode.hard else []
         if mode.contact:  # the stroke goes one way (the warm start's), at least VY_MIN: phi is smooth
             lam.append(VY_MIN - self.direction * self.observable(ph.mode, "dy", x, u))

@@ -244,3 +244,16 @@ def test_another_arm_kind_is_refused_naming_it(capsys):
     code, out, err = _run(capsys, "optimize", "--preset", S6, *(a for s in sets for a in ("--set", s)))
     line = _one_error_line(err)
     assert code == 2 and out == "" and "not arm.kind = 'planar3'" in line
+
+
+@pytest.mark.slow
+def test_a_stiffer_brush_needs_the_continuation_and_then_holds_1_percent():
+    """brush.k1 = 0.6 N/cm: IPOPT's first optimum from the PID warm start holds 1 % over only 95 % of the
+    plan (a local optimum); the continuation through a relaxed torque limit then the real one reaches
+    the target on the compiled replay, within the real 5 N m."""
+    scenario = Scenario.preset(S6).with_overrides({"brush.k1": 0.6})
+    run = optimize_stroke(scenario)
+    assert run.solution.stats.get("passes") == 3
+    r = run.replayed
+    assert r.status == "dry" and share_within(r, 0.01, run.phi_d) >= 0.98
+    assert max(np.abs(r.series["tau1"]).max(), np.abs(r.series["tau2"]).max()) <= 5.0 + 1e-12

@@ -304,10 +304,14 @@ class Problem:
         return xs, us, np.diff(bounds), intervals
 
     # -- the NLP -----------------------------------------------------------------------------------------
-    def solve(self, warm) -> Solution:
-        """Build and solve the NLP from the warm start ``warm`` (a SimulationResult following PHASES)."""
+    def solve(self, warm, guess: Solution | None = None) -> Solution:
+        """Build and solve the NLP from the warm start ``warm`` (a SimulationResult following PHASES), or
+        from an earlier plan ``guess`` (its nodes and durations; ``run.optimize_stroke``'s continuation)."""
         o = self.options
         xw, uw, Tw, intervals = self.warm_start(warm)
+        if guess is not None:
+            xw, uw, Tw = guess.x, guess.u, np.asarray(guess.durations)
+            intervals = tuple(x.shape[1] - 1 for x in guess.x)
         contact = warm.series["phase"] > 0
         self.direction = 1.0 if np.median(warm.series["dy"][contact]) >= 0 else -1.0
         self._names: dict[str, tuple] = {}

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import csv
 import time
+import warnings
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -17,8 +18,8 @@ import numpy as np
 from ..results import csv_column_name
 from ..runtime.simulate import simulate
 from ..units import from_si
-from .problem import PLAN_STATES, OcpOptions, Problem, Solution
-from .replay import INPUTS, ReplayOptions, dense_plan, replay, share_within
+from .problem import PLAN_STATES, OcpOptions, Problem, Solution, SolveFailed
+from .replay import INPUTS, ReplayOptions, dense_plan, plan_check, replay, share_within
 
 #: the bands (relative) the summary measures phi in
 BANDS = (0.002, 0.005, 0.01, 0.05)
@@ -78,6 +79,38 @@ class OptimalRun:
         save_figure(fig, path)
 
 
+#: a plan whose own dense integration holds phi within 1 % over less than this share is solved again
+#: through a relaxed torque limit (RELAX_TAU times the limit), then the real one from there
+PLAN_SHARE_MIN = 0.98
+RELAX_TAU = 1.6
+
+
+def _continued(problem: Problem, pid, first: Solution) -> Solution:
+    """IPOPT's optimum from the PID warm start can be a poor local one (s6 with brush.k1 = 0.6: 95 %
+    within 1 %, a 0.05 s spring phase); a continuation through a relaxed torque limit finds the uniform
+    stroke (99.9 %, within the real limit). The better plan by ``plan_check`` is kept, with the passes'
+    iterations and solve times summed."""
+    if plan_check(problem, first)["share_1pct"] >= PLAN_SHARE_MIN:
+        return first
+    # the relaxed limit is the model's own (its flow clips the torques there), not only the plan's bound
+    L = problem.layout
+    keys = {p.key: float(problem.P[L.parameter(p.name)]) * RELAX_TAU
+            for p in L.parameters if p.name.startswith("tau_max")}
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")  # beyond the thesis's 1-5 N m on purpose
+        loose = Problem(problem.scenario.with_overrides(keys), problem.options)
+    try:
+        relaxed = loose.solve(pid)
+        second = problem.solve(pid, guess=relaxed)
+    except SolveFailed:
+        return first
+    best = max((first, second), key=lambda s: plan_check(problem, s)["share_1pct"])
+    best.iterations = first.iterations + relaxed.iterations + second.iterations
+    best.solve_time_s = first.solve_time_s + relaxed.solve_time_s + second.solve_time_s
+    best.stats = {**best.stats, "passes": 3}
+    return best
+
+
 def optimize_stroke(scenario, options: OcpOptions | None = None, replay_options: ReplayOptions | None = None,
                     ) -> OptimalRun:
     """Plan (raises ``SolveFailed`` with the solver's last iterate, ``OptimalError`` for a bad option),
@@ -87,5 +120,6 @@ def optimize_stroke(scenario, options: OcpOptions | None = None, replay_options:
     problem = Problem(scenario, options)
     pid = simulate(scenario, check=False)
     solution = problem.solve(pid)
+    solution = _continued(problem, pid, solution)
     replayed = replay(problem, solution, ro)
     return OptimalRun(problem, solution, replayed, pid, ro, time.perf_counter() - t0)

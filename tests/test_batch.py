@@ -7,10 +7,13 @@ from __future__ import annotations
 import math
 import random
 
+import numpy as np
 import pytest
 
 from vangogh_codegen import Scenario
-from vangogh_codegen.batch import _cached_base, run_outputs
+from vangogh_codegen.batch import _cached_base, run_outputs, run_outputs_many
+from vangogh_codegen.runtime import batch_run
+from vangogh_codegen.runtime.simulate import simulate_packed
 from vangogh_codegen.runs import run_one
 from vangogh_codegen.scenario.keys import KEY_INDEX
 
@@ -51,3 +54,83 @@ def test_fast_path_gives_run_ones_outcome(preset):
                       "robot.tau2": round(rng.uniform(0.5, 5.5), 2)})
     statuses = {_same_outcome(base, c) for c in cases}
     assert {"dry", "invalid"} <= statuses
+
+
+# ----------------------------------------------------------------------------------------------
+# The batch entry point (runtime/c/vg_batch.c): many runs in one call into C
+# ----------------------------------------------------------------------------------------------
+
+def _cases(seed: int, n: int) -> list:
+    rng = random.Random(seed)
+    cases = [{}, {"canvas.eta": -1.0}, {"brush.type": "soft"}, {"canvas.eta": 0.9}, {"sim.t_max": 1.0},
+             {"canvas.etaa": 0.3}, {"robot.q1": -75.0}]
+    for _ in range(n):
+        cases.append({"canvas.eta": round(rng.uniform(0.05, 0.7), 3), "robot.tau2": round(rng.uniform(0.5, 5.5), 2)})
+    return cases
+
+
+@pytest.mark.parametrize("preset", ["s2", "s6-quality-control"])
+def test_many_runs_give_each_runs_outcome_exactly(preset):
+    base = Scenario.preset(preset)
+    cases = _cases(7, 14)
+    many = run_outputs_many(base, cases)
+    assert len(many) == len(cases)
+    for c, got in zip(cases, many):
+        one = run_outputs(base, c)
+        assert (got.status, got.message, got.warnings, got.outputs) == (one.status, one.message, one.warnings,
+                                                                          one.outputs), c
+    assert {"dry", "invalid"} <= {o.status for o in many}
+
+
+def test_a_full_batch_buffer_splits_the_call_and_an_overflow_reruns_with_samples(monkeypatch):
+    base = Scenario.preset("s6-quality-control")
+    cases = _cases(11, 6)
+    expected = [run_outputs(base, c) for c in cases]
+    calls = []
+    buf = batch_run.batch_buffers(base.model, 64)
+    fn = buf.fn
+
+    def counting(*args):
+        calls.append(args[1])
+        return fn(*args)
+
+    # room for one run's events at a time: every run is its own call into C
+    monkeypatch.setattr(buf, "fn", counting)
+    monkeypatch.setattr(buf, "cap_ev", batch_run.CAP_EVENTS + 3)
+    got = run_outputs_many(base, cases)
+    assert [(o.status, o.message, o.outputs) for o in got] == [(o.status, o.message, o.outputs) for o in expected]
+    assert len(calls) > 2 and calls[0] > 1
+    # an accumulator that holds 3 stretch edges overflows: the run is made again with its samples
+    monkeypatch.setattr(buf, "cap_ev", batch_run.CAP_EVENTS + 16 * buf.n)
+    monkeypatch.setattr(buf, "cap_edges", 3)
+    reruns = []
+    monkeypatch.setattr(batch_run, "simulate_packed", lambda *a, **k: reruns.append(k) or simulate_packed(*a, **k))
+    got = run_outputs_many(base, cases)
+    assert [(o.status, o.message, o.outputs) for o in got] == [(o.status, o.message, o.outputs) for o in expected]
+    assert reruns and all(k["series"] for k in reruns)
+
+
+def test_simulate_batch_bad_input(monkeypatch):
+    base = Scenario.preset("s2")
+    P = np.array([base.hybrid_parameters()])
+    y0 = np.array([base.initial_state()])
+    assert batch_run.simulate_batch(base, P[:0], y0[:0]) == []
+    with pytest.raises(ValueError, match="are \\(n, n_p\\) and \\(n, ny\\) arrays"):
+        batch_run.simulate_batch(base, P[0], y0)
+    with pytest.raises(ValueError, match="parameters and .* states"):
+        batch_run.simulate_batch(base, P[:, :-1], y0)
+    buf = batch_run.batch_buffers(base.model, 1)
+    monkeypatch.setattr(buf, "ny", 0)  # vg_batch_run checks its sizes
+    with pytest.raises(RuntimeError, match="refused its arguments \\(returned -1\\)"):
+        buf.run(P, y0, batch_run.vg_options(t_max=1.0, rtol=1e-7, atol=1e-9, dt_out=1e-3))
+
+
+def test_batched_task_functions():
+    from vangogh_codegen.pool import Batched, run_items
+
+    fn = Batched(lambda x: x + 1, lambda xs: [x + 1 for x in xs])
+    assert list(run_items(fn, [(3, 1), (5, 2)])) == [(3, 2), (5, 3)]
+    assert list(run_items(fn, [(0, 9)])) == [(0, 10)] and fn(1) == 2
+    broken = Batched(lambda x: x, lambda xs: xs[:1])
+    with pytest.raises(RuntimeError, match="gave 1 values for 2 items"):
+        list(run_items(broken, [(0, 1), (1, 2)]))

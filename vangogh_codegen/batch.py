@@ -5,7 +5,9 @@
 ``Scenario`` per run, the base scenario's SI values and packed P and y0 are reused and only the
 overridden keys' entries replaced, after the same checks ``Scenario`` makes of them (their type, their
 ranges, every other key's range that reads them, the same warnings); the run keeps no sample
-(``simulate(..., series=False)``: the outputs are computed in C).
+(``simulate(..., series=False)``: the outputs are computed in C). ``run_outputs_many(base, overrides)``
+does the same for many overrides, the fast runs in one call into C (``runtime/c/vg_batch.c``): a
+sweep's chunk.
 
 Only overrides whose keys are model-parameter keys (they fill entries of P or y0 and nothing else)
 take this path: a key that a default of another key reads (``brush.length`` fills ``brush.h``), a
@@ -19,10 +21,11 @@ from __future__ import annotations
 import warnings
 from dataclasses import dataclass
 from functools import lru_cache
-from typing import Any, Mapping
+from typing import Any, Mapping, Sequence
 
 import numpy as np
 
+from .runtime.errors import BuildError
 from .runs import ERROR, INVALID, RunOutcome, apply_policy, one_line, run_one
 from .scenario import Scenario, ScenarioError
 from .scenario.keys import KEY_INDEX, KEYS, key
@@ -135,6 +138,66 @@ def run_outputs(base: Scenario, overrides: Mapping[str, Any] | None = None) -> R
     if caught:
         outcome.warnings = list(dict.fromkeys((w.category.__name__, one_line(w.message)) for w in caught))
     return outcome
+
+
+def run_outputs_many(base: Scenario, many: Sequence[Mapping[str, Any] | None]) -> list[RunOutcome]:
+    """``[run_outputs(base, o) for o in many]`` (the same outcomes, warnings included), the runs that
+    take the fast path in one call into C (``runtime.batch_run.simulate_batch``)."""
+    outcomes: list[RunOutcome | None] = [None] * len(many)
+    packed: list[tuple[int, np.ndarray, np.ndarray, list]] = []
+    for i, overrides in enumerate(many):
+        try:
+            flat = {key(k).name: v for k, v in flatten_overrides(overrides or {}).items()}
+            b = _cached_base(base)
+        except ScenarioError:
+            flat = b = None
+        if b is None or any(v is None or name not in b.fast for name, v in flat.items()):
+            outcomes[i] = run_one(base, overrides, keep_result=False)
+            continue
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            try:
+                P, y0 = _packed(b, flat)
+            except ScenarioError as exc:
+                outcomes[i] = RunOutcome(INVALID, one_line(exc))
+        if outcomes[i] is None:
+            packed.append((i, P, y0, caught))
+        elif caught:
+            outcomes[i].warnings = _texts(caught)
+    if packed:
+        _run_packed(base, packed, outcomes)
+    return outcomes  # type: ignore[return-value]
+
+
+def _texts(caught: list) -> list[tuple[str, str]]:
+    return list(dict.fromkeys((w.category.__name__, one_line(w.message)) for w in caught))
+
+
+def _run_packed(base: Scenario, packed: list, outcomes: list) -> None:
+    """The packed runs in one batch, each outcome under runs' one error policy."""
+    from .runtime.batch_run import simulate_batch
+
+    scenario = _cached_base(base).scenario
+    try:
+        results: list = simulate_batch(scenario, np.array([p for _, p, _, _ in packed]),
+                                       np.array([y for _, _, y, _ in packed]))
+    except BuildError:
+        raise
+    except Exception as exc:  # what each run's apply_policy would make of it
+        results = [exc] * len(packed)
+
+    def give(result: Any) -> Any:
+        if isinstance(result, Exception):
+            raise result
+        return result
+
+    for (i, _, _, caught), result in zip(packed, results):
+        with warnings.catch_warnings(record=True) as more:
+            warnings.simplefilter("always")
+            outcome = apply_policy(RunOutcome(ERROR), lambda: give(result), False)
+        if caught or more:
+            outcome.warnings = _texts([*caught, *more])
+        outcomes[i] = outcome
 
 
 def _run_fast(b: _Base, flat: Mapping[str, Any]) -> RunOutcome:

@@ -38,8 +38,8 @@ from dataclasses import dataclass, field
 from multiprocessing import connection
 from typing import Any, Callable, Iterator, Sequence
 
-__all__ = ["Interrupted", "MAX_START_FAILURES", "STOP_GRACE_S", "WorkerLostError", "run_chunks",
-           "signals_as_interrupts", "usable_cores"]
+__all__ = ["Batched", "Interrupted", "MAX_START_FAILURES", "STOP_GRACE_S", "WorkerLostError", "run_chunks",
+           "run_items", "signals_as_interrupts", "usable_cores"]
 
 #: Workers dying before they are ready, in a row, that stop the pool (a broken environment).
 MAX_START_FAILURES = 3
@@ -55,6 +55,32 @@ class Interrupted(KeyboardInterrupt):
     def __init__(self, signum: int) -> None:
         super().__init__(signal.Signals(signum).name)
         self.signum = signum
+
+
+@dataclass(frozen=True)
+class Batched:
+    """A task function that also takes a whole chunk at once: ``fn(item)`` is ``one(item)``, and
+    ``many(items)`` gives ``[one(item) for item in items]`` (the same values) in fewer calls. Both
+    must pickle (module-level functions, or ``functools.partial`` of them)."""
+
+    one: Callable[[Any], Any]
+    many: Callable[[list], list]
+
+    def __call__(self, item: Any) -> Any:
+        return self.one(item)
+
+
+def run_items(fn: Callable[[Any], Any], items: Sequence[tuple[int, Any]]) -> Iterator[tuple[int, Any]]:
+    """``(index, fn(item))`` for the ``(index, item)`` pairs, in order: a :class:`Batched` ``fn`` runs a
+    chunk of several items in one ``many`` call (its values then come all at once)."""
+    if isinstance(fn, Batched) and len(items) > 1:
+        values = fn.many([item for _, item in items])
+        if len(values) != len(items):
+            raise RuntimeError(f"{fn.many!r} gave {len(values)} values for {len(items)} items")
+        yield from zip((index for index, _ in items), values)
+        return
+    for index, item in items:
+        yield index, fn(item)
 
 
 class WorkerLostError(RuntimeError):
@@ -133,9 +159,10 @@ def _worker_main(conn: Any, fn: Callable[[Any], Any], initializer: Callable[[], 
             cid, items = task
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                for index, item in items:
+                values = run_items(fn, items)
+                for index, _ in items:
                     try:
-                        value = fn(item)
+                        index, value = next(values)  # (a Batched fn: the chunk's first runs them all)
                         data = pickle.dumps(("item", index, value), protocol=pickle.HIGHEST_PROTOCOL)
                     except BaseException as exc:
                         conn.send(("raise", index, _picklable(exc)))

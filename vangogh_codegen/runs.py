@@ -50,12 +50,12 @@ import warnings
 from dataclasses import dataclass, field
 from typing import Any, Callable, Mapping, Sequence
 
-from .pool import Interrupted, WorkerLostError, run_chunks, signals_as_interrupts, usable_cores
+from .pool import Batched, Interrupted, WorkerLostError, run_chunks, run_items, signals_as_interrupts, usable_cores
 from .results import OUTPUT_KEYS
 from .runtime.errors import BuildError, SimulationError, VangoghError
 from .scenario import Scenario, ScenarioError
 
-__all__ = ["INVALID", "OS_ERROR", "ERROR", "LOST", "MAX_AUTO_CHUNK", "MAX_WARNINGS", "OVERSUBSCRIBE", "Interrupted",
+__all__ = ["Batched", "INVALID", "OS_ERROR", "ERROR", "LOST", "MAX_AUTO_CHUNK", "MAX_WARNINGS", "OVERSUBSCRIBE", "Interrupted",
            "RunOutcome", "RunsError", "SchedulerAddressError", "map_runs", "one_line", "reemit_warnings", "run_one"]
 
 #: Status of a run whose scenario the scenario layer rejected (a user error).
@@ -220,8 +220,7 @@ def _run_chunk(fn: Callable[[Any], Any], items: list[tuple[int, Any]]) -> tuple[
     out = []
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        for index, item in items:
-            out.append((index, fn(item)))
+        out.extend(run_items(fn, items))
     texts = list(dict.fromkeys((w.category.__name__, one_line(w.message)) for w in caught))
     return out, texts
 

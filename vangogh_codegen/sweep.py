@@ -81,7 +81,7 @@ from typing import Any, Iterable, Mapping, Sequence
 
 from .results import OUTPUT_COLUMN, OUTPUT_COLUMNS, OUTPUT_KEYS, STATUSES
 from .results.atomic import atomic_open, atomic_write
-from .runs import (ERROR, INVALID, LOST, MAX_AUTO_CHUNK, MAX_WARNINGS, OS_ERROR, RunOutcome, RunsError,  # noqa: F401
+from .runs import (ERROR, INVALID, Batched, LOST, MAX_AUTO_CHUNK, MAX_WARNINGS, OS_ERROR, RunOutcome, RunsError,  # noqa: F401
                    SchedulerAddressError, map_runs, reemit_warnings, run_one)
 from .scenario import Scenario, ScenarioError, key
 from .scenario.scenario import flatten_overrides
@@ -402,6 +402,14 @@ def _sweep_run(base_toml: str, overrides: Mapping[str, Any]) -> RunOutcome:
     return run_outputs(_base_scenario(base_toml), overrides)
 
 
+def _sweep_runs(base_toml: str, many: Sequence[Mapping[str, Any]]) -> list[RunOutcome]:
+    """A chunk of the sweep's runs at once (the same outcomes as ``_sweep_run`` one by one), its
+    outputs-only runs in one call into C."""
+    from .batch import run_outputs_many
+
+    return run_outputs_many(_base_scenario(base_toml), many)
+
+
 def _lost(overrides: Mapping[str, Any], message: str) -> RunOutcome:
     return RunOutcome(LOST, message)
 
@@ -438,7 +446,8 @@ def run_sweep(base: Scenario, overrides: Sequence[Mapping[str, Any]], workers: i
         raise ScenarioError(f"run_sweep: chunksize = {chunksize!r} must be a whole number >= 1 (or None)")
     override_keys = list(dict.fromkeys(k for o in flat for k in o))
     t0 = time.perf_counter()
-    mapped = map_runs(partial(_sweep_run, base.to_toml()), flat, workers=workers, scheduler=scheduler,
+    toml = base.to_toml()
+    mapped = map_runs(Batched(partial(_sweep_run, toml), partial(_sweep_runs, toml)), flat, workers=workers, scheduler=scheduler,
                       progress=progress, chunksize=chunksize, desc="sweep", lost=_lost, reemit=False)
     wall = time.perf_counter() - t0
     outcomes: list[RunOutcome] = mapped.values

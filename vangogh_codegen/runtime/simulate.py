@@ -90,16 +90,23 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
     ``outputs``: the stroke accumulator sees the samples (``raw.stroke``); ``series=False``: none is kept."""
     sysm = painting_system(model)
     cap_samples = min(int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16, FIRST_CHUNK)
-    # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
-    options = hc.VgOptions(**{**hc.DEFAULT_OPTIONS, "t_max": t_max, "rtol": rtol, "atol": atol, "h_max": h_max,
-                              "dt_out": dt_out, "event_tol": event_tol,
-                              "max_steps": int(MAX_STEPS if max_steps is None else max_steps)})
+    options = vg_options(t_max=t_max, rtol=rtol, atol=atol, dt_out=dt_out, h_max=h_max, event_tol=event_tol,
+                         max_steps=max_steps)
     layout = sysm.layout
     return hc.run(sysm.run, 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   np.ascontiguousarray(P, dtype=float), options, len(layout.states),
                   len(layout.observables), cap_samples, cap_events, copy=False, rows=True,
                   max_samples=max_samples(model, max_samples_mb), on_full=on_sample_cap,
                   stroke=stroke_buffer(model) if outputs or not series else None, discard=not series)
+
+
+def vg_options(*, t_max: float, rtol: float, atol: float, dt_out: float, h_max: float = 0.0,
+               event_tol: float = 1e-12, max_steps: int | None = None, **_: Any) -> hc.VgOptions:
+    """The integrator's options of a run (``run_raw``'s; the other keys of ``run_raw_options`` ignored)."""
+    # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
+    return hc.VgOptions(**{**hc.DEFAULT_OPTIONS, "t_max": t_max, "rtol": rtol, "atol": atol, "h_max": h_max,
+                           "dt_out": dt_out, "event_tol": event_tol,
+                           "max_steps": int(MAX_STEPS if max_steps is None else max_steps)})
 
 
 def simulate(scenario, *, check: bool = True, dt_out: float | None = None, series: bool = True) -> SimulationResult:
@@ -121,7 +128,6 @@ def simulate(scenario, *, check: bool = True, dt_out: float | None = None, serie
 def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = True, dt_out: float | None = None,
                     series: bool = True) -> SimulationResult:
     """:func:`simulate` with the parameter vector and initial state already packed from ``scenario``."""
-    sysm = painting_system(scenario.model)
     options = run_raw_options(scenario, dt_out)
     t0 = time.perf_counter()
     raw = run_raw(scenario.model, P, y0, **options, outputs=True, series=series)
@@ -129,13 +135,22 @@ def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = Tr
     st = raw.stroke
     if not series and (st.overflow or st.nonmonotonic):  # beyond the accumulator: the samples decide
         return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=True)
-    result = _result(scenario, sysm, P, raw, wall)
+    result = result_from_run(scenario, P, raw, wall)
+    if check and not result.ok:
+        raise SimulationError(result.message, result)
+    return result
+
+
+def result_from_run(scenario, P: np.ndarray, raw, wall: float) -> SimulationResult:
+    """The ``SimulationResult`` of a run of ``scenario`` with parameters ``P`` (``raw``: what ``run_raw``
+    gives with its stroke accumulator, or a run of ``batch_run``), its outputs the accumulator's when it
+    saw every sample (no decimation, no overflow, a monotonic painted length)."""
+    result = _result(scenario, painting_system(scenario.model), P, raw, wall)
+    st = raw.stroke
     if not raw.n_decimations and not st.overflow and not st.nonmonotonic:
         ends = StrokeEnds(int(st.n), (st.t_first, st.t_last), (st.len_first, st.len_last),
                           (st.area_first, st.area_last), st.vol_last, bool(st.in_hard))
         result.set_outputs(StrokeOutputs(ends, st, result.events, result.V_max))
-    if check and not result.ok:
-        raise SimulationError(result.message, result)
     return result
 
 

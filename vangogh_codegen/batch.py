@@ -111,7 +111,7 @@ def _packed(b: _Base, flat: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
         for k in KEYS:
             if k.name in to_check:
                 k.check(values[k.name], values, constant=constant)
-    Scenario._warn(values, b.values)
+    Scenario._warn(values, b.values, flat)
     P, y0 = b.P.copy(), b.y0.copy()
     for name in flat:
         v = float(KEY_INDEX[name].to_si(values[name]))

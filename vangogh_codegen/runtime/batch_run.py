@@ -16,6 +16,7 @@ import ctypes
 import threading
 import time
 from dataclasses import dataclass
+from functools import lru_cache
 
 import numpy as np
 
@@ -157,6 +158,12 @@ def batch_buffers(model: str, n: int) -> BatchBuffers:
     return buf
 
 
+@lru_cache(maxsize=32)
+def _options(items: tuple) -> hc.VgOptions:
+    """The integrator's options of ``run_raw_options`` (as items), made once (the C run reads them only)."""
+    return vg_options(**dict(items))
+
+
 def simulate_batch(scenario, Ps, Y0s) -> list:
     """``simulate_packed(scenario, P, y0, check=False, series=False)`` for every row of ``Ps`` and ``Y0s``,
     in one call into C (see the module docstring); a result's ``stats["wall_time_s"]`` is its share of
@@ -171,7 +178,7 @@ def simulate_batch(scenario, Ps, Y0s) -> list:
     if P.shape[1] != buf.n_p or Y0.shape[1] != buf.ny:
         raise ValueError(f"simulate_batch: {scenario.model} has {buf.n_p} parameters and {buf.ny} states, "
                          f"got {P.shape[1]} and {Y0.shape[1]}")
-    opt = vg_options(**run_raw_options(scenario))  # (max_samples_mb, on_sample_cap: no sample is kept)
+    opt = _options(tuple(run_raw_options(scenario).items()))  # (max_samples_mb, on_sample_cap: no sample kept)
     t0 = time.perf_counter()
     runs = buf.run(P, Y0, opt)
     wall = (time.perf_counter() - t0) / len(runs)

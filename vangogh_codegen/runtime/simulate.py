@@ -42,6 +42,7 @@ class PaintingSystem:
     layout: PaintingLayout
     kernels: dict[str, dict]
     run: Any  # the C entry point <system>_run
+    parameter_names: tuple[str, ...] = ()  # the layout's (read by every result)
 
 
 @cache
@@ -56,7 +57,8 @@ def painting_system(model: str) -> PaintingSystem:
                          "run `make generate`")
     if SERIES_FIELDS != ("t", "phase", *layout.state_names, *layout.observable_names):  # rows = the series
         raise BuildError("the series layout (results.SERIES_COLUMNS) is not the painting layout's")
-    return PaintingSystem(layout, meta["kernels"], hc.bind(c_library(), f"{layout.system}_run"))
+    return PaintingSystem(layout, meta["kernels"], hc.bind(c_library(), f"{layout.system}_run"),
+                          layout.parameter_names)
 
 
 _strokes = threading.local()
@@ -102,7 +104,8 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
 
 def vg_options(*, t_max: float, rtol: float, atol: float, dt_out: float, h_max: float = 0.0,
                event_tol: float = 1e-12, max_steps: int | None = None, **_: Any) -> hc.VgOptions:
-    """The integrator's options of a run (``run_raw``'s; the other keys of ``run_raw_options`` ignored)."""
+    """The integrator's options of a run (``run_raw``'s; the other keys of ``run_raw_options`` ignored):
+    a new ``VgOptions`` (a caller may change it)."""
     # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
     return hc.VgOptions(**{**hc.DEFAULT_OPTIONS, "t_max": t_max, "rtol": rtol, "atol": atol, "h_max": h_max,
                            "dt_out": dt_out, "event_tol": event_tol,
@@ -194,7 +197,7 @@ def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> 
         warnings.warn(f"the run's samples reached sim.max_samples_mb = {scenario.sim.max_samples_mb:g} MB: "
                       f"decimated {raw.n_decimations} time(s), samples every {raw.dt_out_end:g} s "
                       f"(sim.on_sample_cap = \"decimate\")", RuntimeWarning, stacklevel=3)
-    params = dict(zip(layout.parameter_names, P.tolist()))
+    params = dict(zip(sysm.parameter_names, P.tolist()))
     return SimulationResult(
         series=series, events=events, status=status, message=message,
         scenario_name=getattr(scenario, "name", ""), params=params,

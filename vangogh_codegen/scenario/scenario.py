@@ -17,7 +17,7 @@ import json
 import types
 import warnings
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any, Iterable, Iterator, Mapping
 
 import numpy as np
 
@@ -119,11 +119,15 @@ class Scenario:
         }
 
     @staticmethod
-    def _warn(values: Mapping[str, Any], baseline: Mapping[str, Any] | None) -> None:
+    def _warn(values: Mapping[str, Any], baseline: Mapping[str, Any] | None,
+              changed_keys: Iterable[str] | None = None) -> None:
+        """The warnings of ``values`` that ``baseline`` did not give already (None: all of them);
+        ``changed_keys``: the only keys whose values may differ from the baseline's (a shortcut)."""
         def changed(*names: str) -> bool:
             return baseline is None or any(baseline.get(n) != values[n] for n in names)
 
-        for k in KEYS:
+        some = None if baseline is None or changed_keys is None else set(changed_keys)
+        for k in KEYS if some is None else (k for k in KEYS if k.name in some):
             msg = k.studied_warning(values[k.name])
             if msg and changed(k.name):
                 warnings.warn(msg, ScenarioWarning, stacklevel=4)

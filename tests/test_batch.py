@@ -134,3 +134,16 @@ def test_batched_task_functions():
     broken = Batched(lambda x: x, lambda xs: xs[:1])
     with pytest.raises(RuntimeError, match="gave 1 values for 2 items"):
         list(run_items(broken, [(0, 1), (1, 2)]))
+
+
+def test_packed_vectors_once_per_scenario_and_read_only():
+    from vangogh_codegen.runtime.simulate import packed_vectors
+
+    base = Scenario.preset("s6-quality-control")
+    P, y0 = packed_vectors(base)
+    assert packed_vectors(Scenario.preset("s6-quality-control"))[0] is P  # an equal scenario: the same vectors
+    assert P.tolist() == list(base.hybrid_parameters()) and y0.tolist() == list(base.initial_state())
+    other = base.with_overrides({"canvas.eta": 0.3})
+    assert packed_vectors(other)[0].tolist() == list(other.hybrid_parameters()) != P.tolist()
+    with pytest.raises(ValueError, match="read-only"):
+        P[0] = 1.0

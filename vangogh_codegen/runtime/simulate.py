@@ -12,7 +12,7 @@ import threading
 import time
 import warnings
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 from typing import Any
 
 import numpy as np
@@ -123,9 +123,18 @@ def simulate(scenario, *, check: bool = True, dt_out: float | None = None, serie
     results/outputs.py from the samples). ``series=False`` keeps no sample: the result's series is
     empty, its outputs, events, status and message are those of the full run.
     """
+    P, y0 = packed_vectors(scenario)
+    return simulate_packed(scenario, P.copy(), y0.copy(), check=check, dt_out=dt_out, series=series)
+
+
+@lru_cache(maxsize=64)
+def packed_vectors(scenario) -> tuple[np.ndarray, np.ndarray]:
+    """``scenario``'s parameter vector and initial state, packed once per scenario (equal scenarios have
+    equal settings, so equal vectors); read-only: a run gets copies (a run may write its P)."""
     P = np.asarray(scenario.hybrid_parameters(), dtype=float)
     y0 = np.asarray(scenario.initial_state(), dtype=float)
-    return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=series)
+    P.flags.writeable = y0.flags.writeable = False
+    return P, y0
 
 
 def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = True, dt_out: float | None = None,

@@ -83,6 +83,7 @@ class _Run:
     n_decimations: int
     stroke: object
     grow_error: str = ""
+    n_hook_calls: int = 0  # (a batch's runs have no sampled inputs)
 
     @property
     def status_name(self) -> str:

@@ -518,3 +518,24 @@ def test_cli_grid_too_large_is_one_line():
     done = cli("sweep", "--preset", "s2", "--vary", "canvas.eta=0.2:0.4:30000000", timeout=60)
     line = error_line(done.stderr)
     assert done.returncode == 2 and "30,000,000 runs" in line and "GB" in line
+
+
+def _squares_or_die(marks: Path, items: list) -> list:
+    """_square_or_die over a whole chunk at once (a Batched task's ``many``)."""
+    return [_square_or_die(marks, item) for item in items]
+
+
+@needs_cc
+def test_a_batched_chunk_whose_run_kills_its_worker_loses_only_that_run(tmp_path):
+    from functools import partial
+
+    from vangogh_codegen.runs import Batched
+
+    fn = Batched(partial(_square_or_die, tmp_path), partial(_squares_or_die, tmp_path))
+    mapped = map_runs(fn, list(range(20)), workers=2, chunksize=6, progress=False, start_method="fork",
+                      lost=_lost_value)
+    values = mapped.values
+    # the chunk [6..11] dies with item 7 in it: its first unfinished item (6) runs alone, then the rest
+    # as a chunk again, until 7 runs alone and dies a second time
+    assert values[7].startswith("lost 7: the worker process running this run died 2 times (pid ")
+    assert values[:7] + values[8:] == [i * i for i in range(20) if i != 7]

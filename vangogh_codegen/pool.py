@@ -3,7 +3,9 @@
 ``run_chunks(fn, chunks, workers, ...)`` runs ``fn`` over chunks of ``(index, item)`` pairs on
 ``workers`` processes, each with its own pipe: the parent hands a worker one chunk at a time and the
 worker sends back every item's value as soon as it has it, so the parent always knows which item a
-worker was running.
+worker was running. A :class:`Batched` ``fn`` runs a chunk of several items in one call (``many``) and
+sends its values in one message; if its worker dies, the chunk's first unfinished item is the one
+run again alone (then the rest as a chunk), so only an item that kills its worker alone is lost.
 
 A worker that dies (a crash in C, the OOM killer, ``kill -KILL``)
     keeps the values it sent; the item it was running goes, alone, to a worker again (a fresh
@@ -144,6 +146,20 @@ def _picklable(exc: BaseException) -> BaseException:
         return RuntimeError(f"{type(exc).__name__}: {exc}")
 
 
+def _send_values(conn: Any, fn: Callable[[Any], Any], items: list[tuple[int, Any]]) -> bool:
+    """Run a chunk and send its ``(index, value)`` pairs: one message per item as soon as it is done, or
+    for a :class:`Batched` ``fn`` one message for the whole chunk. False after an exception (sent)."""
+    groups = [items] if isinstance(fn, Batched) and len(items) > 1 else [[pair] for pair in items]
+    for group in groups:
+        try:
+            data = pickle.dumps(("items", list(run_items(fn, group))), protocol=pickle.HIGHEST_PROTOCOL)
+        except BaseException as exc:
+            conn.send(("raise", group[0][0], _picklable(exc)))
+            return False
+        conn.send_bytes(data)
+    return True
+
+
 def _worker_main(conn: Any, fn: Callable[[Any], Any], initializer: Callable[[], None] | None, parent: int) -> None:
     signal.signal(signal.SIGINT, signal.SIG_IGN)  # Ctrl-C reaches the process group: the parent decides
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # a forked worker inherits the parent's handler
@@ -159,15 +175,8 @@ def _worker_main(conn: Any, fn: Callable[[Any], Any], initializer: Callable[[], 
             cid, items = task
             with warnings.catch_warnings(record=True) as caught:
                 warnings.simplefilter("always")
-                values = run_items(fn, items)
-                for index, _ in items:
-                    try:
-                        index, value = next(values)  # (a Batched fn: the chunk's first runs them all)
-                        data = pickle.dumps(("item", index, value), protocol=pickle.HIGHEST_PROTOCOL)
-                    except BaseException as exc:
-                        conn.send(("raise", index, _picklable(exc)))
-                        return
-                    conn.send_bytes(data)
+                if not _send_values(conn, fn, items):
+                    return
             texts = list(dict.fromkeys((w.category.__name__, " ".join(str(w.message).split())) for w in caught))
             conn.send(("done", cid, texts))
     except (EOFError, BrokenPipeError, ConnectionResetError):  # the parent is gone
@@ -288,8 +297,9 @@ def run_chunks(fn: Callable[[Any], Any], chunks: Sequence[list[tuple[int, Any]]]
     def handle(w: _Worker, msg: Any) -> None:
         nonlocal start_failures
         kind = msg[0]
-        if kind == "item":
-            record(msg[1], msg[2])
+        if kind == "items":
+            for index, value in msg[1]:
+                record(index, value)
         elif kind == "done":
             texts[msg[1]].extend(msg[2])
             w.task = None

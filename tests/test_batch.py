@@ -147,3 +147,20 @@ def test_packed_vectors_once_per_scenario_and_read_only():
     assert packed_vectors(other)[0].tolist() == list(other.hybrid_parameters()) != P.tolist()
     with pytest.raises(ValueError, match="read-only"):
         P[0] = 1.0
+
+
+def test_outputs_only_runs_reuse_their_buffers_without_sharing_results():
+    from vangogh_codegen import simulate
+    from vangogh_codegen.runtime import simulate as sim_mod
+
+    a = Scenario.preset("s6-quality-control")
+    b = a.with_overrides({"canvas.eta": 0.45, "robot.tau2": 2.0})
+    first = simulate(a, series=False, check=False)
+    events, outputs = [(e.phase, e.t) for e in first.events], first.outputs
+    scratch = dict(sim_mod._strokes.scratch)
+    second = simulate(b, series=False, check=False)
+    assert sim_mod._strokes.scratch == scratch  # the same buffers, not new ones
+    assert [(e.phase, e.t) for e in first.events] == events and first.outputs == outputs
+    assert second.outputs != outputs
+    for sc, res in ((a, first), (b, second)):  # each as a run with its samples gives it
+        assert res.outputs == simulate(sc, check=False).outputs

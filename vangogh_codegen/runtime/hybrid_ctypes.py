@@ -552,14 +552,16 @@ def collect(status: int, buf: OutputBuffers, copy: bool = True) -> HybridRun:
 
 def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: int, cap_events: int,
         copy: bool = True, rows: bool = False, max_samples: int | None = None, on_full: str = "stop",
-        stroke: StrokeBuffer | None = None, discard: bool = False, hook=None) -> HybridRun:
+        stroke: StrokeBuffer | None = None, discard: bool = False, hook=None,
+        buffers: OutputBuffers | None = None) -> HybridRun:
     """Call the compiled run wrapper ``fn`` and return its result as NumPy copies (views into the
     buffers with ``copy=False``). With ``max_samples``, ``cap_samples`` is the first chunk of a sample
     buffer that grows up to ``max_samples`` (see ``OutputBuffers``). ``stroke`` sees every sample
     (``HybridRun.stroke`` its results); with ``discard`` no sample is kept (``n_samples`` counts them).
     ``hook``: sampled inputs, an object with ``fn`` (a ``HOOK_FN`` or a C function's address), ``user``
     (an address), ``period`` (s), kept alive by the caller; the hook writes into ``p``, which is passed
-    as it is (a contiguous float64 array is not copied).
+    as it is (a contiguous float64 array is not copied). ``buffers``: reused instead of new ones (made with
+    these sizes; its optional callbacks are set for this run).
 
     Errors of the run are reported in ``status`` (nothing is raised for them); what was computed
     before an error is in the arrays.
@@ -573,7 +575,8 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
     if p_arr.size == 0:
         p_arr = np.zeros(1)
     opt = options if isinstance(options, VgOptions) else make_options(dict(options))
-    buf = allocate_output(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full, discard)
+    buf = buffers or allocate_output(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full, discard)
+    buf.out.on_sample, buf.out.hook = SAMPLE_FN(), HOOK_FN()  # (none unless set below)
     if stroke is not None:
         stroke.attach(buf.out)
     if hook is not None:

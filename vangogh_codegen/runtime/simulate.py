@@ -98,12 +98,25 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
     layout = sysm.layout
     P = np.array(P, dtype=float) if inputs is not None else np.ascontiguousarray(P, dtype=float)
     hook = inputs.bind(layout, P) if inputs is not None else None  # (it writes into this copy of P)
+    # a run that keeps no sample and calls no Python reuses this thread's buffers (the result copies its
+    # events and end state out of them)
+    reuse = _scratch_output(len(layout.states), len(layout.observables), cap_events) if not series and hook is None \
+        else None
     return hc.run(sysm.run, 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   P, options, len(layout.states),
                   len(layout.observables), cap_samples, cap_events, copy=False, rows=True,
                   max_samples=max_samples(model, max_samples_mb), on_full=on_sample_cap,
                   stroke=stroke_buffer(model) if outputs or not series else None, discard=not series,
-                  hook=hook)
+                  hook=hook, buffers=reuse)
+
+
+def _scratch_output(ny: int, n_obs: int, cap_events: int) -> hc.OutputBuffers:
+    """This thread's output buffers for runs that keep no sample (one row of scratch space, the events)."""
+    cache = _strokes.__dict__.setdefault("scratch", {})
+    key = (ny, n_obs, cap_events)
+    if key not in cache:
+        cache[key] = hc.allocate_output(ny, n_obs, 1, cap_events, rows=True, discard=True)
+    return cache[key]
 
 
 def vg_options(*, t_max: float, rtol: float, atol: float, dt_out: float, h_max: float = 0.0,

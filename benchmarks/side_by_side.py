@@ -125,9 +125,9 @@ def main(argv=None) -> int:
         for c in checkouts:
             out = args.out / f"sweep-{c.name}"
             load, t0 = _load(), time.perf_counter()
-            done = subprocess.run([sys.executable, "-m", "vangogh_codegen.cli", "sweep", "--preset", "s6-quality-control",
-                                   "--vary", f"canvas.eta=0.15:0.5:{args.sweep}", "--workers", "2", "--no-progress",
-                                   "--json", "--out", str(out)], cwd=c, env=_env(c), capture_output=True, text=True)
+            cmd = [sys.executable, "-m", "vangogh_codegen.cli", "sweep", "--preset", "s6-quality-control", "--vary",
+                   f"canvas.eta=0.15:0.5:{args.sweep}", "--workers", "2", "--no-progress", "--json", "--out", str(out)]
+            done = subprocess.run(cmd, cwd=c, env=_env(c), capture_output=True, text=True)
             wall = time.perf_counter() - t0
             inner = json.loads(done.stdout)["wall_time_s"] if done.returncode == 0 else float("nan")
             sha = hashlib.sha256((out / "sweep.csv").read_bytes()).hexdigest()[:16] if done.returncode == 0 else "-"

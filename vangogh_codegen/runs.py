@@ -55,8 +55,9 @@ from .results import OUTPUT_KEYS
 from .runtime.errors import BuildError, SimulationError, VangoghError
 from .scenario import Scenario, ScenarioError
 
-__all__ = ["Batched", "INVALID", "OS_ERROR", "ERROR", "LOST", "MAX_AUTO_CHUNK", "MAX_WARNINGS", "OVERSUBSCRIBE", "Interrupted",
-           "RunOutcome", "RunsError", "SchedulerAddressError", "map_runs", "one_line", "reemit_warnings", "run_one"]
+__all__ = ["Batched", "INVALID", "OS_ERROR", "ERROR", "LOST", "MAX_AUTO_CHUNK", "MAX_WARNINGS", "OVERSUBSCRIBE",
+           "Interrupted", "RunOutcome", "RunsError", "SchedulerAddressError", "map_runs", "one_line",
+           "reemit_warnings", "run_one"]
 
 #: Status of a run whose scenario the scenario layer rejected (a user error).
 INVALID = "invalid"

@@ -44,7 +44,9 @@ Running
     through ``runs.map_runs``: ``workers=1`` in this process, otherwise a ``spawn`` process pool (the
     parent builds or finds the compiled kernels first, so the workers only load them), in chunks
     (``chunksize``, default ``ceil(n / (4 workers))`` capped at 16) so the per-task cost stays small
-    next to a few-ms stroke. ``workers=None`` is the usable cores; ``workers`` is capped at the
+    next to a few-ms stroke. A chunk runs at once (``runs.Batched``): its runs that only change model
+    parameters are packed from the base scenario and run in one call into C (``batch.run_outputs_many``,
+    the same outcomes as one by one). ``workers=None`` is the usable cores; ``workers`` is capped at the
     number of runs and at ``runs.OVERSUBSCRIBE`` times the cores (above the cores: a warning). A
     progress bar (tqdm, on stderr) shows when stderr is a terminal.
 
@@ -81,8 +83,8 @@ from typing import Any, Iterable, Mapping, Sequence
 
 from .results import OUTPUT_COLUMN, OUTPUT_COLUMNS, OUTPUT_KEYS, STATUSES
 from .results.atomic import atomic_open, atomic_write
-from .runs import (ERROR, INVALID, Batched, LOST, MAX_AUTO_CHUNK, MAX_WARNINGS, OS_ERROR, RunOutcome, RunsError,  # noqa: F401
-                   SchedulerAddressError, map_runs, reemit_warnings, run_one)
+from .runs import (ERROR, INVALID, LOST, MAX_AUTO_CHUNK, MAX_WARNINGS, OS_ERROR, Batched, RunOutcome,  # noqa: F401
+                   RunsError, SchedulerAddressError, map_runs, reemit_warnings, run_one)
 from .scenario import Scenario, ScenarioError, key
 from .scenario.scenario import flatten_overrides
 
@@ -447,8 +449,9 @@ def run_sweep(base: Scenario, overrides: Sequence[Mapping[str, Any]], workers: i
     override_keys = list(dict.fromkeys(k for o in flat for k in o))
     t0 = time.perf_counter()
     toml = base.to_toml()
-    mapped = map_runs(Batched(partial(_sweep_run, toml), partial(_sweep_runs, toml)), flat, workers=workers, scheduler=scheduler,
-                      progress=progress, chunksize=chunksize, desc="sweep", lost=_lost, reemit=False)
+    task = Batched(partial(_sweep_run, toml), partial(_sweep_runs, toml))  # a chunk: one call into C
+    mapped = map_runs(task, flat, workers=workers, scheduler=scheduler, progress=progress, chunksize=chunksize,
+                      desc="sweep", lost=_lost, reemit=False)
     wall = time.perf_counter() - t0
     outcomes: list[RunOutcome] = mapped.values
 

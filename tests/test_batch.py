@@ -87,7 +87,7 @@ def test_a_full_batch_buffer_splits_the_call_and_an_overflow_reruns_with_samples
     cases = _cases(11, 6)
     expected = [run_outputs(base, c) for c in cases]
     calls = []
-    buf = batch_run.batch_buffers(base.model, 64)
+    buf = batch_run.batch_buffers(base.model, base.kind, 64)
     fn = buf.fn
 
     def counting(*args):
@@ -119,7 +119,7 @@ def test_simulate_batch_bad_input(monkeypatch):
         batch_run.simulate_batch(base, P[0], y0)
     with pytest.raises(ValueError, match="parameters and .* states"):
         batch_run.simulate_batch(base, P[:, :-1], y0)
-    buf = batch_run.batch_buffers(base.model, 1)
+    buf = batch_run.batch_buffers(base.model, base.kind, 1)
     monkeypatch.setattr(buf, "ny", 0)  # vg_batch_run checks its sizes
     with pytest.raises(RuntimeError, match="refused its arguments \\(returned -1\\)"):
         buf.run(P, y0, batch_run.vg_options(t_max=1.0, rtol=1e-7, atol=1e-9, dt_out=1e-3))

@@ -93,15 +93,15 @@ class _Run:
 class BatchBuffers:
     """The buffers of batches of up to ``n`` runs of one system (reused by every batch of this thread)."""
 
-    def __init__(self, model: str, n: int):
+    def __init__(self, model: str, kind: str, n: int):
         lib = c_library()
         self.fn = batch_entry(lib)
-        sysm = painting_system(model)
+        sysm = painting_system(model, kind)
         layout = sysm.layout
         self.run_ptr = ctypes.cast(sysm.run, ctypes.c_void_p)
         self.ny, self.n_p, self.n = len(layout.states), len(layout.parameters), n
         self.width = 2 + self.ny + len(layout.observables)
-        self.template = stroke_buffer(model)
+        self.template = stroke_buffer(model, kind)
         self.cap_edges = int(self.template.struct.cap_edges)
         self.scratch = np.empty(self.width)
         self.strokes = (hc.VgStroke * n)()
@@ -150,12 +150,13 @@ class BatchBuffers:
 _local = threading.local()
 
 
-def batch_buffers(model: str, n: int) -> BatchBuffers:
-    """This thread's buffers for batches of ``model`` holding at least ``n`` runs."""
+def batch_buffers(model: str, kind: str, n: int) -> BatchBuffers:
+    """This thread's buffers for batches of painting model ``model`` on arm kind ``kind`` holding at least
+    ``n`` runs."""
     cache = _local.__dict__.setdefault("by_model", {})
-    buf = cache.get(model)
+    buf = cache.get((model, kind))
     if buf is None or buf.n < n:
-        buf = cache[model] = BatchBuffers(model, max(n, 16))
+        buf = cache[model, kind] = BatchBuffers(model, kind, max(n, 16))
     return buf
 
 
@@ -175,7 +176,7 @@ def simulate_batch(scenario, Ps, Y0s) -> list:
         raise ValueError(f"simulate_batch: Ps and Y0s are (n, n_p) and (n, ny) arrays, got {P.shape} and {Y0.shape}")
     if len(P) == 0:
         return []
-    buf = batch_buffers(scenario.model, len(P))
+    buf = batch_buffers(scenario.model, scenario.kind, len(P))
     if P.shape[1] != buf.n_p or Y0.shape[1] != buf.ny:
         raise ValueError(f"simulate_batch: {scenario.model} has {buf.n_p} parameters and {buf.ny} states, "
                          f"got {P.shape[1]} and {Y0.shape[1]}")

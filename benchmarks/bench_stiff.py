@@ -80,6 +80,8 @@ def harness():
     lib.vgs_dp_time.restype = ctypes.c_double
     lib.vgs_set_dynamic_states.argtypes = [ctypes.c_int]
     lib.vgs_component_times.argtypes = [dp, dp, ctypes.c_long, dp]
+    lib.vgs_set_sampling.argtypes = [ctypes.c_double, dp, ctypes.c_int]
+    lib.vgs_samples.restype = ctypes.c_int
     return lib, n_dyn
 
 
@@ -96,6 +98,40 @@ def hard_phase():
     y0 = np.array([row[n] for n in sc.layout.state_names], dtype=float)
     P = np.asarray(sc.hybrid_parameters(), dtype=float)
     return sc, P, float(row["t"]), y0
+
+
+def stroke_outputs(lib, ros, sc, base, method: str, rtol: float) -> dict:
+    """The whole stroke's outputs table with its hard phase from ``method`` at ``rtol``: the run's samples
+    up to the hard entry, then the Rosenbrock phase sampled on the same grid (cubic Hermite between step
+    ends, see bench_stiff.c) and its event time as the dry event."""
+    import dataclasses
+
+    from vangogh_codegen.results.outputs import compute_outputs
+
+    rows = np.empty((40000, 1 + len(sc.layout.state_names)))
+    lib.vgs_set_sampling(sc.sim.dt_out, ptr(rows), len(rows))
+    r = ros(method, rtol, sc.sim.atol, 1)
+    n = lib.vgs_samples()
+    lib.vgs_set_sampling(0.0, None, 0)
+    series = base.series
+    i = int(np.flatnonzero(np.asarray(series["phase"]) == HARD)[0])
+    new = np.empty(i + 1 + n, dtype=series.dtype)
+    new[: i + 1] = series[: i + 1]
+    new[i + 1:] = series[i]
+    new["t"][i + 1:] = rows[:n, 0]
+    for k, name in enumerate(sc.layout.state_names):
+        new[name][i + 1:] = rows[:n, 1 + k]
+    events = [*base.events[:-1], dataclasses.replace(base.events[-1], t=r["t_event"])]
+    return compute_outputs(new, events, base.V_max)
+
+
+def _rel(a: dict, b: dict) -> tuple[float, str]:
+    """The largest relative difference of the numeric outputs (and its key)."""
+    worst = (0.0, "")
+    for k, v in b.items():
+        if isinstance(v, float) and isinstance(a.get(k), float) and not isinstance(v, bool):
+            worst = max(worst, (abs(a[k] - v) / max(abs(v), 1e-300), k))
+    return worst
 
 
 def ptr(a):
@@ -169,6 +205,25 @@ def main(argv=None) -> int:
         print(f"| {name} | {r['steps']} ({r['rejected']}) | {r['flow_evals']} | {jl} | {r['time_s'] * 1e3:.3f} ms | "
               f"{r['dt_event']:.2e} s | {', '.join(f'{v:.1e}' for v in r['outputs_rel'])} | {r['max_rel']:.1e} |")
         out[name] = {k: (v.tolist() if isinstance(v, np.ndarray) else v) for k, v in r.items()}
+    # the outputs table of the whole stroke against rtol 1e-8's
+    from vangogh_codegen import simulate
+
+    whole_ref = simulate(sc.with_overrides({"sim.rtol": 1e-8})).outputs
+    base = simulate(sc)
+    print("\nthe stroke's outputs table with the hard phase from each integrator, against the whole run at rtol 1e-8")
+    print("| hard phase | largest relative output difference vs rtol 1e-8 (which) | vs the runtime's run (which) |")
+    print("|---|---|---|")
+    dev = _rel(base.outputs, whole_ref)
+    print(f"| Dormand-Prince, rtol {sim.rtol:g} (the runtime) | {dev[0]:.1e} ({dev[1]}) | 0 |")
+    out["outputs_vs_rtol_1e-8"] = {f"DP5 rtol {sim.rtol:g}": dev}
+    for method in METHODS:
+        for rtol in (sim.rtol, 1e-6, 1e-5):
+            got = stroke_outputs(lib, ros, sc, base, method, rtol)
+            dev, own = _rel(got, whole_ref), _rel(got, base.outputs)
+            print(f"| {method}, rtol {rtol:g}, sampled by cubic Hermite | {dev[0]:.1e} ({dev[1]}) | "
+                  f"{own[0]:.1e} ({own[1]}) |")
+            out["outputs_vs_rtol_1e-8"][f"{method} rtol {rtol:g}"] = dev
+            out.setdefault("outputs_vs_runtime", {})[f"{method} rtol {rtol:g}"] = own
     out["whole_stroke_outputs_only_s"] = best
     out["component_s"] = dict(flow=comp[0], jacobian=comp[1], lu=comp[2], lu_full=comp_full[2], n_dyn=n_dyn)
     if args.json:

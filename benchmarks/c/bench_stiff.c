@@ -218,6 +218,46 @@ static int ros_step(const tableau *T, const double *y, const double *f0, const d
     return isfinite(*err) ? 0 : 2;
 }
 
+/* Optional samples (vgs_set_sampling): the state at every grid time k dt_out inside the phase, by cubic
+ * Hermite interpolation between step ends (their states and flows: third order, as a Rosenbrock dense
+ * output), and the pre-event state last; rows (t, y[NY]). */
+static double samp_dt = 0.0, *samp_rows = NULL;
+static int samp_cap = 0, samp_n = 0;
+
+void vgs_set_sampling(double dt_out, double *rows, int cap)
+{
+    samp_dt = dt_out;
+    samp_rows = rows;
+    samp_cap = cap;
+    samp_n = 0;
+}
+
+int vgs_samples(void) { return samp_n; }
+
+static void sample_row(double t, const double *y)
+{
+    if (samp_n >= samp_cap) return;
+    samp_rows[(size_t)samp_n * (NY + 1)] = t;
+    memcpy(samp_rows + (size_t)samp_n * (NY + 1) + 1, y, NY * sizeof(double));
+    samp_n++;
+}
+
+/* Grid samples in (ta, tb] (tb excluded when open) on the Hermite cubic through (ya, fa), (yb, fb). */
+static void emit_grid(double ta, const double *ya, const double *fa, double tb, const double *yb, const double *fb,
+                      int open)
+{
+    double k, yt[NY];
+    const double h = tb - ta;
+    int i;
+    if (!samp_rows || samp_dt <= 0.0) return;
+    for (k = floor(ta / samp_dt) + 1.0; k * samp_dt < tb || (!open && k * samp_dt == tb); k += 1.0) {
+        const double th = (k * samp_dt - ta) / h, t2 = th * th, t3 = t2 * th;
+        const double h00 = 2 * t3 - 3 * t2 + 1, h10 = t3 - 2 * t2 + th, h01 = -2 * t3 + 3 * t2, h11 = t3 - t2;
+        for (i = 0; i < NY; ++i) yt[i] = h00 * ya[i] + h10 * h * fa[i] + h01 * yb[i] + h11 * h * fb[i];
+        sample_row(k * samp_dt, yt);
+    }
+}
+
 /* The hard phase from (t0, y0) until a guard of the hard mode fires or t_max: the state there in y_end. */
 int vgs_ros_phase(int method, const double *y0, const double *p, double t0, double t_max, double rtol, double atol,
                   double h0, double event_tol, double *y_end, ros_stats *st)
@@ -276,6 +316,12 @@ int vgs_ros_phase(int method, const double *y0, const double *p, double t0, doub
             }
             ros_step(&T, y, f, J, p, hb, rtol, atol, ynew, &e2, st);
             com2_painting_project_hard(ynew, p, yp);
+            if (samp_rows) {
+                double fe[NY];
+                com2_painting_flow_hard(yp, p, fe);
+                emit_grid(t, y, f, t + hb, yp, fe, 1);
+                sample_row(t + hb, yp);
+            }
             { /* the guard's reset, as vg_hybrid.c applies it (y_end is the state after it) */
                 const vg_guard *gd = &vg_com2_painting_system.modes[3].guard_table[fired];
                 if (gd->reset) gd->reset(yp, p, y_end);
@@ -287,13 +333,20 @@ int vgs_ros_phase(int method, const double *y0, const double *p, double t0, doub
             return st->status = 0;
         }
         st->steps++;
-        t += h;
-        memcpy(y, yp, sizeof y);
-        memcpy(g, gn, sizeof g);
-        h *= fmin(facmax, fmax(0.2, 0.9 * pow(err, -1.0 / T.elo)));
-        facmax = 5.0;
-        com2_painting_flow_hard(y, p, f);
-        st->flow_evals++;
+        {
+            double y_old[NY], f_old[NY];
+            const double t_old = t;
+            memcpy(y_old, y, sizeof y);
+            memcpy(f_old, f, sizeof f);
+            t += h;
+            memcpy(y, yp, sizeof y);
+            memcpy(g, gn, sizeof g);
+            h *= fmin(facmax, fmax(0.2, 0.9 * pow(err, -1.0 / T.elo)));
+            facmax = 5.0;
+            com2_painting_flow_hard(y, p, f);
+            st->flow_evals++;
+            emit_grid(t_old, y_old, f_old, t, y, f, 0);
+        }
         jac(y, p, J);
         st->jac_evals++;
     }

@@ -1,0 +1,186 @@
+"""Strokes on a model: the small interface a painting needs (:class:`StrokeRunner`) and its first model.
+
+A stroke runner is a callable ``runner(scenario, planned) -> StrokeResult``: the stroke's scenario (the
+drawing's, with the stroke's own keys) and its planned path (:class:`~.planner.PlannedStroke`) in, the
+painted stroke out: where the tip went on the canvas, the stroke's width and paint per unit length
+along it, its status and its outputs (``results/outputs.py``'s OUTPUT_COLUMNS). The painting
+(:mod:`.paint`), the canvas, the CSV and the animation read only a :class:`StrokeResult`, so the model
+behind a runner can change.
+
+:class:`PlanarStrokeRunner`, the interim runner on today's 2-link model (docs/PAINTING.md, "The
+interim runner"). The 2-link arm paints in its own plane only: its tip rises along the canvas at
+constant z from where the brush lands. A stroke is realised as:
+
+- the arm's plane is put at the path's start z, and the arm's base at the height that makes the brush
+  land at the path's start y: the model is invariant under a translation of its base along the canvas
+  (uniform gravity, a canvas plane x = x_c), so the run is simulated once in the arm's frame and
+  translated; the translation stands for moving the canvas frame (or the arm's base) between strokes;
+- the run starts from the scenario's start pose with a full brush (V = V_max: the reload) and
+  approaches the canvas as the scenario says; the tip then paints along +y;
+- the brush lifts off when the painted length reaches the path's length (the cut: the 2-link automaton
+  has no lift-off before the brush is dry, so the run is simulated to the end and its samples after
+  that point are not painted); a brush that runs dry first gives a shorter stroke, status ``short``.
+
+The tip's distance from the planned path (``deviation_max``, ``deviation_mean``) says how far this is
+from the drawn stroke: zero for a vertical stroke drawn upwards, the path's sideways extent for a
+curved one. The spatial two-axis model follows the path itself (issue 15, part 2).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from ..results import OUTPUT_KEYS, compute_outputs, is_contact
+from ..runs import ERROR, run_one
+from ..scenario import Scenario
+from .planner import SPACING, PlannedStroke, distance_to_path
+
+#: a stroke painted along its whole path
+PAINTED = "painted"
+#: a stroke whose brush ran dry before the end of its path (painted, shorter)
+SHORT = "short"
+#: the statuses of a stroke that is on the canvas
+OK_STATUSES = (PAINTED, SHORT)
+
+
+@dataclass
+class StrokeResult:
+    """One stroke as painted (SI). ``tip`` (n, 2): the brush tip on the canvas, (y, z), from landing to
+    lift-off, at most ``SPACING`` apart, reached at times ``tip_t`` (n,); ``width`` (n,) the stroke's width there; ``phi`` (n,) the paint
+    laid per unit length of path there (m^3/m); ``arm`` (k, j, 3): k poses of the arm for the
+    animation, each j points (x, y, z) from the base to the brush tip, at times ``t`` (k,);
+    ``outputs``: OUTPUT_KEYS -> Python builtins or None; ``deviation_max``/``mean``: the tip's distance
+    from the planned path (m; None when nothing was painted); ``warnings``: (category, text) pairs."""
+
+    index: int
+    colour: str
+    status: str
+    message: str = ""
+    outputs: dict[str, Any] = field(default_factory=lambda: dict.fromkeys(OUTPUT_KEYS))
+    path_length: float = 0.0
+    painted_length: float = 0.0
+    deviation_max: float | None = None
+    deviation_mean: float | None = None
+    tip: np.ndarray = field(default_factory=lambda: np.zeros((0, 2)))
+    tip_t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    width: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    phi: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    arm: np.ndarray = field(default_factory=lambda: np.zeros((0, 0, 3)))
+    t: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    warnings: list[tuple[str, str]] = field(default_factory=list)
+
+    @property
+    def ok(self) -> bool:
+        """On the canvas (its whole path, or shorter when the brush ran dry)."""
+        return self.status in OK_STATUSES
+
+
+class StrokeRunner(Protocol):
+    """``runner(scenario, planned) -> StrokeResult``; ``name`` says which model paints (strokes.csv)."""
+
+    name: str
+
+    def __call__(self, scenario: Scenario, planned: PlannedStroke) -> StrokeResult: ...
+
+
+def failed(planned: PlannedStroke, status: str, message: str, outputs: dict[str, Any] | None = None) -> StrokeResult:
+    """The result of a stroke that is not on the canvas."""
+    out = StrokeResult(planned.index, planned.stroke.colour, status, message, path_length=planned.length)
+    if outputs:
+        out.outputs = dict(outputs)
+    return out
+
+
+def _clean(v: Any) -> Any:
+    if v is None or isinstance(v, (bool, str, int)):
+        return v
+    if isinstance(v, np.bool_):
+        return bool(v)
+    f = float(v)
+    return f if np.isfinite(f) else None
+
+
+def _increasing(s: np.ndarray) -> np.ndarray:
+    """Indices of the samples where ``s`` (non-decreasing) grows: the first of each run of equal values."""
+    return np.flatnonzero(np.concatenate([[True], np.diff(s) > 0]))
+
+
+@dataclass(frozen=True)
+class PlanarStrokeRunner:
+    """The interim runner on the 2-link model (see the module docstring); ``frames``: the arm poses kept
+    for the animation."""
+
+    frames: int = 24
+    name: str = "planar2 (interim: vertical strokes, base moved between strokes)"
+
+    def __call__(self, scenario: Scenario, planned: PlannedStroke) -> StrokeResult:
+        outcome = run_one(scenario)
+        res = outcome.result
+        if res is None or outcome.status != "dry":
+            out = failed(planned, outcome.status or ERROR, outcome.message, outcome.outputs)
+            out.warnings = list(outcome.warnings)
+            return out
+        s = res.series
+        contact = np.flatnonzero(is_contact(s["phase"]))
+        i0 = int(contact[0])
+        s_rel = np.asarray(s["s_len"], dtype=float) - float(s["s_len"][i0])
+        beyond = np.flatnonzero((s_rel >= planned.length) & (np.arange(len(s)) >= i0))
+        cut = bool(beyond.size)
+        i1 = int(beyond[0]) if cut else len(s) - 1
+        part = s[: i1 + 1]
+        t_cut = float(part["t"][-1])
+        events = [e for e in res.events if e.t <= t_cut]
+        outputs = {k: _clean(v) for k, v in compute_outputs(part, events, res.V_max).items() if k in OUTPUT_KEYS}
+        shift_y = float(planned.start[0] - s["y"][i0])
+        z0 = float(planned.start[1])
+        # the painted trace, by arc length, every SPACING at most
+        sc = s[i0: i1 + 1]
+        s_c = s_rel[i0: i1 + 1]
+        keep = _increasing(s_c)
+        painted = min(float(s_c[-1]), planned.length)
+        n = max(int(np.ceil(painted / SPACING)), 1)
+        grid = np.linspace(0.0, painted, n + 1)
+        y = np.interp(grid, s_c[keep], np.asarray(sc["y"], dtype=float)[keep]) + shift_y
+        width = np.interp(grid, s_c[keep], np.nan_to_num(np.asarray(sc["stroke_width"], dtype=float))[keep])
+        tip_t = np.interp(grid, s_c[keep], np.asarray(sc["t"], dtype=float)[keep])
+        V = np.interp(grid, s_c[keep], np.asarray(sc["V"], dtype=float)[keep])
+        V_start = float(sc["V"][0]) if len(s_c) else res.V_max
+        V[0] = V_start
+        dV = -np.diff(V)
+        per_bin = dV / np.maximum(np.diff(grid), 1e-300)
+        phi = np.concatenate([[per_bin[0]], 0.5 * (per_bin[:-1] + per_bin[1:]), [per_bin[-1]]]) if n > 1 \
+            else np.repeat(per_bin, 2)
+        tip = np.column_stack([y, np.full_like(y, z0)])
+        dev = distance_to_path(tip, planned.path)
+        status = PAINTED if cut else SHORT
+        message = "" if cut else (f"the brush was dry after {painted * 100:.1f} cm of the path's "
+                                  f"{planned.length * 100:.1f} cm ({painted / planned.length:.0%})")
+        return StrokeResult(
+            planned.index, planned.stroke.colour, status, message, outputs, planned.length, painted,
+            float(dev.max()), float(dev.mean()), tip, tip_t, width, np.maximum(phi, 0.0),
+            *self._poses(scenario, part, shift_y, z0), warnings=list(outcome.warnings))
+
+    def _poses(self, scenario: Scenario, part: np.ndarray, shift_y: float, z0: float) -> tuple[np.ndarray, np.ndarray]:
+        """``frames`` poses of the arm (base, elbow, link end, brush tip; x, y, z) evenly in time."""
+        t = np.asarray(part["t"], dtype=float)
+        idx = np.unique(np.searchsorted(t, np.linspace(t[0], t[-1], self.frames)).clip(0, len(t) - 1))
+        L1 = float(scenario.get_si("arm.L1"))
+        L_b = float(scenario.get_si("brush.length"))
+        x_c = float(scenario.get_si("canvas.x"))
+        q1 = np.asarray(part["q1"], dtype=float)[idx]
+        x = np.asarray(part["x"], dtype=float)[idx]
+        y = np.asarray(part["y"], dtype=float)[idx] + shift_y
+        zeros = np.zeros_like(x)
+        pts = np.stack([
+            np.column_stack([zeros, zeros + shift_y, zeros + z0]),
+            np.column_stack([L1 * np.cos(q1), shift_y + L1 * np.sin(q1), zeros + z0]),
+            np.column_stack([x, y, zeros + z0]),
+            np.column_stack([np.minimum(x + L_b, x_c), y, zeros + z0]),
+        ], axis=1)
+        return pts, t[idx]
+
+
+__all__ = ["OK_STATUSES", "PAINTED", "PlanarStrokeRunner", "SHORT", "StrokeResult", "StrokeRunner", "failed"]

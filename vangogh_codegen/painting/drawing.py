@@ -40,6 +40,7 @@ from ..scenario.files import META_KEYS, parse_toml, read_toml
 from ..scenario.scenario import flatten_overrides
 from ..scenario.text import show, suggest
 from ..units import M_PER_CM
+from .errors import DrawingError
 
 #: top-level entries of a drawing besides a scenario's meta keys and sections
 DRAWING_KEYS: tuple[str, ...] = ("stroke", "svg")
@@ -47,10 +48,6 @@ DRAWING_KEYS: tuple[str, ...] = ("stroke", "svg")
 STROKE_FIELDS: tuple[str, ...] = ("path", "colour")
 #: a colour as written: ``#rrggbb``
 COLOUR_RE = re.compile(r"#[0-9a-fA-F]{6}")
-
-
-class DrawingError(ScenarioError):
-    """A drawing that cannot be painted as written; the message names the file, the stroke and the field."""
 
 
 @dataclass(frozen=True)

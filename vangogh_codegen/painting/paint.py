@@ -136,9 +136,11 @@ class Painting:
 
         return compose_canvas(self.results, px_per_mm=px_per_mm, paths=[p.path for p in self.planned])
 
-    def write(self, out: str | Path, *, px_per_mm: float = 2.0, animation: bool = True) -> dict[str, Path]:
-        """Write the painting's files into ``out`` as a whole (see the module docstring); returns them."""
-        from ..report.painting import save_canvas_png, write_animation
+    def write(self, out: str | Path, *, px_per_mm: float = 2.0, animation: bool = True,
+              max_frames: int | None = None) -> dict[str, Path]:
+        """Write the painting's files into ``out`` as a whole (see the module docstring); returns them.
+        ``max_frames``: of the animation (None: ``report.painting.MAX_FRAMES``)."""
+        from ..report.painting import MAX_FRAMES, save_canvas_png, write_animation
 
         target = Path(out)
         names = [n for n in PAINT_FILES if animation or n != "painting.gif"]
@@ -149,7 +151,8 @@ class Painting:
             if animation:
                 write_animation(self.results, staged / "painting.gif",
                                 canvas_x=float(self.drawing.base.get_si("canvas.x")),
-                                paths=[p.path for p in self.planned], title=self.drawing.name)
+                                paths=[p.path for p in self.planned], title=self.drawing.name,
+                                max_frames=max_frames or MAX_FRAMES)
             meta = {"drawing": self.drawing.name, "source": self.drawing.source, "runner": self.runner,
                     "strokes": len(self.results), "status_counts": self.status_counts(),
                     "workers": self.workers, "wall_time_s": self.wall_time_s,

@@ -1,0 +1,301 @@
+"""Painting a drawing that is not in the repository: every stroke in strokes.csv and on canvas.png, failed
+strokes as rows, the interim runner against the physics it stands on, the StrokeRunner interface, the CLI."""
+
+from __future__ import annotations
+
+import csv
+import json
+import textwrap
+from dataclasses import dataclass
+
+import numpy as np
+import pytest
+
+from vangogh_codegen.cli import main
+from vangogh_codegen.painting import (PAINTED, SHORT, PlanarStrokeRunner, StrokeResult, drawing_from_toml_text,
+                                      paint, plan)
+from vangogh_codegen.painting.planner import SPACING
+from vangogh_codegen.report.painting import CANVAS_RGB, compose_canvas
+from vangogh_codegen.results import OUTPUT_KEYS
+from vangogh_codegen.runtime.simulate import simulate
+
+#: three strokes, apart on the canvas, and one that cannot land (sim.t_max before the first contact)
+DRAWING = textwrap.dedent("""
+    name = "test drawing"
+    extends = "s6-quality-control"
+
+    [[stroke]]
+    path = [[-30.0, -6.0], [-22.0, -6.0]]
+    colour = "#d02010"
+
+    [[stroke]]
+    path = [[-32.0, 0.0], [-27.0, 1.0], [-22.0, 0.5]]
+    colour = "#1030d0"
+    control.speed.vy_cm_s = 5.0
+
+    [[stroke]]
+    path = [[-30.0, 6.0], [-24.0, 6.0]]
+    colour = "#10a020"
+    sim.t_max = 0.1
+
+    [[stroke]]
+    path = [[-40.0, 12.0], [-10.0, 12.0]]
+    colour = "#a0a000"
+    brush.capacity = 4.0
+""")
+
+
+@pytest.fixture(scope="module")
+def drawing():
+    return drawing_from_toml_text(DRAWING, source="test.toml")
+
+
+@pytest.fixture(scope="module")
+def painting(drawing):
+    return paint(drawing, workers=1)
+
+
+@pytest.fixture(scope="module")
+def written(painting, tmp_path_factory):
+    out = tmp_path_factory.mktemp("painting")
+    files = painting.write(out, max_frames=24)
+    return out, files
+
+
+def test_every_stroke_has_a_row(painting):
+    rows = painting.rows()
+    assert [r["stroke"] for r in rows] == [1, 2, 3, 4]
+    assert [r["status"] for r in rows] == [PAINTED, PAINTED, "t_max", SHORT]
+    assert "sim.t_max" in rows[2]["message"] and "never reached the canvas" in rows[2]["message"]
+    assert "dry after" in rows[3]["message"]
+    assert painting.columns[-len(OUTPUT_KEYS):] == list(OUTPUT_KEYS)
+
+
+def test_the_interim_stroke_follows_a_vertical_path(painting, drawing):
+    """A vertical path drawn upwards: the tip lands on its start, rises along it at constant z, lifts off at
+    its length; the outputs are those of the simulated run up to the lift-off (independent: the states)."""
+    r = painting.results[0]
+    planned = plan(drawing)[0]
+    np.testing.assert_allclose(r.tip[0], planned.start, atol=1e-12)
+    assert np.all(r.tip[:, 1] == planned.start[1])
+    assert r.deviation_max < 1e-9
+    assert r.painted_length == pytest.approx(planned.length, rel=1e-12)
+    # the run: the painted length is s_len at the cut, within one sample's travel of the path's length
+    res = simulate(drawing.strokes[0].scenario)
+    s = res.series
+    assert r.outputs["stroke_length_cm"] / 100 == pytest.approx(planned.length, abs=float(np.max(s["dy"])) * 2e-3)
+    assert r.outputs["t_dry_s"] is None  # lifted off before the brush was dry
+    # paint conservation: the paint laid along the trace is the volume the run used to the cut
+    used = r.outputs["paint_quality_mL_per_cm"] * r.outputs["stroke_length_cm"] * 1e-6  # m^3
+    laid = np.trapezoid(r.phi, dx=planned.length / (len(r.phi) - 1))
+    assert laid == pytest.approx(used, rel=0.02)
+    # the width along the trace is the model's stroke width at that height
+    i = np.flatnonzero(np.asarray(s["s_len"]) > 0.05)[0]
+    k = int(round(float(s["s_len"][i]) / (planned.length / (len(r.width) - 1))))
+    assert r.width[k] == pytest.approx(float(s["stroke_width"][i]), rel=0.02)
+
+
+def test_a_curved_path_reports_how_far_the_tip_left_it(painting, drawing):
+    """The interim paints vertically at z = 0: the drawn curve bends 1 cm sideways, so the tip leaves it by
+    about that much; the value is the largest distance of the trace from the path (brute force here)."""
+    r = painting.results[1]
+    path = plan(drawing)[1].path
+    brute = np.max(np.min(np.hypot(r.tip[:, None, 0] - path[None, :, 0], r.tip[:, None, 1] - path[None, :, 1]),
+                          axis=1))
+    assert r.deviation_max == pytest.approx(brute, abs=SPACING)
+    assert 0.009 < r.deviation_max < 0.0105
+    assert r.deviation_mean < r.deviation_max
+
+
+def test_a_failed_stroke_is_a_row_and_not_on_the_canvas(painting):
+    r = painting.results[2]
+    assert not r.ok and len(r.tip) == 0
+    assert [x.index for x in painting.failed] == [3]
+
+
+def test_strokes_csv(written, painting):
+    out, files = written
+    with open(files["strokes.csv"], newline="") as fh:
+        rows = list(csv.DictReader(fh))
+    assert [int(r["stroke"]) for r in rows] == [1, 2, 3, 4]
+    assert list(rows[0]) == painting.columns
+    assert float(rows[0]["painted_length_cm"]) == pytest.approx(8.0)
+    assert rows[2]["status"] == "t_max" and rows[2]["message"] and rows[2]["painted_length_cm"] == "0.0"
+    assert float(rows[0]["stroke_length_cm"]) == painting.rows()[0]["stroke_length_cm"]  # exact repr
+
+
+def _canvas_png(out):
+    from matplotlib.image import imread
+
+    meta = json.loads((out / "painting.json").read_text())["canvas"]
+    img = imread(out / "canvas.png")[..., :3]
+    ext = meta["extent_cm"]
+    ppcm = meta["px_per_mm"] * 10
+
+    def pixel(y_cm, z_cm):
+        return img[int((ext["y_max"] - y_cm) * ppcm), int((z_cm - ext["z_min"]) * ppcm)]
+
+    return img, pixel
+
+
+def test_canvas_png_has_every_painted_stroke_in_its_colour(written, painting):
+    out, _ = written
+    img, pixel = _canvas_png(out)
+    canvas = CANVAS_RGB.astype(np.float32)
+    red, blue, yellow = pixel(-26, -6), pixel(-26.5, 0.0), pixel(-36, 12)
+    assert red[0] > 0.6 and red[1] < 0.5 and red[2] < 0.5, red
+    assert blue[2] > 0.6 and blue[0] < 0.5, blue
+    assert yellow[0] > 0.5 and yellow[1] > 0.5 and yellow[2] < 0.4, yellow
+    # blank elsewhere: between the strokes, below them, and where the failed stroke was (beside its sketch)
+    # and beyond where the short stroke's brush ran dry (8.3 cm of its 30 cm)
+    for y, z in ((-26, -3.0), (-36, 0.0), (-27, 7.5), (-27, 4.5), (-25, 12.8)):
+        np.testing.assert_allclose(pixel(y, z), canvas, atol=1.5 / 255)
+    # the failed stroke's place has no paint of its colour: only the grey sketch line
+    for y, z in ((-27, 6.0), (-25, 12.0)):  # the failed stroke, the short one beyond its dry point
+        grey = pixel(y, z)
+        assert np.ptp(grey - canvas) < 0.03 and np.all(grey <= canvas), grey
+
+
+def test_canvas_stroke_width_is_the_model_width(written, painting):
+    """Across the first stroke at mid-height, the painted band is as wide as the model's stroke width."""
+    out, _ = written
+    img, pixel = _canvas_png(out)
+    meta = json.loads((out / "painting.json").read_text())["canvas"]
+    r = painting.results[0]
+    k = len(r.tip) // 2
+    y_cm = r.tip[k, 0] * 100
+    row = int((meta["extent_cm"]["y_max"] - y_cm) * meta["px_per_mm"] * 10)
+    painted = np.flatnonzero(np.abs(img[row] - CANVAS_RGB).max(axis=1) > 0.05)
+    band = painted[(painted > 0) & (np.abs(painted - painted.mean()) < 100)]
+    cols = band[np.abs((band / (meta["px_per_mm"] * 10) + meta["extent_cm"]["z_min"]) - (-6.0)) < 3]
+    width_mm = (cols.max() - cols.min() + 1) / meta["px_per_mm"]
+    assert width_mm == pytest.approx(r.width[k] * 1e3, abs=1.0)
+
+
+def test_the_animation(written, painting):
+    from PIL import Image
+
+    out, files = written
+    with Image.open(files["painting.gif"]) as im:
+        assert im.n_frames >= 2 * 3  # at least two frames per stroke with poses
+        im.seek(im.n_frames - 1)
+        last = np.asarray(im.convert("RGB"), dtype=float) / 255
+    # the last frame shows the paint: pixels of the first stroke's red
+    red = (last[..., 0] > 0.6) & (last[..., 1] < 0.4) & (last[..., 2] < 0.4)
+    assert red.sum() > 50
+
+
+# ----------------------------------------------------------------------------------------------
+# the interface: any StrokeRunner paints
+# ----------------------------------------------------------------------------------------------
+
+
+@dataclass(frozen=True)
+class ExactRunner:
+    """A runner that paints the planned path exactly, 1 cm wide, 0.5 mL/cm (no model)."""
+
+    name: str = "exact"
+
+    def __call__(self, scenario, planned):
+        n = len(planned.path)
+        return StrokeResult(planned.index, planned.stroke.colour, PAINTED, "", path_length=planned.length,
+                            painted_length=planned.length, deviation_max=0.0, deviation_mean=0.0,
+                            tip=planned.path.copy(), tip_t=np.linspace(0, 1, n), width=np.full(n, 0.01),
+                            phi=np.full(n, 0.5e-4), arm=np.zeros((2, 2, 3)), t=np.array([0.0, 1.0]))
+
+
+def test_paint_takes_any_stroke_runner(drawing):
+    p = paint(drawing, runner=ExactRunner())
+    assert p.runner == "exact" and [r.status for r in p.results] == [PAINTED] * 4
+    c = p.canvas(px_per_mm=2.0)
+    # the curved second stroke drawn on its own path: its mid point is blue, 8 mm beside it is blank
+    mid = p.planned[1].path[len(p.planned[1].path) // 2]
+    assert c.image[c.pixel(*mid)][2] > 0.6
+    assert np.allclose(c.image[c.pixel(mid[0], mid[1] + 0.008)], CANVAS_RGB, atol=1e-9)
+
+
+def test_compose_canvas_over_order():
+    """A later stroke lies over an earlier one where they cross (full opacity: its colour exactly)."""
+    @dataclass
+    class S:
+        tip: np.ndarray
+        width: np.ndarray
+        phi: np.ndarray
+        colour: str
+
+    n = 50
+    line = np.linspace(-0.02, 0.02, n)
+    a = S(np.column_stack([line, np.zeros(n)]), np.full(n, 0.01), np.full(n, 1.0), "#ff0000")
+    b = S(np.column_stack([np.zeros(n), line]), np.full(n, 0.01), np.full(n, 1.0), "#0000ff")
+    c = compose_canvas([a, b], px_per_mm=2.0, d_ref=1.0 / 0.01)
+    from vangogh_codegen.report.painting import ALPHA_MAX
+
+    centre = c.image[c.pixel(0.0, 0.0)]
+    expected = (1 - ALPHA_MAX) * ((1 - ALPHA_MAX) * CANVAS_RGB + ALPHA_MAX * np.array([1, 0, 0])) \
+        + ALPHA_MAX * np.array([0, 0, 1])
+    np.testing.assert_allclose(centre, expected, atol=1e-9)
+
+
+# ----------------------------------------------------------------------------------------------
+# the command
+# ----------------------------------------------------------------------------------------------
+
+
+def test_cli_paint(tmp_path, capsys):
+    d = tmp_path / "mine.toml"
+    d.write_text(DRAWING)
+    out = tmp_path / "out"
+    code = main(["paint", str(d), "--out", str(out), "--workers", "1", "--no-animation"])
+    captured = capsys.readouterr()
+    assert code == 0, captured.err
+    assert sorted(p.name for p in out.iterdir()) == ["canvas.png", "painting.json", "strokes.csv"]
+    assert "stroke   3 #10a020 t_max" in captured.out and "4 strokes" in captured.out
+    assert "1 of 4 strokes are not on the canvas" in captured.err  # a warning line, exit 0 (as vangogh sweep)
+
+
+@pytest.mark.parametrize("text, words", [
+    ('[[stroke]]\npath = []\ncolour = "#ffffff"\n', ["stroke 1", "path", "empty"]),
+    ('[[stroke]]\npath = [[-30, 0], [-20, 0]]\ncolour = "blue"\n', ["stroke 1", "colour"]),
+    ("not = toml = at all", ["malformed TOML"]),
+])
+def test_cli_bad_drawing_exit_2(tmp_path, capsys, text, words):
+    d = tmp_path / "bad.toml"
+    d.write_text(text)
+    code = main(["paint", str(d), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and err.startswith("vangogh: error: ")
+    assert str(d) in err and all(w in err for w in words), err
+    assert not (tmp_path / "out").exists()
+
+
+def test_cli_bad_options(tmp_path, capsys):
+    d = tmp_path / "d.toml"
+    d.write_text(DRAWING)
+    assert main(["paint", str(d), "--workers", "0"]) == 2
+    assert "--workers" in capsys.readouterr().err
+    f = tmp_path / "file"
+    f.write_text("")
+    assert main(["paint", str(d), "--out", str(f)]) == 2
+
+
+def test_lost_stroke_row():
+    from vangogh_codegen.painting.paint import _lost
+
+    p = plan(drawing_from_toml_text(DRAWING))[0]
+    r = _lost((PlanarStrokeRunner(), p), "its worker died twice")
+    assert (r.status, r.message, r.index, r.ok) == ("lost", "its worker died twice", 1, False)
+
+
+@pytest.mark.slow
+def test_workers_give_the_same_painting(drawing, painting):
+    two = paint(drawing, workers=2)
+    assert two.workers == 2
+    assert two.rows() == painting.rows()
+    for a, b in zip(two.results, painting.results):
+        np.testing.assert_array_equal(a.tip, b.tip)
+        np.testing.assert_array_equal(a.phi, b.phi)
+
+
+def test_spacing_of_the_trace(painting):
+    r = painting.results[0]
+    assert np.max(np.hypot(*np.diff(r.tip, axis=0).T)) <= SPACING * (1 + 1e-9)

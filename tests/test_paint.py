@@ -16,10 +16,11 @@ from vangogh_codegen.painting import (PAINTED, SHORT, PlanarStrokeRunner, Stroke
                                       paint, plan)
 from vangogh_codegen.painting.planner import SPACING
 from vangogh_codegen.report.painting import CANVAS_RGB, compose_canvas
-from vangogh_codegen.results import OUTPUT_KEYS
+from vangogh_codegen.results import CONTACT_PHASES, OUTPUT_KEYS
 from vangogh_codegen.runtime.simulate import simulate
 
-#: three strokes, apart on the canvas, and one that cannot land (sim.t_max before the first contact)
+#: strokes apart on the canvas: vertical, curved, one that cannot land (sim.t_max before the first contact),
+#: one whose brush runs dry before its end, a straight one drawn downwards at an angle
 DRAWING = textwrap.dedent("""
     name = "test drawing"
     extends = "s6-quality-control"
@@ -42,6 +43,10 @@ DRAWING = textwrap.dedent("""
     path = [[-40.0, 12.0], [-10.0, 12.0]]
     colour = "#a0a000"
     brush.capacity = 4.0
+
+    [[stroke]]
+    path = [[-22.0, 15.0], [-30.0, 20.0]]
+    colour = "#802080"
 """)
 
 
@@ -64,8 +69,8 @@ def written(painting, tmp_path_factory):
 
 def test_every_stroke_has_a_row(painting):
     rows = painting.rows()
-    assert [r["stroke"] for r in rows] == [1, 2, 3, 4]
-    assert [r["status"] for r in rows] == [PAINTED, PAINTED, "t_max", SHORT]
+    assert [r["stroke"] for r in rows] == [1, 2, 3, 4, 5]
+    assert [r["status"] for r in rows] == [PAINTED, PAINTED, "t_max", SHORT, PAINTED]
     assert "sim.t_max" in rows[2]["message"] and "never reached the canvas" in rows[2]["message"]
     assert "dry after" in rows[3]["message"]
     assert painting.columns[-len(OUTPUT_KEYS):] == list(OUTPUT_KEYS)
@@ -96,15 +101,44 @@ def test_the_interim_stroke_follows_a_vertical_path(painting, drawing):
 
 
 def test_a_curved_path_reports_how_far_the_tip_left_it(painting, drawing):
-    """The interim paints vertically at z = 0: the drawn curve bends 1 cm sideways, so the tip leaves it by
-    about that much; the value is the largest distance of the trace from the path (brute force here)."""
+    """The interim paints straight along the chord: the drawn curve bends 1 cm off it, so the tip leaves it
+    by millimetres; the value is the largest distance of the trace from the path (brute force here)."""
     r = painting.results[1]
     path = plan(drawing)[1].path
     brute = np.max(np.min(np.hypot(r.tip[:, None, 0] - path[None, :, 0], r.tip[:, None, 1] - path[None, :, 1]),
                           axis=1))
     assert r.deviation_max == pytest.approx(brute, abs=SPACING)
-    assert 0.009 < r.deviation_max < 0.0105
+    assert 0.002 < r.deviation_max < 0.0101
     assert r.deviation_mean < r.deviation_max
+    # painted vertically instead (the base only moved), it leaves the curve by its whole sideways bend
+    vertical = PlanarStrokeRunner(turn=False)(drawing.strokes[1].scenario, plan(drawing)[1])
+    assert np.all(vertical.tip[:, 1] == 0.0) and vertical.deviation_max > r.deviation_max
+
+
+def test_a_stroke_at_an_angle_is_painted_along_it(painting, drawing):
+    """A straight path drawn downwards at 32 degrees from the vertical: the base turns so the arm's plane
+    meets the canvas along it, painted from its lower end; in the arm's plane gravity is g0 cos(32 deg),
+    and the stroke is that scenario's run (independent: simulate with arm.g0 set by hand)."""
+    r = painting.results[4]
+    planned = plan(drawing)[4]
+    end, start = planned.path[0], planned.path[-1]
+    assert "painted from its end" in r.message
+    np.testing.assert_allclose(r.tip[0], start, atol=1e-12)
+    e = (end - start) / np.hypot(*(end - start))
+    offset = r.tip - start
+    assert np.max(np.abs(offset[:, 0] * e[1] - offset[:, 1] * e[0])) < 1e-12  # on the chord's line
+    assert r.deviation_max < 1e-9
+    base = drawing.strokes[4].scenario
+    res = simulate(base.with_overrides({"arm.g0": base.get("arm.g0") * e[0]}))
+    assert r.outputs["t_contact_s"] == pytest.approx(res.outputs["t_contact_s"], rel=1e-12)
+    # how far along the line the tip got: the arm's y at the painted length, from where it landed (the
+    # tip may move back a little after landing, so this is at most the painted length)
+    ser = res.series
+    land = np.flatnonzero(np.isin(ser["phase"], CONTACT_PHASES))[0]
+    s_rel = ser["s_len"] - ser["s_len"][land]
+    y_cut = np.interp(planned.length, s_rel[land:], ser["y"][land:])
+    assert np.hypot(*(r.tip[-1] - start)) == pytest.approx(y_cut - ser["y"][land], abs=1e-6)
+    assert e[0] == pytest.approx(8 / np.hypot(8, 5))
 
 
 def test_a_failed_stroke_is_a_row_and_not_on_the_canvas(painting):
@@ -117,7 +151,7 @@ def test_strokes_csv(written, painting):
     out, files = written
     with open(files["strokes.csv"], newline="") as fh:
         rows = list(csv.DictReader(fh))
-    assert [int(r["stroke"]) for r in rows] == [1, 2, 3, 4]
+    assert [int(r["stroke"]) for r in rows] == [1, 2, 3, 4, 5]
     assert list(rows[0]) == painting.columns
     assert float(rows[0]["painted_length_cm"]) == pytest.approx(8.0)
     assert rows[2]["status"] == "t_max" and rows[2]["message"] and rows[2]["painted_length_cm"] == "0.0"
@@ -159,17 +193,21 @@ def test_canvas_png_has_every_painted_stroke_in_its_colour(written, painting):
 def test_canvas_stroke_width_is_the_model_width(written, painting):
     """Across the first stroke at mid-height, the painted band is as wide as the model's stroke width."""
     out, _ = written
-    img, pixel = _canvas_png(out)
+    img, _ = _canvas_png(out)
     meta = json.loads((out / "painting.json").read_text())["canvas"]
+    ppmm = meta["px_per_mm"]
     r = painting.results[0]
     k = len(r.tip) // 2
-    y_cm = r.tip[k, 0] * 100
-    row = int((meta["extent_cm"]["y_max"] - y_cm) * meta["px_per_mm"] * 10)
-    painted = np.flatnonzero(np.abs(img[row] - CANVAS_RGB).max(axis=1) > 0.05)
-    band = painted[(painted > 0) & (np.abs(painted - painted.mean()) < 100)]
-    cols = band[np.abs((band / (meta["px_per_mm"] * 10) + meta["extent_cm"]["z_min"]) - (-6.0)) < 3]
-    width_mm = (cols.max() - cols.min() + 1) / meta["px_per_mm"]
-    assert width_mm == pytest.approx(r.width[k] * 1e3, abs=1.0)
+    row = int((meta["extent_cm"]["y_max"] - r.tip[k, 0] * 100) * ppmm * 10)
+    centre = int((r.tip[k, 1] * 100 - meta["extent_cm"]["z_min"]) * ppmm * 10)
+    painted = np.abs(img[row] - CANVAS_RGB).max(axis=1) > 0.05
+    assert painted[centre]
+    left = right = centre
+    while painted[left - 1]:
+        left -= 1
+    while painted[right + 1]:
+        right += 1
+    assert (right - left + 1) / ppmm == pytest.approx(r.width[k] * 1e3, abs=1.0)
 
 
 def test_the_animation(written, painting):
@@ -206,7 +244,7 @@ class ExactRunner:
 
 def test_paint_takes_any_stroke_runner(drawing):
     p = paint(drawing, runner=ExactRunner())
-    assert p.runner == "exact" and [r.status for r in p.results] == [PAINTED] * 4
+    assert p.runner == "exact" and [r.status for r in p.results] == [PAINTED] * 5
     c = p.canvas(px_per_mm=2.0)
     # the curved second stroke drawn on its own path: its mid point is blue, 8 mm beside it is blank
     mid = p.planned[1].path[len(p.planned[1].path) // 2]
@@ -249,8 +287,8 @@ def test_cli_paint(tmp_path, capsys):
     captured = capsys.readouterr()
     assert code == 0, captured.err
     assert sorted(p.name for p in out.iterdir()) == ["canvas.png", "painting.json", "strokes.csv"]
-    assert "stroke   3 #10a020 t_max" in captured.out and "4 strokes" in captured.out
-    assert "1 of 4 strokes are not on the canvas" in captured.err  # a warning line, exit 0 (as vangogh sweep)
+    assert "stroke   3 #10a020 t_max" in captured.out and "5 strokes" in captured.out
+    assert "1 of 5 strokes are not on the canvas" in captured.err  # a warning line, exit 0 (as vangogh sweep)
 
 
 @pytest.mark.parametrize("text, words", [

@@ -8,22 +8,27 @@ along it, its status and its outputs (``results/outputs.py``'s OUTPUT_COLUMNS). 
 behind a runner can change.
 
 :class:`PlanarStrokeRunner`, the interim runner on today's 2-link model (docs/PAINTING.md, "The
-interim runner"). The 2-link arm paints in its own plane only: its tip rises along the canvas at
-constant z from where the brush lands. A stroke is realised as:
+interim runner"). The 2-link arm paints in its own plane only: its tip moves along a straight line of
+the canvas, the line where the arm's plane meets it. A stroke is realised as:
 
-- the arm's plane is put at the path's start z, and the arm's base at the height that makes the brush
-  land at the path's start y: the model is invariant under a translation of its base along the canvas
-  (uniform gravity, a canvas plane x = x_c), so the run is simulated once in the arm's frame and
-  translated; the translation stands for moving the canvas frame (or the arm's base) between strokes;
+- the arm's base is moved along the canvas, and turned about the canvas normal (``turn=True``, the
+  default), so that the arm's plane meets the canvas along the path's chord and the brush lands on the
+  path's start. The planar model is invariant under that motion of its base: the canvas is the plane
+  x = x_c whatever the base's place, and turning the plane by theta from the vertical leaves gravity
+  ``g0 cos(theta)`` in it (the part normal to the plane loads the joints' bearings, not the motion), so
+  the stroke is simulated once in the arm's frame with ``arm.g0 = g0 cos(theta)`` and placed. The arm
+  paints upwards in its plane (cos(theta) >= 0): a path whose chord points down is painted from its
+  end. With ``turn=False`` every stroke is vertical (theta = 0), only moved;
 - the run starts from the scenario's start pose with a full brush (V = V_max: the reload) and
-  approaches the canvas as the scenario says; the tip then paints along +y;
+  approaches the canvas as the scenario says (its torques, or the approach controller's keys);
 - the brush lifts off when the painted length reaches the path's length (the cut: the 2-link automaton
   has no lift-off before the brush is dry, so the run is simulated to the end and its samples after
-  that point are not painted); a brush that runs dry first gives a shorter stroke, status ``short``.
+  that point are not painted; the outputs are those of the run up to the cut); a brush that runs dry
+  first gives a shorter stroke, status ``short``.
 
 The tip's distance from the planned path (``deviation_max``, ``deviation_mean``) says how far this is
-from the drawn stroke: zero for a vertical stroke drawn upwards, the path's sideways extent for a
-curved one. The spatial two-axis model follows the path itself (issue 15, part 2).
+from the drawn stroke: zero for a straight path, about the path's sagitta for a curved one. The
+spatial two-axis model follows the path itself (issue 15, part 2).
 """
 
 from __future__ import annotations
@@ -108,15 +113,41 @@ def _increasing(s: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.concatenate([[True], np.diff(s) > 0]))
 
 
+def stroke_frame(path: np.ndarray, turn: bool) -> tuple[np.ndarray, np.ndarray, bool]:
+    """Where the interim runner puts a stroke: (landing point (y, z), unit direction e of the arm's +y on
+    the canvas, painted from the path's end). ``turn``: e along the path's chord (from its start to its
+    end, or to its farthest point for a closed path), reversed when it points down (the arm paints
+    upwards in its plane: e . y >= 0); else e = +y and the path is painted from its start."""
+    if not turn:
+        return path[0], np.array([1.0, 0.0]), False
+    chord = path[-1] - path[0]
+    if np.hypot(*chord) < 1e-3 * max(float(np.max(np.hypot(*(path - path[0]).T))), 1e-300):
+        chord = path[int(np.argmax(np.hypot(*(path - path[0]).T)))] - path[0]
+    e = chord / np.hypot(*chord)
+    if e[0] < 0:
+        return path[-1], -e, True
+    return path[0], e, False
+
+
 @dataclass(frozen=True)
 class PlanarStrokeRunner:
-    """The interim runner on the 2-link model (see the module docstring); ``frames``: the arm poses kept
-    for the animation."""
+    """The interim runner on the 2-link model (see the module docstring). ``turn``: the arm's base also
+    turns about the canvas normal, so the arm's plane meets the canvas along the path's chord (gravity
+    in the plane g0 cos theta); False: every stroke vertical. ``frames``: the arm poses kept for the
+    animation."""
 
+    turn: bool = True
     frames: int = 24
-    name: str = "planar2 (interim: vertical strokes, base moved between strokes)"
+
+    @property
+    def name(self) -> str:
+        what = "strokes along the chord, base moved and turned" if self.turn else "vertical strokes, base moved"
+        return f"planar2 (interim: {what} between strokes)"
 
     def __call__(self, scenario: Scenario, planned: PlannedStroke) -> StrokeResult:
+        start, e, reverse = stroke_frame(planned.path, self.turn)
+        if self.turn:  # the arm's plane turned by theta about the canvas normal: gravity g0 cos(theta) in it
+            scenario = scenario.with_overrides({"arm.g0": float(scenario.get("arm.g0")) * float(e[0])})
         outcome = run_one(scenario)
         res = outcome.result
         if res is None or outcome.status != "dry":
@@ -132,38 +163,41 @@ class PlanarStrokeRunner:
         i1 = int(beyond[0]) if cut else len(s) - 1
         part = s[: i1 + 1]
         t_cut = float(part["t"][-1])
-        events = [e for e in res.events if e.t <= t_cut]
+        events = [ev for ev in res.events if ev.t <= t_cut]
         outputs = {k: _clean(v) for k, v in compute_outputs(part, events, res.V_max).items() if k in OUTPUT_KEYS}
-        shift_y = float(planned.start[0] - s["y"][i0])
-        z0 = float(planned.start[1])
-        # the painted trace, by arc length, every SPACING at most
+        y_land = float(s["y"][i0])
+        # the painted trace, by arc length, every SPACING at most; the arm's y becomes start + (y - y_land) e
         sc = s[i0: i1 + 1]
         s_c = s_rel[i0: i1 + 1]
         keep = _increasing(s_c)
         painted = min(float(s_c[-1]), planned.length)
         n = max(int(np.ceil(painted / SPACING)), 1)
         grid = np.linspace(0.0, painted, n + 1)
-        y = np.interp(grid, s_c[keep], np.asarray(sc["y"], dtype=float)[keep]) + shift_y
-        width = np.interp(grid, s_c[keep], np.nan_to_num(np.asarray(sc["stroke_width"], dtype=float))[keep])
-        tip_t = np.interp(grid, s_c[keep], np.asarray(sc["t"], dtype=float)[keep])
-        V = np.interp(grid, s_c[keep], np.asarray(sc["V"], dtype=float)[keep])
-        V_start = float(sc["V"][0]) if len(s_c) else res.V_max
-        V[0] = V_start
+
+        def along(name: str) -> np.ndarray:
+            return np.interp(grid, s_c[keep], np.nan_to_num(np.asarray(sc[name], dtype=float))[keep])
+
+        tip = start[None, :] + (along("y") - y_land)[:, None] * e[None, :]
+        width, tip_t, V = along("stroke_width"), along("t"), along("V")
         dV = -np.diff(V)
         per_bin = dV / np.maximum(np.diff(grid), 1e-300)
         phi = np.concatenate([[per_bin[0]], 0.5 * (per_bin[:-1] + per_bin[1:]), [per_bin[-1]]]) if n > 1 \
             else np.repeat(per_bin, 2)
-        tip = np.column_stack([y, np.full_like(y, z0)])
         dev = distance_to_path(tip, planned.path)
         status = PAINTED if cut else SHORT
-        message = "" if cut else (f"the brush was dry after {painted * 100:.1f} cm of the path's "
-                                  f"{planned.length * 100:.1f} cm ({painted / planned.length:.0%})")
+        notes = []
+        if not cut:
+            notes.append(f"the brush was dry after {painted * 100:.1f} cm of the path's {planned.length * 100:.1f} cm "
+                         f"({painted / planned.length:.0%})")
+        if reverse:
+            notes.append("painted from its end (the arm paints upwards in its plane)")
         return StrokeResult(
-            planned.index, planned.stroke.colour, status, message, outputs, planned.length, painted,
+            planned.index, planned.stroke.colour, status, "; ".join(notes), outputs, planned.length, painted,
             float(dev.max()), float(dev.mean()), tip, tip_t, width, np.maximum(phi, 0.0),
-            *self._poses(scenario, part, shift_y, z0), warnings=list(outcome.warnings))
+            *self._poses(scenario, part, start, e, y_land), warnings=list(outcome.warnings))
 
-    def _poses(self, scenario: Scenario, part: np.ndarray, shift_y: float, z0: float) -> tuple[np.ndarray, np.ndarray]:
+    def _poses(self, scenario: Scenario, part: np.ndarray, start: np.ndarray, e: np.ndarray,
+               y_land: float) -> tuple[np.ndarray, np.ndarray]:
         """``frames`` poses of the arm (base, elbow, link end, brush tip; x, y, z) evenly in time."""
         t = np.asarray(part["t"], dtype=float)
         idx = np.unique(np.searchsorted(t, np.linspace(t[0], t[-1], self.frames)).clip(0, len(t) - 1))
@@ -172,15 +206,14 @@ class PlanarStrokeRunner:
         x_c = float(scenario.get_si("canvas.x"))
         q1 = np.asarray(part["q1"], dtype=float)[idx]
         x = np.asarray(part["x"], dtype=float)[idx]
-        y = np.asarray(part["y"], dtype=float)[idx] + shift_y
-        zeros = np.zeros_like(x)
-        pts = np.stack([
-            np.column_stack([zeros, zeros + shift_y, zeros + z0]),
-            np.column_stack([L1 * np.cos(q1), shift_y + L1 * np.sin(q1), zeros + z0]),
-            np.column_stack([x, y, zeros + z0]),
-            np.column_stack([np.minimum(x + L_b, x_c), y, zeros + z0]),
-        ], axis=1)
-        return pts, t[idx]
+        y = np.asarray(part["y"], dtype=float)[idx]
+        planar = np.stack([np.column_stack([np.zeros_like(x), np.zeros_like(x)]),
+                           np.column_stack([L1 * np.cos(q1), L1 * np.sin(q1)]),
+                           np.column_stack([x, y]),
+                           np.column_stack([np.minimum(x + L_b, x_c), y])], axis=1)  # (k, 4, (x, y'))
+        on_canvas = start[None, None, :] + (planar[..., 1:2] - y_land) * e[None, None, :]  # (k, 4, (y, z))
+        return np.concatenate([planar[..., :1], on_canvas], axis=2), t[idx]
 
 
-__all__ = ["OK_STATUSES", "PAINTED", "PlanarStrokeRunner", "SHORT", "StrokeResult", "StrokeRunner", "failed"]
+__all__ = ["OK_STATUSES", "PAINTED", "PlanarStrokeRunner", "SHORT", "StrokeResult", "StrokeRunner", "failed",
+           "stroke_frame"]

@@ -21,7 +21,8 @@ the canvas, the line where the arm's plane meets it. A stroke is realised as:
   end. With ``turn=False`` every stroke is vertical (theta = 0), only moved;
 - the run starts from the scenario's start pose with a full brush (V = V_max: the reload) and
   approaches the canvas as the scenario says (its torques, or the approach controller's keys);
-- the brush lifts off when the painted length reaches the path's length (the cut: the 2-link automaton
+- the brush lifts off when the painted length reaches the path's extent along that line (its chord's
+  length for a turned base, its arc length for a vertical stroke; the cut: the 2-link automaton
   has no lift-off before the brush is dry, so the run is simulated to the end and its samples after
   that point are not painted; the outputs are those of the run up to the cut); a brush that runs dry
   first gives a shorter stroke, status ``short``.
@@ -54,8 +55,8 @@ OK_STATUSES = (PAINTED, SHORT)
 @dataclass
 class StrokeResult:
     """One stroke as painted (SI). ``tip`` (n, 2): the brush tip on the canvas, (y, z), from landing to
-    lift-off, at most ``SPACING`` apart, reached at times ``tip_t`` (n,); ``width`` (n,) the stroke's width there; ``phi`` (n,) the paint
-    laid per unit length of path there (m^3/m); ``arm`` (k, j, 3): k poses of the arm for the
+    lift-off, at most ``SPACING`` apart, reached at times ``tip_t`` (n,); ``width`` (n,) the stroke's
+    width there; ``phi`` (n,) the paint laid per unit length of path there (m^3/m); ``arm`` (k, j, 3): k poses of the arm for the
     animation, each j points (x, y, z) from the base to the brush tip, at times ``t`` (k,);
     ``outputs``: OUTPUT_KEYS -> Python builtins or None; ``deviation_max``/``mean``: the tip's distance
     from the planned path (m; None when nothing was painted); ``warnings``: (category, text) pairs."""
@@ -146,6 +147,9 @@ class PlanarStrokeRunner:
 
     def __call__(self, scenario: Scenario, planned: PlannedStroke) -> StrokeResult:
         start, e, reverse = stroke_frame(planned.path, self.turn)
+        # where the brush lifts off: at the path's extent along the stroke's line (its chord, for a
+        # turned base), or at its length (a vertical stroke: the drawn curve's length, painted upwards)
+        run_length = float(np.max((planned.path - start) @ e)) if self.turn else planned.length
         if self.turn:  # the arm's plane turned by theta about the canvas normal: gravity g0 cos(theta) in it
             scenario = scenario.with_overrides({"arm.g0": float(scenario.get("arm.g0")) * float(e[0])})
         outcome = run_one(scenario)
@@ -158,7 +162,7 @@ class PlanarStrokeRunner:
         contact = np.flatnonzero(is_contact(s["phase"]))
         i0 = int(contact[0])
         s_rel = np.asarray(s["s_len"], dtype=float) - float(s["s_len"][i0])
-        beyond = np.flatnonzero((s_rel >= planned.length) & (np.arange(len(s)) >= i0))
+        beyond = np.flatnonzero((s_rel >= run_length) & (np.arange(len(s)) >= i0))
         cut = bool(beyond.size)
         i1 = int(beyond[0]) if cut else len(s) - 1
         part = s[: i1 + 1]
@@ -170,7 +174,7 @@ class PlanarStrokeRunner:
         sc = s[i0: i1 + 1]
         s_c = s_rel[i0: i1 + 1]
         keep = _increasing(s_c)
-        painted = min(float(s_c[-1]), planned.length)
+        painted = min(float(s_c[-1]), run_length)
         n = max(int(np.ceil(painted / SPACING)), 1)
         grid = np.linspace(0.0, painted, n + 1)
 
@@ -187,8 +191,8 @@ class PlanarStrokeRunner:
         status = PAINTED if cut else SHORT
         notes = []
         if not cut:
-            notes.append(f"the brush was dry after {painted * 100:.1f} cm of the path's {planned.length * 100:.1f} cm "
-                         f"({painted / planned.length:.0%})")
+            notes.append(f"the brush was dry after {painted * 100:.1f} cm of the stroke's {run_length * 100:.1f} cm "
+                         f"({painted / run_length:.0%})")
         if reverse:
             notes.append("painted from its end (the arm paints upwards in its plane)")
         return StrokeResult(

@@ -80,23 +80,33 @@ def painting_extent(strokes: Sequence[Any], paths: Sequence[np.ndarray] = ()) ->
             float(allp[:, 0].min() - w), float(allp[:, 0].max() + w))
 
 
+#: an opacity layer: (alpha (h, w), first row, first column) of its window in the canvas
+Layer = tuple[np.ndarray, int, int]
+_EMPTY: Layer = (np.zeros((0, 0)), 0, 0)
+
+
 def _segments_alpha(shape: tuple[int, int], extent, ppm: float, tip: np.ndarray, half_w: np.ndarray,
-                    alpha: np.ndarray) -> np.ndarray:
-    """The opacity layer of one polyline: the max over its segments' capsules (radius ``half_w`` at the
-    segment, ``alpha`` its opacity), with a one-pixel anti-aliased edge."""
+                    alpha: np.ndarray) -> Layer:
+    """The opacity layer of one polyline, in the window it covers: the max over its segments' capsules
+    (radius ``half_w`` at the segment, ``alpha`` its opacity), with a one-pixel anti-aliased edge."""
     h, w = shape
     z0, _, _, y1 = extent
-    layer = np.zeros(shape)
     col = (tip[:, 1] - z0) * ppm - 0.5  # pixel-centre coordinates
     row = (y1 - tip[:, 0]) * ppm - 0.5
+    pad = float(np.max(half_w)) * ppm + 2 if len(half_w) else 2.0
+    r0, c0 = (int(max(np.floor(v.min() - pad), 0)) for v in (row, col))
+    r1, c1 = int(min(np.ceil(row.max() + pad), h - 1)), int(min(np.ceil(col.max() + pad), w - 1))
+    if r1 < r0 or c1 < c0:
+        return _EMPTY
+    layer = np.zeros((r1 - r0 + 1, c1 - c0 + 1))
     for k in range(len(tip) - 1):
         r = half_w[k] * ppm
         if alpha[k] <= 0 or r <= 0:
             continue
         a = np.array([row[k], col[k]])
         b = np.array([row[k + 1], col[k + 1]])
-        lo = np.floor(np.minimum(a, b) - r - 1).astype(int).clip(0, [h - 1, w - 1])
-        hi = np.ceil(np.maximum(a, b) + r + 1).astype(int).clip(0, [h - 1, w - 1])
+        lo = np.floor(np.minimum(a, b) - r - 1).astype(int).clip([r0, c0], [r1, c1])
+        hi = np.ceil(np.maximum(a, b) + r + 1).astype(int).clip([r0, c0], [r1, c1])
         if np.any(hi < lo):
             continue
         rr, cc = np.mgrid[lo[0]:hi[0] + 1, lo[1]:hi[1] + 1]
@@ -105,27 +115,37 @@ def _segments_alpha(shape: tuple[int, int], extent, ppm: float, tip: np.ndarray,
         t = np.zeros(rr.shape) if den == 0 else np.clip(((rr - a[0]) * ab[0] + (cc - a[1]) * ab[1]) / den, 0, 1)
         d = np.hypot(rr - (a[0] + t * ab[0]), cc - (a[1] + t * ab[1]))
         cover = np.clip(r + 0.5 - d, 0.0, 1.0) * alpha[k]
-        view = layer[lo[0]:hi[0] + 1, lo[1]:hi[1] + 1]
+        view = layer[lo[0] - r0:hi[0] - r0 + 1, lo[1] - c0:hi[1] - c0 + 1]
         np.maximum(view, cover, out=view)
-    return layer
+    return layer, r0, c0
 
 
 def stroke_layer(st: Any, shape: tuple[int, int], extent, ppm: float, d_ref: float,
-                 upto: int | None = None) -> np.ndarray:
+                 upto: int | None = None) -> Layer:
     """One stroke's opacity layer (its first ``upto`` tip points only, when given)."""
     tip = np.asarray(st.tip, dtype=float)[:upto]
     if len(tip) < 2:
-        return np.zeros(shape)
+        return _EMPTY
     width = np.asarray(st.width, dtype=float)[:upto]
     dens = _density(st)[:upto]
+    # capsules overlap: one per quarter of the width of travel is enough (the width and paint change slowly)
+    seg_px = float(np.median(np.hypot(*np.diff(tip, axis=0).T))) * ppm
+    step = max(1, int(0.25 * float(np.median(width)) * ppm / max(seg_px, 1e-9)))
+    keep = np.unique(np.concatenate([np.arange(0, len(tip), step), [len(tip) - 1]]))
+    tip, width, dens = tip[keep], width[keep], dens[keep]
     seg_w = 0.25 * (width[:-1] + width[1:])  # half the segment's mean width
     seg_a = ALPHA_MAX * np.clip(0.5 * (dens[:-1] + dens[1:]) / d_ref, 0.0, 1.0) ** GAMMA
     return _segments_alpha(shape, extent, ppm, tip, seg_w, seg_a)
 
 
-def _over(image: np.ndarray, layer: np.ndarray, colour: np.ndarray) -> None:
-    image *= (1.0 - layer)[..., None]
-    image += layer[..., None] * colour[None, None, :]
+def _over(image: np.ndarray, layer: Layer, colour: np.ndarray) -> None:
+    """``image`` under ``layer`` of ``colour`` ("over" compositing), in the layer's window."""
+    alpha, r0, c0 = layer
+    if alpha.size == 0:
+        return
+    view = image[r0:r0 + alpha.shape[0], c0:c0 + alpha.shape[1]]
+    view *= (1.0 - alpha)[..., None]
+    view += alpha[..., None] * colour[None, None, :]
 
 
 def blank_canvas(extent, ppm: float, paths: Sequence[np.ndarray] = ()) -> np.ndarray:

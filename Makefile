@@ -33,6 +33,7 @@ test: $(STAMP)
 ## the main job: regenerate, simulate the thesis's runs, write the report, plots and outputs table
 demo: $(STAMP) generate
 	$(PY) -m vangogh_codegen.cli reproduce --out $(DEMO_OUT)
+	$(PY) -m vangogh_codegen.cli paint examples/sunflower.toml --out $(DEMO_OUT)/painting --report $(DEMO_OUT)/REPORT.md
 
 ## the API reference from the docstrings (Sphinx autodoc) into docs/_build/html; warnings are errors
 docs: $(STAMP)

@@ -337,3 +337,31 @@ def test_workers_give_the_same_painting(drawing, painting):
 def test_spacing_of_the_trace(painting):
     r = painting.results[0]
     assert np.max(np.hypot(*np.diff(r.tip, axis=0).T)) <= SPACING * (1 + 1e-9)
+
+
+def test_the_example_drawing():
+    """examples/sunflower.toml (what make demo paints): 20 to 50 curved strokes, every one on the canvas."""
+    from pathlib import Path
+
+    from vangogh_codegen.painting import load_drawing
+
+    d = load_drawing(Path(__file__).resolve().parents[1] / "examples" / "sunflower.toml")
+    assert 20 <= len(d.strokes) <= 50
+    assert all(len(s.points) >= 3 for s in d.strokes)  # curves, not segments
+    p = paint(d)
+    assert all(r.ok for r in p.results), [(r.index, r.status, r.message) for r in p.results if not r.ok]
+
+
+def test_report_section(tmp_path, drawing):
+    from vangogh_codegen.painting.section import BEGIN, END, insert_section, section
+
+    p = paint(drawing, runner=ExactRunner())
+    files = p.write(tmp_path / "painting", animation=False)
+    report = tmp_path / "REPORT.md"
+    report.write_text("# Report\n\nTables.\n\n---\n\nReport written in 1.0 s.\n")
+    insert_section(report, section(p, files, tmp_path))
+    text = report.read_text()
+    assert text.index("Tables.") < text.index(BEGIN) < text.index(END) < text.index("Report written")
+    assert "![test drawing on canvas](painting/canvas.png)" in text and "5 strokes (5 painted)" in text
+    insert_section(report, section(p, files, tmp_path))  # again: replaced, not added
+    assert report.read_text() == text

@@ -1,9 +1,10 @@
-"""``vangogh paint DRAWING [--out DIR] [--workers N] [--no-animation] [--px-per-mm X] [--json]``.
+"""``vangogh paint DRAWING [--out DIR] [--workers N] [--no-animation] [--px-per-mm X] [--report MD] [--json]``.
 
 Paints a drawing (a TOML drawing or an SVG file; docs/PAINTING.md): every stroke simulated on the
 compiled painting model, then ``strokes.csv``, ``canvas.png``, ``painting.gif`` and ``painting.json``
 written into ``--out`` as a whole (default ``out/paint/<drawing name>``). stdout: one line per stroke
 (its status and how far the tip left the path) and the summary; ``--json`` prints strokes.csv's rows.
+``--report REPORT.md`` also puts a section on the painting into that Markdown file (``make demo``).
 
 Exit codes, as ``vangogh sweep``: 0 when every stroke is accounted for, failed strokes included (a
 stroke that failed is a row with its status and reason, and the painting still completes; they are
@@ -34,9 +35,17 @@ def _cmd_paint(args: argparse.Namespace) -> int:
         raise UsageError(f"--px-per-mm {args.px_per_mm:g}: give a number in [0.1, 20]")
     drawing = load_drawing(args.drawing)  # DrawingError (a ScenarioError): exit 2
     out = checked_out(args.out or str(Path("out") / "paint" / Path(args.drawing).stem))
+    report = Path(args.report) if args.report else None
+    if report is not None and (report.is_dir() or not report.parent.is_dir()):
+        raise UsageError(f"--report {report}: give a Markdown file in an existing folder")
     painting = paint(drawing, workers=args.workers, progress=progress(args))
     try:
         files = painting.write(out, px_per_mm=args.px_per_mm, animation=not args.no_animation)
+        if report is not None:
+            from vangogh_codegen.painting.section import insert_section, section
+
+            insert_section(report, section(painting, files, report.parent))
+            files["report"] = report
     except OSError as exc:
         raise write_failed(out, exc) from None
     rows = painting.rows()
@@ -77,5 +86,8 @@ def register(sub: Any) -> None:
                    help="canvas.png's resolution (default 2 pixels per mm)")
     p.add_argument("--no-progress", action="store_true", help="no progress bar on stderr")
     p.add_argument("--no-animation", action="store_true", help="do not write painting.gif")
+    p.add_argument("--report", metavar="REPORT.md",
+                   help="also put a section on the painting into this Markdown report (make demo: the thesis "
+                        "report's REPORT.md); painting again replaces it")
     p.add_argument("--json", action="store_true", help="print strokes.csv's rows as one JSON object")
     p.set_defaults(func=_cmd_paint)

@@ -42,6 +42,7 @@ docs: $(STAMP)
 ## benchmarks (times and ratios measured side by side in one run)
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
+	$(PY) benchmarks/bench_painting.py
 
 ## mutation testing on a scratch copy: the curated C and physics mutants, then mutmut over the Python
 ## modules (MUTANTS_PATHS; the default is the units, outputs and deviations modules and painting.py,

@@ -365,3 +365,38 @@ def test_report_section(tmp_path, drawing):
     assert "![test drawing on canvas](painting/canvas.png)" in text and "5 strokes (5 painted)" in text
     insert_section(report, section(p, files, tmp_path))  # again: replaced, not added
     assert report.read_text() == text
+
+
+@dataclass(frozen=True)
+class BrokenRunner:
+    """A runner that raises for every even stroke (a bug in a model's runner, say)."""
+
+    name: str = "broken"
+
+    def __call__(self, scenario, planned):
+        if planned.index % 2 == 0:
+            raise ZeroDivisionError("a bug")
+        return ExactRunner()(scenario, planned)
+
+
+def test_a_runner_that_raises_gives_rows(drawing, tmp_path):
+    p = paint(drawing, runner=BrokenRunner())
+    assert [r.status for r in p.results] == [PAINTED, "error", PAINTED, "error", PAINTED]
+    assert p.results[1].message == "ZeroDivisionError: a bug"
+    files = p.write(tmp_path / "out", max_frames=6)
+    assert all(f.exists() for f in files.values())
+
+
+def test_nothing_painted_still_writes_every_file(tmp_path):
+    """Every stroke fails: a blank canvas with the sketch, the rows, a GIF of one frame."""
+    from PIL import Image
+
+    d = drawing_from_toml_text(DRAWING.replace('extends = "s6-quality-control"',
+                                               'extends = "s6-quality-control"\n[sim]\nt_max = 0.1'))
+    p = paint(d)
+    assert all(r.status == "t_max" for r in p.results)
+    files = p.write(tmp_path / "out")
+    with Image.open(files["painting.gif"]) as im:
+        assert im.n_frames == 1
+    c = p.canvas()
+    assert np.all(c.image <= CANVAS_RGB + 1e-12) and np.all(c.image >= CANVAS_RGB - 0.2)  # only grey sketch

@@ -26,7 +26,8 @@ import numpy as np
 
 from ..results import OUTPUT_KEYS
 from ..results.atomic import atomic_open, staged_folder
-from ..runs import LOST, map_runs, reemit_warnings
+from ..runs import ERROR, LOST, map_runs, one_line, reemit_warnings
+from ..runtime.errors import BuildError
 from ..units import from_si
 from .drawing import Drawing
 from .planner import PlannedStroke, plan
@@ -66,8 +67,15 @@ def default_runner(drawing: Drawing) -> StrokeRunner:
 
 
 def _paint_one(item: tuple[StrokeRunner, PlannedStroke]) -> StrokeResult:
+    """One stroke; whatever goes wrong in the runner is the stroke's row (``error``), except a BuildError
+    (no compiler, a compile error: the environment, not this stroke)."""
     runner, planned = item
-    return runner(planned.stroke.scenario, planned)
+    try:
+        return runner(planned.stroke.scenario, planned)
+    except BuildError:
+        raise
+    except Exception as exc:  # a stroke that fails is a row with its reason; the painting completes
+        return failed(planned, ERROR, one_line(f"{type(exc).__name__}: {exc}"))
 
 
 def _lost(item: tuple[StrokeRunner, PlannedStroke], message: str) -> StrokeResult:

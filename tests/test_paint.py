@@ -400,3 +400,19 @@ def test_nothing_painted_still_writes_every_file(tmp_path):
         assert im.n_frames == 1
     c = p.canvas()
     assert np.all(c.image <= CANVAS_RGB + 1e-12) and np.all(c.image >= CANVAS_RGB - 0.2)  # only grey sketch
+
+
+def test_animation_frames_are_capped():
+    from vangogh_codegen.report.painting import animation_frames
+
+    @dataclass
+    class P:
+        t: np.ndarray
+
+    few = [P(np.arange(24.0)) for _ in range(5)]
+    frames = animation_frames(few, 120)
+    assert len(frames) == 120 and {i for i, _ in frames} == set(range(5))
+    many = [P(np.arange(24.0)) for _ in range(500)]
+    frames = animation_frames(many, 120)
+    assert len(frames) == 120 and all(j == 23 for _, j in frames) and frames[-1][0] == 499
+    assert animation_frames([P(np.zeros(0))], 120) == []

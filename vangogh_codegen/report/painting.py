@@ -184,11 +184,15 @@ def save_canvas_png(canvas: Canvas, path: str | Path) -> Path:
 
 
 def animation_frames(strokes: Sequence[Any], max_frames: int = MAX_FRAMES) -> list[tuple[int, int]]:
-    """(stroke position, pose index) of each frame: the poses of every stroke, evenly thinned so that the
-    whole animation has at most ``max_frames`` frames (at least two per stroke with poses)."""
+    """(stroke position, pose index) of each frame, at most ``max_frames``: every stroke's poses, evenly
+    thinned, at least two per stroke; with more strokes than that allows, the last pose of strokes
+    picked evenly (the canvas after each)."""
     posed = [i for i, st in enumerate(strokes) if len(st.t)]
     if not posed:
         return []
+    if 2 * len(posed) > max_frames:
+        pick = np.unique(np.linspace(0, len(posed) - 1, max(max_frames, 1)).round().astype(int))
+        return [(posed[k], len(strokes[posed[k]].t) - 1) for k in pick]
     per = max(2, max_frames // len(posed))
     out = []
     for i in posed:

@@ -114,6 +114,72 @@ def _increasing(s: np.ndarray) -> np.ndarray:
     return np.flatnonzero(np.concatenate([[True], np.diff(s) > 0]))
 
 
+@dataclass
+class CutRun:
+    """A dry run cut where the brush lifts off: ``part`` the samples up to the lift-off, ``outputs`` its
+    outputs (OUTPUT_KEYS, of ``part``), ``landing`` the first contact sample, ``lifted`` whether it reached
+    the lift-off (else the brush was dry first), ``run_length`` the planned painted length, ``grid`` the
+    painted arc lengths every SPACING at most (0 at landing); :meth:`along` a series field on the grid."""
+
+    part: np.ndarray
+    outputs: dict[str, Any]
+    landing: np.ndarray
+    lifted: bool
+    run_length: float
+    grid: np.ndarray
+    _s: np.ndarray
+    _rows: np.ndarray
+
+    def along(self, name: str) -> np.ndarray:
+        """The series field ``name`` on the painted arc-length grid (linear in the painted length)."""
+        return np.interp(self.grid, self._s, np.nan_to_num(np.asarray(self._rows[name], dtype=float)))
+
+
+def cut_run(res: Any, run_length: float) -> CutRun:
+    """Cut the dry run ``res`` where its painted length (``s_len`` from the first contact) reaches
+    ``run_length``: the lift-off (the automaton has none before a dry brush)."""
+    s = res.series
+    i0 = int(np.flatnonzero(is_contact(s["phase"]))[0])
+    s_rel = np.asarray(s["s_len"], dtype=float) - float(s["s_len"][i0])
+    beyond = np.flatnonzero((s_rel >= run_length) & (np.arange(len(s)) >= i0))
+    lifted = bool(beyond.size)
+    i1 = int(beyond[0]) if lifted else len(s) - 1
+    part = s[: i1 + 1]
+    events = [ev for ev in res.events if ev.t <= float(part["t"][-1])]
+    outputs = {k: _clean(v) for k, v in compute_outputs(part, events, res.V_max).items() if k in OUTPUT_KEYS}
+    s_c, rows = s_rel[i0: i1 + 1], s[i0: i1 + 1]
+    keep = _increasing(s_c)
+    painted = min(float(s_c[-1]), run_length)
+    grid = np.linspace(0.0, painted, max(int(np.ceil(painted / SPACING)), 1) + 1)
+    return CutRun(part, outputs, s[i0], lifted, run_length, grid, s_c[keep], rows[keep])
+
+
+def failed_outcome(planned: PlannedStroke, outcome: Any) -> StrokeResult:
+    """The row of a stroke whose run (a ``runs.RunOutcome``) did not end with a dry brush."""
+    out = failed(planned, outcome.status or ERROR, outcome.message, outcome.outputs)
+    out.warnings = list(outcome.warnings)
+    return out
+
+
+def traced(planned: PlannedStroke, run: CutRun, tip: np.ndarray, poses: tuple[np.ndarray, np.ndarray],
+           notes: list[str], warnings: Any = ()) -> StrokeResult:
+    """The result of a painted stroke: ``tip`` (n, 2) on the canvas at ``run.grid``, its width, the paint
+    per unit length (the volume lost between two grid points over their distance: conserved), how far
+    it left the planned path, its status and notes."""
+    width, tip_t, V = run.along("stroke_width"), run.along("t"), run.along("V")
+    per_bin = -np.diff(V) / np.maximum(np.diff(run.grid), 1e-300)
+    phi = np.concatenate([[per_bin[0]], 0.5 * (per_bin[:-1] + per_bin[1:]), [per_bin[-1]]]) if len(per_bin) > 1 \
+        else np.repeat(per_bin, 2)
+    dev = distance_to_path(tip, planned.path)
+    painted = float(run.grid[-1])
+    if not run.lifted:
+        notes = [f"the brush was dry after {painted * 100:.1f} cm of the stroke's {run.run_length * 100:.1f} cm "
+                 f"({painted / run.run_length:.0%})", *notes]
+    return StrokeResult(planned.index, planned.stroke.colour, PAINTED if run.lifted else SHORT, "; ".join(notes),
+                        run.outputs, planned.length, painted, float(dev.max()), float(dev.mean()), tip, tip_t,
+                        width, np.maximum(phi, 0.0), *poses, warnings=list(warnings))
+
+
 def stroke_frame(path: np.ndarray, turn: bool) -> tuple[np.ndarray, np.ndarray, bool]:
     """Where the interim runner puts a stroke: (landing point (y, z), unit direction e of the arm's +y on
     the canvas, painted from the path's end). ``turn``: e along the path's chord (from its start to its
@@ -153,52 +219,13 @@ class PlanarStrokeRunner:
         if self.turn:  # the arm's plane turned by theta about the canvas normal: gravity g0 cos(theta) in it
             scenario = scenario.with_overrides({"arm.g0": float(scenario.get("arm.g0")) * float(e[0])})
         outcome = run_one(scenario)
-        res = outcome.result
-        if res is None or outcome.status != "dry":
-            out = failed(planned, outcome.status or ERROR, outcome.message, outcome.outputs)
-            out.warnings = list(outcome.warnings)
-            return out
-        s = res.series
-        contact = np.flatnonzero(is_contact(s["phase"]))
-        i0 = int(contact[0])
-        s_rel = np.asarray(s["s_len"], dtype=float) - float(s["s_len"][i0])
-        beyond = np.flatnonzero((s_rel >= run_length) & (np.arange(len(s)) >= i0))
-        cut = bool(beyond.size)
-        i1 = int(beyond[0]) if cut else len(s) - 1
-        part = s[: i1 + 1]
-        t_cut = float(part["t"][-1])
-        events = [ev for ev in res.events if ev.t <= t_cut]
-        outputs = {k: _clean(v) for k, v in compute_outputs(part, events, res.V_max).items() if k in OUTPUT_KEYS}
-        y_land = float(s["y"][i0])
-        # the painted trace, by arc length, every SPACING at most; the arm's y becomes start + (y - y_land) e
-        sc = s[i0: i1 + 1]
-        s_c = s_rel[i0: i1 + 1]
-        keep = _increasing(s_c)
-        painted = min(float(s_c[-1]), run_length)
-        n = max(int(np.ceil(painted / SPACING)), 1)
-        grid = np.linspace(0.0, painted, n + 1)
-
-        def along(name: str) -> np.ndarray:
-            return np.interp(grid, s_c[keep], np.nan_to_num(np.asarray(sc[name], dtype=float))[keep])
-
-        tip = start[None, :] + (along("y") - y_land)[:, None] * e[None, :]
-        width, tip_t, V = along("stroke_width"), along("t"), along("V")
-        dV = -np.diff(V)
-        per_bin = dV / np.maximum(np.diff(grid), 1e-300)
-        phi = np.concatenate([[per_bin[0]], 0.5 * (per_bin[:-1] + per_bin[1:]), [per_bin[-1]]]) if n > 1 \
-            else np.repeat(per_bin, 2)
-        dev = distance_to_path(tip, planned.path)
-        status = PAINTED if cut else SHORT
-        notes = []
-        if not cut:
-            notes.append(f"the brush was dry after {painted * 100:.1f} cm of the stroke's {run_length * 100:.1f} cm "
-                         f"({painted / run_length:.0%})")
-        if reverse:
-            notes.append("painted from its end (the arm paints upwards in its plane)")
-        return StrokeResult(
-            planned.index, planned.stroke.colour, status, "; ".join(notes), outputs, planned.length, painted,
-            float(dev.max()), float(dev.mean()), tip, tip_t, width, np.maximum(phi, 0.0),
-            *self._poses(scenario, part, start, e, y_land), warnings=list(outcome.warnings))
+        if outcome.result is None or outcome.status != "dry":
+            return failed_outcome(planned, outcome)
+        run = cut_run(outcome.result, run_length)
+        y_land = float(run.landing["y"])
+        tip = start[None, :] + (run.along("y") - y_land)[:, None] * e[None, :]  # the arm's y on the canvas
+        notes = ["painted from its end (the arm paints upwards in its plane)"] if reverse else []
+        return traced(planned, run, tip, self._poses(scenario, run.part, start, e, y_land), notes, outcome.warnings)
 
     def _poses(self, scenario: Scenario, part: np.ndarray, start: np.ndarray, e: np.ndarray,
                y_land: float) -> tuple[np.ndarray, np.ndarray]:
@@ -219,5 +246,5 @@ class PlanarStrokeRunner:
         return np.concatenate([planar[..., :1], on_canvas], axis=2), t[idx]
 
 
-__all__ = ["OK_STATUSES", "PAINTED", "PlanarStrokeRunner", "SHORT", "StrokeResult", "StrokeRunner", "failed",
-           "stroke_frame"]
+__all__ = ["CutRun", "OK_STATUSES", "PAINTED", "PlanarStrokeRunner", "SHORT", "StrokeResult", "StrokeRunner",
+           "cut_run", "failed", "failed_outcome", "stroke_frame", "traced"]

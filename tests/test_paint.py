@@ -416,3 +416,12 @@ def test_animation_frames_are_capped():
     frames = animation_frames(many, 120)
     assert len(frames) == 120 and all(j == 23 for _, j in frames) and frames[-1][0] == 499
     assert animation_frames([P(np.zeros(0))], 120) == []
+
+
+def test_cli_paint_json(tmp_path, capsys):
+    d = tmp_path / "one.svg"
+    d.write_text('<svg xmlns="http://www.w3.org/2000/svg"><path d="M 0 300 L 0 220" stroke="#d02010"/></svg>')
+    code = main(["paint", str(d), "--out", str(tmp_path / "o"), "--workers", "1", "--no-animation", "--json"])
+    out = json.loads(capsys.readouterr().out)
+    assert code == 0 and out["strokes"] == 1 and out["failed"] == 0 and out["columns"][0] == "stroke"
+    assert out["rows"][0]["status"] == PAINTED and out["rows"][0]["painted_length_cm"] == pytest.approx(8.0)

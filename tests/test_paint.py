@@ -425,3 +425,16 @@ def test_cli_paint_json(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     assert code == 0 and out["strokes"] == 1 and out["failed"] == 0 and out["columns"][0] == "stroke"
     assert out["rows"][0]["status"] == PAINTED and out["rows"][0]["painted_length_cm"] == pytest.approx(8.0)
+
+
+def test_a_runner_refuses_an_arm_kind_it_does_not_paint(drawing):
+    """Checked for every stroke before any run: one line naming the stroke and arm.kind (exit 2)."""
+    from vangogh_codegen.painting import DrawingError
+
+    @dataclass(frozen=True)
+    class OtherKind(ExactRunner):
+        kinds: tuple = ("spatial3",)
+
+    with pytest.raises(DrawingError, match=r"test.toml: stroke 1: arm.kind = 'planar2' cannot be painted"):
+        paint(drawing, runner=OtherKind())
+    assert PlanarStrokeRunner().kinds == ("planar2",)

@@ -122,9 +122,16 @@ def parse_path(value: Any, where: str) -> np.ndarray:
     return arr
 
 
+def _link_keys(scenario: Scenario) -> list[str]:
+    """The arm's link lengths that are set (``arm.L1``, ``arm.L2``, and ``arm.L3`` for a kind with three)."""
+    return [k for k in (f"arm.L{i}" for i in range(1, 10)) if k in scenario.values()
+            and scenario.get(k) is not None]
+
+
 def reach(scenario: Scenario) -> float:
-    """How far from the shoulder the arm and brush reach, stretched (m): arm.L1 + arm.L2 + brush.length."""
-    return float(scenario.get_si("arm.L1") + scenario.get_si("arm.L2") + scenario.get_si("brush.length"))
+    """How far from the shoulder the arm and brush reach, stretched (m): the links' lengths (arm.L1 +
+    arm.L2 ...) + brush.length."""
+    return float(sum(scenario.get_si(k) for k in _link_keys(scenario)) + scenario.get_si("brush.length"))
 
 
 def check_reach(points: np.ndarray, scenario: Scenario, where: str) -> None:
@@ -139,7 +146,7 @@ def check_reach(points: np.ndarray, scenario: Scenario, where: str) -> None:
         raise DrawingError(
             f"{where}path[{i}] = [{y:g}, {z:g}] cm is out of reach: the point of the canvas (x = canvas.x = "
             f"{x_c * 100:g} cm) is {r[i] * 100:.1f} cm from the shoulder, the arm and brush reach "
-            f"{reach(scenario) * 100:.1f} cm (arm.L1 + arm.L2 + brush.length)")
+            f"{reach(scenario) * 100:.1f} cm ({' + '.join([*_link_keys(scenario), 'brush.length'])})")
 
 
 def _stroke(raw: Any, index: int, base: Scenario, source: str) -> DrawingStroke:

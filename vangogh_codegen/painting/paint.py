@@ -30,6 +30,7 @@ from ..runs import ERROR, LOST, map_runs, one_line, reemit_warnings
 from ..runtime.errors import BuildError
 from ..units import from_si
 from .drawing import Drawing
+from .errors import DrawingError
 from .planner import PlannedStroke, plan
 from .runner import OK_STATUSES, PlanarStrokeRunner, StrokeResult, StrokeRunner, failed
 
@@ -62,8 +63,18 @@ STROKE_COLUMNS: tuple[tuple[str, Callable[[PlannedStroke, StrokeResult], Any]], 
 
 
 def default_runner(drawing: Drawing) -> StrokeRunner:
-    """The runner for ``drawing``'s model: today the interim 2-link runner."""
+    """The runner for ``drawing``'s model: today the interim 2-link runner (``arm.kind = "planar2"``)."""
     return PlanarStrokeRunner()
+
+
+def check_kinds(drawing: Drawing, runner: StrokeRunner) -> None:
+    """Every stroke's arm kind is one the runner paints with (else a DrawingError naming the stroke)."""
+    kinds = getattr(runner, "kinds", None)
+    for st in drawing.strokes if kinds else ():
+        if st.scenario.kind not in kinds:
+            where = f"{st.source}: " if st.source else ""
+            raise DrawingError(f"{where}stroke {st.index}: arm.kind = {st.scenario.kind!r} cannot be painted: "
+                               f"the runner {runner.name!r} paints with arm.kind = {', '.join(map(repr, kinds))}")
 
 
 def _paint_one(item: tuple[StrokeRunner, PlannedStroke]) -> StrokeResult:
@@ -189,8 +200,9 @@ def paint(drawing: Drawing, *, runner: StrokeRunner | None = None, workers: int 
           progress: bool = False) -> Painting:
     """Plan and run every stroke of ``drawing`` (see the module docstring); ``workers``: processes
     (1: this process; None: the usable cores)."""
-    planned = plan(drawing)
     runner = runner or default_runner(drawing)
+    check_kinds(drawing, runner)
+    planned = plan(drawing)
     t0 = time.perf_counter()
     mapped = map_runs(_paint_one, [(runner, p) for p in planned], workers=workers, progress=progress,
                       desc="strokes", unit="stroke", lost=_lost)
@@ -205,4 +217,4 @@ def strokes_on_canvas(results: Sequence[StrokeResult]) -> np.ndarray:
     return np.array([i for i, r in enumerate(results) if r.ok and len(r.tip) >= 2], dtype=int)
 
 
-__all__ = ["PAINT_FILES", "Painting", "STROKE_COLUMNS", "default_runner", "paint", "strokes_on_canvas"]
+__all__ = ["PAINT_FILES", "Painting", "STROKE_COLUMNS", "check_kinds", "default_runner", "paint", "strokes_on_canvas"]

@@ -85,9 +85,11 @@ class StrokeResult:
 
 
 class StrokeRunner(Protocol):
-    """``runner(scenario, planned) -> StrokeResult``; ``name`` says which model paints (strokes.csv)."""
+    """``runner(scenario, planned) -> StrokeResult``; ``name`` says which model paints (painting.json);
+    ``kinds`` the arm kinds (``arm.kind``) it paints with (checked for every stroke before any run)."""
 
     name: str
+    kinds: tuple[str, ...]
 
     def __call__(self, scenario: Scenario, planned: PlannedStroke) -> StrokeResult: ...
 
@@ -205,6 +207,7 @@ class PlanarStrokeRunner:
 
     turn: bool = True
     frames: int = 24
+    kinds: tuple[str, ...] = ("planar2",)
 
     @property
     def name(self) -> str:

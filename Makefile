@@ -33,6 +33,7 @@ test: $(STAMP)
 ## the main job: regenerate, simulate the thesis's runs, write the report, plots and outputs table
 demo: $(STAMP) generate
 	$(PY) -m vangogh_codegen.cli reproduce --out $(DEMO_OUT)
+	$(PY) -m vangogh_codegen.cli paint examples/sunflower.toml --out $(DEMO_OUT)/painting --report $(DEMO_OUT)/REPORT.md
 
 ## the API reference from the docstrings (Sphinx autodoc) into docs/_build/html; warnings are errors
 docs: $(STAMP)
@@ -41,6 +42,7 @@ docs: $(STAMP)
 ## benchmarks (times and ratios measured side by side in one run)
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
+	$(PY) benchmarks/bench_painting.py
 
 ## mutation testing on a scratch copy: the curated C and physics mutants, then mutmut over the Python
 ## modules (MUTANTS_PATHS; the default is the units, outputs and deviations modules and painting.py,

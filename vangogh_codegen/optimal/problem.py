@@ -10,7 +10,7 @@ table interpolates). A phase ends where its guard (the guard kernel's entry of i
 and the next starts at that state through the transition's reset (first touch, the impact projection
 onto the hard point). Every other guard of the mode stays < 0 at the nodes of its phase (no lost contact,
 the deformation never past the hard point, no singular or colliding arm); lambda >= 0 on the hard point;
-|tau| <= (1 - margin) tau_max at every node. The objective: phi's squared relative deviation from its
+``|tau| <= (1 - margin) tau_max`` at every node. The objective: phi's squared relative deviation from its
 setpoint (``control.quality.phi_ml_cm``) integrated over the stroke's length, plus the torque rate's
 square integrated over time; options: a target stroke length, or the shortest time.
 

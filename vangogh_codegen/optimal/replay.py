@@ -131,7 +131,7 @@ def replay(problem: Problem, solution: Solution, options: ReplayOptions | None =
 
 
 def share_within(result, band: float, phi_d: float | None = None) -> float:
-    """The share of the stroke's length (the contact samples' s_len steps) with |phi / phi_d - 1| < band;
+    """The share of the stroke's length (the contact samples' s_len steps) with ``|phi / phi_d - 1| < band``;
     phi_d defaults to the run's quality setpoint (``control.quality.phi_ml_cm``)."""
     s = result.series
     c = np.flatnonzero(s["phase"] > 0)

@@ -6,7 +6,7 @@ STAMP := $(VENV)/.installed-stamp
 DEMO_OUT ?= out/demo
 PYTEST_ARGS ?=
 
-.PHONY: all venv generate check-generated test test-fast demo bench docs mutants mutants-c mutants-py clean
+.PHONY: all venv generate check-generated controller test test-fast demo bench docs mutants mutants-c mutants-py clean
 
 all: test
 
@@ -25,6 +25,21 @@ generate: $(STAMP)
 ## fail with a unified diff when generated/ is stale
 check-generated: $(STAMP)
 	$(PY) -m vangogh_codegen.cli generate --check
+
+## the standalone C99 controller library of each painting model (generated/controller/<arm>/vgc.c, no
+## Python needed): build/controller/<arm>/{vgc.h, libvgc.a, libvgc.so} (docs/CONTROLLER.md)
+CC ?= cc
+CONTROLLER_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic -ffp-contract=off
+CONTROLLER_ARMS := $(notdir $(wildcard generated/controller/*))
+
+controller:
+	@for arm in $(CONTROLLER_ARMS); do \
+	  out=build/controller/$$arm; mkdir -p $$out && \
+	  $(CC) $(CONTROLLER_CFLAGS) -c generated/controller/$$arm/vgc.c -o $$out/vgc.o && \
+	  ar rcs $$out/libvgc.a $$out/vgc.o && \
+	  $(CC) $(CONTROLLER_CFLAGS) -fPIC -shared generated/controller/$$arm/vgc.c -o $$out/libvgc.so -lm && \
+	  cp generated/controller/$$arm/vgc.h $$out/ && rm $$out/vgc.o && echo "build/controller/$$arm: vgc.h libvgc.a libvgc.so"; \
+	done
 
 ## the test suite (slow cases included; deselect them with PYTEST_ARGS='-m "not slow"')
 test: $(STAMP)
@@ -61,4 +76,4 @@ mutants-py: $(MUTANTS_STAMP)
 	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) tools/mutants.py py --paths $(MUTANTS_PATHS)
 
 clean:
-	rm -rf $(VENV) out .pytest_cache docs/_build
+	rm -rf $(VENV) out build .pytest_cache docs/_build

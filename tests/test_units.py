@@ -30,7 +30,7 @@ FACTORS = {
     "(cm/s)/(mL/cm s)": ("(m/s)/(m^3/m s)", 1e2),
     "(cm/s) s/(mL/cm)": ("(m/s) s/(m^3/m)", 1e2),
     "(mL/cm)/(cm/s)": ("(m^3/m)/(m/s)", 1e-2),  # 1e-4 / 1e-2
-    **{u: (u, 1.0) for u in ("", "m", "kg", "kg m^2", "m/s^2", "N m", "N m s/rad", "s", "1/s", "1/s^2",
+    **{u: (u, 1.0) for u in ("", "m", "kg", "kg m^2", "m/s^2", "N m", "N m s/rad", "s", "Hz", "1/s", "1/s^2",
                              "N", "N s/m", "N/m", "N s^2/m", "m/(N s)")},
 }
 

@@ -191,6 +191,7 @@ UNITS: dict[str, Unit] = {
         _u("N m", "N m", 1.0, "torque"),
         _u("N m s/rad", "N m s/rad", 1.0, "joint viscous damping"),
         _u("s", "s", 1.0, "time"),
+        _u("Hz", "Hz", 1.0, "the controller's rate and its observer's bandwidth"),
         _u("1/s", "1/s", 1.0, "rate, proportional gain of the painting-speed loop"),
         _u("1/s^2", "1/s^2", 1.0, "integral gain of the painting-speed loop"),
         _u("N", "N", 1.0, "force"),

@@ -179,8 +179,13 @@ def view(kernel: Kernel) -> CKernelView:
 def render_unit(unit: str, title: str, kernels: list[Kernel], out_dir: Path,
                 system: HybridSpec | None = None) -> list[Path]:
     """Render ``<unit>.h`` and ``<unit>.c`` (and the automaton's mode table when ``system`` is given)."""
+    return render_views(unit, title, [view(k) for k in kernels], out_dir, system)
+
+
+def render_views(unit: str, title: str, views: list[CKernelView], out_dir: Path,
+                 system: HybridSpec | None = None) -> list[Path]:
+    """:func:`render_unit` from the kernels' views (computed once, shared with the controller library)."""
     env = environment()
-    views = [view(k) for k in kernels]
     ctx = dict(unit=unit, title=title, kernels=views, system=system)
     paths = []
     for template, suffix in (("kernels.h.jinja", ".h"), ("kernels.c.jinja", ".c")):

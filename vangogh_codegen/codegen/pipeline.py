@@ -22,7 +22,7 @@ from ..model import naming
 from ..model.layout import painting_layout
 from ..paths import generated_dir
 from ..symbolic import kernels as K
-from . import c_backend, layout_doc
+from . import c_backend, controller, layout_doc
 
 def units() -> list[tuple[str, str, list, K.HybridSpec | None]]:
     """(unit name, title, kernels, system) for every C translation unit."""
@@ -40,17 +40,22 @@ def generate(out_dir: Path | str | None = None, *, casadi: bool = True) -> list[
     """Write the generated tree into ``out_dir`` (default: the repository's generated/)."""
     out = Path(out_dir) if out_dir is not None else generated_dir()
     c_dir, cas_dir, ext_dir = out / "c", out / "casadi", out / "pyext"
-    for d in (c_dir, cas_dir, ext_dir):
+    for d in (c_dir, cas_dir, ext_dir, out / "controller"):
         if d.exists():
             shutil.rmtree(d)
         d.mkdir(parents=True)
     written: list[Path] = []
     arm_units = []
+    views: dict[str, c_backend.CKernelView] = {}  # every kernel's view, by name: CSE once per kernel
     for unit, title, kernels, system in units():
-        written += c_backend.render_unit(unit, title, kernels, c_dir, system)
+        unit_views = [c_backend.view(k) for k in kernels]
+        views.update((v.name, v) for v in unit_views)
+        written += c_backend.render_views(unit, title, unit_views, c_dir, system)
         if system is None:
             arm_units.append((unit, kernels))
     written.append(c_backend.render_python_extension(arm_units, ext_dir))
+    for model in K.PAINTING_MODELS:  # the standalone controller libraries, from the same views
+        written += controller.render(model, views, out / "controller")
     written.append(_write_kernel_index(out))
     layout_md = out / "LAYOUT.md"
     layout_md.write_text(layout_doc.render([painting_layout(m) for m in K.PAINTING_MODELS]) + "\n")

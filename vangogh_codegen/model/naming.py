@@ -53,3 +53,13 @@ def painting_unit(model: str, links: int = 2) -> str:
 def painting_system(model: str, links: int = 2) -> str:
     """``vg_com2_painting``: the hybrid system (its C entry point is ``<system>_run``)."""
     return f"vg_{painting_prefix(model, links)}"
+
+
+def controller_dir(model: str, links: int = 2) -> str:
+    """``com2``: the folder of a painting model's standalone controller library (generated/controller/)."""
+    return arm_prefix(model, links)
+
+
+def controller_kernel(kernel: str) -> str:
+    """``vgc_com2_painting_flow_guards_spring``: a kernel as the controller library holds it (static)."""
+    return f"vgc_{kernel}"

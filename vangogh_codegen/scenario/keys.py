@@ -25,6 +25,7 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
+from vangogh_codegen.model.controller import OBSERVER_DEFAULT_HZ, RATE_DEFAULT_HZ, RATE_MIN_HZ
 from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS
 from vangogh_codegen.units import UNITS, from_si, to_si
 
@@ -392,7 +393,22 @@ KEYS: tuple[Key, ...] = (
     _num("robot.dq1", "deg/s", "robot.dq1", _ANY, "initial rate of joint 1"),
     _num("robot.dq2", "deg/s", "robot.dq2", _ANY, "initial rate of joint 2"),
     # [control] (thesis 5.1.4, 5.2, 5.3; MODEL.md P 27-53)
+    _num("robot.encoder_counts", "", None, _NONNEG,
+         "encoder resolution of both joints, counts per revolution (vangogh sil quantises the measured "
+         "angles to it; 0 = exact angles)", default=4096.0),
+    _num("robot.noise_deg", "deg", None, _NONNEG,
+         "measurement noise of the joint angles, standard deviation (vangogh sil; Gaussian, seeded)",
+         default=0.01),
+    _num("robot.noise_seed", "", None, _iv("[0, 4294967295]"),
+         "seed of the measurement noise (vangogh sil; an integer)", default=1.0),
     _num("control.t_f", "s", "control.t_f", _POS, "derivative filter time constant of all PIDs"),
+    _num("control.rate_hz", "Hz", None, _iv((f"[{RATE_MIN_HZ:g}, 1e6]",
+                                              "the sampled deformation-rate loop and the observer need it "
+                                              "(docs/CONTROLLER.md)")),
+         "rate of the C controller library (vangogh sil; vgc_params.rate_hz)", default=RATE_DEFAULT_HZ),
+    _num("control.observer_hz", "Hz", None, _POS,
+         "bandwidth of the C controller's observer (vangogh sil; vgc_params.observer_hz)",
+         default=OBSERVER_DEFAULT_HZ),
     _flag(f"{_D}.enabled", f"{_D}.enabled", "deformation-rate PID on (thesis 5.1.4)"),
     _num(f"{_D}.rate_mm_s", "mm/s", f"{_D}.rate", _ANY, "desired deformation rate d(delta)/dt"),
     _num(f"{_D}.kp", "N s/m", f"{_D}.kp", _NONNEG, "proportional gain (force per rate error)"),

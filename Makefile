@@ -31,14 +31,15 @@ check-generated: $(STAMP)
 CC ?= cc
 CONTROLLER_CFLAGS := -std=c99 -O2 -Wall -Wextra -Werror -pedantic -ffp-contract=off
 CONTROLLER_ARMS := $(notdir $(wildcard generated/controller/*))
+CONTROLLER_OUT ?= build/controller
 
 controller:
 	@for arm in $(CONTROLLER_ARMS); do \
-	  out=build/controller/$$arm; mkdir -p $$out && \
+	  out=$(CONTROLLER_OUT)/$$arm; mkdir -p $$out && \
 	  $(CC) $(CONTROLLER_CFLAGS) -c generated/controller/$$arm/vgc.c -o $$out/vgc.o && \
 	  ar rcs $$out/libvgc.a $$out/vgc.o && \
 	  $(CC) $(CONTROLLER_CFLAGS) -fPIC -shared generated/controller/$$arm/vgc.c -o $$out/libvgc.so -lm && \
-	  cp generated/controller/$$arm/vgc.h $$out/ && rm $$out/vgc.o && echo "build/controller/$$arm: vgc.h libvgc.a libvgc.so"; \
+	  cp generated/controller/$$arm/vgc.h $$out/ && rm $$out/vgc.o && echo "$$out: vgc.h libvgc.a libvgc.so"; \
 	done
 
 ## the test suite (slow cases included; deselect them with PYTEST_ARGS='-m "not slow"')

@@ -18,7 +18,8 @@ inflates every case alike; every figure is a median over rounds, with min and IQ
 4. a lower bound: fixed-step RK4 in C over com2_forward_dynamics (tau = constant torques minus joint
    damping, no contact model) at h = 1 ms for the simulated time of the s6 stroke; for context the
    same RK4 over SymPy's own C printer output of the reference's textbook derivation (not judged);
-5. sweep throughput with 1 and 2 workers (``vangogh_codegen.sweep.run_sweep``, if importable).
+5. sweep throughput with 1 and 2 workers (``vangogh_codegen.sweep.run_sweep``, if importable);
+6. the C controller library's step time (benchmarks/bench_controller.py).
 
 Targets are printed as PASS/MISS next to the measurements; nothing here asserts on a time.
 The report is printed and written to benchmarks/results/latest.md and latest.json.
@@ -59,6 +60,7 @@ from bench_reference import (  # noqa: E402,F401 - re-exported: `bench.<name>` a
 from bench_sweep import (  # noqa: E402,F401 - re-exported: `bench.<name>` as before the split
     sweep_overrides, run_sweep_section,
 )
+from bench_controller import run_controller_section, report as controller_report  # noqa: E402
 from bench_report import (  # noqa: E402,F401 - re-exported: `bench.<name>` as before the split
     verdict, build_report,
 )
@@ -106,16 +108,26 @@ def main(argv=None) -> int:
     except Exception as exc:
         sweep = dict(available=False, reason=f"failed: {err_text(exc)}", runs={}, base="s6-quality-control",
                      varied="", serial_loop=dict(strokes=0, wall_s=float("nan"), strokes_per_s=float("nan")))
+    progress("controller")
+    try:
+        controller = run_controller_section()
+    except Exception as exc:
+        controller = dict(available=False, reason=f"failed: {err_text(exc)}")
     try:
         meta["machine"]["loadavg_end"] = list(os.getloadavg())
     except OSError:
         meta["machine"]["loadavg_end"] = [float("nan")] * 3
     meta["total_s"] = pc() - t_start
     md, targets = build_report(meta, kern, strokes, refcmp, sweep, ref_note)
+    lines, target = controller_report(controller)
+    head, sep, tail = md.partition("## Targets")
+    md = head + "\n".join(lines) + "\n" + sep + tail
+    targets.append(target)
     print(md)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.md").write_text(md)
     doc = dict(meta=meta, kernels=kern, strokes=strokes, reference_comparison=refcmp, sweep=sweep,
+               controller=controller,
                targets=targets, tolerances=dict(ref_rel=REF_REL_TOL, ref_event_s=REF_EVENT_TOL))
     (args.out / "latest.json").write_text(json.dumps(doc, indent=1, default=_json_default) + "\n")
     print(f"written: {os.path.relpath(args.out / 'latest.md')}, {os.path.relpath(args.out / 'latest.json')}")

@@ -45,6 +45,15 @@ def _feed(ctl, run, t_end=None):
     return ts, np.array(taus), np.array(ys), np.array(modes)
 
 
+@pytest.mark.parametrize("model", ["centre_of_mass", "point_mass"])
+def test_each_painting_model_has_its_library(model):
+    """Both link models' libraries load with their ABI checked; vgc_params is the model's layout."""
+    lib = rc.controller_library(model)
+    names = [f[0] for f in rc.structures(model)[0]._fields_]
+    assert names[: len(rc.painting_layout(model).parameters)] == list(rc.painting_layout(model).parameter_names)
+    assert lib.vgc_param_name(0) == b"L1" and lib.vgc_param_name(10**6) == b""
+
+
 def test_abi_mirror_is_checked(s6):
     """The ctypes structs are the library's (vgc_abi); a struct that differs is refused, naming the field."""
     lib = rc.controller_library(s6.model)
@@ -75,7 +84,9 @@ def test_discrete_gains(s6):
         i = L.parameter(f"{pid}_kp")
         assert got[i] == P[i] + P[L.parameter(f"{pid}_ki")] * h
     assert got[L.parameter("t_f")] == P[L.parameter("t_f")] + h
-    same = [i for i, n in enumerate(L.parameter_names) if n not in ("t_f", "def_kp", "spd_kp", "q_kp")]
+    # a robot's hard point holds only while the arm presses: the one-sided kind's law, whatever the model's
+    assert P[L.parameter("hard_held")] == 1.0 and got[L.parameter("hard_held")] == 0.0
+    same = [i for i, n in enumerate(L.parameter_names) if n not in ("t_f", "def_kp", "spd_kp", "q_kp", "hard_held")]
     assert np.array_equal(got[same], P[same])
     pole = math.exp(-2 * math.pi * C.OBSERVER_DEFAULT_HZ * h)
     assert ctl.state.gain_q == pytest.approx(1 - pole**2) and ctl.state.gain_dq == pytest.approx((1 - pole) ** 2 / h)
@@ -83,16 +94,22 @@ def test_discrete_gains(s6):
 
 def test_torques_and_paint_from_the_angles_alone(s6, s6_run):
     """Fed only the continuous run's angles at 1 kHz, the controller's torques are the continuous loops'
-    (within 0.05 N m on 95 % of the stroke: the rest is the contact transient, where the rates are
-    estimated late), its modes follow the run's, and its paint volume (an observer: no sensor) stays
-    within 0.1 % of the capacity."""
+    from 0.45 s after the contact (the 3 Hz observer settles from the contact's jump in the rates in
+    about 0.4 s; measured: within 0.05 N m over 99.5 % of the window, median error 2e-5 N m) to the hard
+    point (on it the library presses on, docs/CONTROLLER.md), and before the contact exactly,
+    its modes follow the run's, and its paint volume (an observer: no sensor) stays within 0.1 % of the
+    capacity over the whole stroke."""
     ctl = rc.Controller.from_scenario(s6)
     ts, taus, ys, modes = _feed(ctl, s6_run)
     s = s6_run.series
     L = s6.layout
+    t_contact, t_hard = s6_run.outputs["t_contact_s"], s6_run.outputs["t_hard_point_s"]
+    window = (ts > t_contact + 0.45) & (ts < t_hard)
     for j, name in enumerate(("tau1", "tau2")):
         ref = np.interp(ts, s["t"], s[name])
-        assert np.mean(np.abs(taus[:, j] - ref) < 0.05) > 0.95
+        assert np.mean(np.abs(taus[window, j] - ref[window]) < 0.05) > 0.98
+        assert np.median(np.abs(taus[window, j] - ref[window])) < 1e-3
+        assert np.array_equal(taus[ts < t_contact, j], ref[ts < t_contact])
         assert np.all(np.abs(taus[:, j]) <= s6.get_si(f"robot.tau_max{j + 1}") + 1e-12)
     V = np.interp(ts, s["t"], s["V"])
     assert np.max(np.abs(ys[:, L.state("V")] - V)) < 1e-3 * s6.get_si("brush.capacity")

@@ -5,6 +5,8 @@
     vangogh simulate [SCENARIO.toml] [--preset NAME] [--set key=value]... [--out DIR] [--plot] [--json]
     vangogh sweep [SCENARIO.toml] [--preset NAME] --vary key=v1,v2 [--vary ...] [--workers N] [--scheduler ADDR]
     vangogh reproduce [--out DIR]                 the thesis's chapter-5 report (make demo)
+    vangogh sil [SCENARIO.toml] [--preset NAME] [--set ...] [--rate HZ] [--out DIR] [--json]
+                                                  one stroke with the C controller library in the loop
 
 Exit codes: 0 success; 1 a run or build that could not finish (a partial result is still written to
 ``--out``), an output that could not be written, or a sweep that lost runs to the infrastructure (a
@@ -34,13 +36,13 @@ from typing import Sequence
 
 from vangogh_codegen.scenario import ScenarioError
 
-from . import commands
+from . import commands, sil
 from .common import (EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, PROG, OutputFailed, Parser, SubParser, Unavailable,
                      UsageError, error, logging_to_stderr, progress, scenario_from_args, verbosity_arguments,
                      warnings_to_stderr)
 
 #: THE command modules, in the order ``vangogh --help`` lists them
-COMMANDS = (commands,)
+COMMANDS = (commands, sil)
 
 __all__ = ["COMMANDS", "build_parser", "main", "progress", "scenario_from_args", "UsageError"]
 

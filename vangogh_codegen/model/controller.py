@@ -32,7 +32,7 @@ RATE_MIN_HZ = 100.0
 LOOP_RATIO_MAX = 2.0
 #: the default rate (Hz) and observer bandwidth (Hz)
 RATE_DEFAULT_HZ = 1000.0
-OBSERVER_DEFAULT_HZ = 15.0
+OBSERVER_DEFAULT_HZ = 3.0
 
 
 #: the controller's own parameters, after the painting layout's in ``vgc_params`` (SI; the key's unit

@@ -403,8 +403,8 @@ KEYS: tuple[Key, ...] = (
          "seed of the measurement noise (vangogh sil; an integer)", default=1.0),
     _num("control.t_f", "s", "control.t_f", _POS, "derivative filter time constant of all PIDs"),
     _num("control.rate_hz", "Hz", None, _iv((f"[{RATE_MIN_HZ:g}, 1e6]",
-                                              "the sampled deformation-rate loop and the observer need it "
-                                              "(docs/CONTROLLER.md)")),
+                                              "below it a period outlasts the loops' derivative filter "
+                                              "and the brush's landing; docs/CONTROLLER.md")),
          "rate of the C controller library (vangogh sil; vgc_params.rate_hz)", default=RATE_DEFAULT_HZ),
     _num("control.observer_hz", "Hz", None, _POS,
          "bandwidth of the C controller's observer (vangogh sil; vgc_params.observer_hz)",

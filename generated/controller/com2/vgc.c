@@ -1284,6 +1284,9 @@ int vgc_init(vgc_state *s, const vgc_params *params) {
     s->P[VGC_P_SPD_KP] += params->spd_ki * s->h;
     s->P[VGC_P_Q_KP] += params->q_ki * s->h;
     s->P[VGC_P_T_F] += s->h;
+    /* a robot's hard point holds only while the arm presses: the loops run the one-sided kind's law
+       (the deformation loop stays on there, at def_land), whatever the model's brush.hard_point */
+    s->P[VGC_P_HARD_HELD] = 0.0;
     /* the observer: both poles of the angle error at exp(-2 pi observer_hz h) (an alpha-beta filter
        around the model's prediction) */
     pole = exp(-2.0 * 3.14159265358979323846 * params->observer_hz * s->h);
@@ -1331,6 +1334,7 @@ static int vgc_again(vgc_state *s, double *tau_out, int code) {
 }
 
 static const int vgc_contact[VGC_N_MODES] = { 0, 1, 1, 1 };
+static const int vgc_hard[VGC_N_MODES] = { 0, 0, 0, 1 };
 
 /* def_kp h / m_x at the estimate's angles: the sampled deformation-rate loop's gain per period
    (m_x = 1 / (J M^-1 J^T)_xx, the arm's task-space mass along the canvas normal) */
@@ -1414,6 +1418,9 @@ int vgc_step(vgc_state *s, const double *q_measured, double t, double *tau_out) 
             s->y[i] += s->h * s->y[VGC_LINKS + i] + 0.5 * s->h * s->h * a;
             s->y[VGC_LINKS + i] += s->h * a;
         }
+        /* on the hard point the deformation loop holds its integral: it presses with the force it had on
+           arrival plus its proportional part at def_land (the canvas, not a constraint, holds the brush) */
+        if (vgc_hard[s->mode]) s->scratch[VGC_Y_I_DEF] = 0.0;
         for (i = 2 * VGC_LINKS; i < VGC_NY; ++i) s->y[i] += s->h * s->scratch[i];
         vgc_project(s);
         if (!vgc_finite_state(s) || !isfinite(s->tau[0]) || !isfinite(s->tau[1])) {

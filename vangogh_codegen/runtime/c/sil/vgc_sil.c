@@ -35,6 +35,8 @@ vgc_state *vgc_sil_controller(void *user) { return &((vgc_sil *)user)->ctrl; }
 int vgc_sil_status(const void *user) { return ((const vgc_sil *)user)->status; }
 double vgc_sil_status_time(const void *user) { return ((const vgc_sil *)user)->t_status; }
 long vgc_sil_calls(const void *user) { return ((const vgc_sil *)user)->calls; }
+/* the angles the last call measured (quantised, noisy), rad */
+const double *vgc_sil_measured(const void *user) { return ((const vgc_sil *)user)->q_measured; }
 
 static uint64_t splitmix64(uint64_t *x) {
     uint64_t z = (*x += UINT64_C(0x9E3779B97F4A7C15));

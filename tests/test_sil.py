@@ -113,3 +113,11 @@ def test_cli_sil_bad_input(capsys, tmp_path):
     err = capsys.readouterr().err
     assert "the C controller stopped the run at t = 0.25" in err and "the partial result is in" in err
     assert (tmp_path / "r" / "timeseries.csv").is_file()
+
+
+def test_other_arm_kinds_are_refused(s6):
+    """The library is the 2-link arm's: another arm kind is a one-line error before anything runs."""
+    three = {"arm.kind": "planar3", "arm.L3": 0.05, "arm.m3": 0.1, "arm.I3": 1e-4, "robot.q3": 0.0,
+             "robot.dq3": 0.0, "robot.tau3": 0.0, "robot.tau_max3": 5.0}
+    with pytest.raises(ScenarioError, match="written for the 'planar2' arm"):
+        sil(s6.with_overrides(three))

@@ -14,6 +14,7 @@ from __future__ import annotations
 import ctypes
 import math
 
+from .model.naming import DEFAULT_KIND
 from .runtime import controller as rc
 from .runtime.errors import SimulationError
 from .runtime.inputs import CHook
@@ -41,6 +42,9 @@ class SilHook:
     """The SIL adaptor's state for one run (owned here: the C library allocates nothing) and its hook."""
 
     def __init__(self, scenario):
+        if scenario.kind != DEFAULT_KIND:
+            raise ScenarioError(f"arm.kind = {scenario.kind!r}: the C controller library is written for the "
+                                f"{DEFAULT_KIND!r} arm (the thesis's 2-link arm) only")
         self.model = scenario.model
         self.lib = rc.sil_library(self.model)
         lib = self.lib

@@ -21,6 +21,8 @@ from ..symbolic import kernels as K
 from .c_backend import CKernelView
 from .templates import environment
 
+#: the arm kinds the library is written for (its torque and task-space code is the 2-link arm's)
+KINDS: tuple[str, ...] = (naming.DEFAULT_KIND,)
 #: the arm kernels the library exports (task space, for the caller's own use: where is the tip, ...)
 ARM_KERNELS: tuple[str, ...] = ("forward_kinematics", "jacobian", "mass_matrix")
 TEMPLATES: tuple[str, ...] = ("vgc.h", "vgc.c")
@@ -94,7 +96,7 @@ def render(model: str, views: dict[str, CKernelView], out_root: Path) -> list[Pa
     env = environment()
     L = painting_layout(model)
     ctx = context(model, views)
-    out_dir = out_root / naming.controller_dir(model, L.links)
+    out_dir = out_root / naming.controller_dir(model, L.kind)
     out_dir.mkdir(parents=True, exist_ok=True)
     paths = []
     for name in TEMPLATES:

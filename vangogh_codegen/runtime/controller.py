@@ -41,7 +41,7 @@ class ControllerError(VangoghError):
 def controller_source(model: str) -> Path:
     """``generated/controller/<arm>/vgc.c`` of painting model ``model``."""
     L = painting_layout(model)
-    return generated_dir() / "controller" / naming.controller_dir(model, L.links) / "vgc.c"
+    return generated_dir() / "controller" / naming.controller_dir(model, L.kind) / "vgc.c"
 
 
 def _structure(cname: str, fields: list[tuple[str, Any]]) -> type[ctypes.Structure]:

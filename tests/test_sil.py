@@ -121,3 +121,19 @@ def test_other_arm_kinds_are_refused(s6):
              "robot.dq3": 0.0, "robot.tau3": 0.0, "robot.tau_max3": 5.0}
     with pytest.raises(ScenarioError, match="written for the 'planar2' arm"):
         sil(s6.with_overrides(three))
+
+
+def test_the_rate_sweep_tool(tmp_path):
+    """tools/sil_rates.py, docs/CONTROLLER.md's command: one Markdown row per rate, the targets judged."""
+    import os
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    root = Path(__file__).resolve().parents[1]
+    proc = subprocess.run([sys.executable, str(root / "tools" / "sil_rates.py"), "--rates", "1000,500"], cwd=tmp_path,
+                          env={**os.environ, "PYTHONPATH": str(root)}, capture_output=True, text=True, timeout=300)
+    assert proc.returncode == 0, proc.stderr
+    rows = [ln for ln in proc.stdout.splitlines() if ln.startswith("| 1000 ") or ln.startswith("| 500 ")]
+    assert rows[0].startswith("| 1000 | dry | ") and rows[0].endswith("| hold |")
+    assert rows[1].startswith("| 500 | error |") and "refused: at the first contact" in rows[1]

@@ -5,7 +5,10 @@
     vangogh simulate [SCENARIO.toml] [--preset NAME] [--set key=value]... [--out DIR] [--plot] [--json]
     vangogh sweep [SCENARIO.toml] [--preset NAME] --vary key=v1,v2 [--vary ...] [--workers N] [--scheduler ADDR]
     vangogh reproduce [--out DIR]                 the thesis's chapter-5 report (make demo)
+    vangogh optimize [SCENARIO.toml] [--preset NAME] [--set ...] [--out DIR] [--json]   the most uniform stroke (IPOPT), replayed
     vangogh paint DRAWING [--out DIR] [--workers N]   paint a drawing: canvas.png, strokes.csv, painting.gif
+    vangogh sil [SCENARIO.toml] [--preset NAME] [--set ...] [--rate HZ] [--out DIR] [--json]
+                                                  one stroke with the C controller library in the loop
 
 Exit codes: 0 success; 1 a run or build that could not finish (a partial result is still written to
 ``--out``), an output that could not be written, or a sweep that lost runs to the infrastructure (a
@@ -35,13 +38,13 @@ from typing import Sequence
 
 from vangogh_codegen.scenario import ScenarioError
 
-from . import commands, optimize, paint
+from . import commands, optimize, paint, sil
 from .common import (EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK, PROG, OutputFailed, Parser, SubParser, Unavailable,
                      UsageError, error, logging_to_stderr, progress, scenario_from_args, verbosity_arguments,
                      warnings_to_stderr)
 
 #: THE command modules, in the order ``vangogh --help`` lists them
-COMMANDS = (commands, optimize, paint)
+COMMANDS = (commands, optimize, paint, sil)
 
 __all__ = ["COMMANDS", "build_parser", "main", "progress", "scenario_from_args", "UsageError"]
 

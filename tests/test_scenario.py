@@ -24,7 +24,7 @@ from vangogh_codegen.scenario import (
 
 PRESETS = [
     "s1", "s2", "s2-k2-0.6", "s2-one-sided", "s3-eta-0.3", "s3-eta-0.4",
-    "s4-deformation-control", "s5-speed-control", "s6-quality-control",
+    "s4-deformation-control", "s5-speed-control", "s6-quality-control", "s7-approach", "s7-approach-far",
 ]  # fmt: skip
 
 
@@ -105,7 +105,7 @@ def test_presets_share_the_thesis_base(name):
     assert (s.get("canvas.alpha"), s.get("canvas.mu")) == (0.05, 0.2)
     # docs/CALIBRATION.md 2, 3: the open-loop torques, the controlled runs' own, the first calibration's
     torques = {"s2-one-sided": (4.33, 1.5)}
-    controlled = name.startswith(("s4", "s5", "s6"))
+    controlled = name.startswith(("s4", "s5", "s6", "s7"))
     want = torques.get(name, (4.0, 1.5) if controlled else (4.75, 2.05))
     assert (s.robot.tau1, s.robot.tau2, s.robot.damping) == (*want, 0.9)
     assert (s.robot.tau_max1, s.robot.tau_max2) == (5.0, 5.0)
@@ -119,7 +119,7 @@ def test_presets_share_the_thesis_base(name):
 def test_hybrid_parameters_are_si():
     s = Scenario.preset("s1")
     p = s.hybrid_parameters()
-    assert p.shape == (len(s.layout.parameters),) == (60,) and p.dtype == float
+    assert p.shape == (len(s.layout.parameters),) == (70,) and p.dtype == float
     expected = {
         "L1": 0.343, "L2": 0.267, "m1": 1.51, "m2": 0.873, "I1": 0.0392, "I2": 0.00808, "g0": 9.81,
         "L_b": 0.05, "b_w": 0.016, "V_max": 1.28e-5, "k1": 40.0, "k2": 50.0, "b2": 100.0,
@@ -153,6 +153,9 @@ TYPED_VIEW = {
     "vy_min": "control.quality.vy_min", "vy_max": "control.quality.vy_max",
     "def_rate_min": "control.quality.rate_min", "def_rate_max": "control.quality.rate_max", "t_f": "control.t_f",
     "tau_max1": "robot.tau_max1", "tau_max2": "robot.tau_max2",
+    "ap_on": "control.approach.enabled", "ap_y": "control.approach.y", "ap_v": "control.approach.speed",
+    "ap_T": "control.approach.time", "ap_kp": "control.approach.kp", "ap_kd": "control.approach.kd",
+    **{f"ap_{n}": f"robot.{n}" for n in ("q1", "q2", "dq1", "dq2")},
 }  # fmt: skip
 #: P entries set by a choice key: the index of its value among the layout's choices
 CHOICE_VIEW = {"hard_held": ("brush.hard_point", ("one_sided", "held")),
@@ -227,7 +230,7 @@ def test_variant_presets():
     assert P(Scenario.preset("s2-k2-0.6"), "k2") == 60.0
     assert P(Scenario.preset("s3-eta-0.3"), "eta") == 3e-4
     assert P(Scenario.preset("s3-eta-0.4"), "eta") == 4e-4
-    s4, s5, s6 = (Scenario.preset(n) for n in PRESETS[6:])
+    s4, s5, s6 = (Scenario.preset(n) for n in PRESETS[6:9])
     assert [P(s4, k) for k in ("def_on", "spd_on", "q_on")] == [1, 0, 0]
     assert [P(s5, k) for k in ("def_on", "spd_on", "q_on")] == [1, 1, 0]
     assert [P(s6, k) for k in ("def_on", "spd_on", "q_on")] == [1, 1, 1]

@@ -91,6 +91,9 @@ S1 = dict(
     spd_on=0.0, spd_vy=0.06, spd_kp=50.0, spd_ki=0.0, spd_kd=0.0, spd_umax=10.0, spd_kaw=0.0,
     q_on=0.0, q_phi=5e-5, q_kp=1e4, q_ki=0.0, q_kd=0.0, q_umax=0.05, q_kaw=0.0, q_def_gain=0.1,
     vy_min=0.01, vy_max=0.10, def_rate_min=0.0, def_rate_max=0.020, t_f=0.01, def_land=0.002, def_ramp=0.005,
+    # the approach controller is off; its defaults (-45 cm, 2 cm/s, 1 s, 400 1/s^2, 40 1/s); its start
+    # angles (ap_q1, ap_q2) are the initial ones, added below from EXPECTED_Q0, its start rates 0
+    ap_on=0.0, ap_y=-0.45, ap_v=0.02, ap_T=1.0, ap_kp=400.0, ap_kd=40.0, ap_dq1=0.0, ap_dq2=0.0,
 )
 # S4: its own torques (4.0, 1.5) N m; 20 mm/s, kp 1000, ki 1e5, umax 20 N, kaw 1e-3, landing 2 mm/s within 5 mm
 S4 = dict(S1, tau1=4.0, tau2=1.5, def_on=1.0, def_rate=0.020, def_kp=1000.0, def_ki=1e5, def_kaw=1e-3, def_land=0.002, def_ramp=0.005)
@@ -100,13 +103,20 @@ S5 = dict(S4, spd_on=1.0, spd_vy=0.06, spd_kp=50.0, spd_ki=2500.0, spd_umax=30.0
 # v_y in 2..10 cm/s, deformation rate in 0..30 mm/s
 S6 = dict(S5, q_on=1.0, q_phi=5e-5, q_kp=1e4, q_ki=5e4, q_umax=0.04, q_kaw=1e-4, q_def_gain=0.1,
           vy_min=0.02, vy_max=0.10, def_rate_min=0.0, def_rate_max=0.030)
-EXPECTED_P = {
+# S7: S6 with the approach controller to -45.03 cm at 2 cm/s in 1.5 s (far: 2 s)
+S7 = dict(S6, ap_on=1.0, ap_y=-0.4503, ap_v=0.02, ap_T=1.5)
+_P = {
     "s1": S1, "s2": S1, "s2-k2-0.6": dict(S1, k2=60.0), "s2-one-sided": dict(S1, tau1=4.33, tau2=1.5, hard_held=0.0),
     "s3-eta-0.3": dict(S1, eta=3e-4), "s3-eta-0.4": dict(S1, eta=4e-4),
     "s4-deformation-control": S4, "s5-speed-control": S5, "s6-quality-control": S6,
+    "s7-approach": S7, "s7-approach-far": dict(S7, ap_T=2.0),
 }
-#: initial joint angles (deg) of each preset: S1 (-90, 15), the others S2's (-75, 30)
-EXPECTED_Q0 = {name: (-90.0, 15.0) if name == "s1" else (-75.0, 30.0) for name in EXPECTED_P}
+#: initial joint angles (deg) of each preset: S1 (-90, 15) (and s7-approach), s7-approach-far (-110, 20),
+#: the others S2's (-75, 30)
+EXPECTED_Q0 = {name: {"s1": (-90.0, 15.0), "s7-approach": (-90.0, 15.0), "s7-approach-far": (-110.0, 20.0)}
+               .get(name, (-75.0, 30.0)) for name in _P}
+EXPECTED_P = {name: dict(d, ap_q1=math.radians(EXPECTED_Q0[name][0]), ap_q2=math.radians(EXPECTED_Q0[name][1]))
+              for name, d in _P.items()}
 
 
 def preset(name):

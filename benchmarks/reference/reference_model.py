@@ -25,8 +25,9 @@ P_NAMES = (
     "q_on", "q_phi", "q_kp", "q_ki", "q_kd", "q_umax", "q_kaw", "q_def_gain",
     "vy_min", "vy_max", "def_rate_min", "def_rate_max", "t_f", "def_land", "def_ramp",
     "hard_held", "tau_max1", "tau_max2", "g_hard",
+    "ap_on", "ap_y", "ap_v", "ap_T", "ap_kp", "ap_kd", "ap_q1", "ap_q2", "ap_dq1", "ap_dq2",
 )
-assert len(P_NAMES) == 60
+assert len(P_NAMES) == 70
 IDX = {n: i for i, n in enumerate(P_NAMES)}
 
 Y_NAMES = (
@@ -60,6 +61,9 @@ BASELINE = dict(
     # hard point held once reached (1; 0 = one-sided), torque limits (N m), g = delta / L_b (0) or
     # delta / (L_b - h) (1)
     hard_held=1.0, tau_max1=5.0, tau_max2=5.0, g_hard=0.0,
+    # the task-space approach controller (MODEL.md, Approach controller): off
+    ap_on=0.0, ap_y=-0.45, ap_v=0.02, ap_T=1.0, ap_kp=400.0, ap_kd=40.0,
+    ap_q1=math.radians(-75.0), ap_q2=math.radians(30.0), ap_dq1=0.0, ap_dq2=0.0,
 )
 
 
@@ -182,7 +186,53 @@ class Model:
         return M, h, J, Jd, o[7], o[8], o[17]
 
     # -- full evaluation ---------------------------------------------------------------------
-    def evaluate(self, y, mode):
+    # -- the approach controller (own route: the quintic from its 6 x 6 boundary-value system, the
+    # clock is the integration time t, the first approach only) --------------------------------
+    def _quintics(self):
+        if getattr(self, "_quintic_coefs", None) is None:
+            p = self.p
+            o = self.arm(p["ap_q1"], p["ap_q2"], p["ap_dq1"], p["ap_dq2"], *self.parm)
+            J0 = np.array([[o[9], o[10]], [o[11], o[12]]])
+            p0, v0 = np.array([o[7], o[8]]), J0 @ np.array([p["ap_dq1"], p["ap_dq2"]])
+            pT, vT, T = np.array([p["x_c"] - p["L_b"], p["ap_y"]]), np.array([p["ap_v"], 0.0]), p["ap_T"]
+            rows = []
+            for t in (0.0, T):  # position, velocity, acceleration of sum c_k t^k at t = 0 and t = T
+                rows += [[t**k for k in range(6)], [k * t ** (k - 1) if k else 0.0 for k in range(6)],
+                         [k * (k - 1) * t ** (k - 2) if k > 1 else 0.0 for k in range(6)]]
+            A = np.array(rows)
+            self._quintic_coefs = [np.linalg.solve(A, [p0[i], v0[i], 0.0, pT[i], vT[i], 0.0]) for i in range(2)]
+        return self._quintic_coefs
+
+    def approach_torque(self, t, y):
+        """Computed torque in task space on the quintic (held at its end after ap_T and after a first
+        contact, at ``self.touched_at``)."""
+        p = self.p
+        M, h, J, Jd, x, yt, _ = self.arm_eval(*y[:4])
+        tt = p["ap_T"] if t >= getattr(self, "touched_at", math.inf) else min(t, p["ap_T"])
+        ref = np.array([[sum(c[k] * tt**k for k in range(6)),
+                         sum(k * c[k] * tt ** (k - 1) for k in range(1, 6)),
+                         sum(k * (k - 1) * c[k] * tt ** (k - 2) for k in range(2, 6))] for c in self._quintics()])
+        dq = y[2:4]
+        a = ref[:, 2] + p["ap_kd"] * (ref[:, 1] - J @ dq) + p["ap_kp"] * (ref[:, 0] - np.array([x, yt]))
+        return M @ np.linalg.solve(J, a - Jd @ dq) + h + p["d"] * dq
+
+    def handover(self, t, y_pre, y):
+        """First touch: I_def and I_spd solved (2 x 2, by differences: the torque is linear in them) so
+        that the spring mode's unsaturated torque equals the approach torque at y_pre."""
+        lim = np.array([self.p["tau_max1"], self.p["tau_max2"]])
+        want = np.clip(self.approach_torque(t, y_pre), -lim, lim)
+        base = self.evaluate(y, SPRING)["tau_want"]
+        cols = []
+        for i, ki in ((5, self.p["def_ki"]), (6, self.p["spd_ki"])):
+            step = 1e-6 / max(ki, 1e-6)  # a small change of the loop's output: inside its saturation
+            yy = y.copy()
+            yy[i] += step
+            cols.append((self.evaluate(yy, SPRING)["tau_want"] - base) / step)
+        y = y.copy()
+        y[5:7] += np.linalg.lstsq(np.array(cols).T, want - base, rcond=None)[0]
+        return y
+
+    def evaluate(self, y, mode, t=0.0):
         """All right-hand-side quantities in a dict (rhs 'dy' included)."""
         self.nfev += 1
         p = self.p
@@ -262,6 +312,8 @@ class Model:
                 tau_ctrl += M @ np.linalg.solve(J, np.array([0.0, u]))
                 out.update(u_spd=u, vy_d=vy_d)
         tau_want = tau_in + tau_ctrl
+        if not contact and p["ap_on"] > 0.5:
+            tau_want = self.approach_torque(t, y)
         lim = np.array([p["tau_max1"], p["tau_max2"]])
         tau_act = np.minimum(np.maximum(tau_want, -lim), lim)
         excess = tau_act - tau_want
@@ -289,12 +341,12 @@ class Model:
         dy[11] = tau_act @ dq
         dy[12] = p["d"] * (dq1 * dq1 + dq2 * dq2)
         F_tip = np.linalg.solve(J.T, J[0] * out["lam"]) if mode == HARD else np.zeros(2)
-        out.update(dyn=dy, M=M, J=J, tau_total=tau_act, PEg=PEg, KE=0.5 * dq @ M @ dq,
+        out.update(dyn=dy, M=M, J=J, tau_total=tau_act, tau_want=tau_want, PEg=PEg, KE=0.5 * dq @ M @ dq,
                    F_tip_x=F_tip[0], F_tip_y=F_tip[1], q1=q1, q2=q2)
         return out
 
     def rhs(self, t, y, mode):
-        return self.evaluate(y, mode)["dyn"]
+        return self.evaluate(y, mode, t)["dyn"]
 
     def spring_pe(self, delta, mode):
         p = self.p

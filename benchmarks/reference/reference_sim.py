@@ -97,7 +97,7 @@ def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_
         # a guard already at/over zero and still rising at the segment's start fires at once
         # (solve_ivp only sees sign changes after its first step)
         now = None
-        ev = model.evaluate(y, mode)
+        ev = model.evaluate(y, mode, t)
         ddx = ev["J"][0] @ ev["dyn"][2:4] + model.arm_eval(*y[:4])[3][0] @ y[2:4]
         for k, (fn, target, sign) in enumerate(guards):
             g = fn(t, y)
@@ -130,6 +130,9 @@ def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_
                 y = model.project_hard(y)
             if target == SPRING and first_contact is None:
                 first_contact = t
+                if model.p["ap_on"] > 0.5:  # the approach controller hands over (MODEL.md)
+                    y = model.handover(t, y, y)
+                    model.touched_at = t
             mode = target
             continue
         sol = solve_ivp(lambda tt, yy, m=mode: model.rhs(tt, yy, m), (t, t_max), y, method=method,
@@ -172,6 +175,9 @@ def simulate_reference(P, y0, mode0=0, t_max=20.0, rtol=1e-10, atol=1e-12, link_
             raise RuntimeError(f"more than {max_events} mode switches by t={t}: chattering contact?")
         if target == SPRING and mode == APPROACH and first_contact is None:
             first_contact = t
+            if model.p["ap_on"] > 0.5:  # the approach controller hands over (MODEL.md)
+                y = model.handover(t, y, y)
+                model.touched_at = t
         if target == HARD:
             reached_hard = True
             dq_p, dE = model.impact(y)
@@ -249,7 +255,7 @@ def observables(model, T, Y, Mo):
     o["tau1"] = np.empty(len(T))
     o["tau2"] = np.empty(len(T))
     for i in range(len(T)):
-        ev = model.evaluate(Y[i], int(Mo[i]))
+        ev = model.evaluate(Y[i], int(Mo[i]), T[i])
         for k in keys:
             o[k][i] = ev[k]
         o["tau1"][i], o["tau2"][i] = ev["tau_total"]

@@ -35,14 +35,74 @@ static inline double vg_max(double a, double b) { return (a > b || a != a) ? a :
 
 /* com2_painting_flow_approach: dy/dt in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_flow_approach(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[1]*c_q1_q2;
+    const double tb1 = p[6]*p[3];
+    const double tb2 = (1.0/2.0)*tb0*tb1;
+    const double tb3 = p[0]*p[1]*p[3];
+    const double tb4 = s_q2*tb3;
+    const double tb5 = (1.0/2.0)*tb4;
+    const double tb6 = c_q2*tb3;
+    const double tb7 = pow(p[1], 2);
+    const double tb8 = p[5] + (1.0/4.0)*p[3]*tb7;
+    const double tb9 = (1.0/2.0)*tb6 + tb8;
+    const double tb10 = p[1]*s_q1_q2;
+    const double tb11 = y[3]*tb10;
+    const double tb12 = y[2]*tb10 + tb11;
+    const double tb13 = p[0]*s_q1;
+    const double tb14 = pow(p[63], -2);
+    const double tb15 = 1.0/p[63];
+    const double tb16 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb15));
+    const double tb17 = p[1]*c_ap_q1_ap_q2;
+    const double tb18 = p[0]*c_ap_q1;
+    const double tb19 = tb17 + tb18;
+    const double tb20 = p[68]*tb19 + p[69]*tb17;
+    const double tb21 = -p[63]*tb20;
+    const double tb22 = p[63]*tb20;
+    const double tb23 = p[0]*s_ap_q1;
+    const double tb24 = p[1]*s_ap_q1_ap_q2;
+    const double tb25 = -60*p[61] + 60*tb22 + 60*tb23 + 60*tb24;
+    const double tb26 = pow(tb16, 3);
+    const double tb27 = pow(tb16, 2);
+    const double tb28 = pow(tb16, 4);
+    const double tb29 = -30*p[61] + 30*tb22 + 30*tb23 + 30*tb24;
+    const double tb30 = p[0]*c_q1;
+    const double tb31 = tb0 + tb30;
+    const double tb32 = y[3]*tb0;
+    const double tb33 = pow(tb16, 5);
+    const double tb34 = tb23 + tb24;
+    const double tb35 = pow(p[0], 2);
+    const double tb36 = -tb10 - tb13;
+    const double tb37 = tb0*tb36 + tb10*tb31;
+    const double tb38 = tb37/vg_max(pow(tb37, 2), pow(p[26], 2)*tb35*tb7);
+    const double tb39 = tb38*(p[65]*(-y[2]*tb31 + tb15*(tb26*(28*tb21 + tb25) + tb27*(-12*tb21 - tb29) + tb28*(-15*tb21 - tb29)) + tb20 - tb32) + p[64]*(-tb10 - tb13 + tb16*tb22 + tb26*(10*p[61] - 4*tb21 - 10*tb22 - 10*tb23 - 10*tb24) + tb28*(-15*p[61] + 7*tb21 + 15*tb22 + 15*tb23 + 15*tb24) + tb33*(6*p[61] - 3*tb21 - 6*tb22 - 6*tb23 - 6*tb24) + tb34) - y[2]*(-y[2]*tb13 - tb12) + y[3]*tb12 + tb14*(tb16*(-24*tb21 - tb25) + tb26*(120*p[61] - 60*tb21 - 120*tb22 - 120*tb23 - 120*tb24) + tb27*(-180*p[61] + 84*tb21 + 180*tb22 + 180*tb23 + 180*tb24)));
+    const double tb40 = y[2]*tb0 + tb32;
+    const double tb41 = p[69]*tb24;
+    const double tb42 = -p[68]*tb34;
+    const double tb43 = tb41 - tb42;
+    const double tb44 = p[63]*(p[62] + tb43);
+    const double tb45 = -p[63]*tb43;
+    const double tb46 = 60*p[7] + 60*tb17 + 60*tb18 + 60*tb45 - 60*p[15];
+    const double tb47 = 30*p[7] + 30*tb17 + 30*tb18 + 30*tb45 - 30*p[15];
+    const double tb48 = tb38*(p[65]*(-y[2]*tb36 + tb11 + tb15*(tb26*(28*tb44 + tb46) + tb27*(-12*tb44 - tb47) + tb28*(-15*tb44 - tb47)) - tb41 + tb42) + p[64]*(-tb0 + tb16*tb45 + tb19 + tb26*(-10*p[7] - 10*tb17 - 10*tb18 - 4*tb44 - 10*tb45 + 10*p[15]) + tb28*(15*p[7] + 15*tb17 + 15*tb18 + 7*tb44 + 15*tb45 - 15*p[15]) - tb30 + tb33*(-6*p[7] - 6*tb17 - 6*tb18 - 3*tb44 - 6*tb45 + 6*p[15])) - y[2]*(-y[2]*tb30 - tb40) + y[3]*tb40 + tb14*(tb16*(-24*tb44 - tb46) + tb26*(-120*p[7] - 120*tb17 - 120*tb18 - 60*tb44 - 120*tb45 + 120*p[15]) + tb27*(180*p[7] + 180*tb17 + 180*tb18 + 84*tb44 + 180*tb45 - 180*p[15])));
+    const double tb49 = tb0*tb48 + tb10*tb39;
+    const double tb50 = -tb31*tb48 + tb36*tb39;
+    const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb5 - p[24] + tb2 + tb49*tb9 + tb50*tb8;
+    const double tg1 = p[25]*y[2] - y[2]*y[3]*tb4 - pow(y[3], 2)*tb5 + (1.0/2.0)*p[6]*p[2]*tb30 - p[23] + tb1*tb30 + tb2 + tb49*(p[4] + (1.0/4.0)*p[2]*tb35 + p[3]*tb35 + tb6 + tb8) + tb50*tb9;
     const double t0 = pow(p[0], 2);
     const double t1 = p[0]*p[3];
     const double t2 = p[1]*t1;
@@ -52,10 +112,10 @@ void com2_painting_flow_approach(const double *y, const double *p, double *out) 
     const double t6 = (1.0/2.0)*t3 + t4;
     const double t7 = (1.0/2.0)*p[1]*c_q1_q2*p[6]*p[3];
     const double t8 = pow(y[2], 2);
-    const double t9 = vg_min(p[58], vg_max(p[24], -p[58]));
+    const double t9 = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
     const double t10 = c_q1*p[6];
     const double t11 = pow(y[3], 2);
-    const double t12 = vg_min(p[57], vg_max(p[23], -p[57]));
+    const double t12 = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
     const double t13 = -p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - 1.0/2.0*p[0]*p[1]*p[3]*s_q2*t11 + (1.0/2.0)*p[0]*p[2]*t10 + p[25]*y[2] + t1*t10 - t12 + t7;
     const double t14 = (-p[25]*y[3] - 1.0/2.0*s_q2*t2*t8 + t13*t5*t6 - t7 + t9)/(t4 - t5*pow(t6, 2));
     out[0] = y[2];
@@ -66,7 +126,7 @@ void com2_painting_flow_approach(const double *y, const double *p, double *out) 
     out[5] = 0;
     out[6] = 0;
     out[7] = 0;
-    out[8] = 0;
+    out[8] = p[60];
     out[9] = 0;
     out[10] = 0;
     out[11] = y[2]*t12 + y[3]*t9;
@@ -82,14 +142,14 @@ void com2_painting_flow_approach(const double *y, const double *p, double *out) 
 
 int com2_painting_flow_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_flow_approach(y, p, out);
     return 0;
 }
 
 /* com2_painting_guards_approach: [0] first touch: delta = 0; [1] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_guards_approach(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -105,21 +165,81 @@ void com2_painting_guards_approach(const double *y, const double *p, double *out
 
 int com2_painting_guards_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_guards_approach(y, p, out);
     return 0;
 }
 
 /* com2_painting_flow_guards_approach: (dy/dt, guards) in mode approach: flow_approach then guards_approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_flow_guards_approach(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[1]*c_q1_q2;
+    const double tb1 = p[6]*p[3];
+    const double tb2 = (1.0/2.0)*tb0*tb1;
+    const double tb3 = p[0]*p[1]*p[3];
+    const double tb4 = s_q2*tb3;
+    const double tb5 = (1.0/2.0)*tb4;
+    const double tb6 = c_q2*tb3;
+    const double tb7 = pow(p[1], 2);
+    const double tb8 = p[5] + (1.0/4.0)*p[3]*tb7;
+    const double tb9 = (1.0/2.0)*tb6 + tb8;
+    const double tb10 = p[1]*s_q1_q2;
+    const double tb11 = y[3]*tb10;
+    const double tb12 = y[2]*tb10 + tb11;
+    const double tb13 = p[0]*s_q1;
+    const double tb14 = pow(p[63], -2);
+    const double tb15 = 1.0/p[63];
+    const double tb16 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb15));
+    const double tb17 = p[1]*c_ap_q1_ap_q2;
+    const double tb18 = p[0]*c_ap_q1;
+    const double tb19 = tb17 + tb18;
+    const double tb20 = p[68]*tb19 + p[69]*tb17;
+    const double tb21 = -p[63]*tb20;
+    const double tb22 = p[63]*tb20;
+    const double tb23 = p[0]*s_ap_q1;
+    const double tb24 = p[1]*s_ap_q1_ap_q2;
+    const double tb25 = -60*p[61] + 60*tb22 + 60*tb23 + 60*tb24;
+    const double tb26 = pow(tb16, 3);
+    const double tb27 = pow(tb16, 2);
+    const double tb28 = pow(tb16, 4);
+    const double tb29 = -30*p[61] + 30*tb22 + 30*tb23 + 30*tb24;
+    const double tb30 = p[0]*c_q1;
+    const double tb31 = tb0 + tb30;
+    const double tb32 = y[3]*tb0;
+    const double tb33 = pow(tb16, 5);
+    const double tb34 = tb23 + tb24;
+    const double tb35 = pow(p[0], 2);
+    const double tb36 = -tb10 - tb13;
+    const double tb37 = tb0*tb36 + tb10*tb31;
+    const double tb38 = tb37/vg_max(pow(tb37, 2), pow(p[26], 2)*tb35*tb7);
+    const double tb39 = tb38*(p[65]*(-y[2]*tb31 + tb15*(tb26*(28*tb21 + tb25) + tb27*(-12*tb21 - tb29) + tb28*(-15*tb21 - tb29)) + tb20 - tb32) + p[64]*(-tb10 - tb13 + tb16*tb22 + tb26*(10*p[61] - 4*tb21 - 10*tb22 - 10*tb23 - 10*tb24) + tb28*(-15*p[61] + 7*tb21 + 15*tb22 + 15*tb23 + 15*tb24) + tb33*(6*p[61] - 3*tb21 - 6*tb22 - 6*tb23 - 6*tb24) + tb34) - y[2]*(-y[2]*tb13 - tb12) + y[3]*tb12 + tb14*(tb16*(-24*tb21 - tb25) + tb26*(120*p[61] - 60*tb21 - 120*tb22 - 120*tb23 - 120*tb24) + tb27*(-180*p[61] + 84*tb21 + 180*tb22 + 180*tb23 + 180*tb24)));
+    const double tb40 = y[2]*tb0 + tb32;
+    const double tb41 = p[69]*tb24;
+    const double tb42 = -p[68]*tb34;
+    const double tb43 = tb41 - tb42;
+    const double tb44 = p[63]*(p[62] + tb43);
+    const double tb45 = -p[63]*tb43;
+    const double tb46 = 60*p[7] + 60*tb17 + 60*tb18 + 60*tb45 - 60*p[15];
+    const double tb47 = 30*p[7] + 30*tb17 + 30*tb18 + 30*tb45 - 30*p[15];
+    const double tb48 = tb38*(p[65]*(-y[2]*tb36 + tb11 + tb15*(tb26*(28*tb44 + tb46) + tb27*(-12*tb44 - tb47) + tb28*(-15*tb44 - tb47)) - tb41 + tb42) + p[64]*(-tb0 + tb16*tb45 + tb19 + tb26*(-10*p[7] - 10*tb17 - 10*tb18 - 4*tb44 - 10*tb45 + 10*p[15]) + tb28*(15*p[7] + 15*tb17 + 15*tb18 + 7*tb44 + 15*tb45 - 15*p[15]) - tb30 + tb33*(-6*p[7] - 6*tb17 - 6*tb18 - 3*tb44 - 6*tb45 + 6*p[15])) - y[2]*(-y[2]*tb30 - tb40) + y[3]*tb40 + tb14*(tb16*(-24*tb44 - tb46) + tb26*(-120*p[7] - 120*tb17 - 120*tb18 - 60*tb44 - 120*tb45 + 120*p[15]) + tb27*(180*p[7] + 180*tb17 + 180*tb18 + 84*tb44 + 180*tb45 - 180*p[15])));
+    const double tb49 = tb0*tb48 + tb10*tb39;
+    const double tb50 = -tb31*tb48 + tb36*tb39;
+    const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb5 - p[24] + tb2 + tb49*tb9 + tb50*tb8;
+    const double tg1 = p[25]*y[2] - y[2]*y[3]*tb4 - pow(y[3], 2)*tb5 + (1.0/2.0)*p[6]*p[2]*tb30 - p[23] + tb1*tb30 + tb2 + tb49*(p[4] + (1.0/4.0)*p[2]*tb35 + p[3]*tb35 + tb6 + tb8) + tb50*tb9;
     const double t0 = pow(p[0], 2);
     const double t1 = p[0]*p[1]*p[3];
     const double t2 = c_q2*t1;
@@ -129,11 +249,11 @@ void com2_painting_flow_guards_approach(const double *y, const double *p, double
     const double t6 = p[1]*c_q1_q2;
     const double t7 = (1.0/2.0)*p[6]*p[3]*t6;
     const double t8 = pow(y[2], 2);
-    const double t9 = vg_min(p[58], vg_max(p[24], -p[58]));
+    const double t9 = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
     const double t10 = p[0]*c_q1;
     const double t11 = p[6]*t10;
     const double t12 = pow(y[3], 2);
-    const double t13 = vg_min(p[57], vg_max(p[23], -p[57]));
+    const double t13 = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
     const double t14 = -p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - 1.0/2.0*p[0]*p[1]*p[3]*s_q2*t12 + p[25]*y[2] + (1.0/2.0)*p[2]*t11 + p[3]*t11 - t13 + t7;
     const double t15 = (-p[25]*y[3] - 1.0/2.0*s_q2*t1*t8 + t14*t4*t5 - t7 + t9)/(t3 - t4*pow(t5, 2));
     out[0] = y[2];
@@ -144,7 +264,7 @@ void com2_painting_flow_guards_approach(const double *y, const double *p, double
     out[5] = 0;
     out[6] = 0;
     out[7] = 0;
-    out[8] = 0;
+    out[8] = p[60];
     out[9] = 0;
     out[10] = 0;
     out[11] = y[2]*t13 + y[3]*t9;
@@ -162,22 +282,81 @@ void com2_painting_flow_guards_approach(const double *y, const double *p, double
 
 int com2_painting_flow_guards_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_flow_guards_approach(y, p, out);
     return 0;
 }
 
 /* com2_painting_observe_approach: observables in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_observe_approach(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[1]*c_q1_q2;
+    const double tb1 = p[6]*p[3];
+    const double tb2 = (1.0/2.0)*tb0*tb1;
+    const double tb3 = p[0]*p[1]*p[3];
+    const double tb4 = s_q2*tb3;
+    const double tb5 = (1.0/2.0)*tb4;
+    const double tb6 = c_q2*tb3;
+    const double tb7 = pow(p[1], 2);
+    const double tb8 = p[5] + (1.0/4.0)*p[3]*tb7;
+    const double tb9 = (1.0/2.0)*tb6 + tb8;
+    const double tb10 = p[1]*s_q1_q2;
+    const double tb11 = y[3]*tb10;
+    const double tb12 = y[2]*tb10 + tb11;
+    const double tb13 = p[0]*s_q1;
+    const double tb14 = pow(p[63], -2);
+    const double tb15 = 1.0/p[63];
+    const double tb16 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb15));
+    const double tb17 = p[1]*c_ap_q1_ap_q2;
+    const double tb18 = p[0]*c_ap_q1;
+    const double tb19 = tb17 + tb18;
+    const double tb20 = p[68]*tb19 + p[69]*tb17;
+    const double tb21 = -p[63]*tb20;
+    const double tb22 = p[63]*tb20;
+    const double tb23 = p[0]*s_ap_q1;
+    const double tb24 = p[1]*s_ap_q1_ap_q2;
+    const double tb25 = -60*p[61] + 60*tb22 + 60*tb23 + 60*tb24;
+    const double tb26 = pow(tb16, 3);
+    const double tb27 = pow(tb16, 2);
+    const double tb28 = pow(tb16, 4);
+    const double tb29 = -30*p[61] + 30*tb22 + 30*tb23 + 30*tb24;
+    const double tb30 = p[0]*c_q1;
+    const double tb31 = tb0 + tb30;
+    const double tb32 = y[3]*tb0;
+    const double tb33 = pow(tb16, 5);
+    const double tb34 = tb23 + tb24;
+    const double tb35 = pow(p[0], 2);
+    const double tb36 = -tb10 - tb13;
+    const double tb37 = tb0*tb36 + tb10*tb31;
+    const double tb38 = tb37/vg_max(pow(tb37, 2), pow(p[26], 2)*tb35*tb7);
+    const double tb39 = tb38*(p[65]*(-y[2]*tb31 + tb15*(tb26*(28*tb21 + tb25) + tb27*(-12*tb21 - tb29) + tb28*(-15*tb21 - tb29)) + tb20 - tb32) + p[64]*(-tb10 - tb13 + tb16*tb22 + tb26*(10*p[61] - 4*tb21 - 10*tb22 - 10*tb23 - 10*tb24) + tb28*(-15*p[61] + 7*tb21 + 15*tb22 + 15*tb23 + 15*tb24) + tb33*(6*p[61] - 3*tb21 - 6*tb22 - 6*tb23 - 6*tb24) + tb34) - y[2]*(-y[2]*tb13 - tb12) + y[3]*tb12 + tb14*(tb16*(-24*tb21 - tb25) + tb26*(120*p[61] - 60*tb21 - 120*tb22 - 120*tb23 - 120*tb24) + tb27*(-180*p[61] + 84*tb21 + 180*tb22 + 180*tb23 + 180*tb24)));
+    const double tb40 = y[2]*tb0 + tb32;
+    const double tb41 = p[69]*tb24;
+    const double tb42 = -p[68]*tb34;
+    const double tb43 = tb41 - tb42;
+    const double tb44 = p[63]*(p[62] + tb43);
+    const double tb45 = -p[63]*tb43;
+    const double tb46 = 60*p[7] + 60*tb17 + 60*tb18 + 60*tb45 - 60*p[15];
+    const double tb47 = 30*p[7] + 30*tb17 + 30*tb18 + 30*tb45 - 30*p[15];
+    const double tb48 = tb38*(p[65]*(-y[2]*tb36 + tb11 + tb15*(tb26*(28*tb44 + tb46) + tb27*(-12*tb44 - tb47) + tb28*(-15*tb44 - tb47)) - tb41 + tb42) + p[64]*(-tb0 + tb16*tb45 + tb19 + tb26*(-10*p[7] - 10*tb17 - 10*tb18 - 4*tb44 - 10*tb45 + 10*p[15]) + tb28*(15*p[7] + 15*tb17 + 15*tb18 + 7*tb44 + 15*tb45 - 15*p[15]) - tb30 + tb33*(-6*p[7] - 6*tb17 - 6*tb18 - 3*tb44 - 6*tb45 + 6*p[15])) - y[2]*(-y[2]*tb30 - tb40) + y[3]*tb40 + tb14*(tb16*(-24*tb44 - tb46) + tb26*(-120*p[7] - 120*tb17 - 120*tb18 - 60*tb44 - 120*tb45 + 120*p[15]) + tb27*(180*p[7] + 180*tb17 + 180*tb18 + 84*tb44 + 180*tb45 - 180*p[15])));
+    const double tb49 = tb0*tb48 + tb10*tb39;
+    const double tb50 = -tb31*tb48 + tb36*tb39;
+    const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb5 - p[24] + tb2 + tb49*tb9 + tb50*tb8;
+    const double tg1 = p[25]*y[2] - y[2]*y[3]*tb4 - pow(y[3], 2)*tb5 + (1.0/2.0)*p[6]*p[2]*tb30 - p[23] + tb1*tb30 + tb2 + tb49*(p[4] + (1.0/4.0)*p[2]*tb35 + p[3]*tb35 + tb6 + tb8) + tb50*tb9;
     const double t0 = p[1]*c_q1_q2;
     const double t1 = p[0]*c_q1 + t0;
     const double t2 = p[0]*s_q1;
@@ -214,8 +393,8 @@ void com2_painting_observe_approach(const double *y, const double *p, double *ou
     out[15] = t8;
     out[16] = p[8]*t8;
     out[17] = 0;
-    out[18] = vg_min(p[57], vg_max(p[23], -p[57]));
-    out[19] = vg_min(p[58], vg_max(p[24], -p[58]));
+    out[18] = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
+    out[19] = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
     out[20] = vg_min(p[28], vg_max(p[54], p[28]*(-p[14] - t5)/p[55]));
     out[21] = p[35];
     out[22] = p[4]*t11 + p[5]*t11 + (1.0/2.0)*p[5]*t12 + p[5]*t9 + p[2]*t15*t16 + (1.0/2.0)*p[3]*t14*t9 + (1.0/8.0)*t12*t13 + t13*t16 + (1.0/4.0)*t13*t9 + t14*t17 + t15*t17;
@@ -227,7 +406,7 @@ void com2_painting_observe_approach(const double *y, const double *p, double *ou
 
 int com2_painting_observe_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_observe_approach(y, p, out);
     return 0;
 }
@@ -236,26 +415,89 @@ int com2_painting_observe_approach_checked(const double *y, const double *p, dou
    (p shared); the same values as n calls of com2_painting_observe_approach */
 VG_BATCH_CLONES
 void com2_painting_observe_approach_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
-    double calls[4][VG_BATCH_CHUNK];
+    double calls[8][VG_BATCH_CHUNK];
     int b, i;
     for (b = 0; b < n; b += VG_BATCH_CHUNK) {
         const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
         for (i = 0; i < nb; ++i) {
             const double *y = ys + (size_t)(b + i) * y_stride;
-            calls[0][i] = cos(y[0]);
-            calls[1][i] = cos(y[1]);
-            calls[2][i] = sin(y[0]);
-            calls[3][i] = sin(y[1]);
+            calls[0][i] = cos(p[66]);
+            calls[1][i] = cos(p[67]);
+            calls[2][i] = cos(y[0]);
+            calls[3][i] = cos(y[1]);
+            calls[4][i] = sin(p[66]);
+            calls[5][i] = sin(p[67]);
+            calls[6][i] = sin(y[0]);
+            calls[7][i] = sin(y[1]);
         }
         for (i = 0; i < nb; ++i) {
             const double *y = ys + (size_t)(b + i) * y_stride;
             double *out = outs + (size_t)(b + i) * out_stride;
-            const double c_q1 = calls[0][i];
-            const double c_q2 = calls[1][i];
-            const double s_q1 = calls[2][i];
-            const double s_q2 = calls[3][i];
+            const double c_ap_q1 = calls[0][i];
+            const double c_ap_q2 = calls[1][i];
+            const double c_q1 = calls[2][i];
+            const double c_q2 = calls[3][i];
+            const double s_ap_q1 = calls[4][i];
+            const double s_ap_q2 = calls[5][i];
+            const double s_q1 = calls[6][i];
+            const double s_q2 = calls[7][i];
+            const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
             const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
             const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double tb0 = p[1]*c_q1_q2;
+            const double tb1 = p[6]*p[3];
+            const double tb2 = (1.0/2.0)*tb0*tb1;
+            const double tb3 = p[0]*p[1]*p[3];
+            const double tb4 = s_q2*tb3;
+            const double tb5 = (1.0/2.0)*tb4;
+            const double tb6 = c_q2*tb3;
+            const double tb7 = pow(p[1], 2);
+            const double tb8 = p[5] + (1.0/4.0)*p[3]*tb7;
+            const double tb9 = (1.0/2.0)*tb6 + tb8;
+            const double tb10 = p[1]*s_q1_q2;
+            const double tb11 = y[3]*tb10;
+            const double tb12 = y[2]*tb10 + tb11;
+            const double tb13 = p[0]*s_q1;
+            const double tb14 = pow(p[63], -2);
+            const double tb15 = 1.0/p[63];
+            const double tb16 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb15));
+            const double tb17 = p[1]*c_ap_q1_ap_q2;
+            const double tb18 = p[0]*c_ap_q1;
+            const double tb19 = tb17 + tb18;
+            const double tb20 = p[68]*tb19 + p[69]*tb17;
+            const double tb21 = -p[63]*tb20;
+            const double tb22 = p[63]*tb20;
+            const double tb23 = p[0]*s_ap_q1;
+            const double tb24 = p[1]*s_ap_q1_ap_q2;
+            const double tb25 = -60*p[61] + 60*tb22 + 60*tb23 + 60*tb24;
+            const double tb26 = pow(tb16, 3);
+            const double tb27 = pow(tb16, 2);
+            const double tb28 = pow(tb16, 4);
+            const double tb29 = -30*p[61] + 30*tb22 + 30*tb23 + 30*tb24;
+            const double tb30 = p[0]*c_q1;
+            const double tb31 = tb0 + tb30;
+            const double tb32 = y[3]*tb0;
+            const double tb33 = pow(tb16, 5);
+            const double tb34 = tb23 + tb24;
+            const double tb35 = pow(p[0], 2);
+            const double tb36 = -tb10 - tb13;
+            const double tb37 = tb0*tb36 + tb10*tb31;
+            const double tb38 = tb37/vg_max(pow(tb37, 2), pow(p[26], 2)*tb35*tb7);
+            const double tb39 = tb38*(p[65]*(-y[2]*tb31 + tb15*(tb26*(28*tb21 + tb25) + tb27*(-12*tb21 - tb29) + tb28*(-15*tb21 - tb29)) + tb20 - tb32) + p[64]*(-tb10 - tb13 + tb16*tb22 + tb26*(10*p[61] - 4*tb21 - 10*tb22 - 10*tb23 - 10*tb24) + tb28*(-15*p[61] + 7*tb21 + 15*tb22 + 15*tb23 + 15*tb24) + tb33*(6*p[61] - 3*tb21 - 6*tb22 - 6*tb23 - 6*tb24) + tb34) - y[2]*(-y[2]*tb13 - tb12) + y[3]*tb12 + tb14*(tb16*(-24*tb21 - tb25) + tb26*(120*p[61] - 60*tb21 - 120*tb22 - 120*tb23 - 120*tb24) + tb27*(-180*p[61] + 84*tb21 + 180*tb22 + 180*tb23 + 180*tb24)));
+            const double tb40 = y[2]*tb0 + tb32;
+            const double tb41 = p[69]*tb24;
+            const double tb42 = -p[68]*tb34;
+            const double tb43 = tb41 - tb42;
+            const double tb44 = p[63]*(p[62] + tb43);
+            const double tb45 = -p[63]*tb43;
+            const double tb46 = 60*p[7] + 60*tb17 + 60*tb18 + 60*tb45 - 60*p[15];
+            const double tb47 = 30*p[7] + 30*tb17 + 30*tb18 + 30*tb45 - 30*p[15];
+            const double tb48 = tb38*(p[65]*(-y[2]*tb36 + tb11 + tb15*(tb26*(28*tb44 + tb46) + tb27*(-12*tb44 - tb47) + tb28*(-15*tb44 - tb47)) - tb41 + tb42) + p[64]*(-tb0 + tb16*tb45 + tb19 + tb26*(-10*p[7] - 10*tb17 - 10*tb18 - 4*tb44 - 10*tb45 + 10*p[15]) + tb28*(15*p[7] + 15*tb17 + 15*tb18 + 7*tb44 + 15*tb45 - 15*p[15]) - tb30 + tb33*(-6*p[7] - 6*tb17 - 6*tb18 - 3*tb44 - 6*tb45 + 6*p[15])) - y[2]*(-y[2]*tb30 - tb40) + y[3]*tb40 + tb14*(tb16*(-24*tb44 - tb46) + tb26*(-120*p[7] - 120*tb17 - 120*tb18 - 60*tb44 - 120*tb45 + 120*p[15]) + tb27*(180*p[7] + 180*tb17 + 180*tb18 + 84*tb44 + 180*tb45 - 180*p[15])));
+            const double tb49 = tb0*tb48 + tb10*tb39;
+            const double tb50 = -tb31*tb48 + tb36*tb39;
+            const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb5 - p[24] + tb2 + tb49*tb9 + tb50*tb8;
+            const double tg1 = p[25]*y[2] - y[2]*y[3]*tb4 - pow(y[3], 2)*tb5 + (1.0/2.0)*p[6]*p[2]*tb30 - p[23] + tb1*tb30 + tb2 + tb49*(p[4] + (1.0/4.0)*p[2]*tb35 + p[3]*tb35 + tb6 + tb8) + tb50*tb9;
             const double t0 = p[1]*c_q1_q2;
             const double t1 = p[0]*c_q1 + t0;
             const double t2 = p[0]*s_q1;
@@ -292,8 +534,8 @@ void com2_painting_observe_approach_batch(int n, const double *restrict ys, int 
             out[15] = t8;
             out[16] = p[8]*t8;
             out[17] = 0;
-            out[18] = vg_min(p[57], vg_max(p[23], -p[57]));
-            out[19] = vg_min(p[58], vg_max(p[24], -p[58]));
+            out[18] = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
+            out[19] = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
             out[20] = vg_min(p[28], vg_max(p[54], p[28]*(-p[14] - t5)/p[55]));
             out[21] = p[35];
             out[22] = p[4]*t11 + p[5]*t11 + (1.0/2.0)*p[5]*t12 + p[5]*t9 + p[2]*t15*t16 + (1.0/2.0)*p[3]*t14*t9 + (1.0/8.0)*t12*t13 + t13*t16 + (1.0/4.0)*t13*t9 + t14*t17 + t15*t17;
@@ -307,7 +549,7 @@ void com2_painting_observe_approach_batch(int n, const double *restrict ys, int 
 
 /* com2_painting_flow_spring: dy/dt in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_flow_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -408,14 +650,14 @@ void com2_painting_flow_spring(const double *y, const double *p, double *out) {
 
 int com2_painting_flow_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_flow_spring(y, p, out);
     return 0;
 }
 
 /* com2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_guards_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -435,14 +677,14 @@ void com2_painting_guards_spring(const double *y, const double *p, double *out) 
 
 int com2_painting_guards_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_guards_spring(y, p, out);
     return 0;
 }
 
 /* com2_painting_flow_guards_spring: (dy/dt, guards) in mode spring: flow_spring then guards_spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_flow_guards_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -548,14 +790,14 @@ void com2_painting_flow_guards_spring(const double *y, const double *p, double *
 
 int com2_painting_flow_guards_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_flow_guards_spring(y, p, out);
     return 0;
 }
 
 /* com2_painting_observe_spring: observables in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_observe_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -640,7 +882,7 @@ void com2_painting_observe_spring(const double *y, const double *p, double *out)
 
 int com2_painting_observe_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_observe_spring(y, p, out);
     return 0;
 }
@@ -747,7 +989,7 @@ void com2_painting_observe_spring_batch(int n, const double *restrict ys, int y_
 
 /* com2_painting_flow_snubber: dy/dt in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -853,14 +1095,14 @@ void com2_painting_flow_snubber(const double *y, const double *p, double *out) {
 
 int com2_painting_flow_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_flow_snubber(y, p, out);
     return 0;
 }
 
 /* com2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_guards_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -880,14 +1122,14 @@ void com2_painting_guards_snubber(const double *y, const double *p, double *out)
 
 int com2_painting_guards_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_guards_snubber(y, p, out);
     return 0;
 }
 
 /* com2_painting_flow_guards_snubber: (dy/dt, guards) in mode snubber: flow_snubber then guards_snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_flow_guards_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1000,14 +1242,14 @@ void com2_painting_flow_guards_snubber(const double *y, const double *p, double 
 
 int com2_painting_flow_guards_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_flow_guards_snubber(y, p, out);
     return 0;
 }
 
 /* com2_painting_observe_snubber: observables in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_observe_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1096,7 +1338,7 @@ void com2_painting_observe_snubber(const double *y, const double *p, double *out
 
 int com2_painting_observe_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_observe_snubber(y, p, out);
     return 0;
 }
@@ -1207,7 +1449,7 @@ void com2_painting_observe_snubber_batch(int n, const double *restrict ys, int y
 
 /* com2_painting_flow_hard: dy/dt in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_flow_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1325,14 +1567,14 @@ void com2_painting_flow_hard(const double *y, const double *p, double *out) {
 
 int com2_painting_flow_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_flow_hard(y, p, out);
     return 0;
 }
 
 /* com2_painting_guards_hard: [0] lambda < 0 on a one-sided hard point: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps; [3] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_guards_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1394,14 +1636,14 @@ void com2_painting_guards_hard(const double *y, const double *p, double *out) {
 
 int com2_painting_guards_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_guards_hard(y, p, out);
     return 0;
 }
 
 /* com2_painting_flow_guards_hard: (dy/dt, guards) in mode hard: flow_hard then guards_hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_flow_guards_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1525,14 +1767,14 @@ void com2_painting_flow_guards_hard(const double *y, const double *p, double *ou
 
 int com2_painting_flow_guards_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_flow_guards_hard(y, p, out);
     return 0;
 }
 
 /* com2_painting_observe_hard: observables in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_observe_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1642,7 +1884,7 @@ void com2_painting_observe_hard(const double *y, const double *p, double *out) {
 
 int com2_painting_observe_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_observe_hard(y, p, out);
     return 0;
 }
@@ -1774,7 +2016,7 @@ void com2_painting_observe_hard_batch(int n, const double *restrict ys, int y_st
 
 /* com2_painting_project_hard: projection onto mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_project_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1820,14 +2062,14 @@ void com2_painting_project_hard(const double *y, const double *p, double *out) {
 
 int com2_painting_project_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_project_hard(y, p, out);
     return 0;
 }
 
 /* com2_painting_reset_impact: reset 'impact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_reset_impact(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1888,22 +2130,107 @@ void com2_painting_reset_impact(const double *y, const double *p, double *out) {
 
 int com2_painting_reset_impact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_reset_impact(y, p, out);
     return 0;
 }
 
 /* com2_painting_reset_contact: reset 'contact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_reset_contact(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[0]*c_q1;
+    const double tb1 = p[1]*c_q1_q2;
+    const double tb2 = tb0 + tb1;
+    const double tb3 = tb2 - p[15];
+    const double tb4 = p[7] + tb3;
+    const double tb5 = y[3]*tb1;
+    const double tb6 = y[2]*tb2;
+    const double tb7 = tb5 + tb6;
+    const double tb8 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[43]*(-p[8]*p[18]*(p[22] + (-p[22] + p[21])*(-y[4]/p[9] + 1))*(tb4*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19])/vg_max(0.001, fabs(tb7)) + p[42])));
+    const double tb9 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*tb8)));
+    const double tb10 = p[1]*s_q1_q2;
+    const double tb11 = y[3]*tb10;
+    const double tb12 = p[0]*s_q1;
+    const double tb13 = tb10 + tb12;
+    const double tb14 = -tb13;
+    const double tb15 = -y[2]*tb14 + tb11;
+    const double tb16 = vg_min(1, 1000000000000.0*p[30]);
+    const double tb17 = p[0]*p[1]*p[3];
+    const double tb18 = c_q2*tb17;
+    const double tb19 = pow(p[1], 2);
+    const double tb20 = p[5] + (1.0/4.0)*p[3]*tb19;
+    const double tb21 = (1.0/2.0)*tb18 + tb20;
+    const double tb22 = pow(p[0], 2);
+    const double tb23 = p[4] + (1.0/4.0)*p[2]*tb22 + p[3]*tb22 + tb18 + tb20;
+    const double tb24 = 1.0/tb23;
+    const double tb25 = -tb10 - tb14*tb21*tb24;
+    const double tb26 = 1.0/(tb20 - pow(tb21, 2)*tb24);
+    const double tb27 = tb10*tb26;
+    const double tb28 = tb21*tb26;
+    const double tb29 = -tb13 - tb25*tb28;
+    const double tb30 = 1.0/(tb14*tb24*tb29 - tb25*tb27);
+    const double tb31 = (1.0/2.0)*p[6]*p[3]*tb1;
+    const double tb32 = s_q2*tb17;
+    const double tb33 = (1.0/2.0)*tb32;
+    const double tb34 = y[2]*tb10 + tb11;
+    const double tb35 = pow(p[63], -2);
+    const double tb36 = 1.0/p[63];
+    const double tb37 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb36));
+    const double tb38 = p[1]*c_ap_q1_ap_q2;
+    const double tb39 = p[0]*c_ap_q1;
+    const double tb40 = tb38 + tb39;
+    const double tb41 = p[68]*tb40 + p[69]*tb38;
+    const double tb42 = -p[63]*tb41;
+    const double tb43 = p[63]*tb41;
+    const double tb44 = p[0]*s_ap_q1;
+    const double tb45 = p[1]*s_ap_q1_ap_q2;
+    const double tb46 = -60*p[61] + 60*tb43 + 60*tb44 + 60*tb45;
+    const double tb47 = pow(tb37, 3);
+    const double tb48 = pow(tb37, 2);
+    const double tb49 = pow(tb37, 4);
+    const double tb50 = -30*p[61] + 30*tb43 + 30*tb44 + 30*tb45;
+    const double tb51 = pow(tb37, 5);
+    const double tb52 = tb44 + tb45;
+    const double tb53 = tb1*tb14 + tb10*tb2;
+    const double tb54 = tb53/vg_max(pow(tb53, 2), pow(p[26], 2)*tb19*tb22);
+    const double tb55 = tb54*(p[65]*(tb36*(tb47*(28*tb42 + tb46) + tb48*(-12*tb42 - tb50) + tb49*(-15*tb42 - tb50)) + tb41 - tb5 - tb6) + p[64]*(-tb10 - tb12 + tb37*tb43 + tb47*(10*p[61] - 4*tb42 - 10*tb43 - 10*tb44 - 10*tb45) + tb49*(-15*p[61] + 7*tb42 + 15*tb43 + 15*tb44 + 15*tb45) + tb51*(6*p[61] - 3*tb42 - 6*tb43 - 6*tb44 - 6*tb45) + tb52) - y[2]*(-y[2]*tb12 - tb34) + y[3]*tb34 + tb35*(tb37*(-24*tb42 - tb46) + tb47*(120*p[61] - 60*tb42 - 120*tb43 - 120*tb44 - 120*tb45) + tb48*(-180*p[61] + 84*tb42 + 180*tb43 + 180*tb44 + 180*tb45)));
+    const double tb56 = y[2]*tb1 + tb5;
+    const double tb57 = p[69]*tb45;
+    const double tb58 = -p[68]*tb52;
+    const double tb59 = tb57 - tb58;
+    const double tb60 = p[63]*(p[62] + tb59);
+    const double tb61 = -p[63]*tb59;
+    const double tb62 = 60*p[7] + 60*tb38 + 60*tb39 + 60*tb61 - 60*p[15];
+    const double tb63 = 30*p[7] + 30*tb38 + 30*tb39 + 30*tb61 - 30*p[15];
+    const double tb64 = tb54*(p[65]*(tb15 + tb36*(tb47*(28*tb60 + tb62) + tb48*(-12*tb60 - tb63) + tb49*(-15*tb60 - tb63)) - tb57 + tb58) + p[64]*(-tb0 - tb1 + tb37*tb61 + tb40 + tb47*(-10*p[7] - 10*tb38 - 10*tb39 - 4*tb60 - 10*tb61 + 10*p[15]) + tb49*(15*p[7] + 15*tb38 + 15*tb39 + 7*tb60 + 15*tb61 - 15*p[15]) + tb51*(-6*p[7] - 6*tb38 - 6*tb39 - 3*tb60 - 6*tb61 + 6*p[15])) - y[2]*(-y[2]*tb0 - tb56) + y[3]*tb56 + tb35*(tb37*(-24*tb60 - tb62) + tb47*(-120*p[7] - 120*tb38 - 120*tb39 - 60*tb60 - 120*tb61 + 120*p[15]) + tb48*(180*p[7] + 180*tb38 + 180*tb39 + 84*tb60 + 180*tb61 - 180*p[15])));
+    const double tb65 = tb1*tb64 + tb10*tb55;
+    const double tb66 = tb14*tb55 - tb2*tb64;
+    const double tb67 = p[6]*tb0;
+    const double tb68 = p[23] - vg_min(p[57], vg_max(-p[57], p[60]*(p[25]*y[2] - y[2]*y[3]*tb32 - pow(y[3], 2)*tb33 + (1.0/2.0)*p[2]*tb67 + p[3]*tb67 - p[23] + tb21*tb66 + tb23*tb65 + tb31) + p[23]));
+    const double tb69 = -p[24] + tb21*tb24*tb68 + vg_min(p[58], vg_max(-p[58], p[60]*(p[25]*y[3] + pow(y[2], 2)*tb33 - p[24] + tb20*tb66 + tb21*tb65 + tb31) + p[24]));
+    const double tb70 = -tb28*tb69 - tb68;
+    const double tb71 = tb14*tb24*tb70 - tb27*tb69;
+    const double tb72 = p[60]*p[27]*tb16;
+    const double tb73 = -p[35];
+    const double tb74 = vg_min(1, 1000000000000.0*p[37]);
+    const double tb75 = tb1*tb26;
+    const double tb76 = tb2*tb24;
+    const double tg0 = tb72*(-y[5]*p[30] + p[60]*p[27]*tb16*tb30*tb71 - p[29]*(tb15 + vg_min(tb9, vg_max(p[54], tb9*(-p[14] - tb3)/p[55]))) - p[10]*tb4)/vg_max(9.9999999999999998e-13, p[30]);
+    const double tg1 = p[60]*p[34]*tb74*(-y[6]*p[37] + p[60]*p[34]*tb74*(-tb30*tb71*tb72*(tb25*tb75 + tb29*tb76) + tb69*tb75 + tb70*tb76) - p[36]*(p[41]*(-p[35] + vg_min(p[50], vg_max(p[49], -tb73 - tb8))) - tb7 - tb73))/vg_max(9.9999999999999998e-13, p[37]);
     const double t0 = p[1]*s_q1_q2;
     const double t1 = p[1]*c_q1_q2;
     const double t2 = p[0]*c_q1 + t1;
@@ -1919,8 +2246,8 @@ void com2_painting_reset_contact(const double *y, const double *p, double *out) 
     out[2] = y[2];
     out[3] = y[3];
     out[4] = y[4];
-    out[5] = y[5];
-    out[6] = y[6];
+    out[5] = y[5] + tg0;
+    out[6] = y[6] + tg1;
     out[7] = y[7];
     out[8] = -y[2]*(-p[0]*s_q1 - t0) + y[3]*t0 + vg_min(t8, vg_max(p[54], t8*(-p[14] - t4)/p[55]));
     out[9] = p[41]*(-p[35] + vg_min(p[50], vg_max(p[49], -t7 - t9))) - t3 - t9;
@@ -1938,14 +2265,14 @@ void com2_painting_reset_contact(const double *y, const double *p, double *out) 
 
 int com2_painting_reset_contact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_reset_contact(y, p, out);
     return 0;
 }
 
 /* com2_painting_reset_dry: reset 'dry' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void com2_painting_reset_dry(const double *y, const double *p, double *out) {
     out[0] = y[0];
@@ -1972,7 +2299,7 @@ void com2_painting_reset_dry(const double *y, const double *p, double *out) {
 
 int com2_painting_reset_dry_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     com2_painting_reset_dry(y, p, out);
     return 0;
 }
@@ -2025,5 +2352,5 @@ void vg_com2_painting_info(int *ny, int *n_obs, int *n_modes, int *n_p) {
     *ny = 18;
     *n_obs = 25;
     *n_modes = 4;
-    *n_p = 60;
+    *n_p = 70;
 }

@@ -35,14 +35,73 @@ static inline double vg_max(double a, double b) { return (a > b || a != a) ? a :
 
 /* pm2_painting_flow_approach: dy/dt in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[1]*c_q1_q2;
+    const double tb1 = p[6]*p[3];
+    const double tb2 = tb0*tb1;
+    const double tb3 = p[0]*p[1]*p[3];
+    const double tb4 = s_q2*tb3;
+    const double tb5 = pow(p[1], 2);
+    const double tb6 = p[3]*tb5;
+    const double tb7 = c_q2*tb3;
+    const double tb8 = tb6 + tb7;
+    const double tb9 = p[1]*s_q1_q2;
+    const double tb10 = y[3]*tb9;
+    const double tb11 = y[2]*tb9 + tb10;
+    const double tb12 = p[0]*s_q1;
+    const double tb13 = pow(p[63], -2);
+    const double tb14 = 1.0/p[63];
+    const double tb15 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb14));
+    const double tb16 = p[1]*c_ap_q1_ap_q2;
+    const double tb17 = p[0]*c_ap_q1;
+    const double tb18 = tb16 + tb17;
+    const double tb19 = p[68]*tb18 + p[69]*tb16;
+    const double tb20 = -p[63]*tb19;
+    const double tb21 = p[63]*tb19;
+    const double tb22 = p[0]*s_ap_q1;
+    const double tb23 = p[1]*s_ap_q1_ap_q2;
+    const double tb24 = -60*p[61] + 60*tb21 + 60*tb22 + 60*tb23;
+    const double tb25 = pow(tb15, 3);
+    const double tb26 = pow(tb15, 2);
+    const double tb27 = pow(tb15, 4);
+    const double tb28 = -30*p[61] + 30*tb21 + 30*tb22 + 30*tb23;
+    const double tb29 = p[0]*c_q1;
+    const double tb30 = tb0 + tb29;
+    const double tb31 = y[3]*tb0;
+    const double tb32 = pow(tb15, 5);
+    const double tb33 = tb22 + tb23;
+    const double tb34 = pow(p[0], 2);
+    const double tb35 = -tb12 - tb9;
+    const double tb36 = tb0*tb35 + tb30*tb9;
+    const double tb37 = tb36/vg_max(pow(tb36, 2), pow(p[26], 2)*tb34*tb5);
+    const double tb38 = tb37*(p[65]*(-y[2]*tb30 + tb14*(tb25*(28*tb20 + tb24) + tb26*(-12*tb20 - tb28) + tb27*(-15*tb20 - tb28)) + tb19 - tb31) + p[64]*(-tb12 + tb15*tb21 + tb25*(10*p[61] - 4*tb20 - 10*tb21 - 10*tb22 - 10*tb23) + tb27*(-15*p[61] + 7*tb20 + 15*tb21 + 15*tb22 + 15*tb23) + tb32*(6*p[61] - 3*tb20 - 6*tb21 - 6*tb22 - 6*tb23) + tb33 - tb9) - y[2]*(-y[2]*tb12 - tb11) + y[3]*tb11 + tb13*(tb15*(-24*tb20 - tb24) + tb25*(120*p[61] - 60*tb20 - 120*tb21 - 120*tb22 - 120*tb23) + tb26*(-180*p[61] + 84*tb20 + 180*tb21 + 180*tb22 + 180*tb23)));
+    const double tb39 = y[2]*tb0 + tb31;
+    const double tb40 = p[69]*tb23;
+    const double tb41 = -p[68]*tb33;
+    const double tb42 = tb40 - tb41;
+    const double tb43 = p[63]*(p[62] + tb42);
+    const double tb44 = -p[63]*tb42;
+    const double tb45 = 60*p[7] + 60*tb16 + 60*tb17 + 60*tb44 - 60*p[15];
+    const double tb46 = 30*p[7] + 30*tb16 + 30*tb17 + 30*tb44 - 30*p[15];
+    const double tb47 = tb37*(p[65]*(-y[2]*tb35 + tb10 + tb14*(tb25*(28*tb43 + tb45) + tb26*(-12*tb43 - tb46) + tb27*(-15*tb43 - tb46)) - tb40 + tb41) + p[64]*(-tb0 + tb15*tb44 + tb18 + tb25*(-10*p[7] - 10*tb16 - 10*tb17 - 4*tb43 - 10*tb44 + 10*p[15]) + tb27*(15*p[7] + 15*tb16 + 15*tb17 + 7*tb43 + 15*tb44 - 15*p[15]) - tb29 + tb32*(-6*p[7] - 6*tb16 - 6*tb17 - 3*tb43 - 6*tb44 + 6*p[15])) - y[2]*(-y[2]*tb29 - tb39) + y[3]*tb39 + tb13*(tb15*(-24*tb43 - tb45) + tb25*(-120*p[7] - 120*tb16 - 120*tb17 - 60*tb43 - 120*tb44 + 120*p[15]) + tb26*(180*p[7] + 180*tb16 + 180*tb17 + 84*tb43 + 180*tb44 - 180*p[15])));
+    const double tb48 = tb0*tb47 + tb38*tb9;
+    const double tb49 = -tb30*tb47 + tb35*tb38;
+    const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb4 - p[24] + tb2 + tb48*tb8 + tb49*tb6;
+    const double tg1 = p[25]*y[2] - 2*y[2]*y[3]*tb4 - pow(y[3], 2)*tb4 + p[6]*p[2]*tb29 - p[23] + tb1*tb29 + tb2 + tb48*(p[2]*tb34 + p[3]*tb34 + tb6 + 2*tb7) + tb49*tb8;
     const double t0 = pow(p[0], 2);
     const double t1 = pow(p[1], 2)*p[3];
     const double t2 = p[0]*p[3];
@@ -52,10 +111,10 @@ void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
     const double t6 = t1 + t4;
     const double t7 = p[1]*c_q1_q2*p[6]*p[3];
     const double t8 = pow(y[2], 2);
-    const double t9 = vg_min(p[58], vg_max(p[24], -p[58]));
+    const double t9 = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
     const double t10 = c_q1*p[6];
     const double t11 = pow(y[3], 2);
-    const double t12 = vg_min(p[57], vg_max(p[23], -p[57]));
+    const double t12 = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
     const double t13 = -2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - p[0]*p[1]*p[3]*s_q2*t11 + p[0]*p[2]*t10 + p[25]*y[2] + t10*t2 - t12 + t7;
     const double t14 = (-p[25]*y[3] - s_q2*t3*t8 + t13*t5*t6 - t7 + t9)/(t1 - t5*pow(t6, 2));
     out[0] = y[2];
@@ -66,7 +125,7 @@ void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
     out[5] = 0;
     out[6] = 0;
     out[7] = 0;
-    out[8] = 0;
+    out[8] = p[60];
     out[9] = 0;
     out[10] = 0;
     out[11] = y[2]*t12 + y[3]*t9;
@@ -82,14 +141,14 @@ void pm2_painting_flow_approach(const double *y, const double *p, double *out) {
 
 int pm2_painting_flow_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_flow_approach(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_approach: [0] first touch: delta = 0; [1] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_guards_approach(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -105,21 +164,80 @@ void pm2_painting_guards_approach(const double *y, const double *p, double *out)
 
 int pm2_painting_guards_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_guards_approach(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_guards_approach: (dy/dt, guards) in mode approach: flow_approach then guards_approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_flow_guards_approach(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[1]*c_q1_q2;
+    const double tb1 = p[6]*p[3];
+    const double tb2 = tb0*tb1;
+    const double tb3 = p[0]*p[1]*p[3];
+    const double tb4 = s_q2*tb3;
+    const double tb5 = pow(p[1], 2);
+    const double tb6 = p[3]*tb5;
+    const double tb7 = c_q2*tb3;
+    const double tb8 = tb6 + tb7;
+    const double tb9 = p[1]*s_q1_q2;
+    const double tb10 = y[3]*tb9;
+    const double tb11 = y[2]*tb9 + tb10;
+    const double tb12 = p[0]*s_q1;
+    const double tb13 = pow(p[63], -2);
+    const double tb14 = 1.0/p[63];
+    const double tb15 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb14));
+    const double tb16 = p[1]*c_ap_q1_ap_q2;
+    const double tb17 = p[0]*c_ap_q1;
+    const double tb18 = tb16 + tb17;
+    const double tb19 = p[68]*tb18 + p[69]*tb16;
+    const double tb20 = -p[63]*tb19;
+    const double tb21 = p[63]*tb19;
+    const double tb22 = p[0]*s_ap_q1;
+    const double tb23 = p[1]*s_ap_q1_ap_q2;
+    const double tb24 = -60*p[61] + 60*tb21 + 60*tb22 + 60*tb23;
+    const double tb25 = pow(tb15, 3);
+    const double tb26 = pow(tb15, 2);
+    const double tb27 = pow(tb15, 4);
+    const double tb28 = -30*p[61] + 30*tb21 + 30*tb22 + 30*tb23;
+    const double tb29 = p[0]*c_q1;
+    const double tb30 = tb0 + tb29;
+    const double tb31 = y[3]*tb0;
+    const double tb32 = pow(tb15, 5);
+    const double tb33 = tb22 + tb23;
+    const double tb34 = pow(p[0], 2);
+    const double tb35 = -tb12 - tb9;
+    const double tb36 = tb0*tb35 + tb30*tb9;
+    const double tb37 = tb36/vg_max(pow(tb36, 2), pow(p[26], 2)*tb34*tb5);
+    const double tb38 = tb37*(p[65]*(-y[2]*tb30 + tb14*(tb25*(28*tb20 + tb24) + tb26*(-12*tb20 - tb28) + tb27*(-15*tb20 - tb28)) + tb19 - tb31) + p[64]*(-tb12 + tb15*tb21 + tb25*(10*p[61] - 4*tb20 - 10*tb21 - 10*tb22 - 10*tb23) + tb27*(-15*p[61] + 7*tb20 + 15*tb21 + 15*tb22 + 15*tb23) + tb32*(6*p[61] - 3*tb20 - 6*tb21 - 6*tb22 - 6*tb23) + tb33 - tb9) - y[2]*(-y[2]*tb12 - tb11) + y[3]*tb11 + tb13*(tb15*(-24*tb20 - tb24) + tb25*(120*p[61] - 60*tb20 - 120*tb21 - 120*tb22 - 120*tb23) + tb26*(-180*p[61] + 84*tb20 + 180*tb21 + 180*tb22 + 180*tb23)));
+    const double tb39 = y[2]*tb0 + tb31;
+    const double tb40 = p[69]*tb23;
+    const double tb41 = -p[68]*tb33;
+    const double tb42 = tb40 - tb41;
+    const double tb43 = p[63]*(p[62] + tb42);
+    const double tb44 = -p[63]*tb42;
+    const double tb45 = 60*p[7] + 60*tb16 + 60*tb17 + 60*tb44 - 60*p[15];
+    const double tb46 = 30*p[7] + 30*tb16 + 30*tb17 + 30*tb44 - 30*p[15];
+    const double tb47 = tb37*(p[65]*(-y[2]*tb35 + tb10 + tb14*(tb25*(28*tb43 + tb45) + tb26*(-12*tb43 - tb46) + tb27*(-15*tb43 - tb46)) - tb40 + tb41) + p[64]*(-tb0 + tb15*tb44 + tb18 + tb25*(-10*p[7] - 10*tb16 - 10*tb17 - 4*tb43 - 10*tb44 + 10*p[15]) + tb27*(15*p[7] + 15*tb16 + 15*tb17 + 7*tb43 + 15*tb44 - 15*p[15]) - tb29 + tb32*(-6*p[7] - 6*tb16 - 6*tb17 - 3*tb43 - 6*tb44 + 6*p[15])) - y[2]*(-y[2]*tb29 - tb39) + y[3]*tb39 + tb13*(tb15*(-24*tb43 - tb45) + tb25*(-120*p[7] - 120*tb16 - 120*tb17 - 60*tb43 - 120*tb44 + 120*p[15]) + tb26*(180*p[7] + 180*tb16 + 180*tb17 + 84*tb43 + 180*tb44 - 180*p[15])));
+    const double tb48 = tb0*tb47 + tb38*tb9;
+    const double tb49 = -tb30*tb47 + tb35*tb38;
+    const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb4 - p[24] + tb2 + tb48*tb8 + tb49*tb6;
+    const double tg1 = p[25]*y[2] - 2*y[2]*y[3]*tb4 - pow(y[3], 2)*tb4 + p[6]*p[2]*tb29 - p[23] + tb1*tb29 + tb2 + tb48*(p[2]*tb34 + p[3]*tb34 + tb6 + 2*tb7) + tb49*tb8;
     const double t0 = pow(p[0], 2);
     const double t1 = pow(p[1], 2)*p[3];
     const double t2 = p[0]*p[1]*p[3];
@@ -129,11 +247,11 @@ void pm2_painting_flow_guards_approach(const double *y, const double *p, double 
     const double t6 = p[1]*c_q1_q2;
     const double t7 = p[6]*p[3]*t6;
     const double t8 = pow(y[2], 2);
-    const double t9 = vg_min(p[58], vg_max(p[24], -p[58]));
+    const double t9 = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
     const double t10 = p[0]*c_q1;
     const double t11 = p[6]*t10;
     const double t12 = pow(y[3], 2);
-    const double t13 = vg_min(p[57], vg_max(p[23], -p[57]));
+    const double t13 = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
     const double t14 = -2*p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - p[0]*p[1]*p[3]*s_q2*t12 + p[25]*y[2] + p[2]*t11 + p[3]*t11 - t13 + t7;
     const double t15 = (-p[25]*y[3] - s_q2*t2*t8 + t14*t4*t5 - t7 + t9)/(t1 - t4*pow(t5, 2));
     out[0] = y[2];
@@ -144,7 +262,7 @@ void pm2_painting_flow_guards_approach(const double *y, const double *p, double 
     out[5] = 0;
     out[6] = 0;
     out[7] = 0;
-    out[8] = 0;
+    out[8] = p[60];
     out[9] = 0;
     out[10] = 0;
     out[11] = y[2]*t13 + y[3]*t9;
@@ -162,22 +280,80 @@ void pm2_painting_flow_guards_approach(const double *y, const double *p, double 
 
 int pm2_painting_flow_guards_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_flow_guards_approach(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_approach: observables in mode approach
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_observe_approach(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[1]*c_q1_q2;
+    const double tb1 = p[6]*p[3];
+    const double tb2 = tb0*tb1;
+    const double tb3 = p[0]*p[1]*p[3];
+    const double tb4 = s_q2*tb3;
+    const double tb5 = pow(p[1], 2);
+    const double tb6 = p[3]*tb5;
+    const double tb7 = c_q2*tb3;
+    const double tb8 = tb6 + tb7;
+    const double tb9 = p[1]*s_q1_q2;
+    const double tb10 = y[3]*tb9;
+    const double tb11 = y[2]*tb9 + tb10;
+    const double tb12 = p[0]*s_q1;
+    const double tb13 = pow(p[63], -2);
+    const double tb14 = 1.0/p[63];
+    const double tb15 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb14));
+    const double tb16 = p[1]*c_ap_q1_ap_q2;
+    const double tb17 = p[0]*c_ap_q1;
+    const double tb18 = tb16 + tb17;
+    const double tb19 = p[68]*tb18 + p[69]*tb16;
+    const double tb20 = -p[63]*tb19;
+    const double tb21 = p[63]*tb19;
+    const double tb22 = p[0]*s_ap_q1;
+    const double tb23 = p[1]*s_ap_q1_ap_q2;
+    const double tb24 = -60*p[61] + 60*tb21 + 60*tb22 + 60*tb23;
+    const double tb25 = pow(tb15, 3);
+    const double tb26 = pow(tb15, 2);
+    const double tb27 = pow(tb15, 4);
+    const double tb28 = -30*p[61] + 30*tb21 + 30*tb22 + 30*tb23;
+    const double tb29 = p[0]*c_q1;
+    const double tb30 = tb0 + tb29;
+    const double tb31 = y[3]*tb0;
+    const double tb32 = pow(tb15, 5);
+    const double tb33 = tb22 + tb23;
+    const double tb34 = pow(p[0], 2);
+    const double tb35 = -tb12 - tb9;
+    const double tb36 = tb0*tb35 + tb30*tb9;
+    const double tb37 = tb36/vg_max(pow(tb36, 2), pow(p[26], 2)*tb34*tb5);
+    const double tb38 = tb37*(p[65]*(-y[2]*tb30 + tb14*(tb25*(28*tb20 + tb24) + tb26*(-12*tb20 - tb28) + tb27*(-15*tb20 - tb28)) + tb19 - tb31) + p[64]*(-tb12 + tb15*tb21 + tb25*(10*p[61] - 4*tb20 - 10*tb21 - 10*tb22 - 10*tb23) + tb27*(-15*p[61] + 7*tb20 + 15*tb21 + 15*tb22 + 15*tb23) + tb32*(6*p[61] - 3*tb20 - 6*tb21 - 6*tb22 - 6*tb23) + tb33 - tb9) - y[2]*(-y[2]*tb12 - tb11) + y[3]*tb11 + tb13*(tb15*(-24*tb20 - tb24) + tb25*(120*p[61] - 60*tb20 - 120*tb21 - 120*tb22 - 120*tb23) + tb26*(-180*p[61] + 84*tb20 + 180*tb21 + 180*tb22 + 180*tb23)));
+    const double tb39 = y[2]*tb0 + tb31;
+    const double tb40 = p[69]*tb23;
+    const double tb41 = -p[68]*tb33;
+    const double tb42 = tb40 - tb41;
+    const double tb43 = p[63]*(p[62] + tb42);
+    const double tb44 = -p[63]*tb42;
+    const double tb45 = 60*p[7] + 60*tb16 + 60*tb17 + 60*tb44 - 60*p[15];
+    const double tb46 = 30*p[7] + 30*tb16 + 30*tb17 + 30*tb44 - 30*p[15];
+    const double tb47 = tb37*(p[65]*(-y[2]*tb35 + tb10 + tb14*(tb25*(28*tb43 + tb45) + tb26*(-12*tb43 - tb46) + tb27*(-15*tb43 - tb46)) - tb40 + tb41) + p[64]*(-tb0 + tb15*tb44 + tb18 + tb25*(-10*p[7] - 10*tb16 - 10*tb17 - 4*tb43 - 10*tb44 + 10*p[15]) + tb27*(15*p[7] + 15*tb16 + 15*tb17 + 7*tb43 + 15*tb44 - 15*p[15]) - tb29 + tb32*(-6*p[7] - 6*tb16 - 6*tb17 - 3*tb43 - 6*tb44 + 6*p[15])) - y[2]*(-y[2]*tb29 - tb39) + y[3]*tb39 + tb13*(tb15*(-24*tb43 - tb45) + tb25*(-120*p[7] - 120*tb16 - 120*tb17 - 60*tb43 - 120*tb44 + 120*p[15]) + tb26*(180*p[7] + 180*tb16 + 180*tb17 + 84*tb43 + 180*tb44 - 180*p[15])));
+    const double tb48 = tb0*tb47 + tb38*tb9;
+    const double tb49 = -tb30*tb47 + tb35*tb38;
+    const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb4 - p[24] + tb2 + tb48*tb8 + tb49*tb6;
+    const double tg1 = p[25]*y[2] - 2*y[2]*y[3]*tb4 - pow(y[3], 2)*tb4 + p[6]*p[2]*tb29 - p[23] + tb1*tb29 + tb2 + tb48*(p[2]*tb34 + p[3]*tb34 + tb6 + 2*tb7) + tb49*tb8;
     const double t0 = p[1]*c_q1_q2;
     const double t1 = p[0]*c_q1 + t0;
     const double t2 = p[0]*s_q1;
@@ -211,8 +387,8 @@ void pm2_painting_observe_approach(const double *y, const double *p, double *out
     out[15] = t8;
     out[16] = p[8]*t8;
     out[17] = 0;
-    out[18] = vg_min(p[57], vg_max(p[23], -p[57]));
-    out[19] = vg_min(p[58], vg_max(p[24], -p[58]));
+    out[18] = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
+    out[19] = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
     out[20] = vg_min(p[28], vg_max(p[54], p[28]*(-p[14] - t5)/p[55]));
     out[21] = p[35];
     out[22] = (1.0/2.0)*pow(y[3], 2)*t9 + p[2]*t14 + p[3]*t14 + t10*t11 + t10*t9 + t11*t12 + t13*t9;
@@ -224,7 +400,7 @@ void pm2_painting_observe_approach(const double *y, const double *p, double *out
 
 int pm2_painting_observe_approach_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_observe_approach(y, p, out);
     return 0;
 }
@@ -233,26 +409,88 @@ int pm2_painting_observe_approach_checked(const double *y, const double *p, doub
    (p shared); the same values as n calls of pm2_painting_observe_approach */
 VG_BATCH_CLONES
 void pm2_painting_observe_approach_batch(int n, const double *restrict ys, int y_stride, const double *restrict p, double *restrict outs, int out_stride) {
-    double calls[4][VG_BATCH_CHUNK];
+    double calls[8][VG_BATCH_CHUNK];
     int b, i;
     for (b = 0; b < n; b += VG_BATCH_CHUNK) {
         const int nb = n - b < VG_BATCH_CHUNK ? n - b : VG_BATCH_CHUNK;
         for (i = 0; i < nb; ++i) {
             const double *y = ys + (size_t)(b + i) * y_stride;
-            calls[0][i] = cos(y[0]);
-            calls[1][i] = cos(y[1]);
-            calls[2][i] = sin(y[0]);
-            calls[3][i] = sin(y[1]);
+            calls[0][i] = cos(p[66]);
+            calls[1][i] = cos(p[67]);
+            calls[2][i] = cos(y[0]);
+            calls[3][i] = cos(y[1]);
+            calls[4][i] = sin(p[66]);
+            calls[5][i] = sin(p[67]);
+            calls[6][i] = sin(y[0]);
+            calls[7][i] = sin(y[1]);
         }
         for (i = 0; i < nb; ++i) {
             const double *y = ys + (size_t)(b + i) * y_stride;
             double *out = outs + (size_t)(b + i) * out_stride;
-            const double c_q1 = calls[0][i];
-            const double c_q2 = calls[1][i];
-            const double s_q1 = calls[2][i];
-            const double s_q2 = calls[3][i];
+            const double c_ap_q1 = calls[0][i];
+            const double c_ap_q2 = calls[1][i];
+            const double c_q1 = calls[2][i];
+            const double c_q2 = calls[3][i];
+            const double s_ap_q1 = calls[4][i];
+            const double s_ap_q2 = calls[5][i];
+            const double s_q1 = calls[6][i];
+            const double s_q2 = calls[7][i];
+            const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
             const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+            const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
             const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+            const double tb0 = p[1]*c_q1_q2;
+            const double tb1 = p[6]*p[3];
+            const double tb2 = tb0*tb1;
+            const double tb3 = p[0]*p[1]*p[3];
+            const double tb4 = s_q2*tb3;
+            const double tb5 = pow(p[1], 2);
+            const double tb6 = p[3]*tb5;
+            const double tb7 = c_q2*tb3;
+            const double tb8 = tb6 + tb7;
+            const double tb9 = p[1]*s_q1_q2;
+            const double tb10 = y[3]*tb9;
+            const double tb11 = y[2]*tb9 + tb10;
+            const double tb12 = p[0]*s_q1;
+            const double tb13 = pow(p[63], -2);
+            const double tb14 = 1.0/p[63];
+            const double tb15 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb14));
+            const double tb16 = p[1]*c_ap_q1_ap_q2;
+            const double tb17 = p[0]*c_ap_q1;
+            const double tb18 = tb16 + tb17;
+            const double tb19 = p[68]*tb18 + p[69]*tb16;
+            const double tb20 = -p[63]*tb19;
+            const double tb21 = p[63]*tb19;
+            const double tb22 = p[0]*s_ap_q1;
+            const double tb23 = p[1]*s_ap_q1_ap_q2;
+            const double tb24 = -60*p[61] + 60*tb21 + 60*tb22 + 60*tb23;
+            const double tb25 = pow(tb15, 3);
+            const double tb26 = pow(tb15, 2);
+            const double tb27 = pow(tb15, 4);
+            const double tb28 = -30*p[61] + 30*tb21 + 30*tb22 + 30*tb23;
+            const double tb29 = p[0]*c_q1;
+            const double tb30 = tb0 + tb29;
+            const double tb31 = y[3]*tb0;
+            const double tb32 = pow(tb15, 5);
+            const double tb33 = tb22 + tb23;
+            const double tb34 = pow(p[0], 2);
+            const double tb35 = -tb12 - tb9;
+            const double tb36 = tb0*tb35 + tb30*tb9;
+            const double tb37 = tb36/vg_max(pow(tb36, 2), pow(p[26], 2)*tb34*tb5);
+            const double tb38 = tb37*(p[65]*(-y[2]*tb30 + tb14*(tb25*(28*tb20 + tb24) + tb26*(-12*tb20 - tb28) + tb27*(-15*tb20 - tb28)) + tb19 - tb31) + p[64]*(-tb12 + tb15*tb21 + tb25*(10*p[61] - 4*tb20 - 10*tb21 - 10*tb22 - 10*tb23) + tb27*(-15*p[61] + 7*tb20 + 15*tb21 + 15*tb22 + 15*tb23) + tb32*(6*p[61] - 3*tb20 - 6*tb21 - 6*tb22 - 6*tb23) + tb33 - tb9) - y[2]*(-y[2]*tb12 - tb11) + y[3]*tb11 + tb13*(tb15*(-24*tb20 - tb24) + tb25*(120*p[61] - 60*tb20 - 120*tb21 - 120*tb22 - 120*tb23) + tb26*(-180*p[61] + 84*tb20 + 180*tb21 + 180*tb22 + 180*tb23)));
+            const double tb39 = y[2]*tb0 + tb31;
+            const double tb40 = p[69]*tb23;
+            const double tb41 = -p[68]*tb33;
+            const double tb42 = tb40 - tb41;
+            const double tb43 = p[63]*(p[62] + tb42);
+            const double tb44 = -p[63]*tb42;
+            const double tb45 = 60*p[7] + 60*tb16 + 60*tb17 + 60*tb44 - 60*p[15];
+            const double tb46 = 30*p[7] + 30*tb16 + 30*tb17 + 30*tb44 - 30*p[15];
+            const double tb47 = tb37*(p[65]*(-y[2]*tb35 + tb10 + tb14*(tb25*(28*tb43 + tb45) + tb26*(-12*tb43 - tb46) + tb27*(-15*tb43 - tb46)) - tb40 + tb41) + p[64]*(-tb0 + tb15*tb44 + tb18 + tb25*(-10*p[7] - 10*tb16 - 10*tb17 - 4*tb43 - 10*tb44 + 10*p[15]) + tb27*(15*p[7] + 15*tb16 + 15*tb17 + 7*tb43 + 15*tb44 - 15*p[15]) - tb29 + tb32*(-6*p[7] - 6*tb16 - 6*tb17 - 3*tb43 - 6*tb44 + 6*p[15])) - y[2]*(-y[2]*tb29 - tb39) + y[3]*tb39 + tb13*(tb15*(-24*tb43 - tb45) + tb25*(-120*p[7] - 120*tb16 - 120*tb17 - 60*tb43 - 120*tb44 + 120*p[15]) + tb26*(180*p[7] + 180*tb16 + 180*tb17 + 84*tb43 + 180*tb44 - 180*p[15])));
+            const double tb48 = tb0*tb47 + tb38*tb9;
+            const double tb49 = -tb30*tb47 + tb35*tb38;
+            const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb4 - p[24] + tb2 + tb48*tb8 + tb49*tb6;
+            const double tg1 = p[25]*y[2] - 2*y[2]*y[3]*tb4 - pow(y[3], 2)*tb4 + p[6]*p[2]*tb29 - p[23] + tb1*tb29 + tb2 + tb48*(p[2]*tb34 + p[3]*tb34 + tb6 + 2*tb7) + tb49*tb8;
             const double t0 = p[1]*c_q1_q2;
             const double t1 = p[0]*c_q1 + t0;
             const double t2 = p[0]*s_q1;
@@ -286,8 +524,8 @@ void pm2_painting_observe_approach_batch(int n, const double *restrict ys, int y
             out[15] = t8;
             out[16] = p[8]*t8;
             out[17] = 0;
-            out[18] = vg_min(p[57], vg_max(p[23], -p[57]));
-            out[19] = vg_min(p[58], vg_max(p[24], -p[58]));
+            out[18] = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
+            out[19] = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
             out[20] = vg_min(p[28], vg_max(p[54], p[28]*(-p[14] - t5)/p[55]));
             out[21] = p[35];
             out[22] = (1.0/2.0)*pow(y[3], 2)*t9 + p[2]*t14 + p[3]*t14 + t10*t11 + t10*t9 + t11*t12 + t13*t9;
@@ -301,7 +539,7 @@ void pm2_painting_observe_approach_batch(int n, const double *restrict ys, int y
 
 /* pm2_painting_flow_spring: dy/dt in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_flow_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -400,14 +638,14 @@ void pm2_painting_flow_spring(const double *y, const double *p, double *out) {
 
 int pm2_painting_flow_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_flow_spring(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_guards_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -427,14 +665,14 @@ void pm2_painting_guards_spring(const double *y, const double *p, double *out) {
 
 int pm2_painting_guards_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_guards_spring(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_guards_spring: (dy/dt, guards) in mode spring: flow_spring then guards_spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_flow_guards_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -538,14 +776,14 @@ void pm2_painting_flow_guards_spring(const double *y, const double *p, double *o
 
 int pm2_painting_flow_guards_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_flow_guards_spring(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_spring: observables in mode spring
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_observe_spring(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -625,7 +863,7 @@ void pm2_painting_observe_spring(const double *y, const double *p, double *out) 
 
 int pm2_painting_observe_spring_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_observe_spring(y, p, out);
     return 0;
 }
@@ -727,7 +965,7 @@ void pm2_painting_observe_spring_batch(int n, const double *restrict ys, int y_s
 
 /* pm2_painting_flow_snubber: dy/dt in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -830,14 +1068,14 @@ void pm2_painting_flow_snubber(const double *y, const double *p, double *out) {
 
 int pm2_painting_flow_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_flow_snubber(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_guards_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -857,14 +1095,14 @@ void pm2_painting_guards_snubber(const double *y, const double *p, double *out) 
 
 int pm2_painting_guards_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_guards_snubber(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_guards_snubber: (dy/dt, guards) in mode snubber: flow_snubber then guards_snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_flow_guards_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -974,14 +1212,14 @@ void pm2_painting_flow_guards_snubber(const double *y, const double *p, double *
 
 int pm2_painting_flow_guards_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_flow_guards_snubber(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_snubber: observables in mode snubber
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_observe_snubber(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1065,7 +1303,7 @@ void pm2_painting_observe_snubber(const double *y, const double *p, double *out)
 
 int pm2_painting_observe_snubber_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_observe_snubber(y, p, out);
     return 0;
 }
@@ -1171,7 +1409,7 @@ void pm2_painting_observe_snubber_batch(int n, const double *restrict ys, int y_
 
 /* pm2_painting_flow_hard: dy/dt in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_flow_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1286,14 +1524,14 @@ void pm2_painting_flow_hard(const double *y, const double *p, double *out) {
 
 int pm2_painting_flow_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_flow_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_guards_hard: [0] lambda < 0 on a one-sided hard point: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps; [3] joint 2 reaches the canvas: x = x_c
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1354,14 +1592,14 @@ void pm2_painting_guards_hard(const double *y, const double *p, double *out) {
 
 int pm2_painting_guards_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_guards_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_flow_guards_hard: (dy/dt, guards) in mode hard: flow_hard then guards_hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_flow_guards_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1482,14 +1720,14 @@ void pm2_painting_flow_guards_hard(const double *y, const double *p, double *out
 
 int pm2_painting_flow_guards_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_flow_guards_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_observe_hard: observables in mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_observe_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1594,7 +1832,7 @@ void pm2_painting_observe_hard(const double *y, const double *p, double *out) {
 
 int pm2_painting_observe_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_observe_hard(y, p, out);
     return 0;
 }
@@ -1721,7 +1959,7 @@ void pm2_painting_observe_hard_batch(int n, const double *restrict ys, int y_str
 
 /* pm2_painting_project_hard: projection onto mode hard
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_project_hard(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1767,14 +2005,14 @@ void pm2_painting_project_hard(const double *y, const double *p, double *out) {
 
 int pm2_painting_project_hard_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_project_hard(y, p, out);
     return 0;
 }
 
 /* pm2_painting_reset_impact: reset 'impact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_reset_impact(const double *y, const double *p, double *out) {
     const double c_q1 = cos(y[0]);
@@ -1828,22 +2066,106 @@ void pm2_painting_reset_impact(const double *y, const double *p, double *out) {
 
 int pm2_painting_reset_impact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_reset_impact(y, p, out);
     return 0;
 }
 
 /* pm2_painting_reset_contact: reset 'contact' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[0]*c_q1;
+    const double tb1 = p[1]*c_q1_q2;
+    const double tb2 = tb0 + tb1;
+    const double tb3 = tb2 - p[15];
+    const double tb4 = p[7] + tb3;
+    const double tb5 = y[3]*tb1;
+    const double tb6 = y[2]*tb2;
+    const double tb7 = tb5 + tb6;
+    const double tb8 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[43]*(-p[8]*p[18]*(p[22] + (-p[22] + p[21])*(-y[4]/p[9] + 1))*(tb4*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19])/vg_max(0.001, fabs(tb7)) + p[42])));
+    const double tb9 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*tb8)));
+    const double tb10 = p[1]*s_q1_q2;
+    const double tb11 = y[3]*tb10;
+    const double tb12 = p[0]*s_q1;
+    const double tb13 = tb10 + tb12;
+    const double tb14 = -tb13;
+    const double tb15 = -y[2]*tb14 + tb11;
+    const double tb16 = vg_min(1, 1000000000000.0*p[30]);
+    const double tb17 = pow(p[1], 2);
+    const double tb18 = p[3]*tb17;
+    const double tb19 = p[0]*p[1]*p[3];
+    const double tb20 = c_q2*tb19;
+    const double tb21 = tb18 + tb20;
+    const double tb22 = pow(p[0], 2);
+    const double tb23 = p[2]*tb22 + p[3]*tb22 + tb18 + 2*tb20;
+    const double tb24 = 1.0/tb23;
+    const double tb25 = -tb10 - tb14*tb21*tb24;
+    const double tb26 = 1.0/(tb18 - pow(tb21, 2)*tb24);
+    const double tb27 = tb10*tb26;
+    const double tb28 = tb21*tb26;
+    const double tb29 = -tb13 - tb25*tb28;
+    const double tb30 = 1.0/(tb14*tb24*tb29 - tb25*tb27);
+    const double tb31 = p[6]*p[3]*tb1;
+    const double tb32 = s_q2*tb19;
+    const double tb33 = y[2]*tb10 + tb11;
+    const double tb34 = pow(p[63], -2);
+    const double tb35 = 1.0/p[63];
+    const double tb36 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb35));
+    const double tb37 = p[1]*c_ap_q1_ap_q2;
+    const double tb38 = p[0]*c_ap_q1;
+    const double tb39 = tb37 + tb38;
+    const double tb40 = p[68]*tb39 + p[69]*tb37;
+    const double tb41 = -p[63]*tb40;
+    const double tb42 = p[63]*tb40;
+    const double tb43 = p[0]*s_ap_q1;
+    const double tb44 = p[1]*s_ap_q1_ap_q2;
+    const double tb45 = -60*p[61] + 60*tb42 + 60*tb43 + 60*tb44;
+    const double tb46 = pow(tb36, 3);
+    const double tb47 = pow(tb36, 2);
+    const double tb48 = pow(tb36, 4);
+    const double tb49 = -30*p[61] + 30*tb42 + 30*tb43 + 30*tb44;
+    const double tb50 = pow(tb36, 5);
+    const double tb51 = tb43 + tb44;
+    const double tb52 = tb1*tb14 + tb10*tb2;
+    const double tb53 = tb52/vg_max(pow(tb52, 2), pow(p[26], 2)*tb17*tb22);
+    const double tb54 = tb53*(p[65]*(tb35*(tb46*(28*tb41 + tb45) + tb47*(-12*tb41 - tb49) + tb48*(-15*tb41 - tb49)) + tb40 - tb5 - tb6) + p[64]*(-tb10 - tb12 + tb36*tb42 + tb46*(10*p[61] - 4*tb41 - 10*tb42 - 10*tb43 - 10*tb44) + tb48*(-15*p[61] + 7*tb41 + 15*tb42 + 15*tb43 + 15*tb44) + tb50*(6*p[61] - 3*tb41 - 6*tb42 - 6*tb43 - 6*tb44) + tb51) - y[2]*(-y[2]*tb12 - tb33) + y[3]*tb33 + tb34*(tb36*(-24*tb41 - tb45) + tb46*(120*p[61] - 60*tb41 - 120*tb42 - 120*tb43 - 120*tb44) + tb47*(-180*p[61] + 84*tb41 + 180*tb42 + 180*tb43 + 180*tb44)));
+    const double tb55 = y[2]*tb1 + tb5;
+    const double tb56 = p[69]*tb44;
+    const double tb57 = -p[68]*tb51;
+    const double tb58 = tb56 - tb57;
+    const double tb59 = p[63]*(p[62] + tb58);
+    const double tb60 = -p[63]*tb58;
+    const double tb61 = 60*p[7] + 60*tb37 + 60*tb38 + 60*tb60 - 60*p[15];
+    const double tb62 = 30*p[7] + 30*tb37 + 30*tb38 + 30*tb60 - 30*p[15];
+    const double tb63 = tb53*(p[65]*(tb15 + tb35*(tb46*(28*tb59 + tb61) + tb47*(-12*tb59 - tb62) + tb48*(-15*tb59 - tb62)) - tb56 + tb57) + p[64]*(-tb0 - tb1 + tb36*tb60 + tb39 + tb46*(-10*p[7] - 10*tb37 - 10*tb38 - 4*tb59 - 10*tb60 + 10*p[15]) + tb48*(15*p[7] + 15*tb37 + 15*tb38 + 7*tb59 + 15*tb60 - 15*p[15]) + tb50*(-6*p[7] - 6*tb37 - 6*tb38 - 3*tb59 - 6*tb60 + 6*p[15])) - y[2]*(-y[2]*tb0 - tb55) + y[3]*tb55 + tb34*(tb36*(-24*tb59 - tb61) + tb46*(-120*p[7] - 120*tb37 - 120*tb38 - 60*tb59 - 120*tb60 + 120*p[15]) + tb47*(180*p[7] + 180*tb37 + 180*tb38 + 84*tb59 + 180*tb60 - 180*p[15])));
+    const double tb64 = tb1*tb63 + tb10*tb54;
+    const double tb65 = tb14*tb54 - tb2*tb63;
+    const double tb66 = p[6]*tb0;
+    const double tb67 = p[23] - vg_min(p[57], vg_max(-p[57], p[60]*(p[25]*y[2] - 2*y[2]*y[3]*tb32 - pow(y[3], 2)*tb32 + p[2]*tb66 + p[3]*tb66 - p[23] + tb21*tb65 + tb23*tb64 + tb31) + p[23]));
+    const double tb68 = -p[24] + tb21*tb24*tb67 + vg_min(p[58], vg_max(-p[58], p[60]*(p[25]*y[3] + pow(y[2], 2)*tb32 - p[24] + tb18*tb65 + tb21*tb64 + tb31) + p[24]));
+    const double tb69 = -tb28*tb68 - tb67;
+    const double tb70 = tb14*tb24*tb69 - tb27*tb68;
+    const double tb71 = p[60]*p[27]*tb16;
+    const double tb72 = -p[35];
+    const double tb73 = vg_min(1, 1000000000000.0*p[37]);
+    const double tb74 = tb1*tb26;
+    const double tb75 = tb2*tb24;
+    const double tg0 = tb71*(-y[5]*p[30] + p[60]*p[27]*tb16*tb30*tb70 - p[29]*(tb15 + vg_min(tb9, vg_max(p[54], tb9*(-p[14] - tb3)/p[55]))) - p[10]*tb4)/vg_max(9.9999999999999998e-13, p[30]);
+    const double tg1 = p[60]*p[34]*tb73*(-y[6]*p[37] + p[60]*p[34]*tb73*(-tb30*tb70*tb71*(tb25*tb74 + tb29*tb75) + tb68*tb74 + tb69*tb75) - p[36]*(p[41]*(-p[35] + vg_min(p[50], vg_max(p[49], -tb72 - tb8))) - tb7 - tb72))/vg_max(9.9999999999999998e-13, p[37]);
     const double t0 = p[1]*s_q1_q2;
     const double t1 = p[1]*c_q1_q2;
     const double t2 = p[0]*c_q1 + t1;
@@ -1859,8 +2181,8 @@ void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
     out[2] = y[2];
     out[3] = y[3];
     out[4] = y[4];
-    out[5] = y[5];
-    out[6] = y[6];
+    out[5] = y[5] + tg0;
+    out[6] = y[6] + tg1;
     out[7] = y[7];
     out[8] = -y[2]*(-p[0]*s_q1 - t0) + y[3]*t0 + vg_min(t8, vg_max(p[54], t8*(-p[14] - t4)/p[55]));
     out[9] = p[41]*(-p[35] + vg_min(p[50], vg_max(p[49], -t7 - t9))) - t3 - t9;
@@ -1878,14 +2200,14 @@ void pm2_painting_reset_contact(const double *y, const double *p, double *out) {
 
 int pm2_painting_reset_contact_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_reset_contact(y, p, out);
     return 0;
 }
 
 /* pm2_painting_reset_dry: reset 'dry' at a transition
  * y = (q1, q2, dq1, dq2, V, I_def, I_spd, I_q, f_def, f_spd, f_q, W_tau, E_damp, E_snub, E_fric, E_impact, s_len, area)
- * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard)
+ * p = (L1, L2, m1, m2, I1, I2, g0, L_b, b_w, V_max, k1, k2, b2, a, h, x_c, alpha, mu, eta, z_min, z_max, beta_min, beta_max, tau1, tau2, d, sing_eps, def_on, def_rate, def_kp, def_ki, def_kd, def_umax, def_kaw, spd_on, spd_vy, spd_kp, spd_ki, spd_kd, spd_umax, spd_kaw, q_on, q_phi, q_kp, q_ki, q_kd, q_umax, q_kaw, q_def_gain, vy_min, vy_max, def_rate_min, def_rate_max, t_f, def_land, def_ramp, hard_held, tau_max1, tau_max2, g_hard, ap_on, ap_y, ap_v, ap_T, ap_kp, ap_kd, ap_q1, ap_q2, ap_dq1, ap_dq2)
  */
 void pm2_painting_reset_dry(const double *y, const double *p, double *out) {
     out[0] = y[0];
@@ -1912,7 +2234,7 @@ void pm2_painting_reset_dry(const double *y, const double *p, double *out) {
 
 int pm2_painting_reset_dry_checked(const double *y, const double *p, double *out) {
     if (!vg_all_finite(y, 18)) return 1;
-    if (!vg_all_finite(p, 60)) return 2;
+    if (!vg_all_finite(p, 70)) return 2;
     pm2_painting_reset_dry(y, p, out);
     return 0;
 }
@@ -1965,5 +2287,5 @@ void vg_pm2_painting_info(int *ny, int *n_obs, int *n_modes, int *n_p) {
     *ny = 18;
     *n_obs = 25;
     *n_modes = 4;
-    *n_p = 60;
+    *n_p = 70;
 }

@@ -124,6 +124,7 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
     substitution only renames atoms, so CSE runs on smaller expressions; the results differ from
     sin(q1 + q2) by a few ulp. Returns the rewritten outputs and the prelude, in dependency order."""
     prelude: dict[sp.Symbol, sp.Expr] = {}
+    n_angles: dict[sp.Symbol, int] = {}
 
     def angles(arg: sp.Expr) -> tuple[sp.Symbol, ...] | None:
         if arg.is_Symbol:
@@ -135,6 +136,7 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
     def name(kind: str, qs: tuple[sp.Symbol, ...]) -> sp.Symbol:
         sym = sp.Symbol(f"{kind}_{'_'.join(map(str, qs))}", real=True)
         if sym not in prelude:
+            n_angles[sym] = len(qs)
             if len(qs) == 1:
                 prelude[sym] = (sp.sin if kind == "s" else sp.cos)(qs[0])
             else:
@@ -151,8 +153,9 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
         return _substitute(expr, subs)
 
     renamed = [rename(e) for e in outputs]
-    # dependency order, canonical: single angles, then sums of two, three... angles
-    order = sorted(prelude, key=lambda sym: (str(sym).count("_"), str(sym)))
+    # dependency order, canonical: single angles, then sums of two, three... angles (counted, not read
+    # from the name: a parameter's name may hold an underscore, as the approach's start angle ap_q1)
+    order = sorted(prelude, key=lambda sym: (n_angles[sym], str(sym)))
     return renamed, [(sym, prelude[sym]) for sym in order]
 
 

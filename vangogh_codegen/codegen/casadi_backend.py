@@ -13,6 +13,7 @@ from pathlib import Path
 import casadi as ca
 import sympy as sp
 
+from ..symbolic.cse_group import cse_group
 from ..symbolic.kernels import Kernel
 
 _UNARY = {
@@ -64,6 +65,8 @@ def to_casadi(expr: sp.Expr, symbols: dict[sp.Symbol, ca.SX], memo: dict | None 
             r = go(e.args[0])
             for a in e.args[1:]:
                 r = ca.fmax(r, go(a))
+        elif isinstance(e, cse_group):  # a boundary for the C backend's CSE only
+            r = go(e.args[0])
         elif e.func in _UNARY:
             r = _UNARY[e.func](go(e.args[0]))
         else:

@@ -7,6 +7,7 @@ from dataclasses import dataclass
 
 import sympy as sp
 
+from ..symbolic.cse_group import cse_group
 from ..symbolic.kernels import Kernel
 
 
@@ -18,6 +19,19 @@ class CseKernel:
 
 
 def cse_kernel(kernel: Kernel) -> CseKernel:
+    """One CSE pass over the kernel's outputs; the contents of its ``cse_group`` boundaries first, in a
+    pass of their own (temporaries ``tb0, tb1, ...``, each group's value ``tg0, tg1, ...``), so the
+    outputs' other parts are eliminated (and rounded) as without them (``symbolic/cse_group.py``)."""
     flat = [kernel.output[i, j] for i in range(kernel.output.rows) for j in range(kernel.output.cols)]
+    groups = sorted(set().union(*(e.atoms(cse_group) for e in flat)), key=sp.default_sort_key)
+    pre: list[tuple[sp.Symbol, sp.Expr]] = []
+    if groups:
+        inner = [g.args[0] for g in groups]
+        if any(e.atoms(cse_group) for e in inner):
+            raise ValueError(f"{kernel.name}: a cse_group inside a cse_group")
+        g_temps, g_reduced = sp.cse(inner, symbols=sp.numbered_symbols("tb", real=True), order="canonical")
+        names = [sp.Symbol(f"tg{k}", real=True) for k in range(len(groups))]
+        pre = [*g_temps, *zip(names, g_reduced)]
+        flat = [e.xreplace(dict(zip(groups, names))) for e in flat]
     temps, reduced = sp.cse(flat, symbols=sp.numbered_symbols("t", real=True), order="canonical")
-    return CseKernel(kernel, tuple(temps), tuple(reduced))
+    return CseKernel(kernel, (*pre, *temps), tuple(reduced))

@@ -92,7 +92,8 @@ WORLD_STATES: tuple[State, ...] = (
     State("I_def", "m", "integral of the deformation-rate error"),
     State("I_spd", "m", "integral of the painting-speed error"),
     State("I_q", "m^2/s", "integral of the quality error (m^3/m s)"),
-    State("f_def", "m/s", "derivative filter state, deformation-rate PID"),
+    State("f_def", "m/s", "derivative filter state, deformation-rate PID (in the approach mode with "
+          "control.approach on: the approach clock t_a, s)"),
     State("f_spd", "m/s", "derivative filter state, painting-speed PID"),
     State("f_q", "m^3/m", "derivative filter state, quality PID"),
     State("W_tau", "J", "work of all joint torques (input + control)"),
@@ -116,7 +117,7 @@ def arm_parameters(links: int) -> tuple[Parameter, ...]:
     )
 
 
-_D, _S, _Q = "control.deformation", "control.speed", "control.quality"
+_D, _S, _Q, _A = "control.deformation", "control.speed", "control.quality", "control.approach"
 
 #: the hard point's kinds (``brush.hard_point``), in the order of their P value 0, 1
 HARD_POINT_KINDS: tuple[str, ...] = ("one_sided", "held")
@@ -180,6 +181,22 @@ WORLD_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("tau_max2", "N m", "torque limit of joint 2 (|tau2| <= tau_max2, input + control)", "robot.tau_max2"),
     Parameter("g_hard", "", "stroke-width reading: 0 g = delta / L_b (3.29), 1 g = delta / (L_b - h) (5.1.4)",
               "brush.width_reading", choices=WIDTH_READINGS),
+)
+
+#: the task-space approach controller's parameters (docs/MODEL.md, Approach controller), after the rest of
+#: P; its start is the scenario's start configuration (``robot.q1``, ... read a second time, as constants)
+APPROACH_PARAMETERS: tuple[Parameter, ...] = (
+    Parameter("ap_on", "", "task-space approach controller on (0/1)", f"{_A}.enabled"),
+    Parameter("ap_y", "m", "approach target: the arm tip's (stroke's start) height y at first contact",
+              f"{_A}.y_cm"),
+    Parameter("ap_v", "m/s", "approach target: the tip's normal (x) speed at first contact", f"{_A}.speed_cm_s"),
+    Parameter("ap_T", "s", "approach time: first contact at t = ap_T", f"{_A}.time_s"),
+    Parameter("ap_kp", "1/s^2", "approach controller, task-space position gain", f"{_A}.kp"),
+    Parameter("ap_kd", "1/s", "approach controller, task-space velocity gain", f"{_A}.kd"),
+    Parameter("ap_q1", "rad", "approach path's start: joint 1 angle (the initial robot.q1)", "robot.q1"),
+    Parameter("ap_q2", "rad", "approach path's start: joint 2 angle (the initial robot.q2)", "robot.q2"),
+    Parameter("ap_dq1", "rad/s", "approach path's start: joint 1 rate (the initial robot.dq1)", "robot.dq1"),
+    Parameter("ap_dq2", "rad/s", "approach path's start: joint 2 rate (the initial robot.dq2)", "robot.dq2"),
 )
 
 #: recorded with every sample, after the state
@@ -339,7 +356,7 @@ def painting_layout(model: str = "centre_of_mass", links: int = 2) -> PaintingLa
         model=model,
         links=links,
         states=(*arm_states(links), *WORLD_STATES),
-        parameters=(*arm_parameters(links), *WORLD_PARAMETERS),
+        parameters=(*arm_parameters(links), *WORLD_PARAMETERS, *APPROACH_PARAMETERS),
         observables=OBSERVABLES,
         modes=MODES,
         terminals=TERMINALS,

@@ -19,6 +19,7 @@ from .params import (
     BRUSH_SIZES,
     BRUSH_TYPES,
     LINK_MODELS,
+    ApproachControl,
     ArmParameters,
     BrushSize,
     BrushType,
@@ -38,6 +39,7 @@ from .text import ScenarioError, ScenarioWarning
 
 __all__ = [
     "ARMS",
+    "ApproachControl",
     "ArmParameters",
     "BRUSH_SIZES",
     "BRUSH_TYPES",

@@ -31,6 +31,7 @@ from vangogh_codegen.units import UNITS, from_si, to_si
 from .params import (
     ARMS,
     A_FRACTION,
+    ApproachControl,
     BRUSH_SIZES,
     BRUSH_TYPES,
     H_FRACTION,
@@ -89,6 +90,7 @@ GROUPS: dict[str, type] = {
     "control.deformation": DeformationRateControl,
     "control.speed": PaintingSpeedControl,
     "control.quality": QualityControl,
+    "control.approach": ApproachControl,
     "sim": SimSettings,
 }
 
@@ -310,7 +312,7 @@ def _stiff(attr: str, i: int, unit: str, doc: str) -> Key:
                 default_doc="from brush.type (Table 4.2)")
 
 
-_D, _S, _Q = "control.deformation", "control.speed", "control.quality"
+_D, _S, _Q, _A = "control.deformation", "control.speed", "control.quality", "control.approach"
 
 #: Every scenario key, in file order. The single source for parsing, validation, docs and listings.
 KEYS: tuple[Key, ...] = (
@@ -426,6 +428,23 @@ KEYS: tuple[Key, ...] = (
     _num(f"{_Q}.rate_min_mm_s", "mm/s", f"{_Q}.rate_min", _ANY, "lowest deformation-rate setpoint"),
     _num(f"{_Q}.rate_max_mm_s", "mm/s", f"{_Q}.rate_max", _iv(f"[{_Q}.rate_min_mm_s, inf)"),
          "highest deformation-rate setpoint"),
+    # [control.approach] (thesis 6.1, 6.2; docs/MODEL.md, Approach controller)
+    _flag(f"{_A}.enabled", f"{_A}.enabled",
+          "task-space approach controller on: the brush tip reaches the canvas at (canvas.x, y_cm) along a "
+          "minimum-jerk path at t = time_s with normal speed speed_cm_s, then the loops take over its torque"),
+    _num(f"{_A}.y_cm", "cm", f"{_A}.y", _ANY,
+         "the stroke's start height: the arm tip's y at first contact (the brush tip's target on the canvas)"),
+    _num(f"{_A}.speed_cm_s", "cm/s", f"{_A}.speed",
+         _iv(("(0, 50]", "a controlled contact is slow: the deformation-rate loop regulates tens of mm/s, and "
+                         "above 50 cm/s the brush reaches its hard point within the loops' first milliseconds "
+                         "(the uncontrolled S1 touches at 113 cm/s)")),
+         "contact speed: the tip's normal (x) speed at first contact"),
+    _num(f"{_A}.time_s", "s", f"{_A}.time",
+         _iv(("(0, 60]", "a minute covers any approach of the arm's reach; with the controller on it must also "
+                         "end before sim.t_max")),
+         "approach time: the minimum-jerk path reaches the canvas at t = time_s"),
+    _num(f"{_A}.kp", "1/s^2", f"{_A}.kp", _NONNEG, "task-space position gain of the approach controller"),
+    _num(f"{_A}.kd", "1/s", f"{_A}.kd", _NONNEG, "task-space velocity gain of the approach controller"),
     # [sim]
     _num("sim.t_max", "s", "sim.t_max", _POS, "end time (the run ends earlier when the brush is dry)"),
     _num("sim.rtol", "", "sim.rtol",

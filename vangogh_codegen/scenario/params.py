@@ -267,8 +267,28 @@ class QualityControl:
 
 
 @dataclass(frozen=True)
+class ApproachControl:
+    """Task-space approach controller (thesis 6.1, 6.2; docs/MODEL.md, Approach controller), SI: the brush
+    tip reaches the canvas at height ``y`` at ``t = time`` with normal speed ``speed``, along a
+    minimum-jerk path from the start configuration (``robot.q1``, ``robot.q2``, rates ``robot.dq1/2``)."""
+
+    enabled: bool = False
+    """Switch (P ``ap_on``)."""
+    y: float = -0.45
+    """The stroke's start height: the arm tip's y at first contact (m) (P ``ap_y``); thesis units cm."""
+    speed: float = 0.02
+    """Contact speed: the tip's normal (x) speed at first contact (m/s) (P ``ap_v``); cm/s."""
+    time: float = 1.0
+    """Approach time (s) (P ``ap_T``): first contact at t = time."""
+    kp: float = 400.0
+    """Task-space position gain (1/s^2) (P ``ap_kp``)."""
+    kd: float = 40.0
+    """Task-space velocity gain (1/s) (P ``ap_kd``)."""
+
+
+@dataclass(frozen=True)
 class ControlConfig:
-    """The three controllers (each off by default) and their common derivative filter."""
+    """The controllers (each off by default) and their common derivative filter."""
 
     deformation: DeformationRateControl = field(default_factory=DeformationRateControl)
     """Deformation-rate PID (thesis 5.1.4)."""
@@ -276,6 +296,8 @@ class ControlConfig:
     """Painting-speed PID (thesis 5.2)."""
     quality: QualityControl = field(default_factory=QualityControl)
     """Quality loop (thesis 5.3)."""
+    approach: ApproachControl = field(default_factory=ApproachControl)
+    """Approach controller (thesis 6.1, 6.2)."""
     t_f: float = 0.01
     """Derivative filter time constant of all PIDs (s) (P 53)."""
 
@@ -315,6 +337,7 @@ class SimSettings:
 __all__ = [
     "ARMS",
     "A_FRACTION",
+    "ApproachControl",
     "ArmParameters",
     "BRUSH_SIZES",
     "BRUSH_TYPES",

@@ -24,9 +24,11 @@ import numpy as np
 from vangogh_codegen.model.layout import PaintingLayout, painting_layout
 from vangogh_codegen.units import to_si
 
+from . import approach
 from .files import load, load_named, parse_toml, preset_names, preset_path, read_toml, toml_value
 from .keys import GROUPS, KEYS, SECTIONS, key
 from .params import (
+    ApproachControl,
     ArmParameters,
     BrushSize,
     BrushType,
@@ -80,6 +82,7 @@ class Scenario:
             for k in KEYS:
                 k.check(values[k.name], values, constant=constant)
         si = {k.name: k.to_si(values[k.name]) for k in KEYS}
+        approach.check(si, values)
         parts = self._build(si)
         s = object.__setattr__
         s(self, "name", str(name))
@@ -105,6 +108,7 @@ class Scenario:
             deformation=DeformationRateControl(**groups["control.deformation"]),
             speed=PaintingSpeedControl(**groups["control.speed"]),
             quality=QualityControl(**groups["control.quality"]),
+            approach=ApproachControl(**groups["control.approach"]),
             **groups["control"],
         )
         return {
@@ -132,6 +136,10 @@ class Scenario:
             warnings.warn(f"{q} = true has no effect: it acts through the setpoints of the "
                           f"deformation-rate and painting-speed loops, and both are off "
                           f"({d} = false, {s} = false)", ScenarioWarning, stacklevel=4)
+        for msg in approach.handover_warnings(values):
+            if changed("control.approach.enabled", *(f"control.{c}.{k}" for c in ("deformation", "speed")
+                                                      for k in ("enabled", "ki"))):
+                warnings.warn(msg, ScenarioWarning, stacklevel=4)
         reach = (values["arm.L1"] + values["arm.L2"] + to_si(values["brush.length"], "mm"))
         if values["canvas.x"] >= reach and changed("canvas.x", "arm.L1", "arm.L2", "brush.length"):
             warnings.warn(f"canvas.x = {num_text(values['canvas.x'])} m is beyond the reach of the "

@@ -14,8 +14,10 @@ from functools import cached_property
 
 import sympy as sp
 
+from ..model.approach import min_jerk
 from ..model.layout import ModeSpec, PaintingLayout, painting_layout
 from .arm import PlanarArm
+from .cse_group import cse_group, ungroup
 
 #: the painting speed below which phi = Vdot / v_y is evaluated at this floor (m/s)
 VY_FLOOR = 1e-3
@@ -114,6 +116,9 @@ class PaintingModel:
             d_on = sp.Min(1, kd * 1e12)
             return active * u, active * (e + w[pre + "_kaw"] * (u - u_raw)), active * d_on * (e - filt) / w["t_f"]
 
+        def pid_at_reset(e, I, pre, feedforward=0):  # u_raw just after a reset that set filt = e
+            return feedforward + w[pre + "_kp"] * e + w[pre + "_ki"] * I
+
         # quality loop -> setpoints of the two speed loops
         qa = c * w["q_on"]
         e_q = w["q_phi"] - phi
@@ -147,7 +152,11 @@ class PaintingModel:
         # the actuators' range: each joint's total torque saturated to +-tau_max; the loops' integrators
         # see what was not delivered, in their own coordinates (back-calculation): the deformation loop
         # the task force's x part J^-T dtau, the speed loop the task acceleration's y part J M^-1 dtau
-        tau_raw = sp.Matrix([w["tau1"], w["tau2"]]) + tau_def + tau_spd
+        tau_const = sp.Matrix([w["tau1"], w["tau2"]])
+        tau_raw = tau_const + tau_def + tau_spd
+        if not c:  # the approach mode: the task-space approach controller replaces the constant torques
+            tau_ap = self._approach_torque()
+            tau_raw = sp.Matrix([tau_raw[i] + w["ap_on"] * cse_group(tau_ap[i] - tau_raw[i]) for i in range(2)])
         tau = sp.Matrix([_clip(tau_raw[i], -w[f"tau_max{i + 1}"], w[f"tau_max{i + 1}"]) for i in range(2)])
         dtau = tau - tau_raw
         dF_x = arm.J.T.LUsolve(dtau)[0]
@@ -169,6 +178,8 @@ class PaintingModel:
             x=x, y=y, dx=dx, vy=vy, delta=delta, F_spring=F_spring, F_snub=F_snub, F_brush=F_brush,
             F_friction=c * sigma * sp.Abs(vy), F_fric_y=F_fric_y, sigma=sigma, z=z, s_w=s_w, beta=beta,
             Vdot=Vdot, phi=phi, vy_d=vy_d, rate_d=rate_d, tau=tau, lam=lam, ddq=ddq,
+            tau_const=tau_const, u_def_reset=pid_at_reset(e_def, s["I_def"], "def", F_ff),
+            u_spd_reset=pid_at_reset(e_spd, s["I_spd"], "spd"),
             e_def=e_def, e_spd=e_spd, e_q=e_q, dI_def=dI_def, dI_spd=dI_spd, dI_q=dI_q,
             df_def=df_def, df_spd=df_spd, df_q=df_q, E_kin=T, E_pot=Pg, E_spring=E_spring,
         )  # fmt: skip
@@ -179,7 +190,8 @@ class PaintingModel:
         return sp.Matrix(
             [
                 *dq, *t["ddq"], -t["Vdot"],
-                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"], t["df_spd"], t["df_q"],
+                # f_def is idle in the approach mode (reset at first touch): the approach controller's clock
+                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"] + (1 - c) * w["ap_on"], t["df_spd"], t["df_q"],
                 (t["tau"].T * dq)[0],
                 w["d"] * (dq.T * dq)[0],
                 f.snubber * w["b2"] * t["dx"] ** 2,
@@ -220,15 +232,78 @@ class PaintingModel:
         impact = sp.Matrix(y)
         impact[2], impact[3] = dq_plus[0], dq_plus[1]
         impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus
-        # first touch: derivative filters start at the current errors (no derivative kick)
+        # first touch: derivative filters start at the current errors (no derivative kick); with the
+        # approach controller on, the integrators take over its torque (the handover, ``_handover``).
+        # f_def, the approach's clock, enters none of the errors (only its own PID's derivative term)
         ts = self.terms["spring"]
         contact = sp.Matrix(y)
         for st, e in (("f_def", "e_def"), ("f_spd", "e_spd"), ("f_q", "e_q")):
             contact[self.layout.state(st)] = ts[e]
+        # the loops' outputs just after the reset: f_q is then e_q (f_def, f_spd do not enter them)
+        f_q = self.s["f_q"]
+        after = {k: ts[k].xreplace({f_q: ts["e_q"]}) for k in ("u_def_reset", "u_spd_reset")}
+        for st, step in self._handover(after).items():
+            contact[self.layout.state(st)] = self.s[st] + cse_group(ungroup(step))
         # dry brush: the event is located just past V = 0; the brush is dry, so V is exactly 0
         dry = sp.Matrix(y)
         dry[self.layout.state("V")] = 0
         return {"impact": impact, "contact": contact, "dry": dry}
+
+    # --- the task-space approach controller (docs/MODEL.md, Approach controller) ---------------------
+    def approach_reference(self) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+        """The arm tip's reference (position, velocity, acceleration): per axis the quintic (minimum-jerk)
+        from the start (fk and J dq at the scenario's start configuration, zero acceleration) to the
+        target (x_c - L_b, ap_y) reached at t_a = ap_T with velocity (ap_v, 0) and zero acceleration; held
+        there (velocity (ap_v, 0)) after ap_T and on any approach after the first contact (s_len > 0)."""
+        arm, w, s = self.arm, self.w, self.s
+        start = {**dict(zip(arm.q, (w["ap_q1"], w["ap_q2"]))), **dict(zip(arm.dq, (w["ap_dq1"], w["ap_dq2"])))}
+        p0 = arm.fk[:2, 0].xreplace(start)
+        v0 = (arm.J * arm.dq).xreplace(start)
+        T = w["ap_T"]
+        touched = sp.Min(1, s["s_len"] * 1e12)  # 1 once a contact has painted
+        tn = sp.Min(1, sp.Max(s["f_def"] / T, touched))  # normalised time t_a / T, clamped to [0, 1]
+        pT = sp.Matrix([w["x_c"] - w["L_b"], w["ap_y"]])
+        vT = sp.Matrix([w["ap_v"], 0])
+        axes = [min_jerk(p0[i], v0[i], pT[i], vT[i], T, tn) for i in range(2)]
+        return tuple(sp.Matrix([axis[k] for axis in axes]) for k in range(3))  # type: ignore[return-value]
+
+    def _approach_torque(self) -> sp.Matrix:
+        """Computed torque in task space: tau = M J^-1 (a_d - Jdot dq) + c + g + d dq with the PD command
+        a_d = a_ref + kd (v_ref - v) + kp (p_ref - p); J^-1 through det J / max(det J^2, (L1 L2 sing_eps)^2),
+        exact away from the singularity (the scenario checks the path) and finite everywhere."""
+        arm, w = self.arm, self.w
+        p_ref, v_ref, a_ref = self.approach_reference()
+        p, v = arm.fk[:2, 0], arm.J * arm.dq
+        a_d = a_ref + w["ap_kd"] * (v_ref - v) + w["ap_kp"] * (p_ref - p)
+        J = arm.J
+        det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
+        floor = (arm.L[0] * arm.L[1] * w["sing_eps"]) ** 2
+        J_inv = sp.Matrix([[J[1, 1], -J[0, 1]], [-J[1, 0], J[0, 0]]]) * (det / sp.Max(det**2, floor))
+        return arm.M * (J_inv * (a_d - arm.Jdot * arm.dq)) + arm.h + w["d"] * arm.dq
+
+    def _handover(self, ts: dict[str, sp.Expr]) -> dict[str, sp.Expr]:  # state -> its step at the reset
+        """At first touch with the approach controller on: the deformation-rate and painting-speed
+        integrators set so that the contact mode's torque tau_const + A^T u_def + M J^-1 (0, u_spd) equals
+        the approach torque just before (no jump): with dtau = tau_approach - tau_const, b = J M^-1 dtau
+        and G = J M^-1 J^T, u_def = b_x / G_xx, u_spd = b_y - G_yx u_def; a loop that is off or has no
+        integral gain takes no share (its part of the torque then jumps)."""
+        arm, w = self.arm, self.w
+        ta = self.terms["approach"]
+        dtau = ta["tau"] - ta["tau_const"]
+        b = arm.J * arm.solve_M(dtau)
+        G = arm.J * arm.solve_M(arm.J.T)
+        out = {}
+        u_def = 0
+        for pre, state in (("def", "I_def"), ("spd", "I_spd")):
+            ki = w[pre + "_ki"]
+            share = w["ap_on"] * w[pre + "_on"] * sp.Min(1, ki * 1e12)
+            if pre == "def":
+                u_def = share * b[0] / G[0, 0]
+                target = u_def
+            else:
+                target = share * (b[1] - G[1, 0] * u_def)
+            out[state] = share * (target - ts[f"u_{pre}_reset"]) / sp.Max(ki, 1e-12)
+        return out
 
     @cached_property
     def hard_projection(self) -> sp.Matrix:

@@ -1,0 +1,39 @@
+"""A boundary for common-subexpression elimination: ``cse_group(expr)`` is ``expr``, whose parts the
+emitters' CSE eliminates among themselves only (``codegen/cse.py``).
+
+Adding a term to a kernel lets one CSE pass over the kernel find new common parts in the old ones: it
+then regroups their products and sums, and their roundings change (a run's last bits). A term wrapped in
+``cse_group`` is eliminated in its own pass, computed first, and enters the rest as one symbol, so the
+kernel's other outputs are evaluated exactly as before. The approach controller uses it: with
+``control.approach.enabled = false`` every preset's run stays bit for bit the same.
+"""
+
+from __future__ import annotations
+
+import sympy as sp
+
+
+class cse_group(sp.Function):  # noqa: N801 (a SymPy function's name, as sp.sin)
+    """``cse_group(x) == x`` (a number stays a number); the emitters treat it as a CSE boundary."""
+
+    nargs = 1
+
+    @classmethod
+    def eval(cls, x):
+        if x.is_Number:
+            return x
+        return None
+
+    def _eval_evalf(self, prec):
+        return self.args[0].evalf(prec)
+
+    def _eval_derivative(self, s):
+        return sp.diff(self.args[0], s)
+
+
+def ungroup(expr: sp.Expr) -> sp.Expr:
+    """``expr`` without its boundaries (for evaluation by other routes)."""
+    return expr.replace(lambda e: isinstance(e, cse_group), lambda e: e.args[0])
+
+
+__all__ = ["cse_group", "ungroup"]

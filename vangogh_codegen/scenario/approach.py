@@ -15,6 +15,7 @@ import math
 from typing import Any, Mapping
 
 from vangogh_codegen.model.approach import min_jerk
+from vangogh_codegen.model.layout import kind_keys
 from vangogh_codegen.units import from_si
 
 from .text import ScenarioError, num_text
@@ -76,8 +77,8 @@ def reach_text(si: Mapping[str, Any]) -> str:
 def check(si: Mapping[str, Any], values: Mapping[str, Any]) -> None:
     """Raise :class:`ScenarioError` when the approach's start, target or path is out of reach (SI values
     ``si`` and thesis-unit ``values`` by key); nothing when the approach controller is off."""
-    if not si[f"{_A}.enabled"]:
-        return
+    if not si[f"{_A}.enabled"] or f"{_A}.enabled" not in kind_keys()[values["arm.kind"]]:
+        return  # off, or an arm kind without it (the scenario warns that the key has no effect)
     eps, x_c = float(si["sim.sing_eps"]), float(si["canvas.x"])
     q2 = float(si["robot.q2"])
     side = 1.0 if math.sin(q2) >= 0 else -1.0

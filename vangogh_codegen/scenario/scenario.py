@@ -17,16 +17,17 @@ import json
 import types
 import warnings
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any, Iterable, Iterator, Mapping
 
 import numpy as np
 
-from vangogh_codegen.model.layout import PaintingLayout, painting_layout
+from vangogh_codegen.model.layout import PaintingLayout, kind_keys, painting_layout
+from vangogh_codegen.model.naming import ARM_KINDS
 from vangogh_codegen.units import to_si
 
 from . import approach
 from .files import load, load_named, parse_toml, preset_names, preset_path, read_toml, toml_value
-from .keys import GROUPS, KEYS, SECTIONS, key
+from .keys import GROUPS, KEY_INDEX, KEYS, SECTIONS, is_unset, key
 from .params import (
     ApproachControl,
     ArmParameters,
@@ -78,6 +79,7 @@ class Scenario:
         values: dict[str, Any] = {}
         for k in KEYS:
             values[k.name] = clean[k.name] if k.name in clean else k.default_value(values)
+        _check_kind_keys(values)
         for constant in (True, False):
             for k in KEYS:
                 k.check(values[k.name], values, constant=constant)
@@ -123,11 +125,15 @@ class Scenario:
         }
 
     @staticmethod
-    def _warn(values: Mapping[str, Any], baseline: Mapping[str, Any] | None) -> None:
+    def _warn(values: Mapping[str, Any], baseline: Mapping[str, Any] | None,
+              changed_keys: Iterable[str] | None = None) -> None:
+        """The warnings of ``values`` that ``baseline`` did not give already (None: all of them);
+        ``changed_keys``: the only keys whose values may differ from the baseline's (a shortcut)."""
         def changed(*names: str) -> bool:
             return baseline is None or any(baseline.get(n) != values[n] for n in names)
 
-        for k in KEYS:
+        some = None if baseline is None or changed_keys is None else set(changed_keys)
+        for k in KEYS if some is None else (k for k in KEYS if k.name in some):
             msg = k.studied_warning(values[k.name])
             if msg and changed(k.name):
                 warnings.warn(msg, ScenarioWarning, stacklevel=4)
@@ -140,11 +146,20 @@ class Scenario:
             if changed("control.approach.enabled", *(f"control.{c}.{k}" for c in ("deformation", "speed")
                                                       for k in ("enabled", "ki"))):
                 warnings.warn(msg, ScenarioWarning, stacklevel=4)
-        reach = (values["arm.L1"] + values["arm.L2"] + to_si(values["brush.length"], "mm"))
-        if values["canvas.x"] >= reach and changed("canvas.x", "arm.L1", "arm.L2", "brush.length"):
+        kind = values["arm.kind"]
+        links = [f"arm.L{i}" for i in range(1, ARM_KINDS[kind].links + 1)]
+        reach = sum(values[n] for n in links) + to_si(values["brush.length"], "mm")
+        if values["canvas.x"] >= reach and changed("canvas.x", *links, "brush.length"):
             warnings.warn(f"canvas.x = {num_text(values['canvas.x'])} m is beyond the reach of the "
-                          f"arm and brush (arm.L1 + arm.L2 + brush.length = {num_text(reach)} m): "
+                          f"arm and brush ({' + '.join(links)} + brush.length = {num_text(reach)} m): "
                           "the brush can never touch the canvas", ScenarioWarning, stacklevel=4)
+        read = set(kind_keys()[kind])
+        for name in (n for names in kind_keys().values() for n in names if n not in read):
+            if values[name] != KEY_INDEX[name].default_value(values) and changed(name, "arm.kind"):
+                what = "an arm without that joint" if name.startswith(("arm.", "robot.")) else "not on this arm"
+                warnings.warn(f"{name} has no effect with arm.kind = \"{kind}\" ({what})",
+                              ScenarioWarning, stacklevel=4)
+                read.add(name)
 
     @classmethod
     def preset(cls, name: str) -> "Scenario":
@@ -242,9 +257,14 @@ class Scenario:
         return self.arm.model
 
     @property
+    def kind(self) -> str:
+        """Arm kind of the painting model (``arm.kind``): ``"planar2"`` (the thesis's arm), ``"planar3"``."""
+        return self.arm.kind
+
+    @property
     def layout(self) -> PaintingLayout:
         """The painting model's layout (``model/layout.py``): what P and the state hold, by name."""
-        return painting_layout(self.model)
+        return painting_layout(self.model, self.kind)
 
     def hybrid_parameter_dict(self) -> dict[str, float]:
         """P as layout name -> SI value (``L_b``, ``x_c``, ``V_max``, ...), in P order."""
@@ -256,8 +276,8 @@ class Scenario:
         return np.array(self.layout.pack_parameters(self._si), dtype=float)
 
     def arm_parameters(self) -> np.ndarray:
-        """p = (L1, L2, m1, m2, I1, I2, g0), SI."""
-        return self.arm.vector()
+        """p = (L1..Ln, m1..mn, I1..In, g0), SI: (L1, L2, m1, m2, I1, I2, g0) for the thesis's arm."""
+        return np.array(self.layout.pack_parameters(self._si)[: self.layout.n_arm_parameters], dtype=float)
 
     def initial_state(self) -> np.ndarray:
         """The layout's initial state: q0 (rad), dq0 (rad/s), V = V_max, every integral 0."""
@@ -301,8 +321,8 @@ class Scenario:
                     lines.append(f"{k.leaf} = {toml_value(spec[k.name])}{unit}")
                 else:
                     note = ", ".join(x for x in (k.unit, k.default_doc) if x)
-                    lines.append(f"# {k.leaf} = {toml_value(values[k.name])}"
-                                 + (f"  # {note}" if note else ""))
+                    shown = "(unset)" if is_unset(values[k.name]) else toml_value(values[k.name])
+                    lines.append(f"# {k.leaf} = {shown}" + (f"  # {note}" if note else ""))
         return "\n".join(lines) + "\n"
 
     # -- identity -------------------------------------------------------------------------------
@@ -324,6 +344,16 @@ class Scenario:
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (_restore, (dict(self._spec), self.name, self.description))
+
+
+def _check_kind_keys(values: Mapping[str, Any]) -> None:
+    """Every key the arm kind's layout reads is set (a third joint's keys have no default)."""
+    kind = values["arm.kind"]
+    for name in kind_keys()[kind]:
+        if is_unset(values[name]):
+            k = KEY_INDEX[name]
+            raise ScenarioError(f"arm.kind = \"{kind}\" needs {name} ({k.doc}{', ' + k.unit if k.unit else ''}), "
+                                "which is not set: set it in the scenario or with --set")
 
 
 @contextlib.contextmanager

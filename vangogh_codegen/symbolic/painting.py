@@ -65,9 +65,12 @@ class PaintingModel:
     symbols are built from the layout's names, and the flows, guards and observables are checked to
     have the layout's lengths."""
 
-    def __init__(self, model: str, links: int = 2):
-        self.layout: PaintingLayout = painting_layout(model, links)
-        self.arm = PlanarArm(links, model)
+    #: the arm kind this class models (``model/naming.py`` ARM_KINDS)
+    KIND = "planar2"
+
+    def __init__(self, model: str):
+        self.layout: PaintingLayout = painting_layout(model, self.KIND)
+        self.arm = PlanarArm(self.layout.links, model)
         self.model = model
         L = self.layout
         world_states = sp.symbols([q.name for q in L.world_states], real=True)
@@ -154,7 +157,7 @@ class PaintingModel:
         # the task force's x part J^-T dtau, the speed loop the task acceleration's y part J M^-1 dtau
         tau_const = sp.Matrix([w["tau1"], w["tau2"]])
         tau_raw = tau_const + tau_def + tau_spd
-        if not c:  # the approach mode: the task-space approach controller replaces the constant torques
+        if not c and self.approach:  # the approach mode: the approach controller replaces the constant torques
             tau_ap = self._approach_torque()
             tau_raw = sp.Matrix([tau_raw[i] + w["ap_on"] * cse_group(tau_ap[i] - tau_raw[i]) for i in range(2)])
         tau = sp.Matrix([_clip(tau_raw[i], -w[f"tau_max{i + 1}"], w[f"tau_max{i + 1}"]) for i in range(2)])
@@ -191,7 +194,7 @@ class PaintingModel:
             [
                 *dq, *t["ddq"], -t["Vdot"],
                 # f_def is idle in the approach mode (reset at first touch): the approach controller's clock
-                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"] + (1 - c) * w["ap_on"], t["df_spd"], t["df_q"],
+                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"] + (1 - c) * w.get("ap_on", 0), t["df_spd"], t["df_q"],
                 (t["tau"].T * dq)[0],
                 w["d"] * (dq.T * dq)[0],
                 f.snubber * w["b2"] * t["dx"] ** 2,
@@ -212,6 +215,11 @@ class PaintingModel:
             vy_d=t["vy_d"], E_kin=t["E_kin"], E_pot=t["E_pot"], E_spring=t["E_spring"],
         )  # fmt: skip
         return sp.Matrix([vals[k] for k in self.layout.observable_names])
+
+    @property
+    def approach(self) -> bool:
+        """Whether this model's layout holds the approach controller (the 2-link arm's, ``KIND_LAYOUTS``)."""
+        return "ap_on" in self.w
 
     @cached_property
     def terms(self) -> dict[str, dict[str, sp.Expr]]:
@@ -242,7 +250,7 @@ class PaintingModel:
         # the loops' outputs just after the reset: f_q is then e_q (f_def, f_spd do not enter them)
         f_q = self.s["f_q"]
         after = {k: ts[k].xreplace({f_q: ts["e_q"]}) for k in ("u_def_reset", "u_spd_reset")}
-        for st, step in self._handover(after).items():
+        for st, step in (self._handover(after) if self.approach else {}).items():
             contact[self.layout.state(st)] = self.s[st] + cse_group(ungroup(step))
         # dry brush: the event is located just past V = 0; the brush is dry, so V is exactly 0
         dry = sp.Matrix(y)

@@ -231,3 +231,18 @@ def test_cli_out_of_reach_is_one_line_exit_2():
     assert proc.returncode == 2
     lines = proc.stderr.strip().splitlines()
     assert len(lines) == 1 and f"{A}.y_cm = 70 cm is out of reach" in lines[0], proc.stderr
+
+
+def test_another_arm_kind_has_no_approach_controller():
+    """The approach controller is the planar2 arm's (KIND_LAYOUTS): on planar3 its keys warn when set,
+    its reach is not checked with the 2-link geometry, and its defaults say nothing."""
+    third = {"arm.kind": "planar3", "arm.L3": 0.05, "arm.m3": 0.1, "arm.I3": 1e-4, "robot.q3": 0.0,
+             "robot.dq3": 0.0, "robot.tau3": 0.0, "robot.tau_max3": 5.0}
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        sc = Scenario.preset("s7-approach").with_overrides({**third, f"{A}.y_cm": 70.0})
+        Scenario.preset("s6-quality-control").with_overrides(third)
+    approach_msgs = [str(w.message) for w in caught if A in str(w.message)]
+    assert "ap_on" not in sc.layout.parameter_names
+    assert any(f'{A}.enabled has no effect with arm.kind = "planar3"' in m for m in approach_msgs)
+    assert len(approach_msgs) == 3  # enabled, y_cm, time_s of s7-approach; none from s6's defaults

@@ -18,11 +18,71 @@ typedef void (*vgc_kernel)(const double *y, const double *p, double *out);
 
 /* vgc_com2_painting_flow_guards_approach: (dy/dt, guards) in mode approach: flow_approach then guards_approach */
 static void vgc_com2_painting_flow_guards_approach(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
+    const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[1]*c_q1_q2;
+    const double tb1 = p[6]*p[3];
+    const double tb2 = (1.0/2.0)*tb0*tb1;
+    const double tb3 = p[0]*p[1]*p[3];
+    const double tb4 = s_q2*tb3;
+    const double tb5 = (1.0/2.0)*tb4;
+    const double tb6 = c_q2*tb3;
+    const double tb7 = pow(p[1], 2);
+    const double tb8 = p[5] + (1.0/4.0)*p[3]*tb7;
+    const double tb9 = (1.0/2.0)*tb6 + tb8;
+    const double tb10 = p[1]*s_q1_q2;
+    const double tb11 = y[3]*tb10;
+    const double tb12 = y[2]*tb10 + tb11;
+    const double tb13 = p[0]*s_q1;
+    const double tb14 = pow(p[63], -2);
+    const double tb15 = 1.0/p[63];
+    const double tb16 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb15));
+    const double tb17 = p[1]*c_ap_q1_ap_q2;
+    const double tb18 = p[0]*c_ap_q1;
+    const double tb19 = tb17 + tb18;
+    const double tb20 = p[68]*tb19 + p[69]*tb17;
+    const double tb21 = -p[63]*tb20;
+    const double tb22 = p[63]*tb20;
+    const double tb23 = p[0]*s_ap_q1;
+    const double tb24 = p[1]*s_ap_q1_ap_q2;
+    const double tb25 = -60*p[61] + 60*tb22 + 60*tb23 + 60*tb24;
+    const double tb26 = pow(tb16, 3);
+    const double tb27 = pow(tb16, 2);
+    const double tb28 = pow(tb16, 4);
+    const double tb29 = -30*p[61] + 30*tb22 + 30*tb23 + 30*tb24;
+    const double tb30 = p[0]*c_q1;
+    const double tb31 = tb0 + tb30;
+    const double tb32 = y[3]*tb0;
+    const double tb33 = pow(tb16, 5);
+    const double tb34 = tb23 + tb24;
+    const double tb35 = pow(p[0], 2);
+    const double tb36 = -tb10 - tb13;
+    const double tb37 = tb0*tb36 + tb10*tb31;
+    const double tb38 = tb37/vg_max(pow(tb37, 2), pow(p[26], 2)*tb35*tb7);
+    const double tb39 = tb38*(p[65]*(-y[2]*tb31 + tb15*(tb26*(28*tb21 + tb25) + tb27*(-12*tb21 - tb29) + tb28*(-15*tb21 - tb29)) + tb20 - tb32) + p[64]*(-tb10 - tb13 + tb16*tb22 + tb26*(10*p[61] - 4*tb21 - 10*tb22 - 10*tb23 - 10*tb24) + tb28*(-15*p[61] + 7*tb21 + 15*tb22 + 15*tb23 + 15*tb24) + tb33*(6*p[61] - 3*tb21 - 6*tb22 - 6*tb23 - 6*tb24) + tb34) - y[2]*(-y[2]*tb13 - tb12) + y[3]*tb12 + tb14*(tb16*(-24*tb21 - tb25) + tb26*(120*p[61] - 60*tb21 - 120*tb22 - 120*tb23 - 120*tb24) + tb27*(-180*p[61] + 84*tb21 + 180*tb22 + 180*tb23 + 180*tb24)));
+    const double tb40 = y[2]*tb0 + tb32;
+    const double tb41 = p[69]*tb24;
+    const double tb42 = -p[68]*tb34;
+    const double tb43 = tb41 - tb42;
+    const double tb44 = p[63]*(p[62] + tb43);
+    const double tb45 = -p[63]*tb43;
+    const double tb46 = 60*p[7] + 60*tb17 + 60*tb18 + 60*tb45 - 60*p[15];
+    const double tb47 = 30*p[7] + 30*tb17 + 30*tb18 + 30*tb45 - 30*p[15];
+    const double tb48 = tb38*(p[65]*(-y[2]*tb36 + tb11 + tb15*(tb26*(28*tb44 + tb46) + tb27*(-12*tb44 - tb47) + tb28*(-15*tb44 - tb47)) - tb41 + tb42) + p[64]*(-tb0 + tb16*tb45 + tb19 + tb26*(-10*p[7] - 10*tb17 - 10*tb18 - 4*tb44 - 10*tb45 + 10*p[15]) + tb28*(15*p[7] + 15*tb17 + 15*tb18 + 7*tb44 + 15*tb45 - 15*p[15]) - tb30 + tb33*(-6*p[7] - 6*tb17 - 6*tb18 - 3*tb44 - 6*tb45 + 6*p[15])) - y[2]*(-y[2]*tb30 - tb40) + y[3]*tb40 + tb14*(tb16*(-24*tb44 - tb46) + tb26*(-120*p[7] - 120*tb17 - 120*tb18 - 60*tb44 - 120*tb45 + 120*p[15]) + tb27*(180*p[7] + 180*tb17 + 180*tb18 + 84*tb44 + 180*tb45 - 180*p[15])));
+    const double tb49 = tb0*tb48 + tb10*tb39;
+    const double tb50 = -tb31*tb48 + tb36*tb39;
+    const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb5 - p[24] + tb2 + tb49*tb9 + tb50*tb8;
+    const double tg1 = p[25]*y[2] - y[2]*y[3]*tb4 - pow(y[3], 2)*tb5 + (1.0/2.0)*p[6]*p[2]*tb30 - p[23] + tb1*tb30 + tb2 + tb49*(p[4] + (1.0/4.0)*p[2]*tb35 + p[3]*tb35 + tb6 + tb8) + tb50*tb9;
     const double t0 = pow(p[0], 2);
     const double t1 = p[0]*p[1]*p[3];
     const double t2 = c_q2*t1;
@@ -32,11 +92,11 @@ static void vgc_com2_painting_flow_guards_approach(const double *y, const double
     const double t6 = p[1]*c_q1_q2;
     const double t7 = (1.0/2.0)*p[6]*p[3]*t6;
     const double t8 = pow(y[2], 2);
-    const double t9 = vg_min(p[58], vg_max(p[24], -p[58]));
+    const double t9 = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
     const double t10 = p[0]*c_q1;
     const double t11 = p[6]*t10;
     const double t12 = pow(y[3], 2);
-    const double t13 = vg_min(p[57], vg_max(p[23], -p[57]));
+    const double t13 = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
     const double t14 = -p[0]*p[1]*y[2]*y[3]*p[3]*s_q2 - 1.0/2.0*p[0]*p[1]*p[3]*s_q2*t12 + p[25]*y[2] + (1.0/2.0)*p[2]*t11 + p[3]*t11 - t13 + t7;
     const double t15 = (-p[25]*y[3] - 1.0/2.0*s_q2*t1*t8 + t14*t4*t5 - t7 + t9)/(t3 - t4*pow(t5, 2));
     out[0] = y[2];
@@ -47,7 +107,7 @@ static void vgc_com2_painting_flow_guards_approach(const double *y, const double
     out[5] = 0;
     out[6] = 0;
     out[7] = 0;
-    out[8] = 0;
+    out[8] = p[60];
     out[9] = 0;
     out[10] = 0;
     out[11] = y[2]*t13 + y[3]*t9;
@@ -65,12 +125,71 @@ static void vgc_com2_painting_flow_guards_approach(const double *y, const double
 
 /* vgc_com2_painting_observe_approach: observables in mode approach */
 static void vgc_com2_painting_observe_approach(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[1]*c_q1_q2;
+    const double tb1 = p[6]*p[3];
+    const double tb2 = (1.0/2.0)*tb0*tb1;
+    const double tb3 = p[0]*p[1]*p[3];
+    const double tb4 = s_q2*tb3;
+    const double tb5 = (1.0/2.0)*tb4;
+    const double tb6 = c_q2*tb3;
+    const double tb7 = pow(p[1], 2);
+    const double tb8 = p[5] + (1.0/4.0)*p[3]*tb7;
+    const double tb9 = (1.0/2.0)*tb6 + tb8;
+    const double tb10 = p[1]*s_q1_q2;
+    const double tb11 = y[3]*tb10;
+    const double tb12 = y[2]*tb10 + tb11;
+    const double tb13 = p[0]*s_q1;
+    const double tb14 = pow(p[63], -2);
+    const double tb15 = 1.0/p[63];
+    const double tb16 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb15));
+    const double tb17 = p[1]*c_ap_q1_ap_q2;
+    const double tb18 = p[0]*c_ap_q1;
+    const double tb19 = tb17 + tb18;
+    const double tb20 = p[68]*tb19 + p[69]*tb17;
+    const double tb21 = -p[63]*tb20;
+    const double tb22 = p[63]*tb20;
+    const double tb23 = p[0]*s_ap_q1;
+    const double tb24 = p[1]*s_ap_q1_ap_q2;
+    const double tb25 = -60*p[61] + 60*tb22 + 60*tb23 + 60*tb24;
+    const double tb26 = pow(tb16, 3);
+    const double tb27 = pow(tb16, 2);
+    const double tb28 = pow(tb16, 4);
+    const double tb29 = -30*p[61] + 30*tb22 + 30*tb23 + 30*tb24;
+    const double tb30 = p[0]*c_q1;
+    const double tb31 = tb0 + tb30;
+    const double tb32 = y[3]*tb0;
+    const double tb33 = pow(tb16, 5);
+    const double tb34 = tb23 + tb24;
+    const double tb35 = pow(p[0], 2);
+    const double tb36 = -tb10 - tb13;
+    const double tb37 = tb0*tb36 + tb10*tb31;
+    const double tb38 = tb37/vg_max(pow(tb37, 2), pow(p[26], 2)*tb35*tb7);
+    const double tb39 = tb38*(p[65]*(-y[2]*tb31 + tb15*(tb26*(28*tb21 + tb25) + tb27*(-12*tb21 - tb29) + tb28*(-15*tb21 - tb29)) + tb20 - tb32) + p[64]*(-tb10 - tb13 + tb16*tb22 + tb26*(10*p[61] - 4*tb21 - 10*tb22 - 10*tb23 - 10*tb24) + tb28*(-15*p[61] + 7*tb21 + 15*tb22 + 15*tb23 + 15*tb24) + tb33*(6*p[61] - 3*tb21 - 6*tb22 - 6*tb23 - 6*tb24) + tb34) - y[2]*(-y[2]*tb13 - tb12) + y[3]*tb12 + tb14*(tb16*(-24*tb21 - tb25) + tb26*(120*p[61] - 60*tb21 - 120*tb22 - 120*tb23 - 120*tb24) + tb27*(-180*p[61] + 84*tb21 + 180*tb22 + 180*tb23 + 180*tb24)));
+    const double tb40 = y[2]*tb0 + tb32;
+    const double tb41 = p[69]*tb24;
+    const double tb42 = -p[68]*tb34;
+    const double tb43 = tb41 - tb42;
+    const double tb44 = p[63]*(p[62] + tb43);
+    const double tb45 = -p[63]*tb43;
+    const double tb46 = 60*p[7] + 60*tb17 + 60*tb18 + 60*tb45 - 60*p[15];
+    const double tb47 = 30*p[7] + 30*tb17 + 30*tb18 + 30*tb45 - 30*p[15];
+    const double tb48 = tb38*(p[65]*(-y[2]*tb36 + tb11 + tb15*(tb26*(28*tb44 + tb46) + tb27*(-12*tb44 - tb47) + tb28*(-15*tb44 - tb47)) - tb41 + tb42) + p[64]*(-tb0 + tb16*tb45 + tb19 + tb26*(-10*p[7] - 10*tb17 - 10*tb18 - 4*tb44 - 10*tb45 + 10*p[15]) + tb28*(15*p[7] + 15*tb17 + 15*tb18 + 7*tb44 + 15*tb45 - 15*p[15]) - tb30 + tb33*(-6*p[7] - 6*tb17 - 6*tb18 - 3*tb44 - 6*tb45 + 6*p[15])) - y[2]*(-y[2]*tb30 - tb40) + y[3]*tb40 + tb14*(tb16*(-24*tb44 - tb46) + tb26*(-120*p[7] - 120*tb17 - 120*tb18 - 60*tb44 - 120*tb45 + 120*p[15]) + tb27*(180*p[7] + 180*tb17 + 180*tb18 + 84*tb44 + 180*tb45 - 180*p[15])));
+    const double tb49 = tb0*tb48 + tb10*tb39;
+    const double tb50 = -tb31*tb48 + tb36*tb39;
+    const double tg0 = p[25]*y[3] + pow(y[2], 2)*tb5 - p[24] + tb2 + tb49*tb9 + tb50*tb8;
+    const double tg1 = p[25]*y[2] - y[2]*y[3]*tb4 - pow(y[3], 2)*tb5 + (1.0/2.0)*p[6]*p[2]*tb30 - p[23] + tb1*tb30 + tb2 + tb49*(p[4] + (1.0/4.0)*p[2]*tb35 + p[3]*tb35 + tb6 + tb8) + tb50*tb9;
     const double t0 = p[1]*c_q1_q2;
     const double t1 = p[0]*c_q1 + t0;
     const double t2 = p[0]*s_q1;
@@ -107,8 +226,8 @@ static void vgc_com2_painting_observe_approach(const double *y, const double *p,
     out[15] = t8;
     out[16] = p[8]*t8;
     out[17] = 0;
-    out[18] = vg_min(p[57], vg_max(p[23], -p[57]));
-    out[19] = vg_min(p[58], vg_max(p[24], -p[58]));
+    out[18] = vg_min(p[57], vg_max(-p[57], p[60]*tg1 + p[23]));
+    out[19] = vg_min(p[58], vg_max(-p[58], p[60]*tg0 + p[24]));
     out[20] = vg_min(p[28], vg_max(p[54], p[28]*(-p[14] - t5)/p[55]));
     out[21] = p[35];
     out[22] = p[4]*t11 + p[5]*t11 + (1.0/2.0)*p[5]*t12 + p[5]*t9 + p[2]*t15*t16 + (1.0/2.0)*p[3]*t14*t9 + (1.0/8.0)*t12*t13 + t13*t16 + (1.0/4.0)*t13*t9 + t14*t17 + t15*t17;
@@ -830,12 +949,97 @@ static void vgc_com2_painting_reset_impact(const double *y, const double *p, dou
 
 /* vgc_com2_painting_reset_contact: reset 'contact' at a transition */
 static void vgc_com2_painting_reset_contact(const double *y, const double *p, double *out) {
+    const double c_ap_q1 = cos(p[66]);
+    const double c_ap_q2 = cos(p[67]);
     const double c_q1 = cos(y[0]);
     const double c_q2 = cos(y[1]);
+    const double s_ap_q1 = sin(p[66]);
+    const double s_ap_q2 = sin(p[67]);
     const double s_q1 = sin(y[0]);
     const double s_q2 = sin(y[1]);
+    const double c_ap_q1_ap_q2 = c_ap_q1*c_ap_q2 - s_ap_q1*s_ap_q2;
     const double c_q1_q2 = c_q1*c_q2 - s_q1*s_q2;
+    const double s_ap_q1_ap_q2 = c_ap_q1*s_ap_q2 + c_ap_q2*s_ap_q1;
     const double s_q1_q2 = c_q1*s_q2 + c_q2*s_q1;
+    const double tb0 = p[0]*c_q1;
+    const double tb1 = p[1]*c_q1_q2;
+    const double tb2 = tb0 + tb1;
+    const double tb3 = tb2 - p[15];
+    const double tb4 = p[7] + tb3;
+    const double tb5 = y[3]*tb1;
+    const double tb6 = y[2]*tb2;
+    const double tb7 = tb5 + tb6;
+    const double tb8 = p[41]*vg_min(p[46], vg_max(-p[46], y[7]*p[44] + p[43]*(-p[8]*p[18]*(p[22] + (-p[22] + p[21])*(-y[4]/p[9] + 1))*(tb4*(p[20] - p[19])/(p[7] - p[59]*p[14]) + p[19])/vg_max(0.001, fabs(tb7)) + p[42])));
+    const double tb9 = p[28] + p[41]*(-p[28] + vg_min(p[52], vg_max(p[51], p[28] + p[48]*tb8)));
+    const double tb10 = p[1]*s_q1_q2;
+    const double tb11 = y[3]*tb10;
+    const double tb12 = p[0]*s_q1;
+    const double tb13 = tb10 + tb12;
+    const double tb14 = -tb13;
+    const double tb15 = -y[2]*tb14 + tb11;
+    const double tb16 = vg_min(1, 1000000000000.0*p[30]);
+    const double tb17 = p[0]*p[1]*p[3];
+    const double tb18 = c_q2*tb17;
+    const double tb19 = pow(p[1], 2);
+    const double tb20 = p[5] + (1.0/4.0)*p[3]*tb19;
+    const double tb21 = (1.0/2.0)*tb18 + tb20;
+    const double tb22 = pow(p[0], 2);
+    const double tb23 = p[4] + (1.0/4.0)*p[2]*tb22 + p[3]*tb22 + tb18 + tb20;
+    const double tb24 = 1.0/tb23;
+    const double tb25 = -tb10 - tb14*tb21*tb24;
+    const double tb26 = 1.0/(tb20 - pow(tb21, 2)*tb24);
+    const double tb27 = tb10*tb26;
+    const double tb28 = tb21*tb26;
+    const double tb29 = -tb13 - tb25*tb28;
+    const double tb30 = 1.0/(tb14*tb24*tb29 - tb25*tb27);
+    const double tb31 = (1.0/2.0)*p[6]*p[3]*tb1;
+    const double tb32 = s_q2*tb17;
+    const double tb33 = (1.0/2.0)*tb32;
+    const double tb34 = y[2]*tb10 + tb11;
+    const double tb35 = pow(p[63], -2);
+    const double tb36 = 1.0/p[63];
+    const double tb37 = vg_min(1, vg_max(1000000000000.0*y[16], y[8]*tb36));
+    const double tb38 = p[1]*c_ap_q1_ap_q2;
+    const double tb39 = p[0]*c_ap_q1;
+    const double tb40 = tb38 + tb39;
+    const double tb41 = p[68]*tb40 + p[69]*tb38;
+    const double tb42 = -p[63]*tb41;
+    const double tb43 = p[63]*tb41;
+    const double tb44 = p[0]*s_ap_q1;
+    const double tb45 = p[1]*s_ap_q1_ap_q2;
+    const double tb46 = -60*p[61] + 60*tb43 + 60*tb44 + 60*tb45;
+    const double tb47 = pow(tb37, 3);
+    const double tb48 = pow(tb37, 2);
+    const double tb49 = pow(tb37, 4);
+    const double tb50 = -30*p[61] + 30*tb43 + 30*tb44 + 30*tb45;
+    const double tb51 = pow(tb37, 5);
+    const double tb52 = tb44 + tb45;
+    const double tb53 = tb1*tb14 + tb10*tb2;
+    const double tb54 = tb53/vg_max(pow(tb53, 2), pow(p[26], 2)*tb19*tb22);
+    const double tb55 = tb54*(p[65]*(tb36*(tb47*(28*tb42 + tb46) + tb48*(-12*tb42 - tb50) + tb49*(-15*tb42 - tb50)) + tb41 - tb5 - tb6) + p[64]*(-tb10 - tb12 + tb37*tb43 + tb47*(10*p[61] - 4*tb42 - 10*tb43 - 10*tb44 - 10*tb45) + tb49*(-15*p[61] + 7*tb42 + 15*tb43 + 15*tb44 + 15*tb45) + tb51*(6*p[61] - 3*tb42 - 6*tb43 - 6*tb44 - 6*tb45) + tb52) - y[2]*(-y[2]*tb12 - tb34) + y[3]*tb34 + tb35*(tb37*(-24*tb42 - tb46) + tb47*(120*p[61] - 60*tb42 - 120*tb43 - 120*tb44 - 120*tb45) + tb48*(-180*p[61] + 84*tb42 + 180*tb43 + 180*tb44 + 180*tb45)));
+    const double tb56 = y[2]*tb1 + tb5;
+    const double tb57 = p[69]*tb45;
+    const double tb58 = -p[68]*tb52;
+    const double tb59 = tb57 - tb58;
+    const double tb60 = p[63]*(p[62] + tb59);
+    const double tb61 = -p[63]*tb59;
+    const double tb62 = 60*p[7] + 60*tb38 + 60*tb39 + 60*tb61 - 60*p[15];
+    const double tb63 = 30*p[7] + 30*tb38 + 30*tb39 + 30*tb61 - 30*p[15];
+    const double tb64 = tb54*(p[65]*(tb15 + tb36*(tb47*(28*tb60 + tb62) + tb48*(-12*tb60 - tb63) + tb49*(-15*tb60 - tb63)) - tb57 + tb58) + p[64]*(-tb0 - tb1 + tb37*tb61 + tb40 + tb47*(-10*p[7] - 10*tb38 - 10*tb39 - 4*tb60 - 10*tb61 + 10*p[15]) + tb49*(15*p[7] + 15*tb38 + 15*tb39 + 7*tb60 + 15*tb61 - 15*p[15]) + tb51*(-6*p[7] - 6*tb38 - 6*tb39 - 3*tb60 - 6*tb61 + 6*p[15])) - y[2]*(-y[2]*tb0 - tb56) + y[3]*tb56 + tb35*(tb37*(-24*tb60 - tb62) + tb47*(-120*p[7] - 120*tb38 - 120*tb39 - 60*tb60 - 120*tb61 + 120*p[15]) + tb48*(180*p[7] + 180*tb38 + 180*tb39 + 84*tb60 + 180*tb61 - 180*p[15])));
+    const double tb65 = tb1*tb64 + tb10*tb55;
+    const double tb66 = tb14*tb55 - tb2*tb64;
+    const double tb67 = p[6]*tb0;
+    const double tb68 = p[23] - vg_min(p[57], vg_max(-p[57], p[60]*(p[25]*y[2] - y[2]*y[3]*tb32 - pow(y[3], 2)*tb33 + (1.0/2.0)*p[2]*tb67 + p[3]*tb67 - p[23] + tb21*tb66 + tb23*tb65 + tb31) + p[23]));
+    const double tb69 = -p[24] + tb21*tb24*tb68 + vg_min(p[58], vg_max(-p[58], p[60]*(p[25]*y[3] + pow(y[2], 2)*tb33 - p[24] + tb20*tb66 + tb21*tb65 + tb31) + p[24]));
+    const double tb70 = -tb28*tb69 - tb68;
+    const double tb71 = tb14*tb24*tb70 - tb27*tb69;
+    const double tb72 = p[60]*p[27]*tb16;
+    const double tb73 = -p[35];
+    const double tb74 = vg_min(1, 1000000000000.0*p[37]);
+    const double tb75 = tb1*tb26;
+    const double tb76 = tb2*tb24;
+    const double tg0 = tb72*(-y[5]*p[30] + p[60]*p[27]*tb16*tb30*tb71 - p[29]*(tb15 + vg_min(tb9, vg_max(p[54], tb9*(-p[14] - tb3)/p[55]))) - p[10]*tb4)/vg_max(9.9999999999999998e-13, p[30]);
+    const double tg1 = p[60]*p[34]*tb74*(-y[6]*p[37] + p[60]*p[34]*tb74*(-tb30*tb71*tb72*(tb25*tb75 + tb29*tb76) + tb69*tb75 + tb70*tb76) - p[36]*(p[41]*(-p[35] + vg_min(p[50], vg_max(p[49], -tb73 - tb8))) - tb7 - tb73))/vg_max(9.9999999999999998e-13, p[37]);
     const double t0 = p[1]*s_q1_q2;
     const double t1 = p[1]*c_q1_q2;
     const double t2 = p[0]*c_q1 + t1;
@@ -851,8 +1055,8 @@ static void vgc_com2_painting_reset_contact(const double *y, const double *p, do
     out[2] = y[2];
     out[3] = y[3];
     out[4] = y[4];
-    out[5] = y[5];
-    out[6] = y[6];
+    out[5] = y[5] + tg0;
+    out[6] = y[6] + tg1;
     out[7] = y[7];
     out[8] = -y[2]*(-p[0]*s_q1 - t0) + y[3]*t0 + vg_min(t8, vg_max(p[54], t8*(-p[14] - t4)/p[55]));
     out[9] = p[41]*(-p[35] + vg_min(p[50], vg_max(p[49], -t7 - t9))) - t3 - t9;
@@ -1048,6 +1252,16 @@ static const char *const vgc_param_names[VGC_N_PARAMS] = {
     "tau_max1",
     "tau_max2",
     "g_hard",
+    "ap_on",
+    "ap_y",
+    "ap_v",
+    "ap_T",
+    "ap_kp",
+    "ap_kd",
+    "ap_q1",
+    "ap_q2",
+    "ap_dq1",
+    "ap_dq2",
     "rate_hz",
     "observer_hz",
 };
@@ -1112,6 +1326,16 @@ static const char *const vgc_param_rules[VGC_N_PARAMS] = {
     "finite",
     "in (0, inf)",
     "in (0, inf)",
+    "finite",
+    "finite",
+    "finite",
+    "finite",
+    "finite",
+    "finite",
+    "finite",
+    "finite",
+    "finite",
+    "finite",
     "finite",
     "in [100, 1e+06]",
     "in (0, inf)",
@@ -1195,12 +1419,22 @@ int vgc_init(vgc_state *s, const vgc_params *params) {
     if (!isfinite(params->tau_max1)) return vgc_bad(s, 57, VGC_ERR_PARAMS);
     if (!isfinite(params->tau_max2)) return vgc_bad(s, 58, VGC_ERR_PARAMS);
     if (!isfinite(params->g_hard)) return vgc_bad(s, 59, VGC_ERR_PARAMS);
-    if (!isfinite(params->rate_hz)) return vgc_bad(s, 60, VGC_ERR_PARAMS);
-    if (!isfinite(params->observer_hz)) return vgc_bad(s, 61, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_on)) return vgc_bad(s, 60, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_y)) return vgc_bad(s, 61, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_v)) return vgc_bad(s, 62, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_T)) return vgc_bad(s, 63, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_kp)) return vgc_bad(s, 64, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_kd)) return vgc_bad(s, 65, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_q1)) return vgc_bad(s, 66, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_q2)) return vgc_bad(s, 67, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_dq1)) return vgc_bad(s, 68, VGC_ERR_PARAMS);
+    if (!isfinite(params->ap_dq2)) return vgc_bad(s, 69, VGC_ERR_PARAMS);
+    if (!isfinite(params->rate_hz)) return vgc_bad(s, 70, VGC_ERR_PARAMS);
+    if (!isfinite(params->observer_hz)) return vgc_bad(s, 71, VGC_ERR_PARAMS);
     if (params->rate_hz < 100.0 || params->rate_hz > 1000000.0) /* the controller rate, in [100, 1e+06] */
-        return vgc_bad(s, 60, VGC_ERR_RATE);
+        return vgc_bad(s, 70, VGC_ERR_RATE);
     if (params->observer_hz <= 0.0) /* the observer bandwidth, in (0, inf) */
-        return vgc_bad(s, 61, VGC_ERR_PARAMS);
+        return vgc_bad(s, 71, VGC_ERR_PARAMS);
     if (params->t_f <= 0.0) /* the derivative filter time constant, in (0, inf) */
         return vgc_bad(s, 53, VGC_ERR_PARAMS);
     if (params->tau_max1 <= 0.0) /* the torque limit of joint 1, in (0, inf) */
@@ -1276,6 +1510,16 @@ int vgc_init(vgc_state *s, const vgc_params *params) {
     s->P[57] = params->tau_max1;
     s->P[58] = params->tau_max2;
     s->P[59] = params->g_hard;
+    s->P[60] = params->ap_on;
+    s->P[61] = params->ap_y;
+    s->P[62] = params->ap_v;
+    s->P[63] = params->ap_T;
+    s->P[64] = params->ap_kp;
+    s->P[65] = params->ap_kd;
+    s->P[66] = params->ap_q1;
+    s->P[67] = params->ap_q2;
+    s->P[68] = params->ap_dq1;
+    s->P[69] = params->ap_dq2;
     s->h = 1.0 / params->rate_hz;
     /* the PIDs by backward Euler: the integral includes this step's error (kp + ki h), the derivative
        filter is f_k = (t_f f_{k-1} + h e_k) / (t_f + h): one Euler step of the model's flow with these
@@ -1504,6 +1748,16 @@ static const vgc_abi_entry vgc_abi_table[] = {
     VGC_FIELD(vgc_params, tau_max1),
     VGC_FIELD(vgc_params, tau_max2),
     VGC_FIELD(vgc_params, g_hard),
+    VGC_FIELD(vgc_params, ap_on),
+    VGC_FIELD(vgc_params, ap_y),
+    VGC_FIELD(vgc_params, ap_v),
+    VGC_FIELD(vgc_params, ap_T),
+    VGC_FIELD(vgc_params, ap_kp),
+    VGC_FIELD(vgc_params, ap_kd),
+    VGC_FIELD(vgc_params, ap_q1),
+    VGC_FIELD(vgc_params, ap_q2),
+    VGC_FIELD(vgc_params, ap_dq1),
+    VGC_FIELD(vgc_params, ap_dq2),
     VGC_FIELD(vgc_params, rate_hz),
     VGC_FIELD(vgc_params, observer_hz),
     VGC_STRUCT(vgc_state),

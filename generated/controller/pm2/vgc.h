@@ -32,11 +32,11 @@ extern "C" {
 #define VGC_LINKS 2
 #define VGC_NY 18
 #define VGC_N_OBS 25
-#define VGC_N_P 60
+#define VGC_N_P 70
 #define VGC_LINKS 2
 #define VGC_N_SCRATCH 34
 #define VGC_N_MODES 4
-#define VGC_N_PARAMS 62
+#define VGC_N_PARAMS 72
 #define VGC_MAX_GUARDS 16
 #define VGC_RATE_MIN_HZ 100.0
 #define VGC_LOOP_RATIO_MAX 2.0
@@ -163,6 +163,16 @@ extern "C" {
 #define VGC_P_TAU_MAX1 57
 #define VGC_P_TAU_MAX2 58
 #define VGC_P_G_HARD 59
+#define VGC_P_AP_ON 60
+#define VGC_P_AP_Y 61
+#define VGC_P_AP_V 62
+#define VGC_P_AP_T 63
+#define VGC_P_AP_KP 64
+#define VGC_P_AP_KD 65
+#define VGC_P_AP_Q1 66
+#define VGC_P_AP_Q2 67
+#define VGC_P_AP_DQ1 68
+#define VGC_P_AP_DQ2 69
 
 /* The parameters, SI: the painting model's (its layout, P order; the scenario key that sets each in
  * brackets), then the controller's own. */
@@ -227,6 +237,16 @@ typedef struct {
     double tau_max1; /* torque limit of joint 1 (|tau1| <= tau_max1, input + control) (N m) [robot.tau_max1] */
     double tau_max2; /* torque limit of joint 2 (|tau2| <= tau_max2, input + control) (N m) [robot.tau_max2] */
     double g_hard; /* stroke-width reading: 0 g = delta / L_b (3.29), 1 g = delta / (L_b - h) (5.1.4) [brush.width_reading] */
+    double ap_on; /* task-space approach controller on (0/1) [control.approach.enabled] */
+    double ap_y; /* approach target: the arm tip's (stroke's start) height y at first contact (m) [control.approach.y_cm] */
+    double ap_v; /* approach target: the tip's normal (x) speed at first contact (m/s) [control.approach.speed_cm_s] */
+    double ap_T; /* approach time: first contact at t = ap_T (s) [control.approach.time_s] */
+    double ap_kp; /* approach controller, task-space position gain (1/s^2) [control.approach.kp] */
+    double ap_kd; /* approach controller, task-space velocity gain (1/s) [control.approach.kd] */
+    double ap_q1; /* approach path's start: joint 1 angle (the initial robot.q1) (rad) [robot.q1] */
+    double ap_q2; /* approach path's start: joint 2 angle (the initial robot.q2) (rad) [robot.q2] */
+    double ap_dq1; /* approach path's start: joint 1 rate (the initial robot.dq1) (rad/s) [robot.dq1] */
+    double ap_dq2; /* approach path's start: joint 2 rate (the initial robot.dq2) (rad/s) [robot.dq2] */
     double rate_hz; /* controller rate: vgc_step is called every 1 / rate_hz seconds (Hz) [control.rate_hz] */
     double observer_hz; /* observer bandwidth: both poles of its angle-error dynamics at exp(-2 pi observer_hz / rate_hz) (Hz) [control.observer_hz] */
 } vgc_params;

@@ -96,7 +96,8 @@ WORLD_STATES: tuple[State, ...] = (
     State("I_def", "m", "integral of the deformation-rate error"),
     State("I_spd", "m", "integral of the painting-speed error"),
     State("I_q", "m^2/s", "integral of the quality error (m^3/m s)"),
-    State("f_def", "m/s", "derivative filter state, deformation-rate PID"),
+    State("f_def", "m/s", "derivative filter state, deformation-rate PID (in the approach mode with "
+          "control.approach on: the approach clock t_a, s)"),
     State("f_spd", "m/s", "derivative filter state, painting-speed PID"),
     State("f_q", "m^3/m", "derivative filter state, quality PID"),
     State("W_tau", "J", "work of all joint torques (input + control)"),
@@ -135,7 +136,7 @@ def joint_torque_observable(i: int) -> Quantity:
     return Quantity(f"tau{i}", "N m", f"torque on joint {i} (input + control)")
 
 
-_D, _S, _Q = "control.deformation", "control.speed", "control.quality"
+_D, _S, _Q, _A = "control.deformation", "control.speed", "control.quality", "control.approach"
 
 #: the hard point's kinds (``brush.hard_point``), in the order of their P value 0, 1
 HARD_POINT_KINDS: tuple[str, ...] = ("one_sided", "held")
@@ -201,6 +202,23 @@ WORLD_PARAMETERS: tuple[Parameter, ...] = (
               "brush.width_reading", choices=WIDTH_READINGS),
 )
 
+#: the task-space approach controller's parameters (docs/MODEL.md, Approach controller), the 2-link arm's
+#: (``KIND_LAYOUTS["planar2"]``), after the rest of P; its start is the scenario's start configuration
+#: (``robot.q1``, ... read a second time, as constants)
+APPROACH_PARAMETERS: tuple[Parameter, ...] = (
+    Parameter("ap_on", "", "task-space approach controller on (0/1)", f"{_A}.enabled"),
+    Parameter("ap_y", "m", "approach target: the arm tip's (stroke's start) height y at first contact",
+              f"{_A}.y_cm"),
+    Parameter("ap_v", "m/s", "approach target: the tip's normal (x) speed at first contact", f"{_A}.speed_cm_s"),
+    Parameter("ap_T", "s", "approach time: first contact at t = ap_T", f"{_A}.time_s"),
+    Parameter("ap_kp", "1/s^2", "approach controller, task-space position gain", f"{_A}.kp"),
+    Parameter("ap_kd", "1/s", "approach controller, task-space velocity gain", f"{_A}.kd"),
+    Parameter("ap_q1", "rad", "approach path's start: joint 1 angle (the initial robot.q1)", "robot.q1"),
+    Parameter("ap_q2", "rad", "approach path's start: joint 2 angle (the initial robot.q2)", "robot.q2"),
+    Parameter("ap_dq1", "rad/s", "approach path's start: joint 1 rate (the initial robot.dq1)", "robot.dq1"),
+    Parameter("ap_dq2", "rad/s", "approach path's start: joint 2 rate (the initial robot.dq2)", "robot.dq2"),
+)
+
 #: recorded with every sample, after the state
 OBSERVABLES: tuple[Quantity, ...] = (
     Quantity("x", "m", "brush-holder (arm tip) x"),
@@ -263,9 +281,9 @@ def extra_joints(first: int, links: int) -> KindLayout:
                       observables=tuple(joint_torque_observable(i) for i in r))
 
 
-#: THE per-kind entries after the shared ones (``planar2`` has none: the thesis's layout)
+#: THE per-kind entries after the shared ones (``planar2``: the thesis's layout and its approach controller)
 KIND_LAYOUTS: dict[str, KindLayout] = {
-    "planar2": KindLayout(),
+    "planar2": KindLayout(parameters=APPROACH_PARAMETERS),
     "planar3": extra_joints(3, 3),
 }
 

@@ -12,7 +12,7 @@ import threading
 import time
 import warnings
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, lru_cache
 from typing import Any
 
 import numpy as np
@@ -43,6 +43,7 @@ class PaintingSystem:
     layout: PaintingLayout
     kernels: dict[str, dict]
     run: Any  # the C entry point <system>_run
+    parameter_names: tuple[str, ...] = ()  # the layout's (read by every result)
 
 
 @cache
@@ -57,7 +58,8 @@ def painting_system(model: str, kind: str = DEFAULT_KIND) -> PaintingSystem:
                          "run `make generate`")
     if series_fields(kind) != ("t", "phase", *layout.state_names, *layout.observable_names):  # rows = the series
         raise BuildError("the series layout (results.SERIES_COLUMNS) is not the painting layout's")
-    return PaintingSystem(layout, meta["kernels"], hc.bind(c_library(), f"{layout.system}_run"))
+    return PaintingSystem(layout, meta["kernels"], hc.bind(c_library(), f"{layout.system}_run"),
+                          layout.parameter_names)
 
 
 _strokes = threading.local()
@@ -95,19 +97,40 @@ def run_raw(model: str, P: np.ndarray, y0: np.ndarray, *, t_max: float, rtol: fl
     ``inputs``: sampled inputs (``runtime.inputs.InputTable`` or ``CHook``), writing into a copy of P."""
     sysm = painting_system(model, kind)
     cap_samples = min(int(math.ceil(t_max / dt_out)) + 2 * cap_events + 16, FIRST_CHUNK)
-    # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
-    options = hc.VgOptions(**{**hc.DEFAULT_OPTIONS, "t_max": t_max, "rtol": rtol, "atol": atol, "h_max": h_max,
-                              "dt_out": dt_out, "event_tol": event_tol,
-                              "max_steps": int(MAX_STEPS if max_steps is None else max_steps)})
+    options = vg_options(t_max=t_max, rtol=rtol, atol=atol, dt_out=dt_out, h_max=h_max, event_tol=event_tol,
+                         max_steps=max_steps)
     layout = sysm.layout
     P = np.array(P, dtype=float) if inputs is not None else np.ascontiguousarray(P, dtype=float)
     hook = inputs.bind(layout, P) if inputs is not None else None  # (it writes into this copy of P)
+    # a run that keeps no sample and calls no Python reuses this thread's buffers (the result copies its
+    # events and end state out of them)
+    reuse = _scratch_output(len(layout.states), len(layout.observables), cap_events) if not series and hook is None \
+        else None
     return hc.run(sysm.run, 0.0, np.ascontiguousarray(y0, dtype=float), mode0,
                   P, options, len(layout.states),
                   len(layout.observables), cap_samples, cap_events, copy=False, rows=True,
                   max_samples=max_samples(model, max_samples_mb, kind), on_full=on_sample_cap,
                   stroke=stroke_buffer(model, kind) if outputs or not series else None, discard=not series,
-                  hook=hook)
+                  hook=hook, buffers=reuse)
+
+
+def _scratch_output(ny: int, n_obs: int, cap_events: int) -> hc.OutputBuffers:
+    """This thread's output buffers for runs that keep no sample (one row of scratch space, the events)."""
+    cache = _strokes.__dict__.setdefault("scratch", {})
+    key = (ny, n_obs, cap_events)
+    if key not in cache:
+        cache[key] = hc.allocate_output(ny, n_obs, 1, cap_events, rows=True, discard=True)
+    return cache[key]
+
+
+def vg_options(*, t_max: float, rtol: float, atol: float, dt_out: float, h_max: float = 0.0,
+               event_tol: float = 1e-12, max_steps: int | None = None, **_: Any) -> hc.VgOptions:
+    """The integrator's options of a run (``run_raw``'s; the other keys of ``run_raw_options`` ignored):
+    a new ``VgOptions`` (a caller may change it)."""
+    # every vg_options field given (the rest from the ctypes layer's defaults), so no dict to validate
+    return hc.VgOptions(**{**hc.DEFAULT_OPTIONS, "t_max": t_max, "rtol": rtol, "atol": atol, "h_max": h_max,
+                           "dt_out": dt_out, "event_tol": event_tol,
+                           "max_steps": int(MAX_STEPS if max_steps is None else max_steps)})
 
 
 def simulate(scenario, *, check: bool = True, dt_out: float | None = None, series: bool = True,
@@ -126,15 +149,24 @@ def simulate(scenario, *, check: bool = True, dt_out: float | None = None, serie
     schedule of parameters such as the joint torques tau1/tau2, or a compiled ``CHook``), applied at t0 and
     every ``inputs.period`` s, held in between; the result's ``params`` are the scenario's (before them).
     """
+    P, y0 = packed_vectors(scenario)
+    return simulate_packed(scenario, P.copy(), y0.copy(), check=check, dt_out=dt_out, series=series,
+                           inputs=inputs)
+
+
+@lru_cache(maxsize=64)
+def packed_vectors(scenario) -> tuple[np.ndarray, np.ndarray]:
+    """``scenario``'s parameter vector and initial state, packed once per scenario (equal scenarios have
+    equal settings, so equal vectors); read-only: a run gets copies (a run may write its P)."""
     P = np.asarray(scenario.hybrid_parameters(), dtype=float)
     y0 = np.asarray(scenario.initial_state(), dtype=float)
-    return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=series, inputs=inputs)
+    P.flags.writeable = y0.flags.writeable = False
+    return P, y0
 
 
 def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = True, dt_out: float | None = None,
                     series: bool = True, inputs=None) -> SimulationResult:
     """:func:`simulate` with the parameter vector and initial state already packed from ``scenario``."""
-    sysm = painting_system(scenario.model, scenario.kind)
     options = run_raw_options(scenario, dt_out)
     t0 = time.perf_counter()
     raw = run_raw(scenario.model, P, y0, **options, outputs=True, series=series, inputs=inputs)
@@ -142,13 +174,22 @@ def simulate_packed(scenario, P: np.ndarray, y0: np.ndarray, *, check: bool = Tr
     st = raw.stroke
     if not series and (st.overflow or st.nonmonotonic):  # beyond the accumulator: the samples decide
         return simulate_packed(scenario, P, y0, check=check, dt_out=dt_out, series=True, inputs=inputs)
-    result = _result(scenario, sysm, P, raw, wall)
+    result = result_from_run(scenario, P, raw, wall)
+    if check and not result.ok:
+        raise SimulationError(result.message, result)
+    return result
+
+
+def result_from_run(scenario, P: np.ndarray, raw, wall: float) -> SimulationResult:
+    """The ``SimulationResult`` of a run of ``scenario`` with parameters ``P`` (``raw``: what ``run_raw``
+    gives with its stroke accumulator, or a run of ``batch_run``), its outputs the accumulator's when it
+    saw every sample (no decimation, no overflow, a monotonic painted length)."""
+    result = _result(scenario, painting_system(scenario.model, scenario.kind), P, raw, wall)
+    st = raw.stroke
     if not raw.n_decimations and not st.overflow and not st.nonmonotonic:
         ends = StrokeEnds(int(st.n), (st.t_first, st.t_last), (st.len_first, st.len_last),
                           (st.area_first, st.area_last), st.vol_last, bool(st.in_hard))
         result.set_outputs(StrokeOutputs(ends, st, result.events, result.V_max))
-    if check and not result.ok:
-        raise SimulationError(result.message, result)
     return result
 
 
@@ -193,7 +234,7 @@ def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> 
         warnings.warn(f"the run's samples reached sim.max_samples_mb = {scenario.sim.max_samples_mb:g} MB: "
                       f"decimated {raw.n_decimations} time(s), samples every {raw.dt_out_end:g} s "
                       f"(sim.on_sample_cap = \"decimate\")", RuntimeWarning, stacklevel=3)
-    params = dict(zip(layout.parameter_names, P.tolist()))
+    params = dict(zip(sysm.parameter_names, P.tolist()))
     return SimulationResult(
         series=series, events=events, status=status, message=message,
         scenario_name=getattr(scenario, "name", ""), params=params,

@@ -25,6 +25,7 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
+from vangogh_codegen.model.controller import OBSERVER_DEFAULT_HZ, RATE_DEFAULT_HZ, RATE_MIN_HZ
 from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS, kind_keys
 from vangogh_codegen.model.naming import ARM_KINDS, DEFAULT_KIND
 from vangogh_codegen.units import UNITS, from_si, to_si
@@ -32,6 +33,7 @@ from vangogh_codegen.units import UNITS, from_si, to_si
 from .params import (
     ARMS,
     A_FRACTION,
+    ApproachControl,
     BRUSH_SIZES,
     BRUSH_TYPES,
     H_FRACTION,
@@ -91,6 +93,7 @@ GROUPS: dict[str, type] = {
     "control.deformation": DeformationRateControl,
     "control.speed": PaintingSpeedControl,
     "control.quality": QualityControl,
+    "control.approach": ApproachControl,
     "sim": SimSettings,
 }
 
@@ -353,7 +356,7 @@ def _stiff(attr: str, i: int, unit: str, doc: str) -> Key:
                 default_doc="from brush.type (Table 4.2)")
 
 
-_D, _S, _Q = "control.deformation", "control.speed", "control.quality"
+_D, _S, _Q, _A = "control.deformation", "control.speed", "control.quality", "control.approach"
 
 #: Every scenario key, in file order. The single source for parsing, validation, docs and listings.
 KEYS: tuple[Key, ...] = (
@@ -440,7 +443,22 @@ KEYS: tuple[Key, ...] = (
     _num("robot.dq2", "deg/s", "robot.dq2", _ANY, "initial rate of joint 2"),
     *_joint_keys("robot", _MORE_JOINTS),
     # [control] (thesis 5.1.4, 5.2, 5.3; MODEL.md P 27-53)
+    _num("robot.encoder_counts", "", None, _NONNEG,
+         "encoder resolution of both joints, counts per revolution (vangogh sil quantises the measured "
+         "angles to it; 0 = exact angles)", default=4096.0),
+    _num("robot.noise_deg", "deg", None, _NONNEG,
+         "measurement noise of the joint angles, standard deviation (vangogh sil; Gaussian, seeded)",
+         default=0.01),
+    _num("robot.noise_seed", "", None, _iv("[0, 4294967295]"),
+         "seed of the measurement noise (vangogh sil; an integer)", default=1.0),
     _num("control.t_f", "s", "control.t_f", _POS, "derivative filter time constant of all PIDs"),
+    _num("control.rate_hz", "Hz", None, _iv((f"[{RATE_MIN_HZ:g}, 1e6]",
+                                              "below it a period outlasts the loops' derivative filter "
+                                              "and the brush's landing; docs/CONTROLLER.md")),
+         "rate of the C controller library (vangogh sil; vgc_params.rate_hz)", default=RATE_DEFAULT_HZ),
+    _num("control.observer_hz", "Hz", None, _POS,
+         "bandwidth of the C controller's observer (vangogh sil; vgc_params.observer_hz)",
+         default=OBSERVER_DEFAULT_HZ),
     _flag(f"{_D}.enabled", f"{_D}.enabled", "deformation-rate PID on (thesis 5.1.4)"),
     _num(f"{_D}.rate_mm_s", "mm/s", f"{_D}.rate", _ANY, "desired deformation rate d(delta)/dt"),
     _num(f"{_D}.kp", "N s/m", f"{_D}.kp", _NONNEG, "proportional gain (force per rate error)"),
@@ -474,6 +492,23 @@ KEYS: tuple[Key, ...] = (
     _num(f"{_Q}.rate_min_mm_s", "mm/s", f"{_Q}.rate_min", _ANY, "lowest deformation-rate setpoint"),
     _num(f"{_Q}.rate_max_mm_s", "mm/s", f"{_Q}.rate_max", _iv(f"[{_Q}.rate_min_mm_s, inf)"),
          "highest deformation-rate setpoint"),
+    # [control.approach] (thesis 6.1, 6.2; docs/MODEL.md, Approach controller)
+    _flag(f"{_A}.enabled", f"{_A}.enabled",
+          "task-space approach controller on: the brush tip reaches the canvas at (canvas.x, y_cm) along a "
+          "minimum-jerk path at t = time_s with normal speed speed_cm_s, then the loops take over its torque"),
+    _num(f"{_A}.y_cm", "cm", f"{_A}.y", _ANY,
+         "the stroke's start height: the arm tip's y at first contact (the brush tip's target on the canvas)"),
+    _num(f"{_A}.speed_cm_s", "cm/s", f"{_A}.speed",
+         _iv(("(0, 50]", "a controlled contact is slow: the deformation-rate loop regulates tens of mm/s, and "
+                         "above 50 cm/s the brush reaches its hard point within the loops' first milliseconds "
+                         "(the uncontrolled S1 touches at 113 cm/s)")),
+         "contact speed: the tip's normal (x) speed at first contact"),
+    _num(f"{_A}.time_s", "s", f"{_A}.time",
+         _iv(("(0, 60]", "a minute covers any approach of the arm's reach; with the controller on it must also "
+                         "end before sim.t_max")),
+         "approach time: the minimum-jerk path reaches the canvas at t = time_s"),
+    _num(f"{_A}.kp", "1/s^2", f"{_A}.kp", _NONNEG, "task-space position gain of the approach controller"),
+    _num(f"{_A}.kd", "1/s", f"{_A}.kd", _NONNEG, "task-space velocity gain of the approach controller"),
     # [sim]
     _num("sim.t_max", "s", "sim.t_max", _POS, "end time (the run ends earlier when the brush is dry)"),
     _num("sim.rtol", "", "sim.rtol",

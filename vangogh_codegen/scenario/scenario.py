@@ -17,7 +17,7 @@ import json
 import types
 import warnings
 from pathlib import Path
-from typing import Any, Iterator, Mapping
+from typing import Any, Iterable, Iterator, Mapping
 
 import numpy as np
 
@@ -25,9 +25,11 @@ from vangogh_codegen.model.layout import PaintingLayout, kind_keys, painting_lay
 from vangogh_codegen.model.naming import ARM_KINDS
 from vangogh_codegen.units import to_si
 
+from . import approach
 from .files import load, load_named, parse_toml, preset_names, preset_path, read_toml, toml_value
 from .keys import GROUPS, KEY_INDEX, KEYS, SECTIONS, is_unset, key
 from .params import (
+    ApproachControl,
     ArmParameters,
     BrushSize,
     BrushType,
@@ -82,6 +84,7 @@ class Scenario:
             for k in KEYS:
                 k.check(values[k.name], values, constant=constant)
         si = {k.name: k.to_si(values[k.name]) for k in KEYS}
+        approach.check(si, values)
         parts = self._build(si)
         s = object.__setattr__
         s(self, "name", str(name))
@@ -107,6 +110,7 @@ class Scenario:
             deformation=DeformationRateControl(**groups["control.deformation"]),
             speed=PaintingSpeedControl(**groups["control.speed"]),
             quality=QualityControl(**groups["control.quality"]),
+            approach=ApproachControl(**groups["control.approach"]),
             **groups["control"],
         )
         return {
@@ -121,11 +125,15 @@ class Scenario:
         }
 
     @staticmethod
-    def _warn(values: Mapping[str, Any], baseline: Mapping[str, Any] | None) -> None:
+    def _warn(values: Mapping[str, Any], baseline: Mapping[str, Any] | None,
+              changed_keys: Iterable[str] | None = None) -> None:
+        """The warnings of ``values`` that ``baseline`` did not give already (None: all of them);
+        ``changed_keys``: the only keys whose values may differ from the baseline's (a shortcut)."""
         def changed(*names: str) -> bool:
             return baseline is None or any(baseline.get(n) != values[n] for n in names)
 
-        for k in KEYS:
+        some = None if baseline is None or changed_keys is None else set(changed_keys)
+        for k in KEYS if some is None else (k for k in KEYS if k.name in some):
             msg = k.studied_warning(values[k.name])
             if msg and changed(k.name):
                 warnings.warn(msg, ScenarioWarning, stacklevel=4)
@@ -134,6 +142,10 @@ class Scenario:
             warnings.warn(f"{q} = true has no effect: it acts through the setpoints of the "
                           f"deformation-rate and painting-speed loops, and both are off "
                           f"({d} = false, {s} = false)", ScenarioWarning, stacklevel=4)
+        for msg in approach.handover_warnings(values):
+            if changed("control.approach.enabled", *(f"control.{c}.{k}" for c in ("deformation", "speed")
+                                                      for k in ("enabled", "ki"))):
+                warnings.warn(msg, ScenarioWarning, stacklevel=4)
         kind = values["arm.kind"]
         links = [f"arm.L{i}" for i in range(1, ARM_KINDS[kind].links + 1)]
         reach = sum(values[n] for n in links) + to_si(values["brush.length"], "mm")
@@ -143,8 +155,9 @@ class Scenario:
                           "the brush can never touch the canvas", ScenarioWarning, stacklevel=4)
         read = set(kind_keys()[kind])
         for name in (n for names in kind_keys().values() for n in names if n not in read):
-            if not is_unset(values[name]) and changed(name, "arm.kind"):
-                warnings.warn(f"{name} has no effect with arm.kind = \"{kind}\" (an arm without that joint)",
+            if values[name] != KEY_INDEX[name].default_value(values) and changed(name, "arm.kind"):
+                what = "an arm without that joint" if name.startswith(("arm.", "robot.")) else "not on this arm"
+                warnings.warn(f"{name} has no effect with arm.kind = \"{kind}\" ({what})",
                               ScenarioWarning, stacklevel=4)
                 read.add(name)
 

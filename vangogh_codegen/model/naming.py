@@ -89,3 +89,13 @@ def painting_unit(model: str, kind: str = DEFAULT_KIND) -> str:
 def painting_system(model: str, kind: str = DEFAULT_KIND) -> str:
     """``vg_com2_painting``: the hybrid system (its C entry point is ``<system>_run``)."""
     return f"vg_{painting_prefix(model, kind)}"
+
+
+def controller_dir(model: str, kind: str = DEFAULT_KIND) -> str:
+    """``com2``: the folder of a painting model's standalone controller library (generated/controller/)."""
+    return f"{MODEL_PREFIX[check_model(model)]}{check_kind(kind).tag}"
+
+
+def controller_kernel(kernel: str) -> str:
+    """``vgc_com2_painting_flow_guards_spring``: a kernel as the controller library holds it (static)."""
+    return f"vgc_{kernel}"

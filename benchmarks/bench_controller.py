@@ -1,4 +1,4 @@
-"""Section 6 of benchmarks/bench.py: the C controller library's step time (issue 14.3).
+"""Section 7 of benchmarks/bench.py: the C controller library's step time (issue 14.3).
 
 examples/c_controller is built in a scratch folder (the system compiler, -O2 as `make controller`), runs
 the s6 stroke with the controller in the loop, then replays the stroke's measured angles through
@@ -47,8 +47,8 @@ def run_controller_section() -> dict:
 
 
 def report(section: dict) -> tuple[list[str], dict]:
-    """(Markdown lines, the target row) of section 6."""
-    L = ["## 6. The C controller library's step (vgc_step, s6 at 1 kHz, examples/c_controller --time)", ""]
+    """(Markdown lines, the target row) of section 7."""
+    L = ["## 7. The C controller library's step (vgc_step, s6 at 1 kHz, examples/c_controller --time)", ""]
     if not section.get("available"):
         L += [f"not measured: {section.get('reason', '?')}", ""]
         return L, dict(name="C controller: worst step (1 kHz)", measured="n/a", target="< 100 us", ok=None)

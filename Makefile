@@ -42,10 +42,12 @@ docs: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
 
-## mutation testing on a scratch copy: the curated C and physics mutants, then mutmut over the Python
-## modules (MUTANTS_PATHS; the default is the units, outputs and deviations modules and painting.py,
-## which takes hours: give fewer paths for a quick look). The score: README "How it is checked".
+## mutation testing on scratch copies: the curated C and physics mutants, then mutmut's mutants of the
+## Python modules (MUTANTS_PATHS), MUTANTS_JOBS at a time, each judged by its module's tests (painting.py
+## and deviations.py by their fast oracles: about 2 h for all four modules on a shared 2-core machine;
+## give fewer paths for a quick look). The score: README "How it is checked", docs/MUTANTS.md.
 MUTANTS_PATHS ?= vangogh_codegen/units.py vangogh_codegen/results/outputs.py vangogh_codegen/studies/thesis/deviations.py vangogh_codegen/symbolic/painting.py
+MUTANTS_JOBS ?= 2
 MUTANTS_STAMP := $(VENV)/.mutants-stamp
 
 $(MUTANTS_STAMP): $(STAMP)
@@ -58,7 +60,7 @@ mutants-c: $(STAMP)
 	$(PY) tools/mutants.py c
 
 mutants-py: $(MUTANTS_STAMP)
-	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) tools/mutants.py py --paths $(MUTANTS_PATHS)
+	PATH="$(abspath $(VENV))/bin:$$PATH" nice -n 10 $(PY) tools/mutants.py py --jobs $(MUTANTS_JOBS) --paths $(MUTANTS_PATHS)
 
 clean:
 	rm -rf $(VENV) out .pytest_cache docs/_build

@@ -37,6 +37,8 @@ from test_observables import MODE_PARTS, expected, mass_matrix, random_case, tip
 
 #: the centre-of-mass arm first: a mutant run stops at the first failure, and it has every arm parameter
 MODELS = ("centre_of_mass", "point_mass")
+#: the modes with the most physics first (a mutant run stops at the first failure)
+MODES = ("snubber", "hard", "spring", "approach")
 N_CASES = 40  # random states per mode and model
 RTOL, ATOL = 1e-9, 1e-12  # SI; lambdify's NumPy against this file's NumPy: rounding only
 
@@ -246,7 +248,20 @@ def close(got, want, what):
 # the tests (the flow first: a mutant run stops at the first failure)
 # ---------------------------------------------------------------------------------------------
 
-@pytest.mark.parametrize("mode", list(MODE_PARTS))
+def test_the_models_records_are_frozen(built):
+    from vangogh_codegen.symbolic import painting
+
+    m = built.pm.modes[0]
+    for obj, field in ((m, "name"), (m.flags, "contact"), (m.guards[0], "target")):
+        with pytest.raises(dataclasses.FrozenInstanceError):
+            setattr(obj, field, getattr(obj, field))
+    g = painting.Guard(sp.Integer(0), "dry")
+    assert (g.reset, g.doc) == (None, "")
+    assert painting.Mode("x", m.flags, m.flow, m.guards, m.observe).project is None
+    assert painting.ModeFlags.of(built.layout.modes[-1]) == painting.ModeFlags(1, 1, 1)
+
+
+@pytest.mark.parametrize("mode", MODES)
 def test_flow_and_observables_against_the_equations(built, mode):
     """Every observable and every flow entry at N_CASES random states with random controllers."""
     L = built.layout
@@ -293,7 +308,7 @@ def _guards_expected(mode, ys, p, q, lam):
             "hard": [("snubber", None, (1 - held) * -lam - held), dry, sing, collide]}[mode]
 
 
-@pytest.mark.parametrize("mode", list(MODE_PARTS))
+@pytest.mark.parametrize("mode", MODES)
 def test_guards_targets_and_resets(built, mode):
     """Each mode's guards as the C mode table has them (value, target, reset) against docs/MODEL.md's
     table: delta = 0, delta = a, delta = L_b - h (the impact), V = 0 (dry), lambda < 0 on a one-sided hard
@@ -391,19 +406,6 @@ def test_kernels_are_the_layouts(built):
         both = built("flow_guards", m)(y, P)
         np.testing.assert_allclose(both, np.concatenate([built("flow", m)(y, P), built("guards", m)(y, P)]),
                                    rtol=1e-12, atol=ATOL)
-
-
-def test_the_models_records_are_frozen(built):
-    from vangogh_codegen.symbolic import painting
-
-    m = built.pm.modes[0]
-    for obj, field in ((m, "name"), (m.flags, "contact"), (m.guards[0], "target")):
-        with pytest.raises(dataclasses.FrozenInstanceError):
-            setattr(obj, field, getattr(obj, field))
-    g = painting.Guard(sp.Integer(0), "dry")
-    assert (g.reset, g.doc) == (None, "")
-    assert painting.Mode("x", m.flags, m.flow, m.guards, m.observe).project is None
-    assert painting.ModeFlags.of(built.layout.modes[-1]) == painting.ModeFlags(1, 1, 1)
 
 
 @pytest.mark.slow

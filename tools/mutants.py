@@ -181,7 +181,9 @@ PY_TARGETS = {
                                                     "tests/test_outputs_c.py", "tests/test_outputs_mutants.py", "-k",
                                                     "outputs or cv or json or hard_point or speed or stroke")),
     "vangogh_codegen/studies/thesis/deviations.py": PyTarget(("tests/test_deviations.py",)),
-    PAINTING: PyTarget(("tests/test_painting_symbolic.py", "-m", "not slow")),
+    # one arm model: painting.py builds both from the same code (nothing in it depends on the model),
+    # and the centre-of-mass arm has every arm parameter; the suite runs both
+    PAINTING: PyTarget(("tests/test_painting_symbolic.py", "-m", "not slow", "-k", "centre_of_mass")),
 }
 PY_FULL_TARGETS = {
     "vangogh_codegen/studies/thesis/deviations.py": PyTarget(("tests/test_reproduce.py",)),  # ~60 s a mutant

@@ -42,10 +42,10 @@ docs: $(STAMP)
 bench: $(STAMP)
 	$(PY) benchmarks/bench.py
 
-## mutation testing on scratch copies: the curated C and physics mutants, then mutmut's mutants of the
-## Python modules (MUTANTS_PATHS), MUTANTS_JOBS at a time, each judged by its module's tests (painting.py
-## and deviations.py by their fast oracles: about 2 h for all four modules on a shared 2-core machine;
-## give fewer paths for a quick look). The score: README "How it is checked", docs/MUTANTS.md.
+## mutation testing: the curated C and physics mutants, then mutmut's mutants of the Python modules
+## (MUTANTS_PATHS), MUTANTS_JOBS at a time: units.py and outputs.py each on a scratch copy by pytest,
+## painting.py and deviations.py in memory by their fast oracles (seconds a mutant; docs/MUTANTS.md).
+## Give fewer paths for a quick look. The score: README "How it is checked", docs/MUTANTS.md.
 MUTANTS_PATHS ?= vangogh_codegen/units.py vangogh_codegen/results/outputs.py vangogh_codegen/studies/thesis/deviations.py vangogh_codegen/symbolic/painting.py
 MUTANTS_JOBS ?= 2
 MUTANTS_STAMP := $(VENV)/.mutants-stamp

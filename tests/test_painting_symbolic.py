@@ -49,9 +49,24 @@ RTOL, ATOL = 1e-9, 1e-12  # SI; lambdify's NumPy against this file's NumPy: roun
 
 @contextmanager
 def unevaluated_min_max():
+    """sp.Min and sp.Max built unevaluated, after the evaluated constructor's argument checks (a
+    non-comparable argument raises as it would in the pipeline)."""
+    from sympy.core.operations import ShortCircuit
+
     Min, Max = sp.Min, sp.Max
-    sp.Min = lambda *a: Min(*a, evaluate=False)
-    sp.Max = lambda *a: Max(*a, evaluate=False)
+
+    def unevaluated(cls):
+        def make(*args):
+            args = [sp.sympify(a) for a in args]
+            try:
+                list(cls._new_args_filter(args))
+            except ShortCircuit:
+                return cls(*args)
+            return cls(*args, evaluate=False)
+
+        return make
+
+    sp.Min, sp.Max = unevaluated(Min), unevaluated(Max)
     try:
         yield
     finally:

@@ -304,6 +304,139 @@ def run_jobs(paths: list[str], keep: Path | None, full: bool, jobs: int, only: s
     return 0
 
 
+# --- in one process: the fast oracles ------------------------------------------------------------
+#: modules judged in memory, one process per job: each mutant's source is executed as the module (no
+#: file written, no copy), the judging test module imported again, its test functions called in order
+#: (parametrize marks expanded, slow ones left out; a fixture named here is built from the test module);
+#: the first exception kills the mutant. Seconds a mutant instead of a pytest start and its imports.
+IN_PROCESS = {
+    # one arm model: painting.py builds both from the same code (nothing in it depends on the model),
+    # and the centre-of-mass arm has every arm parameter; the suite runs both
+    PAINTING: ("tests/test_painting_symbolic.py", {"built": lambda tm: tm.build("centre_of_mass")}),
+    "vangogh_codegen/studies/thesis/deviations.py": ("tests/test_deviations.py", {}),
+}
+IN_PROCESS_TIMEOUT = 600  # s, one mutant (a timeout kills it, as mutmut counts one)
+
+
+def _call_tests(tm, fixtures: dict) -> int:
+    import inspect
+
+    made, n = {}, 0
+    for name, fn in list(vars(tm).items()):
+        if not (name.startswith("test_") and inspect.isfunction(fn) and fn.__module__ == tm.__name__):
+            continue
+        marks = getattr(fn, "pytestmark", [])
+        if any(m.name == "slow" for m in marks):
+            continue
+        combos: list[dict] = [{}]
+        for m in (m for m in reversed(marks) if m.name == "parametrize"):
+            names = [a.strip() for a in m.args[0].split(",")] if isinstance(m.args[0], str) else list(m.args[0])
+            combos = [{**c, **dict(zip(names, v if len(names) > 1 else (v,)))} for c in combos for v in m.args[1]]
+        for kwargs in combos:
+            for arg in inspect.signature(fn).parameters:
+                if arg in fixtures:
+                    if arg not in made:
+                        made[arg] = fixtures[arg](tm)
+                    kwargs = {**kwargs, arg: made[arg]}
+            fn(**kwargs)
+            n += 1
+    return n
+
+
+def worker(target: str, ids: list[int]) -> int:
+    """Judge mutants ``ids`` of ``target`` in this process (0: the module as it is, which must pass)."""
+    import importlib
+    import signal
+    import types
+
+    from mutmut import Context, list_mutations, mutate
+
+    sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+    test_file, fixtures = IN_PROCESS[target]
+    text = (ROOT / target).read_text()
+    mids = dict(enumerate(list_mutations(Context(source=text, filename=target)), 1))
+    modname = target[:-3].replace("/", ".")
+    pkg, _, leaf = modname.rpartition(".")
+    original = importlib.import_module(modname)
+    tname = Path(test_file).stem
+
+    def alarm(*_):
+        raise TimeoutError
+
+    signal.signal(signal.SIGALRM, alarm)
+    for i in ids:
+        src = text if i == 0 else mutate(Context(source=text, filename=target, mutation_id=mids[i]))[0]
+        t, verdict, why = time.perf_counter(), "survived", ""
+        signal.alarm(IN_PROCESS_TIMEOUT)
+        try:
+            mod = types.ModuleType(modname)
+            mod.__file__, mod.__package__ = str(ROOT / target), pkg
+            sys.modules[modname] = mod
+            setattr(sys.modules[pkg], leaf, mod)
+            exec(compile(src, str(ROOT / target), "exec"), mod.__dict__)
+            sys.modules.pop(tname, None)
+            why = f"{_call_tests(importlib.import_module(tname), fixtures)} tests"
+        except TimeoutError:
+            verdict = "timeout"
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # noqa: BLE001 - any failure of the judge (pytest.fail too) kills it
+            verdict, why = "killed", f"{type(exc).__name__}: {str(exc)[:80]}".replace("\n", " ").replace("\t", " ")
+        finally:
+            signal.alarm(0)
+            sys.modules[modname] = original
+            setattr(sys.modules[pkg], leaf, original)
+        print(f"{i}\t{verdict}\t{time.perf_counter() - t:.1f}\t{_first_change(text, src) if i else 'baseline'}"
+              f"\t{why}", flush=True)
+        if i == 0 and verdict != "survived":
+            return 1
+    return 0
+
+
+def run_inprocess(path: str, jobs: int, only: str, keep: Path | None) -> int:
+    """``path``'s mutants (mutmut's enumeration and numbering) over ``jobs`` worker processes."""
+    from mutmut import Context, list_mutations
+
+    text = (ROOT / path).read_text()
+    n = len(list_mutations(Context(source=text, filename=path)))
+    ids = _ids(only) if only else list(range(1, n + 1))
+    chunks = [[0, *ids[k::jobs]] for k in range(max(1, jobs))]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen([sys.executable, str(ROOT / "tools" / "mutants.py"), "worker", path, "--ids",
+                               ",".join(map(str, c))], cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+             for c in chunks if len(c) > 1]
+    out = (keep or Path(tempfile.mkdtemp(prefix="mutants-"))) / f"{Path(path).stem}.results"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    rows = {}
+    with out.open("w") as f:
+        import selectors
+
+        sel = selectors.DefaultSelector()
+        for p in procs:
+            sel.register(p.stdout, selectors.EVENT_READ)
+        open_ = len(procs)
+        while open_:
+            for key, _ in sel.select():
+                line = key.fileobj.readline()
+                if not line:
+                    sel.unregister(key.fileobj)
+                    open_ -= 1
+                    continue
+                f.write(line)
+                f.flush()
+                print(line, end="", flush=True)
+                i, verdict = line.split("\t")[:2]
+                if i != "0":
+                    rows[int(i)] = verdict
+    if any(p.wait() != 0 for p in procs):
+        raise SystemExit(f"mutants: the tests of {path} fail without a mutant")
+    survived = sorted(i for i, v in rows.items() if v == "survived")
+    print(f"{path}: {len(rows) - len(survived)} of {len(rows)} killed; survived: "
+          f"{','.join(map(str, survived)) or 'none'} ({out}; {time.perf_counter() - t0:.0f} s)", flush=True)
+    return 0
+
+
 def _ids(spec: str) -> list[int]:
     out = []
     for part in spec.replace(" ", "").split(","):
@@ -358,6 +491,9 @@ def main(argv=None) -> int:
     py.add_argument("--full", action="store_true",
                     help="judge painting.py and deviations.py by the pipeline (regenerated; hours) instead of their fast oracles")
     sub.add_parser("runner", help="(mutmut's runner, inside the copy)")
+    w = sub.add_parser("worker", help="(judge mutants of an IN_PROCESS module in this process)")
+    w.add_argument("target")
+    w.add_argument("--ids", default="0")
     v = sub.add_parser("verify", help="re-judge the survived/untested mutants of a copy one by one")
     v.add_argument("copy", type=Path)
     v.add_argument("target")
@@ -365,6 +501,15 @@ def main(argv=None) -> int:
     a = ap.parse_args(argv)
     if a.what == "c":
         return run_c(a.names, a.tests)
+    if a.what == "worker":
+        return worker(a.target, _ids(a.ids))
+    if a.what == "py" and not a.full and all(p in IN_PROCESS for p in a.paths):
+        return max([run_inprocess(p, a.jobs, a.ids, a.keep) for p in a.paths])
+    if a.what == "py" and not a.full and any(p in IN_PROCESS for p in a.paths):
+        rest = [p for p in a.paths if p not in IN_PROCESS]
+        return max(main(["py", "--jobs", str(a.jobs), "--paths", *[p for p in a.paths if p in IN_PROCESS]]
+                        + (["--keep", str(a.keep)] if a.keep else [])),
+                   main(["py", "--jobs", str(a.jobs), "--paths", *rest] + (["--keep", str(a.keep)] if a.keep else [])))
     if a.what == "py" and (a.jobs > 1 or a.ids):
         return run_jobs(a.paths, a.keep, a.full, a.jobs, a.ids)
     if a.what == "py":

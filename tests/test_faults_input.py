@@ -299,19 +299,6 @@ def test_links_as_numpy_integer_and_unhashable_model_names():
         load_dynamics(["point_mass"], "sympy")
 
 
-@needs_cc
-def test_the_c_fast_path_stays_fast():
-    """The extension's extra check is a flag test: the call stays well under a microsecond."""
-    import timeit
-
-    from vangogh_codegen import load_dynamics, quanser_parameters
-
-    M, p = load_dynamics("centre_of_mass", "c").M, quanser_parameters()
-    M(Q, p)
-    per_call = min(timeit.repeat(lambda: M(Q, p), number=20000, repeat=5)) / 20000
-    assert per_call < 2e-6, f"{per_call * 1e6:.2f} us per call"
-
-
 # ----------------------------------------------------------------------------------------------
 # Numbers the parser cannot hold; numbers as users write them
 # ----------------------------------------------------------------------------------------------

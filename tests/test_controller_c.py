@@ -68,4 +68,5 @@ def test_make_controller_builds_both_libraries(tmp_path):
     if shutil.which("nm"):
         nm = subprocess.run(["nm", "-u", str(tmp_path / "com2" / "libvgc.a")], capture_output=True, text=True)
         undefined = {ln.split()[-1] for ln in nm.stdout.splitlines() if ln.strip().startswith("U")}
-        assert undefined <= {"sin", "cos", "sincos", "exp", "fabs", "sqrt"}, undefined
+        # pow: the approach controller's minimum-jerk path (its powers of the normalised time), since it landed
+        assert undefined <= {"sin", "cos", "sincos", "exp", "fabs", "sqrt", "pow"}, undefined

@@ -339,10 +339,12 @@ def _refuse_in_bootstrapping_worker() -> None:
     if not getattr(multiprocessing.current_process(), "_inheriting", False):
         return
     marker = os.environ.get(_GUARD_ENV)
-    if marker:
+    if marker:  # written aside and renamed: a reader never sees the file half-written or truncated by a sibling
+        mine = f"{marker}.{os.getpid()}"
         try:
-            with open(marker, "w") as f:
+            with open(mine, "w") as f:
                 f.write(GUARD_MESSAGE)
+            os.replace(mine, marker)
         except OSError:
             pass
     os._exit(3)

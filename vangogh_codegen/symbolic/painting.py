@@ -18,6 +18,7 @@ from ..model.approach import min_jerk
 from ..model.layout import ModeSpec, PaintingLayout, painting_layout
 from .arm import PlanarArm
 from .cse_group import cse_group, ungroup
+from .saturation import Max, Min, clip
 
 #: the painting speed below which phi = Vdot / v_y is evaluated at this floor (m/s)
 VY_FLOOR = 1e-3
@@ -52,10 +53,6 @@ class Mode:
     guards: tuple[Guard, ...]
     observe: sp.Matrix
     project: sp.Matrix | None = None
-
-
-def _clip(x: sp.Expr, lo: sp.Expr, hi: sp.Expr) -> sp.Expr:
-    return sp.Min(sp.Max(x, lo), hi)
 
 
 class PaintingModel:
@@ -108,15 +105,15 @@ class PaintingModel:
         s_w = w["b_w"] * z
         beta = (w["beta_min"] - w["beta_max"]) * gV + w["beta_max"]
         Vdot = c * s_w * w["eta"] * beta
-        phi = Vdot / sp.Max(sp.Abs(vy), VY_FLOOR)  # the painting speed's magnitude: no spike at contact
+        phi = Vdot / Max(sp.Abs(vy), VY_FLOOR)  # the painting speed's magnitude: no spike at contact
 
         def pid(e, I, filt, pre, active, feedforward=0):
             kd = w[pre + "_kd"]
             u_raw = feedforward + w[pre + "_kp"] * e + w[pre + "_ki"] * I + kd * (e - filt) / w["t_f"]
-            u = _clip(u_raw, -w[pre + "_umax"], w[pre + "_umax"])
+            u = clip(u_raw, -w[pre + "_umax"], w[pre + "_umax"])
             # the derivative filter runs only when kd > 0 (kd >= 0 is validated): an inert filter
             # would only hold the integrator's steps to the fast parts of e
-            d_on = sp.Min(1, kd * 1e12)
+            d_on = Min(1, kd * 1e12)
             return active * u, active * (e + w[pre + "_kaw"] * (u - u_raw)), active * d_on * (e - filt) / w["t_f"]
 
         def pid_at_reset(e, I, pre, feedforward=0):  # u_raw just after a reset that set filt = e
@@ -126,9 +123,9 @@ class PaintingModel:
         qa = c * w["q_on"]
         e_q = w["q_phi"] - phi
         u_q, dI_q, df_q = pid(e_q, s["I_q"], s["f_q"], "q", qa)
-        vy_d = w["spd_vy"] + qa * (_clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
+        vy_d = w["spd_vy"] + qa * (clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
         rate_d = w["def_rate"] + qa * (
-            _clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
+            clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
         )
         # deformation-rate PID: a force along x mapped through J^T, in every contact mode until the hard
         # point. It lands softly: within def_ramp of the hard point the setpoint falls linearly to
@@ -140,7 +137,7 @@ class PaintingModel:
             rate_d = w["def_land"]
         else:
             to_go = (self.delta_hard - delta) / w["def_ramp"]
-            rate_d = sp.Min(rate_d, sp.Max(w["def_land"], rate_d * to_go))
+            rate_d = Min(rate_d, Max(w["def_land"], rate_d * to_go))
         e_def = rate_d - dx
         # feedforward of the brush's own resistance at the desired rate (the model's spring, snubber and
         # damper), so the PID only corrects the arm's dynamics and can stay gentle (not stiff)
@@ -160,7 +157,7 @@ class PaintingModel:
         if not c and self.approach:  # the approach mode: the approach controller replaces the constant torques
             tau_ap = self._approach_torque()
             tau_raw = sp.Matrix([tau_raw[i] + w["ap_on"] * cse_group(tau_ap[i] - tau_raw[i]) for i in range(2)])
-        tau = sp.Matrix([_clip(tau_raw[i], -w[f"tau_max{i + 1}"], w[f"tau_max{i + 1}"]) for i in range(2)])
+        tau = sp.Matrix([clip(tau_raw[i], -w[f"tau_max{i + 1}"], w[f"tau_max{i + 1}"]) for i in range(2)])
         dtau = tau - tau_raw
         dF_x = arm.J.T.LUsolve(dtau)[0]
         da_y = (arm.J * arm.solve_M(dtau))[1]
@@ -268,8 +265,8 @@ class PaintingModel:
         p0 = arm.fk[:2, 0].xreplace(start)
         v0 = (arm.J * arm.dq).xreplace(start)
         T = w["ap_T"]
-        touched = sp.Min(1, s["s_len"] * 1e12)  # 1 once a contact has painted
-        tn = sp.Min(1, sp.Max(s["f_def"] / T, touched))  # normalised time t_a / T, clamped to [0, 1]
+        touched = s["s_len"] * 1e12  # >= 1 once a contact has painted
+        tn = Min(1, Max(s["f_def"] / T, touched))  # normalised time t_a / T, clamped to [0, 1]
         pT = sp.Matrix([w["x_c"] - w["L_b"], w["ap_y"]])
         vT = sp.Matrix([w["ap_v"], 0])
         axes = [min_jerk(p0[i], v0[i], pT[i], vT[i], T, tn) for i in range(2)]
@@ -286,7 +283,7 @@ class PaintingModel:
         J = arm.J
         det = J[0, 0] * J[1, 1] - J[0, 1] * J[1, 0]
         floor = (arm.L[0] * arm.L[1] * w["sing_eps"]) ** 2
-        J_inv = sp.Matrix([[J[1, 1], -J[0, 1]], [-J[1, 0], J[0, 0]]]) * (det / sp.Max(det**2, floor))
+        J_inv = sp.Matrix([[J[1, 1], -J[0, 1]], [-J[1, 0], J[0, 0]]]) * (det / Max(det**2, floor))
         return arm.M * (J_inv * (a_d - arm.Jdot * arm.dq)) + arm.h + w["d"] * arm.dq
 
     def _handover(self, ts: dict[str, sp.Expr]) -> dict[str, sp.Expr]:  # state -> its step at the reset
@@ -304,13 +301,13 @@ class PaintingModel:
         u_def = 0
         for pre, state in (("def", "I_def"), ("spd", "I_spd")):
             ki = w[pre + "_ki"]
-            share = w["ap_on"] * w[pre + "_on"] * sp.Min(1, ki * 1e12)
+            share = w["ap_on"] * w[pre + "_on"] * Min(1, ki * 1e12)
             if pre == "def":
                 u_def = share * b[0] / G[0, 0]
                 target = u_def
             else:
                 target = share * (b[1] - G[1, 0] * u_def)
-            out[state] = share * (target - ts[f"u_{pre}_reset"]) / sp.Max(ki, 1e-12)
+            out[state] = share * (target - ts[f"u_{pre}_reset"]) / Max(ki, 1e-12)
         return out
 
     @cached_property

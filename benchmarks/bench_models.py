@@ -1,4 +1,4 @@
-"""Section 6 of benchmarks/bench.py: the painting models beyond the thesis's arm, each stroke side by side
+"""Section 8 of benchmarks/bench.py: the painting models beyond the thesis's arm, each stroke side by side
 with its lower bound, a fixed-step RK4 loop in C (benchmarks/c/bench_kernels.c vgb_rk4_free_arm_n, h =
 1 ms) over that model's own generated forward dynamics (the free arm: constant torques minus damping,
 no contact), per simulated second (issue 15: within 3x)."""
@@ -74,7 +74,7 @@ def models_report(models: dict) -> tuple[str, list[dict]]:
         targets.append(dict(name=f"issue 15: {name} stroke per sim. s vs RK4 over {m['forward_dynamics']}",
                             measured=fmt_x(m["ratio"]), target=f"<= {T_MODEL_VS_LB:g}x",
                             ok=bool(m["ratio"] <= T_MODEL_VS_LB)))
-    md = ["## 6. The new models' strokes vs their RK4 lower bounds (per simulated second)", "",
+    md = ["## 8. The new models' strokes vs their RK4 lower bounds (per simulated second)", "",
           table(["preset", "arm kind", "stroke (C run)", "RK4 1 ms free arm", "ratio", "run"], rows), ""]
     md += [f"- {t['name']}: {t['measured']} (target {t['target']}): {'PASS' if t['ok'] else 'MISS'}" for t in targets]
     md.append("")

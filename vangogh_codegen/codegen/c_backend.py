@@ -17,7 +17,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ..symbolic.kernels import HybridSpec, Kernel
-from .cse import cse_kernel
+from .cse import counted_nodes, cse_kernel, dag_atoms
 from .templates import environment
 
 
@@ -89,12 +89,13 @@ class CKernelView:
         return self.out_shape[1]
 
 
-def _substitute(expr: sp.Expr, subs: dict) -> sp.Expr:
+def _substitute(expr: sp.Expr, subs: dict, done: dict | None = None) -> sp.Expr:
     """``expr.xreplace(subs)``, except that Min and Max are rebuilt unevaluated: only atoms change, and
     re-evaluating a Min/Max tries to simplify its arguments against each other (minutes on the
     controllers' nested saturations). Everything else is rebuilt normally (canonical, so CSE sees the
-    same products as before)."""
-    done: dict = {}
+    same products as before). ``done`` memoizes the rebuilt nodes (pass one dict to share it between
+    expressions substituted alike)."""
+    done = {} if done is None else done
 
     def go(e):
         if e in subs:
@@ -124,6 +125,7 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
     substitution only renames atoms, so CSE runs on smaller expressions; the results differ from
     sin(q1 + q2) by a few ulp. Returns the rewritten outputs and the prelude, in dependency order."""
     prelude: dict[sp.Symbol, sp.Expr] = {}
+    n_angles: dict[sp.Symbol, int] = {}
 
     def angles(arg: sp.Expr) -> tuple[sp.Symbol, ...] | None:
         if arg.is_Symbol:
@@ -135,6 +137,7 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
     def name(kind: str, qs: tuple[sp.Symbol, ...]) -> sp.Symbol:
         sym = sp.Symbol(f"{kind}_{'_'.join(map(str, qs))}", real=True)
         if sym not in prelude:
+            n_angles[sym] = len(qs)
             if len(qs) == 1:
                 prelude[sym] = (sp.sin if kind == "s" else sp.cos)(qs[0])
             else:
@@ -142,22 +145,22 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
                 prelude[sym] = sa * cb + ca * sb if kind == "s" else ca * cb - sa * sb
         return sym
 
-    def rename(expr: sp.Expr) -> sp.Expr:
-        subs = {}
-        for f in sorted(expr.atoms(sp.sin, sp.cos), key=sp.default_sort_key):
-            qs = angles(f.args[0])
-            if qs is not None:
-                subs[f] = name("s" if isinstance(f, sp.sin) else "c", qs)
-        return _substitute(expr, subs)
-
-    renamed = [rename(e) for e in outputs]
-    # dependency order, canonical: single angles, then sums of two, three... angles
-    order = sorted(prelude, key=lambda sym: (str(sym).count("_"), str(sym)))
+    subs = {}
+    for f in sorted(dag_atoms(outputs, sp.sin, sp.cos), key=sp.default_sort_key):
+        qs = angles(f.args[0])
+        if qs is not None:
+            subs[f] = name("s" if isinstance(f, sp.sin) else "c", qs)
+    done: dict = {}  # one memo over every output: they share most of their subexpressions
+    renamed = [_substitute(e, subs, done) for e in outputs]
+    # dependency order, canonical: single angles, then sums of two, three... angles (counted, not read
+    # from the name: a parameter's name may hold an underscore, as the approach's start angle ap_q1)
+    order = sorted(prelude, key=lambda sym: (n_angles[sym], str(sym)))
     return renamed, [(sym, prelude[sym]) for sym in order]
 
 
 def view(kernel: Kernel) -> CKernelView:
-    renamed, prelude = trig_prelude(list(kernel.output))
+    with counted_nodes():  # the renamed Min/Max sort their arguments by node count
+        renamed, prelude = trig_prelude(list(kernel.output))
     ck = cse_kernel(dataclasses.replace(kernel, output=sp.Matrix(*kernel.shape, renamed)))
     symbol_map = {s: f"{a.name}[{i}]" for a in kernel.inputs for i, s in enumerate(a.symbols)}
     printer = KernelPrinter(symbol_map)
@@ -179,8 +182,13 @@ def view(kernel: Kernel) -> CKernelView:
 def render_unit(unit: str, title: str, kernels: list[Kernel], out_dir: Path,
                 system: HybridSpec | None = None) -> list[Path]:
     """Render ``<unit>.h`` and ``<unit>.c`` (and the automaton's mode table when ``system`` is given)."""
+    return render_views(unit, title, [view(k) for k in kernels], out_dir, system)
+
+
+def render_views(unit: str, title: str, views: list[CKernelView], out_dir: Path,
+                 system: HybridSpec | None = None) -> list[Path]:
+    """:func:`render_unit` from the kernels' views (computed once, shared with the controller library)."""
     env = environment()
-    views = [view(k) for k in kernels]
     ctx = dict(unit=unit, title=title, kernels=views, system=system)
     paths = []
     for template, suffix in (("kernels.h.jinja", ".h"), ("kernels.c.jinja", ".c")):

@@ -17,18 +17,13 @@ a target fills none and reaches the model only by its name, through :meth:`Scena
 from __future__ import annotations
 
 import json
-import math
-import numbers
-import re
-from dataclasses import MISSING, dataclass, field, fields
+from dataclasses import dataclass, field, fields
 from typing import Any, Callable, Iterable, Mapping
 
-import numpy as np
-
+from vangogh_codegen.model.controller import OBSERVER_DEFAULT_HZ, RATE_DEFAULT_HZ, RATE_MIN_HZ
 from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS, kind_keys
-from vangogh_codegen.model.layout import kind_keys
 from vangogh_codegen.model.naming import ARM_KINDS, DEFAULT_KIND
-from vangogh_codegen.units import UNITS, from_si, to_si
+from vangogh_codegen.units import UNITS, from_si
 
 from .params import (
     ARMS,
@@ -37,223 +32,16 @@ from .params import (
     BRUSH_TYPES,
     H_FRACTION,
     LINK_MODELS,
-    ArmParameters,
-    BrushSize,
-    BrushType,
-    CanvasPaint,
-    ControlConfig,
-    DeformationRateControl,
-    PaintingSpeedControl,
-    PaintTransfer,
-    QualityControl,
-    RobotInput,
-    SimSettings,
 )
+from .key_type import _FIELD_DEFAULT, GROUPS, UNSET, Key, is_unset  # noqa: F401 (re-exported)
 from .ranges import Interval
 from .reach import CANVAS_OFF_START as _CANVAS_OFF_START
-from .text import ScenarioError, closest, num_text, show, suggest, with_unit
+from .text import ScenarioError, num_text, show, suggest
 
 
 # ----------------------------------------------------------------------------------------------
 # The key table
 # ----------------------------------------------------------------------------------------------
-
-_FIELD_DEFAULT = object()
-
-#: Group name of ``Key.target`` -> the SI dataclass it fills.
-GROUPS: dict[str, type] = {
-    "arm": ArmParameters,
-    "brush_size": BrushSize,
-    "brush_type": BrushType,
-    "canvas": CanvasPaint,
-    "paint": PaintTransfer,
-    "robot": RobotInput,
-    "control": ControlConfig,
-    "control.deformation": DeformationRateControl,
-    "control.speed": PaintingSpeedControl,
-    "control.quality": QualityControl,
-    "sim": SimSettings,
-}
-
-
-@dataclass(frozen=True)
-class Key:
-    """One scenario key: how it is written (thesis units), checked, converted and documented."""
-
-    name: str
-    """``section.key`` as in the TOML file, e.g. ``"brush.k1"``."""
-    kind: str
-    """``"float"``, ``"bool"`` or ``"choice"``."""
-    target: str | None
-    """``group.field`` of the SI dataclass it fills (see :data:`GROUPS`), e.g. ``"brush_type.k1"``;
-    ``None`` if it fills none (it then needs an explicit default)."""
-    doc: str
-    unit: str = ""
-    """The thesis unit (a :data:`vangogh_codegen.units.UNITS` symbol); ``""`` if dimensionless."""
-    allowed: tuple[Interval, ...] = ()
-    studied: tuple[float, float] | None = None
-    """The range the thesis studied; a value outside it warns."""
-    studied_doc: str = ""
-    choices: tuple[str, ...] = ()
-    aliases: tuple[tuple[str, str], ...] = ()
-    default: Any = field(default=_FIELD_DEFAULT, compare=False)
-    """A constant, a callable of the values resolved so far, or the dataclass field default."""
-    default_doc: str = ""
-    loose: tuple[float, str] | None = None
-    """(limit, reason): an allowed value above the limit warns (a tolerance too loose to trust)."""
-
-    @property
-    def section(self) -> str:
-        return self.name.rsplit(".", 1)[0]
-
-    @property
-    def leaf(self) -> str:
-        return self.name.rsplit(".", 1)[1]
-
-    @property
-    def si_unit(self) -> str:
-        return UNITS[self.unit].si_symbol
-
-    def to_si(self, value: Any) -> Any:
-        if self.kind == "path" and value is not UNSET:  # the planner: a polyline -> the Bezier chain
-            from .path import path_parameters
-
-            return path_parameters(np.array(value, dtype=float) * to_si(1.0, self.unit))
-        return to_si(float(value), self.unit) if self.kind == "float" and value is not UNSET else value
-
-    def from_si(self, value: Any) -> Any:
-        return from_si(float(value), self.unit) if self.kind == "float" and value is not UNSET else value
-
-    # -- parsing --------------------------------------------------------------------------------
-    def _bad(self, value: Any, must: str) -> ScenarioError:
-        unit = self.unit if self.kind == "float" and isinstance(value, (int, float)) else ""
-        unit = unit if not isinstance(value, bool) else ""
-        return ScenarioError(f"{self.name} = {with_unit(show(value), unit)} is not allowed: {must}")
-
-    def allowed_text(self, values: Mapping[str, Any] | None = None) -> str:
-        if self.kind == "path":
-            return f"a list of at least 2 distinct [y, z] points ({self.unit})"
-        if self.kind == "bool":
-            return "true or false"
-        if self.kind == "choice":
-            return "one of " + ", ".join(json.dumps(c) for c in self.choices)
-        if not self.allowed:
-            return "any finite number"
-        if values is None:
-            return " and ".join(iv.text() for iv in self.allowed)
-        return " and ".join(iv.describe(values, self.unit) for iv in self.allowed)
-
-    def coerce(self, value: Any, *, from_text: bool = False) -> Any:
-        """Check the type of a user value (TOML or, with ``from_text``, a CLI string); no ranges."""
-        if self.kind == "choice":
-            if not isinstance(value, str):
-                raise self._bad(value, f"it must be {self.allowed_text()}")
-            text = value.strip().strip("'\"") if from_text else value
-            text = dict(self.aliases).get(text, text)
-            if text not in self.choices:
-                aliases = dict(self.aliases)
-                match = closest(text, self.choices + tuple(aliases))
-                hint = f" (did you mean {json.dumps(aliases.get(match, match))}?)" if match else ""
-                raise self._bad(value, f"it must be {self.allowed_text()}{hint}")
-            return text
-        if self.kind == "path":
-            return self._path(value, from_text)
-        if self.kind == "bool":
-            if isinstance(value, bool) or isinstance(value, np.bool_):  # NumPy's bool too
-                return bool(value)
-            if from_text and isinstance(value, str):
-                t = value.strip().lower()
-                if t in ("true", "yes", "on", "1"):
-                    return True
-                if t in ("false", "no", "off", "0"):
-                    return False
-            raise self._bad(value, "it must be true or false")
-        # float
-        if self.allowed:
-            must = f"it must be a number in {with_unit(self.allowed_text(), self.unit)}"
-        else:
-            must = "it must be a finite number" + (f" ({self.unit})" if self.unit else "")
-        if isinstance(value, bool) or isinstance(value, np.bool_):
-            raise self._bad(value, must)
-        if isinstance(value, str):
-            if not from_text:
-                raise self._bad(value, must + ", not a string")
-            value = self._number_text(value, must)
-        if not isinstance(value, numbers.Real):  # int, float and NumPy's numbers; not complex, Decimal
-            raise self._bad(value, must)
-        try:
-            v = float(value)
-        except OverflowError:  # an integer beyond a float's range (about 1.8e308)
-            raise self._bad(value, must.replace("a number", "a finite number")
-                            + " (this one is too large for a floating-point number)") from None
-        if not math.isfinite(v):
-            raise self._bad(v, must.replace("a number", "a finite number"))
-        return v
-
-    def _path(self, value: Any, from_text: bool) -> tuple[tuple[float, float], ...]:
-        from .path import parse_points
-
-        return parse_points(value, from_text, lambda must: self._bad(value, f"it must be {self.allowed_text()}{must}"))
-
-    def _number_text(self, value: str, must: str) -> float:
-        """A number as written on a command line: ``0.3``, ``-2``, ``1e-5``; a decimal comma and digit
-        separators (``1_0``, which Python's float() reads as 10) are refused with a hint."""
-        t = value.strip()
-        if re.fullmatch(r"[+-]?\d*,\d+", t):
-            raise self._bad(value, f"{must}; write a decimal point, not a comma ({t.replace(',', '.')})")
-        if "_" in t:
-            raise self._bad(value, f"{must}; write the digits without '_' separators ({t.replace('_', '')})")
-        try:
-            v = float(t)
-        except ValueError:
-            raise self._bad(value, must) from None
-        if math.isinf(v) and "inf" not in t.lower():  # 1e999, 400 digits: beyond a float's range
-            raise self._bad(value, must.replace("a number", "a finite number")
-                            + " (this one is too large for a floating-point number)")
-        return v
-
-    def check(self, value: Any, values: Mapping[str, Any], *, constant: bool) -> None:
-        """Check the allowed ranges (the constant ones, or those referring to other keys); a key left
-        unset (:data:`UNSET`: a joint the arm kind does not have) has none."""
-        if self.kind != "float" or value is UNSET:
-            return
-        for iv in self.allowed:
-            if iv.is_constant != constant:
-                continue
-            if not iv.contains(float(value), values):
-                reason = f" ({iv.reason})" if iv.reason else ""
-                raise self._bad(value, f"it must be in {iv.describe(values, self.unit)}{reason}")
-
-    def studied_warning(self, value: Any) -> str | None:
-        if self.kind == "float" and self.loose is not None and float(value) > self.loose[0]:
-            return (f"{self.name} = {with_unit(num_text(float(value)), self.unit)} is above "
-                    f"{num_text(self.loose[0])}: {self.loose[1]}")
-        if self.studied is None or self.kind != "float" or value is UNSET:
-            return None
-        lo, hi = self.studied
-        if lo <= float(value) <= hi:
-            return None
-        src = f" ({self.studied_doc})" if self.studied_doc else ""
-        return (f"{self.name} = {with_unit(num_text(float(value)), self.unit)} is outside the range "
-                f"the thesis studied, {num_text(lo)} to {with_unit(num_text(hi), self.unit)}{src}")
-
-    # -- defaults -------------------------------------------------------------------------------
-    def default_value(self, values: Mapping[str, Any]) -> Any:
-        if self.default is _FIELD_DEFAULT:
-            assert self.target is not None, f"{self.name}: a key without a target needs a default"
-            group, attr = self.target.rsplit(".", 1)
-            f = {f.name: f for f in fields(GROUPS[group])}[attr]
-            si = f.default if f.default is not MISSING else f.default_factory()  # type: ignore[misc]
-            return self.from_si(si)
-        if callable(self.default):
-            return self.default(values)
-        return self.default
-
-    def default_text(self) -> str:
-        if self.default_doc:
-            return self.default_doc
-        return show(self.default_value({}))
-
 
 def _iv(*specs: str | tuple[str, str]) -> tuple[Interval, ...]:
     return tuple(Interval.parse(s) if isinstance(s, str) else Interval.parse(*s) for s in specs)
@@ -287,16 +75,6 @@ def _row(table: str, selector: str, pick: Callable[[Any], float], unit: str) -> 
 _POS = _iv("(0, inf)")
 _NONNEG = _iv("[0, inf)")
 _ANY: tuple[Interval, ...] = ()
-
-
-#: the value of a key that only some arm kinds read (a third joint's) when it is not set: it has no
-#: default, the kinds that read it require it (``Scenario`` names the key); its SI value is also None
-UNSET = None
-
-
-def is_unset(value: Any) -> bool:
-    """A key left unset (:data:`UNSET`)."""
-    return value is UNSET
 
 
 def _required(kinds: str) -> dict[str, Any]:
@@ -376,7 +154,7 @@ def _stiff(attr: str, i: int, unit: str, doc: str) -> Key:
                 default_doc="from brush.type (Table 4.2)")
 
 
-_D, _S, _Q = "control.deformation", "control.speed", "control.quality"
+_D, _S, _Q, _A = "control.deformation", "control.speed", "control.quality", "control.approach"
 
 #: Every scenario key, in file order. The single source for parsing, validation, docs and listings.
 KEYS: tuple[Key, ...] = (
@@ -465,7 +243,22 @@ KEYS: tuple[Key, ...] = (
     *_joint_keys("robot", _MORE_JOINTS),
     *_spatial_keys("robot"),
     # [control] (thesis 5.1.4, 5.2, 5.3; MODEL.md P 27-53)
+    _num("robot.encoder_counts", "", None, _NONNEG,
+         "encoder resolution of both joints, counts per revolution (vangogh sil quantises the measured "
+         "angles to it; 0 = exact angles)", default=4096.0),
+    _num("robot.noise_deg", "deg", None, _NONNEG,
+         "measurement noise of the joint angles, standard deviation (vangogh sil; Gaussian, seeded)",
+         default=0.01),
+    _num("robot.noise_seed", "", None, _iv("[0, 4294967295]"),
+         "seed of the measurement noise (vangogh sil; an integer)", default=1.0),
     _num("control.t_f", "s", "control.t_f", _POS, "derivative filter time constant of all PIDs"),
+    _num("control.rate_hz", "Hz", None, _iv((f"[{RATE_MIN_HZ:g}, 1e6]",
+                                              "below it a period outlasts the loops' derivative filter "
+                                              "and the brush's landing; docs/CONTROLLER.md")),
+         "rate of the C controller library (vangogh sil; vgc_params.rate_hz)", default=RATE_DEFAULT_HZ),
+    _num("control.observer_hz", "Hz", None, _POS,
+         "bandwidth of the C controller's observer (vangogh sil; vgc_params.observer_hz)",
+         default=OBSERVER_DEFAULT_HZ),
     _flag(f"{_D}.enabled", f"{_D}.enabled", "deformation-rate PID on (thesis 5.1.4)"),
     _num(f"{_D}.rate_mm_s", "mm/s", f"{_D}.rate", _ANY, "desired deformation rate d(delta)/dt"),
     _num(f"{_D}.kp", "N s/m", f"{_D}.kp", _NONNEG, "proportional gain (force per rate error)"),
@@ -499,6 +292,23 @@ KEYS: tuple[Key, ...] = (
     _num(f"{_Q}.rate_min_mm_s", "mm/s", f"{_Q}.rate_min", _ANY, "lowest deformation-rate setpoint"),
     _num(f"{_Q}.rate_max_mm_s", "mm/s", f"{_Q}.rate_max", _iv(f"[{_Q}.rate_min_mm_s, inf)"),
          "highest deformation-rate setpoint"),
+    # [control.approach] (thesis 6.1, 6.2; docs/MODEL.md, Approach controller)
+    _flag(f"{_A}.enabled", f"{_A}.enabled",
+          "task-space approach controller on: the brush tip reaches the canvas at (canvas.x, y_cm) along a "
+          "minimum-jerk path at t = time_s with normal speed speed_cm_s, then the loops take over its torque"),
+    _num(f"{_A}.y_cm", "cm", f"{_A}.y", _ANY,
+         "the stroke's start height: the arm tip's y at first contact (the brush tip's target on the canvas)"),
+    _num(f"{_A}.speed_cm_s", "cm/s", f"{_A}.speed",
+         _iv(("(0, 50]", "a controlled contact is slow: the deformation-rate loop regulates tens of mm/s, and "
+                         "above 50 cm/s the brush reaches its hard point within the loops' first milliseconds "
+                         "(the uncontrolled S1 touches at 113 cm/s)")),
+         "contact speed: the tip's normal (x) speed at first contact"),
+    _num(f"{_A}.time_s", "s", f"{_A}.time",
+         _iv(("(0, 60]", "a minute covers any approach of the arm's reach; with the controller on it must also "
+                         "end before sim.t_max")),
+         "approach time: the minimum-jerk path reaches the canvas at t = time_s"),
+    _num(f"{_A}.kp", "1/s^2", f"{_A}.kp", _NONNEG, "task-space position gain of the approach controller"),
+    _num(f"{_A}.kd", "1/s", f"{_A}.kd", _NONNEG, "task-space velocity gain of the approach controller"),
     *_spatial_keys("control"),
     # [sim]
     _num("sim.t_max", "s", "sim.t_max", _POS, "end time (the run ends earlier when the brush is dry)"),

@@ -19,19 +19,14 @@ with these differences, each written in docs/MODEL.md:
 
 from __future__ import annotations
 
-from functools import cached_property
+from functools import cached_property, partial
 
 import sympy as sp
 
 from ..model.layout import PATH_SEGMENTS, PaintingLayout, painting_layout
 from .painting import VY_FLOOR, Guard, Mode, ModeFlags, pid_terms
+from .saturation import Max, Min, clip
 from .spatial import SpatialArm
-
-
-def _clip(x: sp.Expr, lo: sp.Expr, hi: sp.Expr) -> sp.Expr:
-    """min(max(x, lo), hi), unevaluated: SymPy's Min/Max would compare the arguments symbolically
-    (minutes on this model's torques); the emitters print it as it is."""
-    return sp.Min(sp.Max(x, lo, evaluate=False), hi, evaluate=False)
 
 
 def bezier_chain(B: list[sp.Expr], u: sp.Expr, segments: int) -> tuple[sp.Expr, sp.Expr, sp.Expr]:
@@ -43,7 +38,7 @@ def bezier_chain(B: list[sp.Expr], u: sp.Expr, segments: int) -> tuple[sp.Expr, 
     p, dp, ddp = B[0], 3 * (B[1] - B[0]), 6 * (B[2] - 2 * B[1] + B[0])
     for k in range(segments):
         b0, b1, b2, b3 = B[3 * k : 3 * k + 4]
-        t = _clip(u - k, 0, 1)
+        t = clip(u - k, 0, 1)
         s = 1 - t
         p += s**3 * b0 + 3 * s**2 * t * b1 + 3 * s * t**2 * b2 + t**3 * b3 - b0
         dp += 3 * (s**2 * (b1 - b0) + 2 * s * t * (b2 - b1) + t**2 * (b3 - b2)) - 3 * (b1 - b0)
@@ -108,23 +103,23 @@ class TwoAxisPainting:
         s_w = w["b_w"] * zr
         beta = (w["beta_min"] - w["beta_max"]) * gV + w["beta_max"]
         Vdot = c * s_w * w["eta"] * beta
-        phi = Vdot / sp.Max(speed, VY_FLOOR, evaluate=False)
-        pid = lambda *a, **k: pid_terms(w, *a, **k, clip=_clip)  # noqa: E731
+        phi = Vdot / Max(speed, VY_FLOOR)
+        pid = partial(pid_terms, w)
 
         # the quality loop -> the setpoints of the speed (now along the path) and deformation loops
         qa = c * w["q_on"]
         e_q = w["q_phi"] - phi
         u_q, dI_q, df_q = pid(e_q, s["I_q"], s["f_q"], "q", qa)
-        vt_d = w["spd_vy"] + qa * (_clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
+        vt_d = w["spd_vy"] + qa * (clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
         rate_d = w["def_rate"] + qa * (
-            _clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
+            clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
         )
         held = w["hard_held"]
         if hd:
             rate_d = w["def_land"]
         else:
             to_go = (self.delta_hard - delta) / w["def_ramp"]
-            rate_d = sp.Min(rate_d, sp.Max(w["def_land"], rate_d * to_go, evaluate=False), evaluate=False)
+            rate_d = Min(rate_d, Max(w["def_land"], rate_d * to_go))
         # the deformation-rate loop, a force along x through A^T as in the 2-link model; it also brings
         # the brush to the canvas (approach at rate_d), the path follower holding the tip at the start
         e_def = rate_d - dx
@@ -163,7 +158,7 @@ class TwoAxisPainting:
         b = arm.J * arm.solve_M(rhs_rest) + arm.Jdot * dq
         tau_path = on * arm.M * arm.solve_J(sp.Matrix([0, a_plane[0] - b[1], a_plane[1] - b[2]]))
         tau_raw = tau_rest + tau_path
-        tau = sp.Matrix([_clip(tau_raw[i], -w[f"tau_max{i}"], w[f"tau_max{i}"]) for i in range(3)])
+        tau = sp.Matrix([clip(tau_raw[i], -w[f"tau_max{i}"], w[f"tau_max{i}"]) for i in range(3)])
         rhs = tau - w["d"] * dq + arm.J.T * F_ext - arm.h
         if hd:
             lam = ((arm.A * arm.solve_M(rhs))[0] + (arm.Adot * dq)[0]) / (arm.A * arm.solve_M(arm.A.T))[0]

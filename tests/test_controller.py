@@ -72,7 +72,7 @@ def test_params_fields_follow_the_layout(s6):
     assert names == [*s6.layout.parameter_names, *(p.name for p in C.CONTROLLER_PARAMETERS)]
     values = rc.params_values(s6.layout, s6.values_si())
     assert values[: len(s6.layout.parameters)] == list(s6.hybrid_parameters())
-    assert values[-2:] == [1000.0, C.OBSERVER_DEFAULT_HZ]
+    assert values[-3:] == [1000.0, C.OBSERVER_DEFAULT_HZ, C.OBSERVER_APPROACH_DEFAULT_HZ]
 
 
 def test_discrete_gains(s6):
@@ -88,8 +88,12 @@ def test_discrete_gains(s6):
     assert P[L.parameter("hard_held")] == 1.0 and got[L.parameter("hard_held")] == 0.0
     same = [i for i, n in enumerate(L.parameter_names) if n not in ("t_f", "def_kp", "spd_kp", "q_kp", "hard_held")]
     assert np.array_equal(got[same], P[same])
-    pole = math.exp(-2 * math.pi * C.OBSERVER_DEFAULT_HZ * h)
-    assert ctl.state.gain_q == pytest.approx(1 - pole**2) and ctl.state.gain_dq == pytest.approx((1 - pole) ** 2 / h)
+    # the observer's gain sets, by the mode's contact flag: [approach, contact]
+    for k, hz in enumerate((C.OBSERVER_APPROACH_DEFAULT_HZ, C.OBSERVER_DEFAULT_HZ)):
+        pole = math.exp(-2 * math.pi * hz * h)
+        assert ctl.state.gain_q[k] == pytest.approx(1 - pole**2)
+        assert ctl.state.gain_dq[k] == pytest.approx((1 - pole) ** 2 / h)
+    assert C.OBSERVER_APPROACH_DEFAULT_HZ != C.OBSERVER_DEFAULT_HZ  # so the two sets are told apart
 
 
 def test_torques_and_paint_from_the_angles_alone(s6, s6_run):
@@ -173,6 +177,7 @@ def _values(s6, **changes):
     ("t_f", 0.0, r"t_f \[control.t_f\] must be in \(0, inf\)"),
     ("k1", math.nan, r"k1 \[brush.k1\] must be finite"),
     ("observer_hz", -1.0, r"observer_hz \[control.observer_hz\] must be in \(0, inf\)"),
+    ("observer_approach_hz", 0.0, r"observer_approach_hz \[control.observer_approach_hz\] must be in \(0, inf\)"),
 ])
 def test_bad_params_are_named(s6, field, value, message):
     with pytest.raises(rc.ControllerError, match=message):

@@ -82,6 +82,7 @@ def test_the_rate_where_it_breaks_down(s6, continuous):
     ("robot.encoder_counts", 4096.5, r"robot.encoder_counts = 4096.5 is not allowed: it must be a whole number"),
     ("robot.noise_seed", -1, r"robot.noise_seed = -1 is not allowed"),
     ("control.observer_hz", 0, r"control.observer_hz = 0 Hz is not allowed"),
+    ("control.observer_approach_hz", -1, r"control.observer_approach_hz = -1 Hz is not allowed"),
 ])
 def test_bad_sil_keys(s6, key, value, match):
     with pytest.raises(ScenarioError, match=match):
@@ -90,7 +91,8 @@ def test_bad_sil_keys(s6, key, value, match):
 
 def test_plant_has_its_loops_off(s6):
     p = plant_scenario(s6)
-    assert not any(p.get(f"control.{k}.enabled") for k in ("deformation", "speed", "quality"))
+    assert not any(p.get(f"control.{k}.enabled") for k in ("deformation", "speed", "quality", "approach"))
+    assert len(p.layout.loop_switch_keys) == 4
     assert p.hybrid_parameters()[p.layout.parameter("tau1")] == s6.get_si("robot.tau1")
 
 
@@ -137,3 +139,28 @@ def test_the_rate_sweep_tool(tmp_path):
     rows = [ln for ln in proc.stdout.splitlines() if ln.startswith("| 1000 ") or ln.startswith("| 500 ")]
     assert rows[0].startswith("| 1000 | dry | ") and rows[0].endswith("| hold |")
     assert rows[1].startswith("| 500 | error |") and "refused: at the first contact" in rows[1]
+
+
+@pytest.mark.parametrize("name", ["s7-approach", "s7-approach-far"])
+def test_the_approach_runs_in_the_c_library(name):
+    """The library's approach loop (the approach mode's own kernels: the minimum-jerk path's clock is a
+    state) brings the plant's tip to the canvas with the issue's targets, judged on the plant's samples:
+    the contact speed within 5 % of the setpoint, the height within 1 mm, no contact lost, |tau| within
+    the limit, on every noise seed tried (measured over seeds 1-20: within 1.9 % and 0.04 mm with the
+    approach's 1 Hz observer; with the contact's 3 Hz one the far start reached 5.4 %), and the stroke's
+    outputs within 2 % of the continuous controllers' run."""
+    from vangogh_codegen.studies.approach import contact
+
+    sc = Scenario.preset(name)
+    continuous = simulate(sc)
+    v_set = sc.get_si("control.approach.speed_cm_s")
+    speeds = []
+    for seed in (1, 2, 3, 4, 5):
+        r = sil(sc.with_overrides({"robot.noise_seed": seed}))
+        assert r.params["ap_on"] == 0.0 and r.status == "dry"  # the plant's approach loop was off
+        c = contact(sc, r)
+        speeds.append(c.speed)
+        assert abs(c.speed - v_set) <= 0.05 * v_set and abs(c.height_error) <= 1e-3 and c.lost == 0, (seed, c)
+        assert all(c.tau_max[j] <= sc.get_si(f"robot.tau_max{j + 1}") for j in range(2))
+        assert max(deviations(r, continuous).values()) < 0.02
+    assert len(set(speeds)) == 5  # the seeds gave five different runs

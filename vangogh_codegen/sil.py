@@ -1,7 +1,7 @@
 """Software in the loop: the C controller library drives the compiled hybrid simulation as its plant.
 
 ``sil(scenario)`` runs one stroke in one C call: the plant is the scenario's painting model with its
-continuous loops switched off (``control.*.enabled = false``); every 1 / ``control.rate_hz`` seconds the
+continuous loops switched off (the layout's ``LOOP_SWITCHES``); every 1 / ``control.rate_hz`` seconds the
 integrator calls the SIL adaptor (``runtime/c/sil/vgc_sil.c``, compiled with the controller library),
 which reads the plant's joint angles, quantises them to ``robot.encoder_counts`` counts per revolution
 with a seeded Gaussian noise of ``robot.noise_deg``, calls ``vgc_step`` and writes the torques into the
@@ -22,10 +22,6 @@ from .runtime.simulate import simulate
 from .scenario import ScenarioError
 from .units import to_si
 
-#: the keys that switch the continuous loops off in the plant (the controller runs them instead)
-LOOP_SWITCHES: tuple[str, ...] = ("control.deformation.enabled", "control.speed.enabled", "control.quality.enabled")
-
-
 def _whole(scenario, key: str) -> int:
     v = float(scenario.get(key))
     if v != math.floor(v):
@@ -34,8 +30,9 @@ def _whole(scenario, key: str) -> int:
 
 
 def plant_scenario(scenario):
-    """The plant: ``scenario`` with its continuous loops off (the torques come from the controller)."""
-    return scenario.with_overrides({k: False for k in LOOP_SWITCHES}, name=scenario.name)
+    """The plant: ``scenario`` with its continuous loops off, the approach controller's too (the torques
+    come from the C controller, which runs them all)."""
+    return scenario.with_overrides({k: False for k in scenario.layout.loop_switch_keys}, name=scenario.name)
 
 
 class SilHook:

@@ -87,7 +87,9 @@ def context(model: str, views: dict[str, CKernelView]) -> dict:
         n_layout_params=len(L.parameters), fields=fields, sizes=sizes, status=C.STATUS, checks=checks,
         terminals=L.terminals, mode_names=L.mode_names, pids=C.PIDS, max_guards=C.MAX_GUARDS,
         rate_min=_c_number(C.RATE_MIN_HZ), loop_ratio_max=_c_number(C.LOOP_RATIO_MAX),
-        contact=[int(m.contact) for m in L.modes], hard=[int(m.hard) for m in L.modes], mass_matrix=arm[2].name, jacobian=arm[1].name, rate_index=pnames.index("rate_hz"),
+        contact=[int(m.contact) for m in L.modes], hard=[int(m.hard) for m in L.modes],
+        mass_matrix=arm[2].name, jacobian=arm[1].name, rate_index=pnames.index("rate_hz"),
+        observer_gains=C.OBSERVER_GAINS,
     )
 
 

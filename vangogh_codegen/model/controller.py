@@ -30,9 +30,12 @@ RATE_MIN_HZ = 100.0
 #: is 1 - kp h / m_x, stable only while kp h / m_x < 2 (kp the discretised gain, def_kp + def_ki h).
 #: Above it vgc_step returns VGC_ERR_RATE (docs/CONTROLLER.md)
 LOOP_RATIO_MAX = 2.0
-#: the default rate (Hz) and observer bandwidth (Hz)
+#: the default rate (Hz) and observer bandwidths (Hz): in contact, and in the approach (the free arm,
+#: whose model is the best known: a lower bandwidth filters the encoder's quantisation out of the rates
+#: the approach controller acts on; docs/CONTROLLER.md, The observer's bandwidth)
 RATE_DEFAULT_HZ = 1000.0
 OBSERVER_DEFAULT_HZ = 3.0
+OBSERVER_APPROACH_DEFAULT_HZ = 1.0
 
 
 #: the controller's own parameters, after the painting layout's in ``vgc_params`` (SI; the key's unit
@@ -41,8 +44,14 @@ CONTROLLER_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("rate_hz", "Hz", "controller rate: vgc_step is called every 1 / rate_hz seconds",
               "control.rate_hz", RATE_DEFAULT_HZ),
     Parameter("observer_hz", "Hz", "observer bandwidth: both poles of its angle-error dynamics at "
-              "exp(-2 pi observer_hz / rate_hz)", "control.observer_hz", OBSERVER_DEFAULT_HZ),
+              "exp(-2 pi observer_hz / rate_hz), in contact", "control.observer_hz", OBSERVER_DEFAULT_HZ),
+    Parameter("observer_approach_hz", "Hz", "observer bandwidth in the approach (the modes without contact)",
+              "control.observer_approach_hz", OBSERVER_APPROACH_DEFAULT_HZ),
 )
+
+#: the observer's gain sets in ``vgc_state.gain_q``/``gain_dq``, indexed by the mode's contact flag
+#: (0: the approach, 1: in contact), with the bandwidth each is computed from
+OBSERVER_GAINS: tuple[str, ...] = ("observer_approach_hz", "observer_hz")
 
 
 @dataclass(frozen=True)
@@ -75,8 +84,8 @@ STATE_FIELDS: tuple[Field, ...] = (
     Field("tau", "double", "links", "the torques written by the last step (N m)"),
     Field("innovation", "double", "links", "measured minus predicted angles at the last step (rad)"),
     Field("h", "double", 1, "the period 1 / rate_hz (s)"),
-    Field("gain_q", "double", 1, "observer gain on the angles (alpha)"),
-    Field("gain_dq", "double", 1, "observer gain on the rates (beta / h, 1/s)"),
+    Field("gain_q", "double", len(OBSERVER_GAINS), "observer gain on the angles (alpha): [approach, contact]"),
+    Field("gain_dq", "double", len(OBSERVER_GAINS), "observer gain on the rates (beta / h, 1/s): [approach, contact]"),
     Field("t", "double", 1, "the time of the last step (s)"),
     Field("loop_ratio", "double", 1, "def_kp h / m_x at the first contact (the sampled loop needs < 2; 0 before)"),
     Field("mode", "int", 1, "the estimated mode (the layout's index), or a terminal's code (< 0)"),
@@ -131,7 +140,8 @@ _INF = float("inf")
 #: the parameters vgc_init checks beyond being finite
 PARAM_CHECKS: tuple[ParamCheck, ...] = (
     ParamCheck("rate_hz", RATE_MIN_HZ, 1e6, False, "the controller rate"),
-    ParamCheck("observer_hz", 0.0, _INF, True, "the observer bandwidth"),
+    ParamCheck("observer_hz", 0.0, _INF, True, "the observer bandwidth in contact"),
+    ParamCheck("observer_approach_hz", 0.0, _INF, True, "the observer bandwidth in the approach"),
     ParamCheck("t_f", 0.0, _INF, True, "the derivative filter time constant"),
     ParamCheck("tau_max1", 0.0, _INF, True, "the torque limit of joint 1"),
     ParamCheck("tau_max2", 0.0, _INF, True, "the torque limit of joint 2"),

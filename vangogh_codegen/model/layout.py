@@ -219,6 +219,11 @@ APPROACH_PARAMETERS: tuple[Parameter, ...] = (
     Parameter("ap_dq2", "rad/s", "approach path's start: joint 2 rate (the initial robot.dq2)", "robot.dq2"),
 )
 
+#: THE on/off parameters of the model's feedback loops (the deformation-rate, painting-speed and quality
+#: PIDs, the approach controller): switched off together where something else drives the joints (the C
+#: controller in the loop, an optimal plan)
+LOOP_SWITCHES: tuple[str, ...] = ("def_on", "spd_on", "q_on", "ap_on")
+
 #: recorded with every sample, after the state
 OBSERVABLES: tuple[Quantity, ...] = (
     Quantity("x", "m", "brush-holder (arm tip) x"),
@@ -369,6 +374,11 @@ class PaintingLayout:
     def contact_modes(self) -> tuple[int, ...]:
         """Indices of the modes in which the brush touches the canvas."""
         return tuple(i for i, m in enumerate(self.modes) if m.contact)
+
+    @property
+    def loop_switch_keys(self) -> tuple[str, ...]:
+        """The scenario keys of the :data:`LOOP_SWITCHES` this layout has (P order)."""
+        return tuple(p.key for p in self.parameters if p.name in LOOP_SWITCHES)
 
     # -- the sample layout: t, phase (the mode index), the states, the observables -------------------
     @property

@@ -28,6 +28,7 @@ from dataclasses import dataclass, field
 import casadi as ca
 import numpy as np
 
+from ..model.layout import painting_layout
 from ..model.naming import DEFAULT_KIND
 from ..runtime.dynamics import painting_functions
 from ..runtime.index import painting_entry
@@ -55,9 +56,8 @@ PHASES: tuple[Phase, ...] = (
 #: the states the plan decides (the others do not act on the arm with the loops off): the arm's, the
 #: paint volume and the stroke length
 PLAN_STATES = ("q1", "q2", "dq1", "dq2", "V", "s_len")
-#: the scenario keys that switch the loops off (the plan replaces them)
-LOOPS_OFF = {"control.deformation.enabled": False, "control.speed.enabled": False,
-             "control.quality.enabled": False}
+#: the scenario keys that switch the loops off, the approach controller's too (the plan replaces them)
+LOOPS_OFF = {k: False for k in painting_layout().loop_switch_keys}
 OBJECTIVES = ("uniform", "shortest")
 #: the fewest shooting intervals of a phase cut from the warm start (a short warm phase may grow: its
 #: duration is bounded by twice its intervals' steps)

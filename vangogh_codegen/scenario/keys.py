@@ -21,7 +21,8 @@ import math
 from dataclasses import dataclass, field, fields
 from typing import Any, Callable, Iterable, Mapping
 
-from vangogh_codegen.model.controller import OBSERVER_DEFAULT_HZ, RATE_DEFAULT_HZ, RATE_MIN_HZ
+from vangogh_codegen.model.controller import (OBSERVER_APPROACH_DEFAULT_HZ, OBSERVER_DEFAULT_HZ, RATE_DEFAULT_HZ,
+                                              RATE_MIN_HZ)
 from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS, kind_keys
 from vangogh_codegen.model.naming import ARM_KINDS, DEFAULT_KIND
 from vangogh_codegen.units import UNITS, from_si, to_si
@@ -247,8 +248,11 @@ KEYS: tuple[Key, ...] = (
                                               "and the brush's landing; docs/CONTROLLER.md")),
          "rate of the C controller library (vangogh sil; vgc_params.rate_hz)", default=RATE_DEFAULT_HZ),
     _num("control.observer_hz", "Hz", None, _POS,
-         "bandwidth of the C controller's observer (vangogh sil; vgc_params.observer_hz)",
+         "bandwidth of the C controller's observer in contact (vangogh sil; vgc_params.observer_hz)",
          default=OBSERVER_DEFAULT_HZ),
+    _num("control.observer_approach_hz", "Hz", None, _POS,
+         "bandwidth of the C controller's observer in the approach, before the first contact (vangogh sil; "
+         "vgc_params.observer_approach_hz)", default=OBSERVER_APPROACH_DEFAULT_HZ),
     _flag(f"{_D}.enabled", f"{_D}.enabled", "deformation-rate PID on (thesis 5.1.4)"),
     _num(f"{_D}.rate_mm_s", "mm/s", f"{_D}.rate", _ANY, "desired deformation rate d(delta)/dt"),
     _num(f"{_D}.kp", "N s/m", f"{_D}.kp", _NONNEG, "proportional gain (force per rate error)"),

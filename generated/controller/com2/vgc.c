@@ -1264,6 +1264,7 @@ static const char *const vgc_param_names[VGC_N_PARAMS] = {
     "ap_dq2",
     "rate_hz",
     "observer_hz",
+    "observer_approach_hz",
 };
 
 static const char *const vgc_param_rules[VGC_N_PARAMS] = {
@@ -1338,6 +1339,7 @@ static const char *const vgc_param_rules[VGC_N_PARAMS] = {
     "finite",
     "finite",
     "in [100, 1e+06]",
+    "in (0, inf)",
     "in (0, inf)",
 };
 
@@ -1431,10 +1433,13 @@ int vgc_init(vgc_state *s, const vgc_params *params) {
     if (!isfinite(params->ap_dq2)) return vgc_bad(s, 69, VGC_ERR_PARAMS);
     if (!isfinite(params->rate_hz)) return vgc_bad(s, 70, VGC_ERR_PARAMS);
     if (!isfinite(params->observer_hz)) return vgc_bad(s, 71, VGC_ERR_PARAMS);
+    if (!isfinite(params->observer_approach_hz)) return vgc_bad(s, 72, VGC_ERR_PARAMS);
     if (params->rate_hz < 100.0 || params->rate_hz > 1000000.0) /* the controller rate, in [100, 1e+06] */
         return vgc_bad(s, 70, VGC_ERR_RATE);
-    if (params->observer_hz <= 0.0) /* the observer bandwidth, in (0, inf) */
+    if (params->observer_hz <= 0.0) /* the observer bandwidth in contact, in (0, inf) */
         return vgc_bad(s, 71, VGC_ERR_PARAMS);
+    if (params->observer_approach_hz <= 0.0) /* the observer bandwidth in the approach, in (0, inf) */
+        return vgc_bad(s, 72, VGC_ERR_PARAMS);
     if (params->t_f <= 0.0) /* the derivative filter time constant, in (0, inf) */
         return vgc_bad(s, 53, VGC_ERR_PARAMS);
     if (params->tau_max1 <= 0.0) /* the torque limit of joint 1, in (0, inf) */
@@ -1531,11 +1536,14 @@ int vgc_init(vgc_state *s, const vgc_params *params) {
     /* a robot's hard point holds only while the arm presses: the loops run the one-sided kind's law
        (the deformation loop stays on there, at def_land), whatever the model's brush.hard_point */
     s->P[VGC_P_HARD_HELD] = 0.0;
-    /* the observer: both poles of the angle error at exp(-2 pi observer_hz h) (an alpha-beta filter
-       around the model's prediction) */
+    /* the observer: both poles of the angle error at exp(-2 pi bandwidth h) (an alpha-beta filter
+       around the model's prediction), one gain set per contact flag of the mode */
+    pole = exp(-2.0 * 3.14159265358979323846 * params->observer_approach_hz * s->h);
+    s->gain_q[0] = 1.0 - pole * pole;
+    s->gain_dq[0] = (1.0 - pole) * (1.0 - pole) / s->h;
     pole = exp(-2.0 * 3.14159265358979323846 * params->observer_hz * s->h);
-    s->gain_q = 1.0 - pole * pole;
-    s->gain_dq = (1.0 - pole) * (1.0 - pole) / s->h;
+    s->gain_q[1] = 1.0 - pole * pole;
+    s->gain_dq[1] = (1.0 - pole) * (1.0 - pole) / s->h;
     for (i = 0; i < VGC_NY; ++i) s->y[i] = s->y_next[i] = 0.0;
     for (i = 0; i < VGC_N_OBS; ++i) s->obs[i] = 0.0;
     for (i = 0; i < VGC_N_SCRATCH; ++i) s->scratch[i] = 0.0;
@@ -1613,12 +1621,14 @@ int vgc_step(vgc_state *s, const double *q_measured, double t, double *tau_out) 
         s->mode = 0;
         s->started = 1;
     } else if (s->mode >= 0) {
-        /* the correction: the predicted angles against the measured ones */
+        /* the correction: the predicted angles against the measured ones, with the gains of the mode's
+           contact flag */
+        const int set = vgc_contact[s->mode];
         for (i = 0; i < VGC_LINKS; ++i) {
             const double r = q_measured[i] - s->y[i];
             s->innovation[i] = r;
-            s->y[i] += s->gain_q * r;
-            s->y[VGC_LINKS + i] += s->gain_dq * r;
+            s->y[i] += s->gain_q[set] * r;
+            s->y[VGC_LINKS + i] += s->gain_dq[set] * r;
         }
         vgc_project(s);
     }
@@ -1760,6 +1770,7 @@ static const vgc_abi_entry vgc_abi_table[] = {
     VGC_FIELD(vgc_params, ap_dq2),
     VGC_FIELD(vgc_params, rate_hz),
     VGC_FIELD(vgc_params, observer_hz),
+    VGC_FIELD(vgc_params, observer_approach_hz),
     VGC_STRUCT(vgc_state),
     VGC_FIELD(vgc_state, y),
     VGC_FIELD(vgc_state, obs),

@@ -36,7 +36,7 @@ extern "C" {
 #define VGC_LINKS 2
 #define VGC_N_SCRATCH 34
 #define VGC_N_MODES 4
-#define VGC_N_PARAMS 72
+#define VGC_N_PARAMS 73
 #define VGC_MAX_GUARDS 16
 #define VGC_RATE_MIN_HZ 100.0
 #define VGC_LOOP_RATIO_MAX 2.0
@@ -248,7 +248,8 @@ typedef struct {
     double ap_dq1; /* approach path's start: joint 1 rate (the initial robot.dq1) (rad/s) [robot.dq1] */
     double ap_dq2; /* approach path's start: joint 2 rate (the initial robot.dq2) (rad/s) [robot.dq2] */
     double rate_hz; /* controller rate: vgc_step is called every 1 / rate_hz seconds (Hz) [control.rate_hz] */
-    double observer_hz; /* observer bandwidth: both poles of its angle-error dynamics at exp(-2 pi observer_hz / rate_hz) (Hz) [control.observer_hz] */
+    double observer_hz; /* observer bandwidth: both poles of its angle-error dynamics at exp(-2 pi observer_hz / rate_hz), in contact (Hz) [control.observer_hz] */
+    double observer_approach_hz; /* observer bandwidth in the approach (the modes without contact) (Hz) [control.observer_approach_hz] */
 } vgc_params;
 
 /* The controller's state: the caller allocates it (static or on its stack), vgc_init fills it. */
@@ -261,8 +262,8 @@ typedef struct {
     double tau[VGC_LINKS]; /* the torques written by the last step (N m) */
     double innovation[VGC_LINKS]; /* measured minus predicted angles at the last step (rad) */
     double h; /* the period 1 / rate_hz (s) */
-    double gain_q; /* observer gain on the angles (alpha) */
-    double gain_dq; /* observer gain on the rates (beta / h, 1/s) */
+    double gain_q[2]; /* observer gain on the angles (alpha): [approach, contact] */
+    double gain_dq[2]; /* observer gain on the rates (beta / h, 1/s): [approach, contact] */
     double t; /* the time of the last step (s) */
     double loop_ratio; /* def_kp h / m_x at the first contact (the sampled loop needs < 2; 0 before) */
     int mode; /* the estimated mode (the layout's index), or a terminal's code (< 0) */

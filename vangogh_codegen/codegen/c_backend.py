@@ -17,7 +17,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ..symbolic.kernels import HybridSpec, Kernel
-from .cse import cse_kernel
+from .cse import atoms_of, cse_kernel
 from .templates import environment
 
 
@@ -146,7 +146,7 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
 
     def rename(expr: sp.Expr) -> sp.Expr:
         subs = {}
-        for f in sorted(expr.atoms(sp.sin, sp.cos), key=sp.default_sort_key):
+        for f in sorted(atoms_of(expr, sp.sin, sp.cos), key=sp.default_sort_key):
             qs = angles(f.args[0])
             if qs is not None:
                 subs[f] = name("s" if isinstance(f, sp.sin) else "c", qs)

@@ -11,6 +11,24 @@ from ..symbolic.cse_group import cse_group
 from ..symbolic.kernels import Kernel
 
 
+def atoms_of(expr: sp.Basic, *types: type) -> set[sp.Basic]:
+    """``expr.atoms(*types)`` over the expression's DAG, each distinct subexpression visited once: SymPy's
+    walks the tree, whose size grows as the product of the repeats (a 3-link arm's nested solves made it
+    767 million visits for one flow)."""
+    found: set[sp.Basic] = set()
+    seen: set[sp.Basic] = set()
+    stack = [expr]
+    while stack:
+        e = stack.pop()
+        if e in seen:
+            continue
+        seen.add(e)
+        if isinstance(e, types):
+            found.add(e)
+        stack.extend(e.args)
+    return found
+
+
 @dataclass(frozen=True)
 class CseKernel:
     kernel: Kernel
@@ -23,11 +41,11 @@ def cse_kernel(kernel: Kernel) -> CseKernel:
     pass of their own (temporaries ``tb0, tb1, ...``, each group's value ``tg0, tg1, ...``), so the
     outputs' other parts are eliminated (and rounded) as without them (``symbolic/cse_group.py``)."""
     flat = [kernel.output[i, j] for i in range(kernel.output.rows) for j in range(kernel.output.cols)]
-    groups = sorted(set().union(*(e.atoms(cse_group) for e in flat)), key=sp.default_sort_key)
+    groups = sorted(set().union(*(atoms_of(e, cse_group) for e in flat)), key=sp.default_sort_key)
     pre: list[tuple[sp.Symbol, sp.Expr]] = []
     if groups:
         inner = [g.args[0] for g in groups]
-        if any(e.atoms(cse_group) for e in inner):
+        if any(atoms_of(e, cse_group) for e in inner):
             raise ValueError(f"{kernel.name}: a cse_group inside a cse_group")
         g_temps, g_reduced = sp.cse(inner, symbols=sp.numbered_symbols("tb", real=True), order="canonical")
         names = [sp.Symbol(f"tg{k}", real=True) for k in range(len(groups))]

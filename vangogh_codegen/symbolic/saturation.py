@@ -13,9 +13,43 @@ built once and rebuilt by ``xreplace``/``subs`` at the cost of any other node. T
 from __future__ import annotations
 
 import sympy as sp
+from sympy.core.parameters import global_parameters
+from sympy.core.sorting import ordered
+from sympy.functions.elementary.miscellaneous import ShortCircuit
+
+
+def _tree_size(e: sp.Basic, memo: dict) -> float:
+    """SymPy's ``sorting._node_count`` (the node count of the expression *tree*, a Float 0.5), over the
+    DAG with a memo: the same number without walking every repeat of a shared subexpression."""
+    got = memo.get(e)
+    if got is None:
+        got = memo[e] = 0.5 if e.is_Float else 1 + sum(_tree_size(a, memo) for a in e.args)
+    return got
 
 
 class _Cheap:
+    def __new__(cls, *args, **assumptions):
+        # sympy's MinMaxBase.__new__, whose ``ordered(args)`` counts tree nodes without a memo (minutes
+        # on the 3-link arm's nested solves); the same order, the count memoised
+        evaluate = assumptions.pop("evaluate", global_parameters.evaluate)
+        args = (sp.sympify(a) for a in args)
+        if evaluate:
+            try:
+                args = frozenset(cls._new_args_filter(args))
+            except ShortCircuit:
+                return cls.zero
+            args = cls._collapse_arguments(args, **assumptions)
+            args = cls._find_localzeros(args, **assumptions)
+        args = frozenset(args)
+        if not args:
+            return cls.identity
+        if len(args) == 1:
+            return next(iter(args))
+        memo: dict = {}
+        obj = sp.Expr.__new__(cls, *ordered(args, keys=[lambda e: _tree_size(e, memo)]), **assumptions)
+        obj._argset = args
+        return obj
+
     @classmethod
     def _collapse_arguments(cls, args, **assumptions):
         # sympy's compares ``cls`` with its own Min/Max by equality, so on a subclass it takes the wrong

@@ -3,12 +3,17 @@ kernel, numbered temporaries, canonical order, so output is small and identical 
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import sympy as sp
+from sympy.core import sorting
+from sympy.simplify import cse_main
 
 from ..symbolic.cse_group import cse_group
 from ..symbolic.kernels import Kernel
+from ..symbolic.saturation import tree_size
 
 
 def atoms_of(expr: sp.Basic, *types: type) -> set[sp.Basic]:
@@ -29,6 +34,34 @@ def atoms_of(expr: sp.Basic, *types: type) -> set[sp.Basic]:
     return found
 
 
+@contextmanager
+def _memoised_order() -> Iterator[None]:
+    """``sympy.cse``'s canonical order with the node counts memoised: its ``_rebuild`` sorts every Add's
+    and Mul's arguments with ``sorting.ordered``, whose first key counts each argument's *tree* afresh
+    (minutes on the 3-link arm's nested solves). The same order (the count first, then sympy's own keys
+    for ties), the count kept per subexpression for the pass."""
+    memo: dict = {}
+
+    def count(e):
+        return tree_size(e, memo) if isinstance(e, sp.Basic) and not isinstance(e, sp.Derivative) \
+            else sorting._nodes(e)
+
+    def ordered(seq, keys=None, default=True, warn=False):
+        return sorting.ordered(seq, keys if keys is not None else [count], default, warn)
+
+    plain = cse_main.ordered
+    cse_main.ordered = ordered
+    try:
+        yield
+    finally:
+        cse_main.ordered = plain
+
+
+def _cse(exprs: list, prefix: str) -> tuple[list, list]:
+    with _memoised_order():
+        return sp.cse(exprs, symbols=sp.numbered_symbols(prefix, real=True), order="canonical")
+
+
 @dataclass(frozen=True)
 class CseKernel:
     kernel: Kernel
@@ -47,9 +80,9 @@ def cse_kernel(kernel: Kernel) -> CseKernel:
         inner = [g.args[0] for g in groups]
         if any(atoms_of(e, cse_group) for e in inner):
             raise ValueError(f"{kernel.name}: a cse_group inside a cse_group")
-        g_temps, g_reduced = sp.cse(inner, symbols=sp.numbered_symbols("tb", real=True), order="canonical")
+        g_temps, g_reduced = _cse(inner, "tb")
         names = [sp.Symbol(f"tg{k}", real=True) for k in range(len(groups))]
         pre = [*g_temps, *zip(names, g_reduced)]
         flat = [e.xreplace(dict(zip(groups, names))) for e in flat]
-    temps, reduced = sp.cse(flat, symbols=sp.numbered_symbols("t", real=True), order="canonical")
+    temps, reduced = _cse(flat, "t")
     return CseKernel(kernel, (*pre, *temps), tuple(reduced))

@@ -18,12 +18,12 @@ from sympy.core.sorting import ordered
 from sympy.functions.elementary.miscellaneous import ShortCircuit
 
 
-def _tree_size(e: sp.Basic, memo: dict) -> float:
+def tree_size(e: sp.Basic, memo: dict) -> float:
     """SymPy's ``sorting._node_count`` (the node count of the expression *tree*, a Float 0.5), over the
     DAG with a memo: the same number without walking every repeat of a shared subexpression."""
     got = memo.get(e)
     if got is None:
-        got = memo[e] = 0.5 if e.is_Float else 1 + sum(_tree_size(a, memo) for a in e.args)
+        got = memo[e] = 0.5 if e.is_Float else 1 + sum(tree_size(a, memo) for a in e.args)
     return got
 
 
@@ -46,7 +46,7 @@ class _Cheap:
         if len(args) == 1:
             return next(iter(args))
         memo: dict = {}
-        obj = sp.Expr.__new__(cls, *ordered(args, keys=[lambda e: _tree_size(e, memo)]), **assumptions)
+        obj = sp.Expr.__new__(cls, *ordered(args, keys=[lambda e: tree_size(e, memo)]), **assumptions)
         obj._argset = args
         return obj
 

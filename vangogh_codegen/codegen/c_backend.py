@@ -17,7 +17,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ..symbolic.kernels import HybridSpec, Kernel
-from .cse import counted_nodes, cse_kernel, dag_atoms
+from .cse import atoms_of, cse_kernel
 from .templates import environment
 
 
@@ -89,13 +89,12 @@ class CKernelView:
         return self.out_shape[1]
 
 
-def _substitute(expr: sp.Expr, subs: dict, done: dict | None = None) -> sp.Expr:
+def _substitute(expr: sp.Expr, subs: dict) -> sp.Expr:
     """``expr.xreplace(subs)``, except that Min and Max are rebuilt unevaluated: only atoms change, and
     re-evaluating a Min/Max tries to simplify its arguments against each other (minutes on the
     controllers' nested saturations). Everything else is rebuilt normally (canonical, so CSE sees the
-    same products as before). ``done`` memoizes the rebuilt nodes (pass one dict to share it between
-    expressions substituted alike)."""
-    done = {} if done is None else done
+    same products as before)."""
+    done: dict = {}
 
     def go(e):
         if e in subs:
@@ -145,13 +144,15 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
                 prelude[sym] = sa * cb + ca * sb if kind == "s" else ca * cb - sa * sb
         return sym
 
-    subs = {}
-    for f in sorted(dag_atoms(outputs, sp.sin, sp.cos), key=sp.default_sort_key):
-        qs = angles(f.args[0])
-        if qs is not None:
-            subs[f] = name("s" if isinstance(f, sp.sin) else "c", qs)
-    done: dict = {}  # one memo over every output: they share most of their subexpressions
-    renamed = [_substitute(e, subs, done) for e in outputs]
+    def rename(expr: sp.Expr) -> sp.Expr:
+        subs = {}
+        for f in sorted(atoms_of(expr, sp.sin, sp.cos), key=sp.default_sort_key):
+            qs = angles(f.args[0])
+            if qs is not None:
+                subs[f] = name("s" if isinstance(f, sp.sin) else "c", qs)
+        return _substitute(expr, subs)
+
+    renamed = [rename(e) for e in outputs]
     # dependency order, canonical: single angles, then sums of two, three... angles (counted, not read
     # from the name: a parameter's name may hold an underscore, as the approach's start angle ap_q1)
     order = sorted(prelude, key=lambda sym: (n_angles[sym], str(sym)))
@@ -159,8 +160,7 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
 
 
 def view(kernel: Kernel) -> CKernelView:
-    with counted_nodes():  # the renamed Min/Max sort their arguments by node count
-        renamed, prelude = trig_prelude(list(kernel.output))
+    renamed, prelude = trig_prelude(list(kernel.output))
     ck = cse_kernel(dataclasses.replace(kernel, output=sp.Matrix(*kernel.shape, renamed)))
     symbol_map = {s: f"{a.name}[{i}]" for a in kernel.inputs for i, s in enumerate(a.symbols)}
     printer = KernelPrinter(symbol_map)

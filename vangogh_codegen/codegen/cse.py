@@ -3,31 +3,26 @@ kernel, numbered temporaries, canonical order, so output is small and identical 
 
 from __future__ import annotations
 
-import contextlib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 
 import sympy as sp
-import sympy.core.sorting as _sorting
+from sympy.core import sorting
+from sympy.simplify import cse_main
 
 from ..symbolic.cse_group import cse_group
 from ..symbolic.kernels import Kernel
+from ..symbolic.saturation import tree_size
 
 
-@dataclass(frozen=True)
-class CseKernel:
-    kernel: Kernel
-    temporaries: tuple[tuple[sp.Symbol, sp.Expr], ...]
-    outputs: tuple[sp.Expr, ...]  # row-major
-
-
-def dag_atoms(exprs, *types: type) -> set:
-    """The subexpressions of ``exprs`` that are instances of ``types``, as ``expr.atoms(*types)`` finds
-    them, but visiting every distinct node once: SymPy's preorder traversal walks a shared subtree as
-    often as it is referenced, which on the spatial arm's hard-mode kernels (the multiplier inside
-    M^-1 inside the computed torque) is billions of steps for a few thousand nodes."""
-    seen: set = set()
-    found: set = set()
-    stack = list(exprs)
+def atoms_of(expr: sp.Basic, *types: type) -> set[sp.Basic]:
+    """``expr.atoms(*types)`` over the expression's DAG, each distinct subexpression visited once: SymPy's
+    walks the tree, whose size grows as the product of the repeats (a 3-link arm's nested solves made it
+    767 million visits for one flow)."""
+    found: set[sp.Basic] = set()
+    seen: set[sp.Basic] = set()
+    stack = [expr]
     while stack:
         e = stack.pop()
         if e in seen:
@@ -39,56 +34,55 @@ def dag_atoms(exprs, *types: type) -> set:
     return found
 
 
-_SYMPY_NODE_COUNT = _sorting._node_count
-
-
-@contextlib.contextmanager
-def counted_nodes():
-    """Within it, SymPy's node count (``sympy.core.sorting._node_count``, the first key by which
-    ``ordered`` sorts the arguments of a sum in ``cse`` and of a Min/Max on construction) is memoized
-    per node. SymPy's own recounts every shared subtree at each reference and was nine tenths of the
-    spatial arm's generation; the memo gives the same numbers (the same recursion, summed in the same
-    order), so the generated code is unchanged. Nodes are keyed by identity (``Float(1.0) == 1`` in
-    SymPy, but they count 0.5 and 1) and held until the context ends; re-entrant."""
-    if _sorting._node_count is not _SYMPY_NODE_COUNT:  # already inside one
-        yield
-        return
-    memo: dict[int, tuple[sp.Basic, float]] = {}
+@contextmanager
+def _memoised_order() -> Iterator[None]:
+    """``sympy.cse``'s canonical order with the node counts memoised: its ``_rebuild`` sorts every Add's
+    and Mul's arguments with ``sorting.ordered``, whose first key counts each argument's *tree* afresh
+    (minutes on the 3-link arm's nested solves). The same order (the count first, then sympy's own keys
+    for ties), the count kept per subexpression for the pass."""
+    memo: dict = {}
 
     def count(e):
-        hit = memo.get(id(e))
-        if hit is not None:
-            return hit[1]
-        n = 0.5 if e.is_Float else 1 + sum(map(count, e.args))
-        memo[id(e)] = (e, n)
-        return n
+        return tree_size(e, memo) if isinstance(e, sp.Basic) and not isinstance(e, sp.Derivative) \
+            else sorting._nodes(e)
 
-    _sorting._node_count = count
+    def ordered(seq, keys=None, default=True, warn=False):
+        return sorting.ordered(seq, keys if keys is not None else [count], default, warn)
+
+    plain = cse_main.ordered
+    cse_main.ordered = ordered
     try:
         yield
     finally:
-        _sorting._node_count = _SYMPY_NODE_COUNT
+        cse_main.ordered = plain
+
+
+def _cse(exprs: list, prefix: str) -> tuple[list, list]:
+    with _memoised_order():
+        return sp.cse(exprs, symbols=sp.numbered_symbols(prefix, real=True), order="canonical")
+
+
+@dataclass(frozen=True)
+class CseKernel:
+    kernel: Kernel
+    temporaries: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    outputs: tuple[sp.Expr, ...]  # row-major
 
 
 def cse_kernel(kernel: Kernel) -> CseKernel:
     """One CSE pass over the kernel's outputs; the contents of its ``cse_group`` boundaries first, in a
     pass of their own (temporaries ``tb0, tb1, ...``, each group's value ``tg0, tg1, ...``), so the
     outputs' other parts are eliminated (and rounded) as without them (``symbolic/cse_group.py``)."""
-    with counted_nodes():
-        return _cse_kernel(kernel)
-
-
-def _cse_kernel(kernel: Kernel) -> CseKernel:
     flat = [kernel.output[i, j] for i in range(kernel.output.rows) for j in range(kernel.output.cols)]
-    groups = sorted(dag_atoms(flat, cse_group), key=sp.default_sort_key)
+    groups = sorted(set().union(*(atoms_of(e, cse_group) for e in flat)), key=sp.default_sort_key)
     pre: list[tuple[sp.Symbol, sp.Expr]] = []
     if groups:
         inner = [g.args[0] for g in groups]
-        if dag_atoms(inner, cse_group):
+        if any(atoms_of(e, cse_group) for e in inner):
             raise ValueError(f"{kernel.name}: a cse_group inside a cse_group")
-        g_temps, g_reduced = sp.cse(inner, symbols=sp.numbered_symbols("tb", real=True), order="canonical")
+        g_temps, g_reduced = _cse(inner, "tb")
         names = [sp.Symbol(f"tg{k}", real=True) for k in range(len(groups))]
         pre = [*g_temps, *zip(names, g_reduced)]
         flat = [e.xreplace(dict(zip(groups, names))) for e in flat]
-    temps, reduced = sp.cse(flat, symbols=sp.numbered_symbols("t", real=True), order="canonical")
+    temps, reduced = _cse(flat, "t")
     return CseKernel(kernel, (*pre, *temps), tuple(reduced))

@@ -1,12 +1,13 @@
 #!/usr/bin/env python
 """The painting's speed line (issue 15): a 50-stroke painting simulated in under a minute on 2 cores.
 
-    .venv/bin/python benchmarks/bench_painting.py [--strokes 50] [--repeats 3]
+    .venv/bin/python benchmarks/bench_painting.py [--strokes 50] [--repeats 3] [--extends s9-two-axis-curve]
 
 A drawing of N curved strokes (the first N of examples/sunflower.toml, repeated with a shift along z
 when it has fewer) is painted with ``vangogh_codegen.painting.paint`` on 1 and on 2 worker processes;
 then canvas.png is composed and the GIF written (once). The medians are printed with the target
-(PASS/MISS); nothing asserts on a time. Run by ``make bench`` after benchmarks/bench.py.
+(PASS/MISS); nothing asserts on a time. ``--extends PRESET`` paints the same strokes on that preset
+instead of the example's own (``s9-two-axis-curve``: the two-axis runner on the spatial arm). Run by ``make bench`` after benchmarks/bench.py.
 """
 
 from __future__ import annotations
@@ -28,7 +29,7 @@ if str(REPO) not in sys.path:
 TARGET_S = 60.0
 
 
-def drawing_of(n: int):
+def drawing_of(n: int, extends: str | None = None):
     """The example's strokes, shifted copies appended until there are ``n``."""
     import tomllib
 
@@ -42,20 +43,29 @@ def drawing_of(n: int):
         shift = 2.0 * (len(strokes) // len(base))
         for s in base[: n - len(strokes)]:
             strokes.append({**s, "path": [[y, z + shift] for y, z in s["path"]]})
+    if extends:
+        data = {**data, "extends": extends}
     return drawing_from_dict({**data, "stroke": strokes}, source=str(path), base_dir=path.parent)
+
+
+def _runner_name(drawing) -> str:
+    from vangogh_codegen.painting import default_runner
+
+    return default_runner(drawing).name
 
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--strokes", type=int, default=50)
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--extends", default=None, help="paint on this preset instead of the example's own")
     args = ap.parse_args(argv)
     from vangogh_codegen.painting import paint
 
-    drawing = drawing_of(args.strokes)
+    drawing = drawing_of(args.strokes, args.extends)
     load = os.getloadavg()[0] if hasattr(os, "getloadavg") else float("nan")
-    print(f"# painting: {len(drawing.strokes)} strokes of examples/sunflower.toml (load {load:.2f}, "
-          f"{os.cpu_count()} cpus)\n")
+    print(f"# painting: {len(drawing.strokes)} strokes of examples/sunflower.toml on {drawing.base.name!r}, "
+          f"runner {_runner_name(drawing)!r} (load {load:.2f}, {os.cpu_count()} cpus)\n")
     print("| what | median (s) | min (s) | target |")
     print("|---|---:|---:|---|")
     painting = None

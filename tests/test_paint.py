@@ -438,3 +438,83 @@ def test_a_runner_refuses_an_arm_kind_it_does_not_paint(drawing):
     with pytest.raises(DrawingError, match=r"test.toml: stroke 1: arm.kind = 'planar2' cannot be painted"):
         paint(drawing, runner=OtherKind())
     assert PlanarStrokeRunner().kinds == ("planar2",)
+
+
+# ---------------------------------------------------------------------------------------------
+# the two-axis runner (arm.kind = "spatial3"): every stroke's path followed as a curve
+# ---------------------------------------------------------------------------------------------
+
+#: on s9's spatial arm: a C-shaped curve 10 cm high bulging 4 cm along z, an S 8 cm high and 6 cm wide
+SPATIAL_DRAWING = textwrap.dedent("""
+    name = "two-axis test drawing"
+    extends = "s9-two-axis-curve"
+
+    [[stroke]]
+    path = [[-36.0, -2.0], [-33.0, 1.0], [-29.0, 2.0], [-26.0, -1.0]]
+    colour = "#d02010"
+
+    [[stroke]]
+    path = [[-30.0, 8.0], [-28.0, 11.0], [-26.0, 8.0], [-24.0, 5.0], [-22.0, 8.0]]
+    colour = "#1030d0"
+""")
+
+
+@pytest.fixture(scope="module")
+def spatial_painting():
+    return paint(drawing_from_toml_text(SPATIAL_DRAWING, source="spatial.toml"), workers=1)
+
+
+def test_the_drawings_arm_kind_selects_the_runner(spatial_painting, drawing):
+    from vangogh_codegen.painting import SpatialStrokeRunner, default_runner
+
+    assert isinstance(default_runner(spatial_painting.drawing), SpatialStrokeRunner)
+    assert isinstance(default_runner(drawing), PlanarStrokeRunner)
+    assert spatial_painting.runner == SpatialStrokeRunner().name and "spatial3" in spatial_painting.runner
+
+
+def test_a_curved_stroke_is_followed_within_2_mm(spatial_painting):
+    """The tip covers a two-dimensional curve (both strokes bend over centimetres along y and z) along the
+    whole planned length and stays within 2 mm of the planned path, measured again here point by point."""
+    from vangogh_codegen.painting.planner import distance_to_path
+
+    for p, r in zip(spatial_painting.planned, spatial_painting.results):
+        assert r.status == PAINTED, (r.index, r.status, r.message)
+        assert r.painted_length == pytest.approx(p.length, abs=SPACING)
+        assert np.ptp(r.tip[:, 0]) > 0.07 and np.ptp(r.tip[:, 1]) > 0.03  # genuinely 2-D
+        # the drawn chord's sagitta is centimetres: a straight stroke would be far off
+        chord = p.path[[0, -1]]
+        assert distance_to_path(p.path, chord).max() > 0.01
+        dev = distance_to_path(r.tip, p.path)
+        assert dev.max() < 2e-3 and r.deviation_max == pytest.approx(dev.max())
+        assert np.hypot(*(r.tip[0] - p.path[0])) < 2e-3 and np.hypot(*(r.tip[-1] - p.path[-1])) < 2e-3
+
+
+def test_the_spatial_trace_is_the_arms_forward_kinematics(spatial_painting):
+    """The animation's poses: the elbow L1 from the shoulder, the link end at the spatial arm's fk of the
+    run's joint angles (the generated kernel), the brush tip on the canvas at the trace's (y, z)."""
+    from vangogh_codegen import load_dynamics
+
+    dyn = load_dynamics("centre_of_mass", "c", kind="spatial3")
+    r = spatial_painting.results[0]
+    sc = spatial_painting.planned[0].stroke.scenario
+    L1, x_c = sc.get_si("arm.L1"), sc.get_si("canvas.x")
+    assert np.allclose(np.linalg.norm(r.arm[:, 1], axis=1), L1, rtol=1e-12)
+    res = simulate(sc.with_overrides({"stroke.path": [[-36.0, -2.0], [-20.0, 0.0]]}), check=False)  # any run
+    q = np.column_stack([res.series[f"q{i}"] for i in range(3)])[::50]
+    fk = np.array([dyn.fk(qi, sc.arm_parameters()) for qi in q])
+    assert np.allclose(fk, np.column_stack([res.series[n] for n in ("x", "y", "z_tip")])[::50], atol=1e-12)
+    on = r.arm[:, 3, 0] >= x_c - 1e-9  # the brush tip on the canvas
+    assert on.sum() > 2
+    assert np.allclose(np.interp(r.t[on], r.tip_t, r.tip[:, 0]), r.arm[on, 3, 1], atol=2e-3)
+
+
+def test_a_point_out_of_the_spatial_arms_reach_is_one_line(tmp_path, capsys):
+    """A point inside the arm-and-brush sphere (the drawing's own check) but where the spatial arm's tip,
+    with the brush on its hard point, would be past its links' reach: exit 2, the stroke and the point."""
+    d = tmp_path / "far.toml"
+    d.write_text(SPATIAL_DRAWING + '\n[[stroke]]\npath = [[-30.0, 0.0], [-50.0, 0.0]]\ncolour = "#000000"\n')
+    code = main(["paint", str(d), "--out", str(tmp_path / "out")])
+    err = capsys.readouterr().err
+    assert code == 2 and err.count("\n") == 1 and err.startswith("vangogh: error: "), err
+    assert f"{d}: stroke 3: path[1] = [-50, 0] cm is out of the spatial arm's reach" in err
+    assert "arm.L1" in err and "sim.sing_eps" in err and not (tmp_path / "out").exists()

@@ -28,12 +28,14 @@ from .common import (EXIT_FAILED, EXIT_OK, UsageError, checked_out, error, json_
 
 def _cmd_paint(args: argparse.Namespace) -> int:
     from vangogh_codegen.painting import load_drawing, paint
+    from vangogh_codegen.painting.paint import check_kinds, default_runner
 
     if args.workers is not None and args.workers < 1:
         raise UsageError(f"--workers {args.workers}: give a whole number >= 1")
     if not 0.1 <= args.px_per_mm <= 20:
         raise UsageError(f"--px-per-mm {args.px_per_mm:g}: give a number in [0.1, 20]")
     drawing = load_drawing(args.drawing)  # DrawingError (a ScenarioError): exit 2
+    check_kinds(drawing, default_runner(drawing))  # its runner's kinds and reach, before --out is made
     out = checked_out(args.out or str(Path("out") / "paint" / Path(args.drawing).stem))
     report = Path(args.report) if args.report else None
     if report is not None and (report.is_dir() or not report.parent.is_dir()):

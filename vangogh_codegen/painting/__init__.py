@@ -6,7 +6,7 @@
 
 Modules, imports pointing one way: ``drawing`` (the format and its validation) <- ``svg`` (a small SVG
 subset) ; ``planner`` (smoothing, resampling, order) <- ``runner`` (the StrokeRunner interface and the
-interim 2-link runner) <- ``paint`` (the whole drawing on ``runs.map_runs``, the files). The canvas and
+interim 2-link runner, the two-axis runner) <- ``paint`` (the whole drawing on ``runs.map_runs``, the files). The canvas and
 the animation are drawn by ``report/painting.py``. The format and the interim: docs/PAINTING.md.
 """
 
@@ -15,8 +15,9 @@ from __future__ import annotations
 from .drawing import Drawing, DrawingError, DrawingStroke, drawing_from_dict, drawing_from_toml_text, load_drawing
 from .paint import PAINT_FILES, STROKE_COLUMNS, Painting, default_runner, paint
 from .planner import PlannedStroke, plan
-from .runner import OK_STATUSES, PAINTED, SHORT, PlanarStrokeRunner, StrokeResult, StrokeRunner
+from .runner import OK_STATUSES, PAINTED, SHORT, PlanarStrokeRunner, SpatialStrokeRunner, StrokeResult, StrokeRunner
 
 __all__ = ["Drawing", "DrawingError", "DrawingStroke", "OK_STATUSES", "PAINTED", "PAINT_FILES", "Painting",
-           "PlanarStrokeRunner", "PlannedStroke", "SHORT", "STROKE_COLUMNS", "StrokeResult", "StrokeRunner",
+           "PlanarStrokeRunner", "PlannedStroke", "SHORT", "STROKE_COLUMNS", "SpatialStrokeRunner", "StrokeResult",
+           "StrokeRunner",
            "default_runner", "drawing_from_dict", "drawing_from_toml_text", "load_drawing", "paint", "plan"]

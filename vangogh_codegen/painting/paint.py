@@ -32,7 +32,7 @@ from ..units import from_si
 from .drawing import Drawing
 from .errors import DrawingError
 from .planner import PlannedStroke, plan
-from .runner import OK_STATUSES, PlanarStrokeRunner, StrokeResult, StrokeRunner, failed
+from .runner import OK_STATUSES, PlanarStrokeRunner, SpatialStrokeRunner, StrokeResult, StrokeRunner, failed
 
 #: the files a painting's folder holds (written together)
 PAINT_FILES = ("strokes.csv", "canvas.png", "painting.gif", "painting.json")
@@ -62,19 +62,28 @@ STROKE_COLUMNS: tuple[tuple[str, Callable[[PlannedStroke, StrokeResult], Any]], 
 )
 
 
+#: the runner of each arm kind a drawing may name (``[arm] kind``); another kind is the planar runner's
+KIND_RUNNERS: dict[str, Callable[[], StrokeRunner]] = {"planar2": PlanarStrokeRunner, "spatial3": SpatialStrokeRunner}
+
+
 def default_runner(drawing: Drawing) -> StrokeRunner:
-    """The runner for ``drawing``'s model: today the interim 2-link runner (``arm.kind = "planar2"``)."""
-    return PlanarStrokeRunner()
+    """The runner for ``drawing``'s model, by its arm kind (``[arm] kind``, or ``extends`` a preset of
+    that kind): the two-axis runner on ``spatial3``, the interim 2-link runner otherwise."""
+    return KIND_RUNNERS.get(drawing.base.kind, PlanarStrokeRunner)()
 
 
 def check_kinds(drawing: Drawing, runner: StrokeRunner) -> None:
-    """Every stroke's arm kind is one the runner paints with (else a DrawingError naming the stroke)."""
+    """Every stroke's arm kind is one the runner paints with, and every point one it can paint (a runner's
+    optional ``check(stroke)``); else a DrawingError naming the stroke."""
     kinds = getattr(runner, "kinds", None)
     for st in drawing.strokes if kinds else ():
         if st.scenario.kind not in kinds:
             where = f"{st.source}: " if st.source else ""
             raise DrawingError(f"{where}stroke {st.index}: arm.kind = {st.scenario.kind!r} cannot be painted: "
                                f"the runner {runner.name!r} paints with arm.kind = {', '.join(map(repr, kinds))}")
+    check = getattr(runner, "check", None)
+    for st in drawing.strokes if check else ():
+        check(st)
 
 
 def _paint_one(item: tuple[StrokeRunner, PlannedStroke]) -> StrokeResult:
@@ -217,4 +226,4 @@ def strokes_on_canvas(results: Sequence[StrokeResult]) -> np.ndarray:
     return np.array([i for i, r in enumerate(results) if r.ok and len(r.tip) >= 2], dtype=int)
 
 
-__all__ = ["PAINT_FILES", "Painting", "STROKE_COLUMNS", "check_kinds", "default_runner", "paint", "strokes_on_canvas"]
+__all__ = ["KIND_RUNNERS", "PAINT_FILES", "Painting", "STROKE_COLUMNS", "check_kinds", "default_runner", "paint", "strokes_on_canvas"]

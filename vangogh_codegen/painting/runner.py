@@ -28,8 +28,18 @@ the canvas, the line where the arm's plane meets it. A stroke is realised as:
   first gives a shorter stroke, status ``short``.
 
 The tip's distance from the planned path (``deviation_max``, ``deviation_mean``) says how far this is
-from the drawn stroke: zero for a straight path, about the path's sagitta for a curved one. The
-spatial two-axis model follows the path itself (issue 15, part 2).
+from the drawn stroke: zero for a straight path, about the path's sagitta for a curved one.
+
+:class:`SpatialStrokeRunner`, on the two-axis model (``arm.kind = "spatial3"``, docs/MODEL.md 4): the
+spatial arm's base turns about the vertical, so its tip follows each stroke's smoothed path as the curve
+it is. The planned path, resampled at ``PATH_SEGMENTS + 1`` points equally spaced along it, becomes the
+stroke's ``stroke.path`` knots (the model's C2 Bezier chain through them); the run starts with a full
+brush from the pose that puts the arm's tip ``standoff`` in front of the brush's landing point (the
+spatial arm's inverse kinematics, ``scenario.path.start_angles``), the deformation loop brings the brush
+to the canvas and the path follower drives it along the path; the brush lifts off where the painted
+length (``s_len``, the arc length in the canvas plane) reaches the path's length. A point the arm cannot
+paint (its tip, with the brush on its hard point there, beyond the links' reach short of the singular
+guard ``sim.sing_eps``) is a one-line error naming the stroke and the point, before any run.
 """
 
 from __future__ import annotations
@@ -39,9 +49,14 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from ..model.layout import PATH_KEY, PATH_SEGMENTS
+from ..model.naming import SPATIAL
 from ..results import OUTPUT_KEYS, compute_outputs, is_contact
 from ..runs import ERROR, run_one
 from ..scenario import Scenario
+from ..scenario.path import resample, start_angles
+from ..units import M_PER_CM, from_si
+from .errors import DrawingError
 from .planner import SPACING, PlannedStroke, distance_to_path
 
 #: a stroke painted along its whole path
@@ -249,5 +264,80 @@ class PlanarStrokeRunner:
         return np.concatenate([planar[..., :1], on_canvas], axis=2), t[idx]
 
 
-__all__ = ["CutRun", "OK_STATUSES", "PAINTED", "PlanarStrokeRunner", "SHORT", "StrokeResult", "StrokeRunner",
-           "cut_run", "failed", "failed_outcome", "stroke_frame", "traced"]
+def _spatial_reach(scenario: Scenario) -> tuple[float, float]:
+    """The distances from the shoulder (m) the spatial arm's tip reaches in contact: with the elbow bent
+    at least as far as the singular guard allows (|sin q2| >= sim.sing_eps), and at most straight back."""
+    L1, L2 = (float(scenario.get_si(k)) for k in ("arm.L1", "arm.L2"))
+    c2 = np.sqrt(1.0 - float(scenario.get_si("sim.sing_eps")) ** 2)
+    return float(np.sqrt(L1 * L1 + L2 * L2 - 2 * L1 * L2 * c2)), float(np.sqrt(L1 * L1 + L2 * L2 + 2 * L1 * L2 * c2))
+
+
+@dataclass(frozen=True)
+class SpatialStrokeRunner:
+    """The runner on the two-axis model (see the module docstring): each stroke's path followed as a curve.
+    ``standoff``: how far in front of the canvas the brush tip starts (m); ``frames``: the arm poses kept
+    for the animation."""
+
+    standoff: float = 0.02
+    frames: int = 24
+    kinds: tuple[str, ...] = (SPATIAL,)
+
+    @property
+    def name(self) -> str:
+        return f"{SPATIAL} (two-axis: the path followed as a curve, base turned about the vertical)"
+
+    def check(self, stroke: Any, points: np.ndarray | None = None) -> None:
+        """A DrawingError naming the stroke and the first point (``path[i]``) the arm cannot paint: its tip,
+        with the brush on its hard point there (x = canvas.x - brush.h), out of :func:`_spatial_reach`."""
+        sc = stroke.scenario
+        pts = np.asarray(stroke.points if points is None else points, dtype=float)
+        x_tip = float(sc.get_si("canvas.x")) - float(sc.get_si("brush.h"))
+        d = np.sqrt(x_tip**2 + pts[:, 0] ** 2 + pts[:, 1] ** 2)
+        lo, hi = _spatial_reach(sc)
+        bad = np.flatnonzero((d >= hi) | (d <= lo))
+        if bad.size:
+            i = int(bad[0])
+            y, z = (pts[i] / M_PER_CM).tolist()
+            where = f"{stroke.source}: " if stroke.source else ""
+            raise DrawingError(
+                f"{where}stroke {stroke.index}: path[{i}] = [{y:g}, {z:g}] cm is out of the spatial arm's reach: "
+                f"with the brush on its hard point there the arm's tip is {from_si(d[i], 'cm'):.1f} cm from the "
+                f"shoulder, outside the {from_si(lo, 'cm'):.1f} to {from_si(hi, 'cm'):.1f} cm its links reach "
+                f"(arm.L1, arm.L2, the elbow off its singular guard sim.sing_eps)")
+
+    def __call__(self, scenario: Scenario, planned: PlannedStroke) -> StrokeResult:
+        knots = resample(planned.path, PATH_SEGMENTS + 1)
+        x0 = float(scenario.get_si("canvas.x")) - float(scenario.get_si("brush.length")) - self.standoff
+        q = start_angles(x0, float(knots[0, 0]), float(knots[0, 1]),
+                         float(scenario.get_si("arm.L1")), float(scenario.get_si("arm.L2")))
+        over = {PATH_KEY: [[float(from_si(y, "cm")), float(from_si(z, "cm"))] for y, z in knots],
+                **{f"robot.q{i}": float(from_si(v, "deg")) for i, v in enumerate(q)},
+                **{f"robot.dq{i}": 0.0 for i in range(3)}}
+        outcome = run_one(scenario.with_overrides(over))
+        if outcome.result is None:
+            return failed_outcome(planned, outcome)
+        run = cut_run(outcome.result, planned.length)
+        if not run.lifted and outcome.status != "dry":  # the run ended before the stroke did
+            return failed_outcome(planned, outcome)
+        tip = np.column_stack([run.along("y"), run.along("z_tip")])
+        return traced(planned, run, tip, self._poses(scenario, run.part), [], outcome.warnings)
+
+    def _poses(self, scenario: Scenario, part: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``frames`` poses of the arm (base, elbow, link end, brush tip; x, y, z) evenly in time."""
+        t = np.asarray(part["t"], dtype=float)
+        idx = np.unique(np.searchsorted(t, np.linspace(t[0], t[-1], self.frames)).clip(0, len(t) - 1))
+        L1 = float(scenario.get_si("arm.L1"))
+        L_b = float(scenario.get_si("brush.length"))
+        x_c = float(scenario.get_si("canvas.x"))
+        q0, q1, x, y, z = (np.asarray(part[n], dtype=float)[idx] for n in ("q0", "q1", "x", "y", "z_tip"))
+        reach1 = L1 * np.cos(q1)  # the elbow's horizontal distance from the shoulder, in the turned plane
+        zero = np.zeros_like(x)
+        pts = [np.column_stack([zero, zero, zero]),
+               np.column_stack([reach1 * np.cos(q0), L1 * np.sin(q1), -reach1 * np.sin(q0)]),
+               np.column_stack([x, y, z]),
+               np.column_stack([np.minimum(x + L_b, x_c), y, z])]
+        return np.stack(pts, axis=1), t[idx]
+
+
+__all__ = ["CutRun", "OK_STATUSES", "PAINTED", "PlanarStrokeRunner", "SHORT", "SpatialStrokeRunner", "StrokeResult",
+           "StrokeRunner", "cut_run", "failed", "failed_outcome", "stroke_frame", "traced"]

@@ -225,3 +225,18 @@ def test_the_flow_books_every_joule(mode):
         booked = f[L.state("W_tau")] - f[L.state("E_damp")] - f[L.state("E_snub")] - f[L.state("E_fric")]
         scale = abs(f[L.state("W_tau")]) + abs(f[L.state("E_damp")]) + 1e-3
         assert abs(dE - booked) < 1e-6 * scale, (dE, booked)
+
+
+def test_layout_doc_gives_the_two_axis_layout_its_own_tables():
+    """generated/LAYOUT.md: the thesis's arm's tables first (as before), then spatial3's own, each with the
+    counts of its layout (codegen/layout_doc.py; test_generated checks the file is fresh)."""
+    from vangogh_codegen.codegen.layout_doc import render
+    from vangogh_codegen.model import painting_layout
+
+    planar, spatial = (painting_layout("point_mass", k) for k in ("planar2", "spatial3"))
+    text = render([planar, spatial])
+    head, sep, tail = text.partition("# Arm kind `spatial3`")
+    assert sep and f"## Parameters P ({len(planar.parameters)} entries, SI)" in head
+    assert "vg_pms3_painting" not in head and "vg_pm2_painting" in head
+    assert f"### Parameters P ({len(spatial.parameters)} entries, SI)" in tail and "vg_pms3_painting" in tail
+    assert f"### State y ({len(spatial.states)} entries)" in tail and "| `path_z24` |" in tail

@@ -41,6 +41,18 @@ class KernelPrinter(C99CodePrinter):
     def _print_Max(self, expr: sp.Max) -> str:
         return self._nested("vg_max", expr.args)
 
+    # small integer powers other than 2 as products: libm's pow is a real call (pow(x, 2) the compiler
+    # turns into x*x itself, with the same result, so it is printed as it was)
+    def _print_Pow(self, expr: sp.Pow) -> str:
+        n = expr.exp
+        if n.is_Integer and (3 <= abs(int(n)) <= 5 or int(n) == -2):
+            b = self._print(expr.base)
+            if not expr.base.is_Atom:
+                b = f"({b})"
+            prod = "*".join([b] * abs(int(n)))
+            return f"({prod})" if n > 0 else f"(1.0/({prod}))"
+        return super()._print_Pow(expr)
+
     def _nested(self, fn: str, args) -> str:
         out = self._print(args[0])
         for a in args[1:]:

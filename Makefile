@@ -60,10 +60,12 @@ bench: $(STAMP)
 	$(PY) benchmarks/bench.py
 	$(PY) benchmarks/bench_painting.py
 
-## mutation testing on a scratch copy: the curated C and physics mutants, then mutmut over the Python
-## modules (MUTANTS_PATHS; the default is the units, outputs and deviations modules and painting.py,
-## which takes hours: give fewer paths for a quick look). The score: README "How it is checked".
+## mutation testing: the curated C and physics mutants, then mutmut's mutants of the Python modules
+## (MUTANTS_PATHS), MUTANTS_JOBS at a time: units.py and outputs.py each on a scratch copy by pytest,
+## painting.py and deviations.py in memory by their fast oracles (seconds a mutant; docs/MUTANTS.md).
+## Give fewer paths for a quick look. The score: README "How it is checked", docs/MUTANTS.md.
 MUTANTS_PATHS ?= vangogh_codegen/units.py vangogh_codegen/results/outputs.py vangogh_codegen/studies/thesis/deviations.py vangogh_codegen/symbolic/painting.py
+MUTANTS_JOBS ?= 2
 MUTANTS_STAMP := $(VENV)/.mutants-stamp
 
 $(MUTANTS_STAMP): $(STAMP)
@@ -76,7 +78,7 @@ mutants-c: $(STAMP)
 	$(PY) tools/mutants.py c
 
 mutants-py: $(MUTANTS_STAMP)
-	PATH="$(abspath $(VENV))/bin:$$PATH" $(PY) tools/mutants.py py --paths $(MUTANTS_PATHS)
+	PATH="$(abspath $(VENV))/bin:$$PATH" nice -n 10 $(PY) tools/mutants.py py --jobs $(MUTANTS_JOBS) --paths $(MUTANTS_PATHS)
 
 clean:
 	rm -rf $(VENV) out build .pytest_cache docs/_build

@@ -5,7 +5,7 @@ compiled painting system itself is started on a guard and sent through it downwa
 the brush one rounding step off the canvas (delta = -5e-13 m, so the "contact lost" guard -delta is
 +5e-13, inside GUARD_ZERO_ABS = 1e-12 of vg_hybrid.c: "on the guard", not "already crossed") and
 pressing in. -delta then falls through 0 during the first step: a downward crossing that must not fire.
-A guard that fires on a sign change either way (tools/c_mutants.py: "guard-either-direction") ends the
+A guard that fires on a sign change either way (tools/mutants.py: "guard-either-direction") ends the
 contact at t = 0 instead, and this test fails.
 """
 

@@ -7,9 +7,10 @@ Two parts:
   judged by the tests named with it (tests/test_golden.py is left out: it fails on any change of a
   run's bits, so it would kill every mutant and say nothing about which check sees the bug);
 - ``py``: mutmut 2.x over the physics, units, outputs and report modules, on a copy, its runner
-  regenerating the model when the mutated file is symbolic/ and running that module's tests.
+  running that module's tests (``PY_TARGETS``: for painting.py its fast oracle, which evaluates the
+  module's SymPy without regenerating; ``--full``: the pipeline, the model regenerated per mutant).
 
-Usage: python tools/mutants.py c [NAME ...] | py [--paths P ...] [--max-seconds S] | runner
+Usage: python tools/mutants.py c [NAME ...] | py [--paths P ...] [--full] | verify COPY TARGET | runner
 Prints one line per mutant (killed / SURVIVED) and a score; exits 1 when a curated mutant survives.
 """
 
@@ -164,39 +165,55 @@ def run_c(names: list[str], tests: list[str] | None = None) -> int:
 
 
 # --- mutmut over the Python modules -----------------------------------------------------------
-#: module -> the tests that judge it (pytest arguments)
+@dataclass(frozen=True)
+class PyTarget:
+    tests: tuple[str, ...]  # pytest arguments
+    regenerate: bool = False  # regenerate the model (and rebuild the library) before the tests
+
+
+#: module -> the tests that judge it. painting.py's are its fast oracle (tests/test_painting_symbolic.py:
+#: the module's SymPy kernels evaluated at random states against independent equations, seconds a mutant);
+#: ``--full`` judges it instead by the pipeline (regenerated, rebuilt, the simulations: minutes a mutant)
 PY_TARGETS = {
-    "vangogh_codegen/units.py": ("tests/test_units.py", "tests/test_scenario.py", "tests/test_scenario_input.py",
-                                 "tests/test_scenario_cli.py"),  # test_scenario.py before its split
-    "vangogh_codegen/results/outputs.py": ("tests/test_simulation.py", "tests/test_report.py",
-                                           "tests/test_outputs_c.py", "tests/test_outputs_mutants.py", "-k",
-                                           "outputs or cv or json or hard_point or speed or stroke"),
-    "vangogh_codegen/studies/thesis/deviations.py": ("tests/test_reproduce.py",),
-    PAINTING: ("tests/test_observables.py", "tests/test_simulation.py", "tests/test_controllers.py"),
+    "vangogh_codegen/units.py": PyTarget(("tests/test_units.py", "tests/test_scenario.py",
+                                          "tests/test_scenario_input.py", "tests/test_scenario_cli.py")),
+    "vangogh_codegen/results/outputs.py": PyTarget(("tests/test_simulation.py", "tests/test_report.py",
+                                                    "tests/test_outputs_c.py", "tests/test_outputs_mutants.py", "-k",
+                                                    "outputs or cv or json or hard_point or speed or stroke")),
+    "vangogh_codegen/studies/thesis/deviations.py": PyTarget(("tests/test_deviations.py",)),
+    # one arm model: painting.py builds both from the same code (nothing in it depends on the model),
+    # and the centre-of-mass arm has every arm parameter; the suite runs both
+    PAINTING: PyTarget(("tests/test_painting_symbolic.py", "-m", "not slow", "-k", "centre_of_mass")),
+}
+PY_FULL_TARGETS = {
+    "vangogh_codegen/studies/thesis/deviations.py": PyTarget(("tests/test_reproduce.py",)),  # ~60 s a mutant
+    PAINTING: PyTarget(("tests/test_observables.py", "tests/test_simulation.py", "tests/test_controllers.py"),
+                       regenerate=True),
 }
 
 
+def py_target(path: str, full: bool = False) -> PyTarget:
+    return (PY_FULL_TARGETS if full else {}).get(path) or PY_TARGETS[path]
+
+
 def runner() -> int:
-    """mutmut's runner, inside the copy: regenerate when the mutant is in symbolic/, run its tests."""
-    diff = subprocess.run(["git", "diff", "--name-only"], capture_output=True, text=True, check=True).stdout.split()
+    """mutmut's runner, inside the copy: regenerate when the target asks for it, run its tests."""
     env = env_for(Path.cwd())
-    target = os.environ["MUTANTS_TARGET"]  # the module being mutated (set by run_py)
-    tests = PY_TARGETS[target]
-    diff = diff or [target]  # mutmut's baseline run: nothing mutated yet
+    target = py_target(os.environ["MUTANTS_TARGET"], os.environ.get("MUTANTS_FULL") == "1")  # set by run_py
     try:
-        if any(f.startswith("vangogh_codegen/symbolic/") for f in diff):
+        if target.regenerate:
             regenerate(Path.cwd(), env)
     except subprocess.CalledProcessError:
         return 1  # a mutant that breaks the generator is killed
     # one process, first failure stops: a mutant is killed as soon as one test fails
-    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", *tests]
+    cmd = [sys.executable, "-m", "pytest", "-x", "-q", "-p", "no:cacheprovider", "-p", "no:xdist", *target.tests]
     return subprocess.run(cmd, env=env, capture_output=True).returncode
 
 
-def run_py(paths: list[str], keep: Path | None) -> int:
+def run_py(paths: list[str], keep: Path | None, full: bool = False) -> int:
     tmp = Path(tempfile.mkdtemp(prefix="mutmut-")) if keep is None else keep
     copy = copy_tree(tmp)
-    env = env_for(copy)
+    env = env_for(copy) | {"MUTANTS_FULL": "1" if full else "0"}
     mutmut = shutil.which("mutmut") or str(Path(sys.executable).parent / "mutmut")
     for p in paths:
         if p not in PY_TARGETS:
@@ -208,8 +225,215 @@ def run_py(paths: list[str], keep: Path | None) -> int:
         subprocess.run(cmd, cwd=copy, env=env)
         # mutmut 2's cache has misjudged mutants after an interrupted run: its survivors are judged
         # again one by one, and that verdict is the one reported
-        verify(copy, p)
+        verify(copy, p, full)
     print(f"(the copy and mutmut's cache are in {copy})")
+    return 0
+
+
+def _first_change(old: str, new: str) -> str:
+    for k, (a, b) in enumerate(zip(old.splitlines(), new.splitlines()), 1):
+        if a != b:
+            return f"L{k}: {a.strip()}  ->  {b.strip()}"
+    return "(lines added or removed)"
+
+
+def run_jobs(paths: list[str], keep: Path | None, full: bool, jobs: int, only: str = "") -> int:
+    """mutmut's mutants of each path (its own enumeration and numbering: ``mutmut show N`` is mutant N
+    here), judged ``jobs`` at a time, each in its own copy of the tree, by the runner (as ``mutmut run``
+    would, without its serial loop). Writes ``<copy dir>/<module>.results`` (id, verdict, seconds, the
+    changed line) and prints the survivors; a mutant whose tests exceed the timeout is killed (as mutmut
+    counts a timeout)."""
+    import queue
+    from concurrent.futures import ThreadPoolExecutor
+
+    from mutmut import Context, list_mutations, mutate
+
+    base = Path(tempfile.mkdtemp(prefix="mutants-")) if keep is None else keep
+    base.mkdir(parents=True, exist_ok=True)
+    for p in paths:
+        if p not in PY_TARGETS:
+            raise SystemExit(f"mutants: no tests are named for {p} (tools/mutants.py PY_TARGETS)")
+        text = (ROOT / p).read_text()
+        ids = list(enumerate(list_mutations(Context(source=text, filename=p)), 1))
+        if only:
+            ids = [(i, m) for i, m in ids if i in set(_ids(only))]
+        slug = Path(p).stem
+        copies = [copy_tree(Path(tempfile.mkdtemp(prefix=f"{slug}-", dir=base))) for _ in range(max(1, jobs))]
+        free: queue.Queue = queue.Queue()
+        for c in copies:
+            free.put(c)
+        runner_cmd = [sys.executable, "tools/mutants.py", "runner"]
+        env0 = env_for(copies[0]) | {"MUTANTS_TARGET": p, "MUTANTS_FULL": "1" if full else "0"}
+        t0 = time.perf_counter()
+        if subprocess.run(runner_cmd, cwd=copies[0], env=env0, capture_output=True).returncode != 0:
+            raise SystemExit(f"mutants: the tests of {p} fail without a mutant (in {copies[0]})")
+        timeout = max(300.0, 10 * (time.perf_counter() - t0))
+        print(f"{p}: {len(ids)} mutants, {jobs} at a time (baseline {time.perf_counter() - t0:.0f} s)", flush=True)
+
+        def judge(item):
+            i, mid = item
+            copy = free.get()
+            try:
+                new, _ = mutate(Context(source=text, filename=p, mutation_id=mid))
+                (copy / p).write_text(new)
+                env = env_for(copy) | {"MUTANTS_TARGET": p, "MUTANTS_FULL": "1" if full else "0"}
+                t = time.perf_counter()
+                try:
+                    rc = subprocess.run(runner_cmd, cwd=copy, env=env, capture_output=True, timeout=timeout).returncode
+                    verdict = "survived" if rc == 0 else "killed"
+                except subprocess.TimeoutExpired:
+                    verdict = "timeout"
+                return i, verdict, time.perf_counter() - t, _first_change(text, new)
+            finally:
+                (copy / p).write_text(text)
+                free.put(copy)
+
+        out = base / f"{slug}.results"
+        survived = []
+        with ThreadPoolExecutor(max(1, jobs)) as pool, out.open("w") as f:
+            for i, verdict, dt, change in pool.map(judge, ids):
+                line = f"{i}\t{verdict}\t{dt:.0f}\t{change}"
+                f.write(line + "\n")
+                f.flush()
+                print(line, flush=True)
+                if verdict == "survived":
+                    survived.append(i)
+        n = len(ids)
+        print(f"{p}: {n - len(survived)} of {n} killed; survived: {','.join(map(str, survived)) or 'none'} "
+              f"({out}; {time.perf_counter() - t0:.0f} s)", flush=True)
+    return 0
+
+
+# --- in one process: the fast oracles ------------------------------------------------------------
+#: modules judged in memory, one process per job: each mutant's source is executed as the module (no
+#: file written, no copy), the judging test module imported again, its test functions called in order
+#: (parametrize marks expanded, slow ones left out; a fixture named here is built from the test module);
+#: the first exception kills the mutant. Seconds a mutant instead of a pytest start and its imports.
+IN_PROCESS = {
+    # one arm model: painting.py builds both from the same code (nothing in it depends on the model),
+    # and the centre-of-mass arm has every arm parameter; the suite runs both
+    PAINTING: ("tests/test_painting_symbolic.py", {"built": lambda tm: tm.build("centre_of_mass")}),
+    "vangogh_codegen/studies/thesis/deviations.py": ("tests/test_deviations.py", {}),
+}
+IN_PROCESS_TIMEOUT = 600  # s, one mutant (a timeout kills it, as mutmut counts one)
+
+
+def _call_tests(tm, fixtures: dict) -> int:
+    import inspect
+
+    made, n = {}, 0
+    for name, fn in list(vars(tm).items()):
+        if not (name.startswith("test_") and inspect.isfunction(fn) and fn.__module__ == tm.__name__):
+            continue
+        marks = getattr(fn, "pytestmark", [])
+        if any(m.name == "slow" for m in marks):
+            continue
+        combos: list[dict] = [{}]
+        for m in (m for m in reversed(marks) if m.name == "parametrize"):
+            names = [a.strip() for a in m.args[0].split(",")] if isinstance(m.args[0], str) else list(m.args[0])
+            combos = [{**c, **dict(zip(names, v if len(names) > 1 else (v,)))} for c in combos for v in m.args[1]]
+        for kwargs in combos:
+            for arg in inspect.signature(fn).parameters:
+                if arg in fixtures:
+                    if arg not in made:
+                        made[arg] = fixtures[arg](tm)
+                    kwargs = {**kwargs, arg: made[arg]}
+            fn(**kwargs)
+            n += 1
+    return n
+
+
+def worker(target: str, ids: list[int]) -> int:
+    """Judge mutants ``ids`` of ``target`` in this process (0: the module as it is, which must pass)."""
+    import importlib
+    import signal
+    import types
+
+    from mutmut import Context, list_mutations, mutate
+
+    sys.path[:0] = [str(ROOT), str(ROOT / "tests")]
+    test_file, fixtures = IN_PROCESS[target]
+    text = (ROOT / target).read_text()
+    mids = dict(enumerate(list_mutations(Context(source=text, filename=target)), 1))
+    modname = target[:-3].replace("/", ".")
+    pkg, _, leaf = modname.rpartition(".")
+    original = importlib.import_module(modname)
+    tname = Path(test_file).stem
+
+    def alarm(*_):
+        raise TimeoutError
+
+    signal.signal(signal.SIGALRM, alarm)
+    for i in ids:
+        src = text if i == 0 else mutate(Context(source=text, filename=target, mutation_id=mids[i]))[0]
+        t, verdict, why = time.perf_counter(), "survived", ""
+        signal.alarm(IN_PROCESS_TIMEOUT)
+        try:
+            mod = types.ModuleType(modname)
+            mod.__file__, mod.__package__ = str(ROOT / target), pkg
+            sys.modules[modname] = mod
+            setattr(sys.modules[pkg], leaf, mod)
+            exec(compile(src, str(ROOT / target), "exec"), mod.__dict__)
+            sys.modules.pop(tname, None)
+            why = f"{_call_tests(importlib.import_module(tname), fixtures)} tests"
+        except TimeoutError:
+            verdict = "timeout"
+        except KeyboardInterrupt:
+            raise
+        except BaseException as exc:  # noqa: BLE001 - any failure of the judge (pytest.fail too) kills it
+            verdict, why = "killed", f"{type(exc).__name__}: {str(exc)[:80]}".replace("\n", " ").replace("\t", " ")
+        finally:
+            signal.alarm(0)
+            sys.modules[modname] = original
+            setattr(sys.modules[pkg], leaf, original)
+        print(f"{i}\t{verdict}\t{time.perf_counter() - t:.1f}\t{_first_change(text, src) if i else 'baseline'}"
+              f"\t{why}", flush=True)
+        if i == 0 and verdict != "survived":
+            return 1
+    return 0
+
+
+def run_inprocess(path: str, jobs: int, only: str, keep: Path | None) -> int:
+    """``path``'s mutants (mutmut's enumeration and numbering) over ``jobs`` worker processes."""
+    from mutmut import Context, list_mutations
+
+    text = (ROOT / path).read_text()
+    n = len(list_mutations(Context(source=text, filename=path)))
+    ids = _ids(only) if only else list(range(1, n + 1))
+    chunks = [[0, *ids[k::jobs]] for k in range(max(1, jobs))]
+    env = dict(os.environ, PYTHONPATH=str(ROOT))
+    t0 = time.perf_counter()
+    procs = [subprocess.Popen([sys.executable, str(ROOT / "tools" / "mutants.py"), "worker", path, "--ids",
+                               ",".join(map(str, c))], cwd=ROOT, env=env, stdout=subprocess.PIPE, text=True)
+             for c in chunks if len(c) > 1]
+    out = (keep or Path(tempfile.mkdtemp(prefix="mutants-"))) / f"{Path(path).stem}.results"
+    out.parent.mkdir(parents=True, exist_ok=True)
+    rows = {}
+    with out.open("w") as f:
+        import selectors
+
+        sel = selectors.DefaultSelector()
+        for p in procs:
+            sel.register(p.stdout, selectors.EVENT_READ)
+        open_ = len(procs)
+        while open_:
+            for key, _ in sel.select():
+                line = key.fileobj.readline()
+                if not line:
+                    sel.unregister(key.fileobj)
+                    open_ -= 1
+                    continue
+                f.write(line)
+                f.flush()
+                print(line, end="", flush=True)
+                i, verdict = line.split("\t")[:2]
+                if i != "0":
+                    rows[int(i)] = verdict
+    if any(p.wait() != 0 for p in procs):
+        raise SystemExit(f"mutants: the tests of {path} fail without a mutant")
+    survived = sorted(i for i, v in rows.items() if v == "survived")
+    print(f"{path}: {len(rows) - len(survived)} of {len(rows)} killed; survived: "
+          f"{','.join(map(str, survived)) or 'none'} ({out}; {time.perf_counter() - t0:.0f} s)", flush=True)
     return 0
 
 
@@ -222,11 +446,11 @@ def _ids(spec: str) -> list[int]:
     return out
 
 
-def verify(copy: Path, target: str) -> int:
+def verify(copy: Path, target: str, full: bool = False) -> int:
     """Judge again, one by one (``mutmut apply`` + the runner), every mutant that mutmut's cache in
     ``copy`` lists as survived or untested; print the ids that survive."""
     mutmut = shutil.which("mutmut") or str(Path(sys.executable).parent / "mutmut")
-    env = env_for(copy) | {"MUTANTS_TARGET": target}
+    env = env_for(copy) | {"MUTANTS_TARGET": target, "MUTANTS_FULL": "1" if full else "0"}
     res = subprocess.run([mutmut, "results"], cwd=copy, env=env, capture_output=True, text=True).stdout
     ids, take, mine = [], False, False
     for line in res.splitlines():
@@ -260,17 +484,38 @@ def main(argv=None) -> int:
     py = sub.add_parser("py", help="mutmut over the Python modules")
     py.add_argument("--paths", nargs="*", default=list(PY_TARGETS))
     py.add_argument("--keep", type=Path, default=None, help="where to put the copy (default: a temp dir)")
+    py.add_argument("--jobs", type=int, default=1,
+                    help="judge this many mutants at a time, each in its own copy (mutmut's mutants, this "
+                         "script's loop; 1: mutmut run itself)")
+    py.add_argument("--ids", default="", help="with --jobs: only these mutants (e.g. 3,7-9)")
+    py.add_argument("--full", action="store_true",
+                    help="judge painting.py and deviations.py by the pipeline (regenerated; hours) instead of their fast oracles")
     sub.add_parser("runner", help="(mutmut's runner, inside the copy)")
+    w = sub.add_parser("worker", help="(judge mutants of an IN_PROCESS module in this process)")
+    w.add_argument("target")
+    w.add_argument("--ids", default="0")
     v = sub.add_parser("verify", help="re-judge the survived/untested mutants of a copy one by one")
     v.add_argument("copy", type=Path)
     v.add_argument("target")
+    v.add_argument("--full", action="store_true")
     a = ap.parse_args(argv)
     if a.what == "c":
         return run_c(a.names, a.tests)
+    if a.what == "worker":
+        return worker(a.target, _ids(a.ids))
+    if a.what == "py" and not a.full and all(p in IN_PROCESS for p in a.paths):
+        return max([run_inprocess(p, a.jobs, a.ids, a.keep) for p in a.paths])
+    if a.what == "py" and not a.full and any(p in IN_PROCESS for p in a.paths):
+        rest = [p for p in a.paths if p not in IN_PROCESS]
+        return max(main(["py", "--jobs", str(a.jobs), "--paths", *[p for p in a.paths if p in IN_PROCESS]]
+                        + (["--keep", str(a.keep)] if a.keep else [])),
+                   main(["py", "--jobs", str(a.jobs), "--paths", *rest] + (["--keep", str(a.keep)] if a.keep else [])))
+    if a.what == "py" and (a.jobs > 1 or a.ids):
+        return run_jobs(a.paths, a.keep, a.full, a.jobs, a.ids)
     if a.what == "py":
-        return run_py(a.paths, a.keep)
+        return run_py(a.paths, a.keep, a.full)
     if a.what == "verify":
-        return verify(a.copy.resolve(), a.target)
+        return verify(a.copy.resolve(), a.target, a.full)
     return runner()
 
 

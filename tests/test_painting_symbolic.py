@@ -73,14 +73,21 @@ class Built:
         return self.fn(self.layout.kernel(what, mode))
 
 
-def build(model: str) -> Built:
+def build(model: str, layout=None) -> Built:
     """The kernels and the automaton of a fresh ``PaintingModel`` (of the module as it is imported now: a
-    mutant's, in the mutation run), through ``kernels.py``'s own functions."""
-    from vangogh_codegen.symbolic import kernels
+    mutant's, in the mutation run), through ``kernels.py``'s own functions; on ``layout`` instead of its
+    kind's if given."""
+    from vangogh_codegen.symbolic import kernels, painting
     from vangogh_codegen.symbolic.painting import PaintingModel
 
     kind = PaintingModel.KIND  # the 2-link arm's, with the approach controller
-    pm = PaintingModel(model)
+    own = painting.painting_layout
+    if layout is not None:  # the module reads its layout through this name
+        painting.painting_layout = lambda m, k: layout
+    try:
+        pm = PaintingModel(model)
+    finally:
+        painting.painting_layout = own
     cached = kernels.painting
     kernels.painting = lambda m, k=kind: pm  # painting_kernels and painting_system read the model through it
     try:
@@ -317,6 +324,28 @@ def close(got, want, what):
 # ---------------------------------------------------------------------------------------------
 # the tests (the flow first: a mutant run stops at the first failure)
 # ---------------------------------------------------------------------------------------------
+
+def test_without_the_approach_entries_the_model_is_the_controller_off(built):
+    """A layout without the approach controller's parameters (a kind that has none) gives the model with the
+    controller off: ``approach`` false, and the approach mode's flow and observables and the contact reset
+    those of the full model at ap_on = 0, at every state (docs/MODEL.md: with ap_on = 0 every term of the
+    controller is multiplied by 0)."""
+    from vangogh_codegen.model.layout import APPROACH_PARAMETERS
+
+    L = built.layout
+    bare_layout = dataclasses.replace(L, parameters=tuple(q for q in L.parameters if q not in APPROACH_PARAMETERS))
+    bare = build(built.model, bare_layout)
+    assert built.pm.approach is True and bare.pm.approach is False
+    keep = [L.parameter(n) for n in bare_layout.parameter_names]
+    rng = np.random.default_rng(29)
+    for _ in range(N_CASES // 4):
+        y, P, ys, p = controlled_case(rng, built.model, "approach", clock=True)
+        P[L.parameter("ap_on")] = 0.0
+        for what, mode in (("flow", "approach"), ("observe", "approach"), ("reset", "contact")):
+            kernel = L.kernel(what, mode)
+            np.testing.assert_allclose(bare.fn(kernel)(y, P[keep]), built.fn(kernel)(y, P), rtol=1e-13, atol=0,
+                                       err_msg=kernel)
+
 
 def test_the_models_records_are_frozen(built):
     from vangogh_codegen.symbolic import painting

@@ -69,3 +69,13 @@ def test_ids_and_targets():
     for path, (tests, _) in tool.IN_PROCESS.items():
         assert (ROOT / path).is_file() and (ROOT / tests).is_file()
         assert tool.PY_TARGETS[path].tests[0] == tests  # the same judge through pytest
+
+
+def test_every_curated_mutant_applies():
+    """Each curated mutant's pattern is in its file exactly once (an edited file would otherwise leave
+    the mutant 'NOT APPLIED' at the next `make mutants-c`), its replacement differs, its tests exist."""
+    tool = _tool()
+    assert len({m.name for m in tool.C_MUTANTS}) == len(tool.C_MUTANTS) == 14
+    for m in tool.C_MUTANTS:
+        assert (ROOT / m.file).read_text().count(m.old) == 1, m.name
+        assert m.new != m.old and m.tests and all((ROOT / t).is_file() for t in m.tests), m.name

@@ -439,7 +439,7 @@ def test_guards_targets_and_resets(built, mode):
 
 def test_resets(built):
     """impact: dq+ = dq - M^-1 A^T (A dq) / (A M^-1 A^T), E_impact += T(dq-) - T(dq+); contact: the three
-    derivative filters start at the spring mode's errors, and the deformation and speed integrators take
+    derivative filters start at the spring mode's errors just after it (f_q = e_q), and the deformation and speed integrators take
     the approach controller's torque over (``handover``); dry: V = 0. Nothing else changes."""
     L = built.layout
     rng = np.random.default_rng(5)
@@ -458,8 +458,10 @@ def test_resets(built):
                             E_impact=ys["E_impact"] + 0.5 * dq @ M @ dq - 0.5 * dq_plus @ M @ dq_plus)
             elif reset == "contact":
                 e = oracle(built.model, "spring", ys, p)[2]
+                # the errors once f_q = e_q (the quality loop's derivative part moves the setpoints)
+                e_after = oracle(built.model, "spring", dict(ys, f_q=e["e_q"]), p)[2]
                 step = handover(built.model, ys, p, shares)
-                want.update(f_def=e["e_def"], f_spd=e["e_spd"], f_q=e["e_q"], I_def=ys["I_def"] + step["I_def"],
+                want.update(f_def=e_after["e_def"], f_spd=e_after["e_spd"], f_q=e["e_q"], I_def=ys["I_def"] + step["I_def"],
                             I_spd=ys["I_spd"] + step["I_spd"])
             else:
                 want["V"] = 0.0
@@ -471,16 +473,18 @@ def test_resets(built):
 def test_handover_keeps_the_torque(built):
     """With the approach controller, both loops on with integral gains and no output saturated, the spring
     mode's torque just after the contact reset is the approach mode's just before (the observables of the
-    model itself, and the oracle's), for every state: the handover's purpose, not its formula. The quality
-    loop without kd: its filter's reset would move the setpoints (see docs/MUTANTS.md)."""
+    model itself, and the oracle's), for every state, the quality loop's kd included (its filter's reset
+    moves the other loops' setpoints, which the reset takes into account): the handover's purpose, not its
+    formula."""
     L = built.layout
     rng = np.random.default_rng(11)
     reset, before, after = built("reset", "contact"), built("observe", "approach"), built("observe", "spring")
     taus = [L.observable("tau1"), L.observable("tau2")]
-    for _ in range(N_CASES):
+    for k in range(N_CASES):
         y, P, ys, p = controlled_case(rng, built.model, "spring", clock=True)
         p.update(ap_on=1.0, def_on=1.0, spd_on=1.0, def_ki=p["def_kp"] * rng.uniform(1, 20),
-                 spd_ki=p["spd_kp"] * rng.uniform(1, 20), def_umax=1e9, spd_umax=1e9, q_kd=0.0)
+                 spd_ki=p["spd_kp"] * rng.uniform(1, 20), def_umax=1e9, spd_umax=1e9,
+                 q_kd=(k % 2) * p["q_kp"] * rng.uniform(0.005, 0.05))  # every other case with a quality kd
         P = np.array([p[n] for n in L.parameter_names])
         y_after = reset(y, P)
         want = before(y, P)[taus]

@@ -242,11 +242,12 @@ class PaintingModel:
         # f_def, the approach's clock, enters none of the errors (only its own PID's derivative term)
         ts = self.terms["spring"]
         contact = sp.Matrix(y)
-        for st, e in (("f_def", "e_def"), ("f_spd", "e_spd"), ("f_q", "e_q")):
-            contact[self.layout.state(st)] = ts[e]
-        # the loops' outputs just after the reset: f_q is then e_q (f_def, f_spd do not enter them)
+        # the errors just after the reset: f_q is then e_q, which changes the quality loop's derivative
+        # part and so the setpoints of the other two (with q_kd > 0); f_def, f_spd enter none of them
         f_q = self.s["f_q"]
-        after = {k: ts[k].xreplace({f_q: ts["e_q"]}) for k in ("u_def_reset", "u_spd_reset")}
+        after = {k: ts[k].xreplace({f_q: ts["e_q"]}) for k in ("e_def", "e_spd", "u_def_reset", "u_spd_reset")}
+        for st, e in (("f_def", after["e_def"]), ("f_spd", after["e_spd"]), ("f_q", ts["e_q"])):
+            contact[self.layout.state(st)] = e
         for st, step in (self._handover(after) if self.approach else {}).items():
             contact[self.layout.state(st)] = self.s[st] + cse_group(ungroup(step))
         # dry brush: the event is located just past V = 0; the brush is dry, so V is exactly 0

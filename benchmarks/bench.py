@@ -62,6 +62,7 @@ from bench_sweep import (  # noqa: E402,F401 - re-exported: `bench.<name>` as be
 from bench_report import (  # noqa: E402,F401 - re-exported: `bench.<name>` as before the split
     verdict, build_report,
 )
+from bench_tilted import run_tilted_safely, tilted_markdown, tilted_target  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -111,11 +112,14 @@ def main(argv=None) -> int:
     except OSError:
         meta["machine"]["loadavg_end"] = [float("nan")] * 3
     meta["total_s"] = pc() - t_start
+    tilted = run_tilted_safely(cfg)
     md, targets = build_report(meta, kern, strokes, refcmp, sweep, ref_note)
+    md += "\n" + "\n".join(tilted_markdown(tilted)) + "\n"
+    targets.append(tilted_target(tilted))
     print(md)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.md").write_text(md)
-    doc = dict(meta=meta, kernels=kern, strokes=strokes, reference_comparison=refcmp, sweep=sweep,
+    doc = dict(meta=meta, kernels=kern, strokes=strokes, reference_comparison=refcmp, sweep=sweep, tilted=tilted,
                targets=targets, tolerances=dict(ref_rel=REF_REL_TOL, ref_event_s=REF_EVENT_TOL))
     (args.out / "latest.json").write_text(json.dumps(doc, indent=1, default=_json_default) + "\n")
     print(f"written: {os.path.relpath(args.out / 'latest.md')}, {os.path.relpath(args.out / 'latest.json')}")

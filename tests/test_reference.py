@@ -25,9 +25,11 @@ pytestmark = [needs("cc", "scipy", "sympy"), pytest.mark.slow]
 
 
 def preset_names():
+    """The presets of the thesis's arm (the reference derives only it; arm.kind = "planar2")."""
+    from vangogh_codegen import Scenario
     from vangogh_codegen.scenario import preset_names
 
-    return preset_names()
+    return [n for n in preset_names() if Scenario.preset(n).kind == "planar2"]
 
 
 @pytest.mark.parametrize("name", preset_names())

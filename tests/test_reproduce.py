@@ -179,7 +179,8 @@ def _check_outputs_csv_has_a_row_per_run_and_no_nan(report: Path) -> None:
     with (report.parent / "outputs.csv").open(newline="") as fh:
         rows = list(csv.DictReader(fh))
     assert [r["run"] for r in rows] == [s.name for s in plan]
-    assert set(Scenario.presets()) <= {r["run"] for r in rows}
+    # every preset of the thesis's arm (the other arm kinds' are beyond the thesis)
+    assert {n for n in Scenario.presets() if Scenario.preset(n).kind == "planar2"} <= {r["run"] for r in rows}
     assert set(rp.OUTPUT_KEYS) <= set(rows[0])
     for r in rows:
         assert r["status"] in ("dry", "t_max", "singular", "error")

@@ -24,7 +24,7 @@ from vangogh_codegen.scenario import (
 
 PRESETS = [
     "s1", "s2", "s2-k2-0.6", "s2-one-sided", "s3-eta-0.3", "s3-eta-0.4",
-    "s4-deformation-control", "s5-speed-control", "s6-quality-control",
+    "s4-deformation-control", "s5-speed-control", "s6-quality-control", "s8-tilted-brush",
 ]  # fmt: skip
 
 
@@ -105,7 +105,7 @@ def test_presets_share_the_thesis_base(name):
     assert (s.get("canvas.alpha"), s.get("canvas.mu")) == (0.05, 0.2)
     # docs/CALIBRATION.md 2, 3: the open-loop torques, the controlled runs' own, the first calibration's
     torques = {"s2-one-sided": (4.33, 1.5)}
-    controlled = name.startswith(("s4", "s5", "s6"))
+    controlled = name.startswith(("s4", "s5", "s6", "s8"))
     want = torques.get(name, (4.0, 1.5) if controlled else (4.75, 2.05))
     assert (s.robot.tau1, s.robot.tau2, s.robot.damping) == (*want, 0.9)
     assert (s.robot.tau_max1, s.robot.tau_max2) == (5.0, 5.0)
@@ -159,7 +159,7 @@ CHOICE_VIEW = {"hard_held": ("brush.hard_point", ("one_sided", "held")),
                "g_hard": ("brush.width_reading", ("length", "hard_point"))}
 
 
-@pytest.mark.parametrize("name", [*PRESETS, "s1+point_mass"])
+@pytest.mark.parametrize("name", [*(n for n in PRESETS if not n.startswith("s8")), "s1+point_mass"])
 def test_P_packed_by_key_holds_the_typed_views_values(name):
     """P is packed from the scenario's SI values by each layout entry's key; the typed SI views are built
     by the key table's targets: both routes give the same floats, bit for bit."""
@@ -230,7 +230,7 @@ def test_variant_presets():
     assert P(Scenario.preset("s2-k2-0.6"), "k2") == 60.0
     assert P(Scenario.preset("s3-eta-0.3"), "eta") == 3e-4
     assert P(Scenario.preset("s3-eta-0.4"), "eta") == 4e-4
-    s4, s5, s6 = (Scenario.preset(n) for n in PRESETS[6:])
+    s4, s5, s6 = (Scenario.preset(n) for n in PRESETS[6:9])
     assert [P(s4, k) for k in ("def_on", "spd_on", "q_on")] == [1, 0, 0]
     assert [P(s5, k) for k in ("def_on", "spd_on", "q_on")] == [1, 1, 0]
     assert [P(s6, k) for k in ("def_on", "spd_on", "q_on")] == [1, 1, 1]

@@ -36,8 +36,12 @@ def run(name: str, overrides: dict | None = None):
     return simulate(scenario, check=False)
 
 
+#: the presets of the other arm kinds (arm.kind), under the same invariants
+KIND_PRESETS = ["s8-tilted-brush"]
+
+
 def cases():
-    return [pytest.param(n, None, id=n) for n in PRESETS] + [
+    return [pytest.param(n, None, id=n) for n in (*PRESETS, *KIND_PRESETS)] + [
         pytest.param(n, o, id=f"{n}+{','.join(f'{k}={v}' for k, v in o.items())}") for n, o in VARIANTS
     ]
 
@@ -64,9 +68,9 @@ def check_invariants(r, ctx=None) -> np.ndarray:
     delta_hard = P["L_b"] - P["h"]
     assert s["deformation"].max() <= delta_hard + 1e-9, ctx
     hard = s["phase"] == 3
-    if hard.any():
-        x_hard = P["x_c"] - P["L_b"] + delta_hard
-        assert np.abs(s["x"][hard] - x_hard).max() < 1e-9, ctx
+    if hard.any():  # the constraint holds: the deformation stays at the hard point (the tip's x on the
+        # thesis's arm, x = x_c - L_b + delta_hard)
+        assert np.abs(s["deformation"][hard] - delta_hard).max() < 1e-9, ctx
     # outputs are finite numbers (no NaN in the table)
     for k in OUTPUT_KEYS:
         v = r.outputs[k]
@@ -123,21 +127,25 @@ def check_impact_losses(r, scenario: Scenario, ctx=None) -> int:
     from vangogh_codegen import load_dynamics
 
     s = r.series
-    dyn = load_dynamics(scenario.model, "c")
+    links = scenario.layout.links
+    dyn = load_dynamics(scenario.model, "c", links)
     p = scenario.arm_parameters()
     found = impacts(r)
+    qs, dqs = [f"q{k}" for k in range(1, links + 1)], [f"dq{k}" for k in range(1, links + 1)]
     for ev, i, j in found:
-        q = np.array([s["q1"][i], s["q2"][i]])
+        q = np.array([s[n][i] for n in qs])
         # the impact keeps q; entering hard, one Newton step puts x(q) on x_hard, a rounding-size move
         # (measured <= 7e-15 rad) as the event is located on the guard to event_tol
-        assert np.abs(q - [s["q1"][j], s["q2"][j]]).max() <= 1e-13, (ev, "the impact moved q")
-        dq_minus = np.array([s["dq1"][i], s["dq2"][i]])
-        dq_plus = np.array([s["dq1"][j], s["dq2"][j]])
+        assert np.abs(q - [s[n][j] for n in qs]).max() <= 1e-13, (ev, "the impact moved q")
+        dq_minus = np.array([s[n][i] for n in dqs])
+        dq_plus = np.array([s[n][j] for n in dqs])
         jump = dq_minus - dq_plus
         loss = 0.5 * jump @ dyn.M(q, p) @ jump
-        # the velocity after the impact is tangent to the canvas (A dq+ = 0, to rounding of |A| |dq-|)
-        A = dyn.A(q, p).ravel()
-        assert abs(A @ dq_plus) <= 1e-12 * np.abs(A).sum() * np.abs(dq_minus).max(), (ev, ctx)
+        # the velocity after the impact is tangent to the canvas (A dq+ = 0, to rounding of |A| |dq-|);
+        # the thesis's arm's A is the arm kernel J[0, :] (the tilted brush's, d(delta)/dq: test_tilted.py)
+        if scenario.kind == "planar2":
+            A = dyn.A(q, p).ravel()
+            assert abs(A @ dq_plus) <= 1e-12 * np.abs(A).sum() * np.abs(dq_minus).max(), (ev, ctx)
         assert loss > 0, (ev, ctx)
         booked = s["E_impact"][j] - s["E_impact"][i]
         kinetic = s["E_kin"][i] - s["E_kin"][j]
@@ -373,7 +381,7 @@ def test_every_sample_has_the_observables_of_its_state(results, name, overrides)
     from vangogh_codegen.runtime.simulate import painting_system
 
     r, scenario = results(name, overrides), Scenario.preset(name).with_overrides(overrides or {})
-    L = painting_system(scenario.model).layout
+    L = painting_system(scenario.model, scenario.kind).layout
     state, obs_names = L.state_names, L.observable_names
     s, P = r.series, np.ascontiguousarray(scenario.hybrid_parameters(), dtype=float)
     Y = np.ascontiguousarray(np.column_stack([s[k] for k in state]))

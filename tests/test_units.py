@@ -30,8 +30,9 @@ FACTORS = {
     "(cm/s)/(mL/cm s)": ("(m/s)/(m^3/m s)", 1e2),
     "(cm/s) s/(mL/cm)": ("(m/s) s/(m^3/m)", 1e2),
     "(mL/cm)/(cm/s)": ("(m^3/m)/(m/s)", 1e-2),  # 1e-4 / 1e-2
+    "deg/cm": ("rad/m", math.pi / 180 / 1e-2),  # the tilted brush's angle change along the stroke
     **{u: (u, 1.0) for u in ("", "m", "kg", "kg m^2", "m/s^2", "N m", "N m s/rad", "s", "1/s", "1/s^2",
-                             "N", "N s/m", "N/m", "N s^2/m", "m/(N s)")},
+                             "N", "N s/m", "N/m", "N s^2/m", "m/(N s)", "1/s^3", "s^2", "rad/s^2")},
 }
 
 
@@ -104,9 +105,15 @@ EXPECTED_P = {
     "s1": S1, "s2": S1, "s2-k2-0.6": dict(S1, k2=60.0), "s2-one-sided": dict(S1, tau1=4.33, tau2=1.5, hard_held=0.0),
     "s3-eta-0.3": dict(S1, eta=3e-4), "s3-eta-0.4": dict(S1, eta=4e-4),
     "s4-deformation-control": S4, "s5-speed-control": S5, "s6-quality-control": S6,
+    # S8 (planar3): S6 on a 5 cm, 0.1 kg wrist (I3 = m3 L3^2 / 12), joint 3 limited to 2 N m, the brush at
+    # 30 deg, the angle PID's defaults (kp 2500, ki 2e4, kd 100, umax 2e4, kaw 1/kp)
+    "s8-tilted-brush": dict(S6, L3=0.05, m3=0.1, I3=2.1e-5, tau3=0.0, tau_max3=2.0, theta_b=math.radians(30.0),
+                            theta_rate=0.0, ang_on=1.0, ang_kp=2500.0, ang_ki=20000.0, ang_kd=100.0,
+                            ang_umax=20000.0, ang_kaw=0.0004),
 }
-#: initial joint angles (deg) of each preset: S1 (-90, 15), the others S2's (-75, 30)
+#: initial joint angles (deg) of each preset: S1 (-90, 15), the others S2's (-75, 30); S8's wrist at 75 deg
 EXPECTED_Q0 = {name: (-90.0, 15.0) if name == "s1" else (-75.0, 30.0) for name in EXPECTED_P}
+EXPECTED_Q0["s8-tilted-brush"] = (-75.0, 30.0, 75.0)
 
 
 def preset(name):
@@ -128,7 +135,7 @@ def test_preset_si_parameters(name):
     from vangogh_codegen.model import painting_layout
 
     sc = preset(name)
-    lay = painting_layout(sc.model)
+    lay = painting_layout(sc.model, sc.kind)
     P = sc.hybrid_parameters()
     assert len(P) == len(lay.parameter_names)
     want = EXPECTED_P[name]
@@ -143,10 +150,10 @@ def test_preset_initial_state(name):
     from vangogh_codegen.model import painting_layout
 
     sc = preset(name)
-    lay = painting_layout(sc.model)
+    lay = painting_layout(sc.model, sc.kind)
     y0 = sc.initial_state()
     want = dict.fromkeys(lay.state_names, 0.0)
-    want.update(q1=math.radians(EXPECTED_Q0[name][0]), q2=math.radians(EXPECTED_Q0[name][1]), V=12.8e-6)
+    want.update({f"q{i}": math.radians(q) for i, q in enumerate(EXPECTED_Q0[name], 1)}, V=12.8e-6)
     for n, w in want.items():
         assert math.isclose(y0[lay.state(n)], w, rel_tol=1e-15, abs_tol=0.0), (name, n, y0[lay.state(n)], w)
 

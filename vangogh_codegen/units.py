@@ -182,6 +182,7 @@ UNITS: dict[str, Unit] = {
            "quality loop derivative gain"),
         _u("(mL/cm)/(cm/s)", "(m^3/m)/(m/s)", 1.0 / QUALITY_GAIN_SI_PER_THESIS,
            "quality loop anti-windup (back-calculation) gain"),
+        _u("deg/cm", "rad/m", RAD_PER_DEG / M_PER_CM, "brush angle change along the stroke (planar3)"),
         # SI units (factor 1)
         _u("", "", 1.0, "dimensionless"),
         _u("m", "m", 1.0, "length"),
@@ -193,6 +194,9 @@ UNITS: dict[str, Unit] = {
         _u("s", "s", 1.0, "time"),
         _u("1/s", "1/s", 1.0, "rate, proportional gain of the painting-speed loop"),
         _u("1/s^2", "1/s^2", 1.0, "integral gain of the painting-speed loop"),
+        _u("1/s^3", "1/s^3", 1.0, "integral gain of the brush-angle loop (planar3)"),
+        _u("s^2", "s^2", 1.0, "anti-windup gain of the brush-angle loop (planar3)"),
+        _u("rad/s^2", "rad/s^2", 1.0, "angular acceleration (the brush-angle loop's saturation)"),
         _u("N", "N", 1.0, "force"),
         _u("N s/m", "N s/m", 1.0, "proportional gain of the deformation-rate loop"),
         _u("N/m", "N/m", 1.0, "integral gain of the deformation-rate loop"),

@@ -263,10 +263,39 @@ def extra_joints(first: int, links: int) -> KindLayout:
                       observables=tuple(joint_torque_observable(i) for i in r))
 
 
+_A = "control.angle"
+#: the brush-angle range (rad): the axial deformation L_b - (x_c - x_H) / cos(theta) needs |theta| < 90
+#: deg, and past 60 deg the hairs lie along the canvas (docs/MODEL.md, the tilted brush)
+BRUSH_ANGLE_MAX_DEG = 60.0
+
+#: the tilted brush on a third joint (``planar3``, docs/MODEL.md 8): joint 3's entries, then the brush
+#: angle's setpoint and its loop (a PID on theta, the last link's absolute angle, through M J^-1 e_theta)
+TILTED = KindLayout(
+    states=(State("I_ang", "rad s", "integral of the brush-angle error"),),
+    parameters=(
+        *extra_joints(3, 3).parameters,
+        Parameter("theta_b", "rad", "brush angle setpoint: the brush axis to the canvas normal (+x), "
+                  "counter-clockwise", "brush.angle"),
+        Parameter("theta_rate", "rad/m", "change of the brush angle setpoint per metre of stroke", f"{_A}.rate_deg_cm"),
+        Parameter("ang_on", "", "brush-angle PID on (0/1)", f"{_A}.enabled"),
+        Parameter("ang_kp", "1/s^2", "brush-angle PID, proportional gain", f"{_A}.kp"),
+        Parameter("ang_ki", "1/s^3", "brush-angle PID, integral gain", f"{_A}.ki"),
+        Parameter("ang_kd", "1/s", "brush-angle PID, derivative gain (on the measured rate)", f"{_A}.kd"),
+        Parameter("ang_umax", "rad/s^2", "brush-angle PID, angular-acceleration saturation", f"{_A}.umax"),
+        Parameter("ang_kaw", "s^2", "brush-angle PID, back-calculation gain", f"{_A}.kaw"),
+    ),
+    observables=(
+        *extra_joints(3, 3).observables,
+        Quantity("theta", "rad", "brush angle: the last link's absolute angle q1 + q2 + q3"),
+        Quantity("theta_d", "rad", "brush angle setpoint (theta_b + theta_rate s_len)"),
+        Quantity("y_contact", "m", "y of the contact point, where the brush axis meets the canvas"),
+    ),
+)
+
 #: THE per-kind entries after the shared ones (``planar2`` has none: the thesis's layout)
 KIND_LAYOUTS: dict[str, KindLayout] = {
     "planar2": KindLayout(),
-    "planar3": extra_joints(3, 3),
+    "planar3": TILTED,
 }
 
 

@@ -31,13 +31,17 @@ class ArmKind:
     links: int
     tag: str
     doc: str
+    models: tuple[str, ...] = ()
+    """The link models its painting automaton is emitted for (empty: every one)."""
 
 
 #: THE arm kinds, by name (the first is the default: the thesis's arm). A new painting model adds its
 #: kind here, its layout in ``layout.py`` (``KIND_LAYOUTS``) and its class in ``symbolic/kernels.py``.
 ARM_KINDS: dict[str, ArmKind] = {k.name: k for k in (
     ArmKind("planar2", 2, "2", "the thesis's 2-link planar arm, the brush perpendicular to the canvas"),
-    ArmKind("planar3", 3, "3", "a 3-link planar arm whose last link holds the brush at an angle"),
+    # the centre-of-mass links only: the thesis's own comparison model, and half the generation time
+    ArmKind("planar3", 3, "3", "a 3-link planar arm whose last link holds the brush at an angle",
+            ("centre_of_mass",)),
 )}
 #: the default arm kind (today's model)
 DEFAULT_KIND: str = next(iter(ARM_KINDS))

@@ -25,7 +25,7 @@ from typing import Any, Callable, Iterable, Mapping
 
 import numpy as np
 
-from vangogh_codegen.model.layout import HARD_POINT_KINDS, WIDTH_READINGS, kind_keys
+from vangogh_codegen.model.layout import BRUSH_ANGLE_MAX_DEG, HARD_POINT_KINDS, WIDTH_READINGS, kind_keys
 from vangogh_codegen.model.naming import ARM_KINDS, DEFAULT_KIND
 from vangogh_codegen.units import UNITS, from_si, to_si
 
@@ -353,7 +353,7 @@ def _stiff(attr: str, i: int, unit: str, doc: str) -> Key:
                 default_doc="from brush.type (Table 4.2)")
 
 
-_D, _S, _Q = "control.deformation", "control.speed", "control.quality"
+_D, _S, _Q, _A = "control.deformation", "control.speed", "control.quality", "control.angle"
 
 #: Every scenario key, in file order. The single source for parsing, validation, docs and listings.
 KEYS: tuple[Key, ...] = (
@@ -410,6 +410,12 @@ KEYS: tuple[Key, ...] = (
     _choice("brush.width_reading", None, WIDTH_READINGS,
             "g in the stroke width (3.29): delta / brush.length as printed, or delta / (length - h), "
             "z = z_max on the hard point as 5.1.4 says (docs/CALIBRATION.md 7)", default="length"),
+    _num("brush.angle", "deg", None,
+         _iv((f"[-{BRUSH_ANGLE_MAX_DEG:g}, {BRUSH_ANGLE_MAX_DEG:g}]",
+              "the brush axis to the canvas normal: at 90 deg it would lie along the canvas, and the "
+              "axial deformation model holds to 60 deg (docs/MODEL.md 8)")),
+         "arm.kind = \"planar3\": the brush angle setpoint, the brush axis (the last link) to the canvas "
+         "normal, counter-clockwise (0 = perpendicular, the thesis's brush)", default=0.0),
     # [canvas] (Table 4.3; docs/CALIBRATION.md 4)
     _num("canvas.x", "m", "canvas.x", (_CANVAS_OFF_START,),
          "canvas plane x = x_c (thesis 5.1.1: 29 cm / 8 cm from the brush tip in S1 / S2)"),
@@ -474,6 +480,17 @@ KEYS: tuple[Key, ...] = (
     _num(f"{_Q}.rate_min_mm_s", "mm/s", f"{_Q}.rate_min", _ANY, "lowest deformation-rate setpoint"),
     _num(f"{_Q}.rate_max_mm_s", "mm/s", f"{_Q}.rate_max", _iv(f"[{_Q}.rate_min_mm_s, inf)"),
          "highest deformation-rate setpoint"),
+    # [control.angle] (arm.kind = "planar3", docs/MODEL.md 8): a PID on the brush angle
+    _flag(f"{_A}.enabled", None, "brush-angle PID on (arm.kind = \"planar3\"; off, the wrist is free)",
+          default=True),
+    _num(f"{_A}.rate_deg_cm", "deg/cm", None, _ANY,
+         "change of the brush angle setpoint per cm of stroke (0 = held at brush.angle)", default=0.0),
+    _num(f"{_A}.kp", "1/s^2", None, _NONNEG, "proportional gain (angular acceleration per rad of error)",
+         default=2500.0),
+    _num(f"{_A}.ki", "1/s^3", None, _NONNEG, "integral gain", default=20000.0),
+    _num(f"{_A}.kd", "1/s", None, _NONNEG, "derivative gain (on the measured rate)", default=100.0),
+    _num(f"{_A}.umax", "rad/s^2", None, _POS, "saturation of the angular-acceleration command", default=20000.0),
+    _num(f"{_A}.kaw", "s^2", None, _NONNEG, "back-calculation anti-windup gain", default=0.0004),
     # [sim]
     _num("sim.t_max", "s", "sim.t_max", _POS, "end time (the run ends earlier when the brush is dry)"),
     _num("sim.rtol", "", "sim.rtol",

@@ -143,7 +143,7 @@ class Scenario:
                           "the brush can never touch the canvas", ScenarioWarning, stacklevel=4)
         read = set(kind_keys()[kind])
         for name in (n for names in kind_keys().values() for n in names if n not in read):
-            if not is_unset(values[name]) and changed(name, "arm.kind"):
+            if values[name] != KEY_INDEX[name].default_value(values) and changed(name, "arm.kind"):
                 warnings.warn(f"{name} has no effect with arm.kind = \"{kind}\" (an arm without that joint)",
                               ScenarioWarning, stacklevel=4)
                 read.add(name)
@@ -336,6 +336,10 @@ class Scenario:
 def _check_kind_keys(values: Mapping[str, Any]) -> None:
     """Every key the arm kind's layout reads is set (a third joint's keys have no default)."""
     kind = values["arm.kind"]
+    models = ARM_KINDS[kind].models
+    if models and values["arm.model"] not in models:
+        raise ScenarioError(f"arm.model = \"{values['arm.model']}\" is not available with arm.kind = \"{kind}\": "
+                            f"its painting model is derived for arm.model = {', '.join(models)}")
     for name in kind_keys()[kind]:
         if is_unset(values[name]):
             k = KEY_INDEX[name]

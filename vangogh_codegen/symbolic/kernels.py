@@ -18,6 +18,7 @@ from ..model import naming
 from ..model.naming import MODELS
 from .arm import PlanarArm
 from .painting import PaintingModel
+from .painting_tilted import TiltedPaintingModel
 
 
 @dataclass(frozen=True)
@@ -84,9 +85,10 @@ ARM_QUANTITIES: tuple[Quantity, ...] = (
 ARMS: tuple[tuple[str, int], ...] = tuple((m, n) for n in (2, 3) for m in MODELS)
 #: THE painting model class of every arm kind (``model/naming.py`` ARM_KINDS); a kind is emitted when
 #: it has one here
-PAINTING_CLASSES: dict[str, type[PaintingModel]] = {cls.KIND: cls for cls in (PaintingModel,)}
+PAINTING_CLASSES: dict[str, type[PaintingModel]] = {cls.KIND: cls for cls in (PaintingModel, TiltedPaintingModel)}
 #: the painting automata the pipeline emits: (link model, arm kind), each link model on each kind
-PAINTING_MODELS: tuple[tuple[str, str], ...] = tuple((m, k) for k in PAINTING_CLASSES for m in MODELS)
+PAINTING_MODELS: tuple[tuple[str, str], ...] = tuple(
+    (m, k) for k in PAINTING_CLASSES for m in MODELS if m in (naming.ARM_KINDS[k].models or MODELS))
 
 _ARG_DOCS = {
     "q": "joint angles (rad)",

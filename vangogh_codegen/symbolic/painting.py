@@ -9,6 +9,7 @@ integrator runs the automaton. Nothing here knows about files or numbers.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 
@@ -81,14 +82,52 @@ class PaintingModel:
         self.w = dict(zip(L.parameter_names[L.n_arm_parameters :], world_parameters))
         self.flags = {m.name: ModeFlags.of(m) for m in L.modes}
 
+    # --- the contact geometry (a kind with another brush overrides these) ---------------------------
+    @cached_property
+    def geometry(self) -> dict[str, sp.Expr]:
+        """The contact's geometry: the observed tip (x, y) and its rates (dx, dy), the deformation delta
+        and its rate, the painting speed vy, the constraint row A = d(delta)/dq and its rate Adot. The
+        thesis's arm: the brush perpendicular to the canvas, delta = x + L_b - x_c, A = J[0, :]."""
+        arm, w = self.arm, self.w
+        x, y = arm.fk[0], arm.fk[1]
+        v = arm.J * arm.dq
+        return dict(x=x, y=y, dx=v[0], dy=v[1], vy=v[1], ddelta=v[0], delta=x + w["L_b"] - w["x_c"],
+                    A=arm.A, Adot=arm.Adot)
+
+    @staticmethod
+    def clip(x: sp.Expr, lo: sp.Expr, hi: sp.Expr) -> sp.Expr:
+        """x clipped to [lo, hi] (a saturation)."""
+        return _clip(x, lo, hi)
+
+    # the linear solves of the equations (a kind with larger matrices solves them faster)
+    def solve_M(self, rhs: sp.Matrix) -> sp.Matrix:
+        """M^-1 rhs."""
+        return self.arm.solve_M(rhs)
+
+    def solve_JT(self, rhs: sp.Matrix) -> sp.Matrix:
+        """J^-T rhs."""
+        return self.arm.J.T.LUsolve(rhs)
+
+    def contact_forces(self, F_brush: sp.Expr, F_fric_y: sp.Expr) -> sp.Matrix:
+        """The generalised forces of the brush (along the deformation) and of friction (along the stroke)."""
+        return self.arm.J.T * sp.Matrix([-F_brush, F_fric_y])
+
+    def task_torque(self, u_spd: sp.Expr) -> sp.Matrix:
+        """The painting-speed loop's torque: M J^-1 (0, a_y) leaves x's acceleration alone."""
+        return self.arm.M * self.arm.J.LUsolve(sp.Matrix([0, u_spd]))
+
+    def extra_terms(self, pid: Callable, f: ModeFlags) -> dict:
+        """A kind's own loops: ``{"task": keywords of task_torque, "terms": terms by name}`` (``pid`` the
+        shared PID law); the tilted brush adds its orientation loop."""
+        return {}
+
     # --- the shared physics, for given mode flags -------------------------------------------------
     def _terms(self, f: ModeFlags) -> dict[str, sp.Expr]:
         arm, s, w = self.arm, self.s, self.w
         dq = arm.dq
-        x, y = arm.fk[0], arm.fk[1]
-        v = arm.J * dq
-        dx, vy = v[0], v[1]
-        delta = x + w["L_b"] - w["x_c"]
+        geo = self.geometry
+        x, y, dx, vy, delta = geo["x"], geo["y"], geo["ddelta"], geo["vy"], geo["delta"]
+        A, Adot = geo["A"], geo["Adot"]
         c, sn, hd = f.contact, f.snubber, f.hard
         F_spring = c * w["k1"] * delta
 
@@ -111,7 +150,7 @@ class PaintingModel:
         def pid(e, I, filt, pre, active, feedforward=0):
             kd = w[pre + "_kd"]
             u_raw = feedforward + w[pre + "_kp"] * e + w[pre + "_ki"] * I + kd * (e - filt) / w["t_f"]
-            u = _clip(u_raw, -w[pre + "_umax"], w[pre + "_umax"])
+            u = self.clip(u_raw, -w[pre + "_umax"], w[pre + "_umax"])
             # the derivative filter runs only when kd > 0 (kd >= 0 is validated): an inert filter
             # would only hold the integrator's steps to the fast parts of e
             d_on = sp.Min(1, kd * 1e12)
@@ -121,9 +160,9 @@ class PaintingModel:
         qa = c * w["q_on"]
         e_q = w["q_phi"] - phi
         u_q, dI_q, df_q = pid(e_q, s["I_q"], s["f_q"], "q", qa)
-        vy_d = w["spd_vy"] + qa * (_clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
+        vy_d = w["spd_vy"] + qa * (self.clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
         rate_d = w["def_rate"] + qa * (
-            _clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
+            self.clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
         )
         # deformation-rate PID: a force along x mapped through J^T, in every contact mode until the hard
         # point. It lands softly: within def_ramp of the hard point the setpoint falls linearly to
@@ -142,33 +181,39 @@ class PaintingModel:
         F_ff = F_spring + snubber(rate_d)
         def_active = c * w["def_on"] * ((1 - held) if hd else 1)
         u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", def_active, F_ff)
-        tau_def = arm.A.T * u_def
+        tau_def = A.T * u_def
         # painting-speed PID: a y acceleration command, tau = M J^-1 (0, a_y) leaves x's acceleration alone
         e_spd = vy_d - vy
         u_spd, dI_spd, df_spd = pid(e_spd, s["I_spd"], s["f_spd"], "spd", c * w["spd_on"])
-        tau_spd = arm.M * arm.J.LUsolve(sp.Matrix([0, u_spd]))
+        extra = self.extra_terms(pid, f)
+        tau_spd = self.task_torque(u_spd, **extra.get("task", {}))
         # the actuators' range: each joint's total torque saturated to +-tau_max; the loops' integrators
         # see what was not delivered, in their own coordinates (back-calculation): the deformation loop
         # the task force's x part J^-T dtau, the speed loop the task acceleration's y part J M^-1 dtau
-        tau_raw = sp.Matrix([w["tau1"], w["tau2"]]) + tau_def + tau_spd
-        tau = sp.Matrix([_clip(tau_raw[i], -w[f"tau_max{i + 1}"], w[f"tau_max{i + 1}"]) for i in range(2)])
+        joints = range(1, self.layout.links + 1)
+        tau_raw = sp.Matrix([w[f"tau{i}"] for i in joints]) + tau_def + tau_spd
+        if extra:  # a kind's own torque, given the others (the tilted brush's wrist)
+            tau_raw = tau_raw + self.extra_torque(tau_raw, self.contact_forces(F_brush, F_fric_y), extra)
+        tau = sp.Matrix([self.clip(tau_raw[i - 1], -w[f"tau_max{i}"], w[f"tau_max{i}"]) for i in joints])
         dtau = tau - tau_raw
-        dF_x = arm.J.T.LUsolve(dtau)[0]
-        da_y = (arm.J * arm.solve_M(dtau))[1]
+        dF_x = self.solve_JT(dtau)[0]
+        da = arm.J * self.solve_M(dtau)
+        da_y = da[1]
         dI_def = dI_def + def_active * w["def_kaw"] * dF_x
         dI_spd = dI_spd + c * w["spd_on"] * w["spd_kaw"] * da_y
         # generalised forces besides inertia, c and g
-        Q = tau - w["d"] * dq + arm.J.T * sp.Matrix([-F_brush, F_fric_y])
+        Q = tau - w["d"] * dq + self.contact_forces(F_brush, F_fric_y)
         rhs = Q - arm.h
         if hd:
-            lam = ((arm.A * arm.solve_M(rhs))[0] + (arm.Adot * dq)[0]) / (arm.A * arm.solve_M(arm.A.T))[0]
-            ddq = arm.solve_M(rhs - arm.A.T * lam)
+            lam = ((A * self.solve_M(rhs))[0] + (Adot * dq)[0]) / (A * self.solve_M(A.T))[0]
+            ddq = self.solve_M(rhs - A.T * lam)
         else:
             lam = sp.Integer(0)
-            ddq = arm.solve_M(rhs)
+            ddq = self.solve_M(rhs)
         T, Pg = arm.energies
         E_spring = c * w["k1"] * delta**2 / 2 + sn * w["k2"] * (delta - w["a"]) ** 2 / 2
         return dict(
+            **extra.get("terms", {}), **({"da": da, "dtau": dtau} if extra else {}), A=A, dy=geo["dy"], dx_tip=geo["dx"],
             x=x, y=y, dx=dx, vy=vy, delta=delta, F_spring=F_spring, F_snub=F_snub, F_brush=F_brush,
             F_friction=c * sigma * sp.Abs(vy), F_fric_y=F_fric_y, sigma=sigma, z=z, s_w=s_w, beta=beta,
             Vdot=Vdot, phi=phi, vy_d=vy_d, rate_d=rate_d, tau=tau, lam=lam, ddq=ddq,
@@ -190,17 +235,31 @@ class PaintingModel:
                 0,
                 c * sp.Abs(t["vy"]),
                 c * t["s_w"] * sp.Abs(t["vy"]),
+                *self.extra_flow(t, f),
             ]
         )  # fmt: skip
 
+    def extra_torque(self, tau: sp.Matrix, Q_contact: sp.Matrix, extra: dict) -> sp.Matrix:
+        """A kind's own torque, from the loops' and inputs' torques ``tau`` and the contact's forces."""
+        return sp.zeros(self.layout.links, 1)
+
+    def extra_flow(self, t: dict, f: ModeFlags) -> list:
+        """The flows of a kind's own states (after the shared ones)."""
+        return []
+
+    def extra_observables(self, t: dict) -> dict:
+        """A kind's own observables by name."""
+        return {}
+
     def _observe(self, t: dict) -> sp.Matrix:
-        F_tip = self.arm.J.T.LUsolve(self.arm.A.T * t["lam"])  # (3.19)
+        F_tip = self.solve_JT(t["A"].T * t["lam"])  # (3.19)
         vals = dict(
-            x=t["x"], y=t["y"], dx=t["dx"], dy=t["vy"], deformation=t["delta"], F_spring=t["F_spring"],
+            x=t["x"], y=t["y"], dx=t["dx_tip"], dy=t["dy"], deformation=t["delta"], F_spring=t["F_spring"],
             F_snubber=t["F_snub"], F_brush=t["F_brush"], F_friction=t["F_friction"], lambda_=t["lam"],
             F_tip_x=F_tip[0], F_tip_y=F_tip[1], Vdot=t["Vdot"], sigma=t["sigma"], beta=t["beta"], z=t["z"],
-            stroke_width=t["s_w"], phi=t["phi"], tau1=t["tau"][0], tau2=t["tau"][1], rate_d=t["rate_d"],
+            stroke_width=t["s_w"], phi=t["phi"], rate_d=t["rate_d"],
             vy_d=t["vy_d"], E_kin=t["E_kin"], E_pot=t["E_pot"], E_spring=t["E_spring"],
+            **{f"tau{i + 1}": t["tau"][i] for i in range(self.layout.links)}, **self.extra_observables(t),
         )  # fmt: skip
         return sp.Matrix([vals[k] for k in self.layout.observable_names])
 
@@ -218,10 +277,12 @@ class PaintingModel:
         arm, y = self.arm, self.y
         T = arm.energies[0]
         # inelastic impact onto the hard point: M-weighted velocity projection, the lost energy booked
-        dq_plus = arm.impact_projection
+        dq_plus = self.impact_projection
         T_plus = T.subs(dict(zip(arm.dq, dq_plus)), simultaneous=True)
         impact = sp.Matrix(y)
-        impact[2], impact[3] = dq_plus[0], dq_plus[1]
+        n = self.layout.links
+        for i in range(n):
+            impact[n + i] = dq_plus[i]
         impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus
         # first touch: derivative filters start at the current errors (no derivative kick)
         ts = self.terms["spring"]
@@ -233,16 +294,26 @@ class PaintingModel:
         dry[self.layout.state("V")] = 0
         return {"impact": impact, "contact": contact, "dry": dry}
 
+    @property
+    def impact_projection(self) -> sp.Matrix:
+        """dq+ after the inelastic impact onto A dq = 0 (the arm's, A = J[0, :])."""
+        return self.arm.impact_projection
+
+    def hard_residual(self) -> tuple[sp.Expr, sp.Matrix]:
+        """(r, A): the hard point's residual r(q) (0 on it) and its gradient A = dr/dq."""
+        x_hard = self.w["x_c"] - self.w["L_b"] + self.delta_hard
+        return self.arm.fk[0] - x_hard, self.arm.A
+
     @cached_property
     def hard_projection(self) -> sp.Matrix:
-        """One Newton step of q onto x(q) = x_hard, then dq onto A dq = 0 (M-weighted)."""
+        """One Newton step of q onto the hard point r(q) = 0, then dq onto A dq = 0 (M-weighted)."""
         arm = self.arm
-        x_hard = self.w["x_c"] - self.w["L_b"] + self.delta_hard
-        r = arm.fk[0] - x_hard
-        q_new = arm.q - arm.A.T * (r / (arm.A * arm.A.T)[0])
+        r, A = self.hard_residual()
+        q_new = arm.q - A.T * (r / (A * A.T)[0])
         out = sp.Matrix(self.y)
-        out[0], out[1] = q_new[0], q_new[1]
-        out[2], out[3] = arm.impact_projection[0], arm.impact_projection[1]
+        n = self.layout.links
+        for i in range(n):
+            out[i], out[n + i] = q_new[i], self.impact_projection[i]
         return out
 
     # --- the automaton -----------------------------------------------------------------------------

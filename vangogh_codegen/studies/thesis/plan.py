@@ -54,10 +54,11 @@ class RunSpec:
 
 
 def run_plan() -> list[RunSpec]:
-    """Every run of the report, presets first (all of them, in ``Scenario.presets()`` order)."""
+    """Every run of the report, presets first (all of the thesis's arm, ``arm.kind = "planar2"``, in
+    ``Scenario.presets()`` order; the other arm kinds' presets go beyond the thesis)."""
     from ...scenario import Scenario
 
-    plan = [RunSpec(n, n, (), d) for n, d in Scenario.presets().items()]
+    plan = [RunSpec(n, n, (), d) for n, d in Scenario.presets().items() if Scenario.preset(n).kind == "planar2"]
     names = {s.name for s in plan}
     for must in (S1, S2, S2_K2, S3_03, S3_04, S4, S5, S6):  # a renamed preset shows up as an error
         if must not in names:

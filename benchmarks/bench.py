@@ -66,6 +66,7 @@ from bench_report import (  # noqa: E402,F401 - re-exported: `bench.<name>` as b
     verdict, build_report,
 )
 from bench_optimal import run_optimal_section, optimal_markdown  # noqa: E402
+from bench_tilted import run_tilted_safely, tilted_markdown, tilted_target  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -121,6 +122,7 @@ def main(argv=None) -> int:
     except OSError:
         meta["machine"]["loadavg_end"] = [float("nan")] * 3
     meta["total_s"] = pc() - t_start
+    tilted = run_tilted_safely(cfg)
     md, targets = build_report(meta, kern, strokes, refcmp, sweep, ref_note)
     lines, controller_target = controller_report(controller)
     head, sep, tail = md.partition("## Targets")
@@ -128,11 +130,13 @@ def main(argv=None) -> int:
     optimal_md, optimal_target = optimal_markdown(optimal)
     md += "\n" + optimal_md
     targets += [controller_target, optimal_target]
+    md += "\n" + "\n".join(tilted_markdown(tilted)) + "\n"
+    targets.append(tilted_target(tilted))
     print(md)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.md").write_text(md)
     doc = dict(meta=meta, kernels=kern, strokes=strokes, reference_comparison=refcmp, sweep=sweep, optimal=optimal,
-               controller=controller,
+               controller=controller, tilted=tilted,
                targets=targets, tolerances=dict(ref_rel=REF_REL_TOL, ref_event_s=REF_EVENT_TOL))
     (args.out / "latest.json").write_text(json.dumps(doc, indent=1, default=_json_default) + "\n")
     print(f"written: {os.path.relpath(args.out / 'latest.md')}, {os.path.relpath(args.out / 'latest.json')}")

@@ -28,6 +28,7 @@ from functools import cache, cached_property
 import sympy as sp
 
 from .painting import ModeFlags, PaintingModel
+from .saturation import clip
 
 
 @cache
@@ -49,12 +50,6 @@ class TiltedPaintingModel(PaintingModel):
     """The painting model of arm kind ``planar3``: a third joint holds the brush at an angle."""
 
     KIND = "planar3"
-
-    @staticmethod
-    def clip(x: sp.Expr, lo: sp.Expr, hi: sp.Expr) -> sp.Expr:
-        """Min(Max(x, lo), hi) unevaluated: SymPy's search for comparable arguments of a saturated
-        3-link torque takes minutes and finds none (the C is the same)."""
-        return sp.Min(sp.Max(x, lo, evaluate=False), hi, evaluate=False)
 
     def solve_M(self, rhs: sp.Matrix) -> sp.Matrix:
         return solve(self.arm.M, rhs)
@@ -86,14 +81,39 @@ class TiltedPaintingModel(PaintingModel):
         """M J^-1 (0, a_y, 0): the painting speed, neither x_H nor the brush angle moved."""
         return self.arm.M * solve(self.arm.J, sp.Matrix([0, u_spd, 0]))
 
-    def extra_torque(self, tau: sp.Matrix, Q_contact: sp.Matrix, extra: dict) -> sp.Matrix:
-        """The wrist servo: joint 3's torque M33 a_theta + g3(q), the loop's angular acceleration through
-        the wrist's own inertia and its weight carried (a joint-space law on the task's angle: the
-        operational-space torque M J^-1 (0, 0, a_theta) would swing the whole arm to turn the brush
-        about the holder, and a light wrist would need the arm's torques to hold it)."""
-        arm, w = self.arm, self.w
-        u = extra["terms"]["u_ang"]
-        return sp.Matrix([0, 0, w["ang_on"] * (arm.M[2, 2] * u + arm.g[2])])
+    def extra_torque(self, tau: sp.Matrix, rest: sp.Matrix, extra: dict) -> sp.Matrix:
+        """The wrist servo by exact feedback linearisation of the brush angle through joint 3: given the
+        other joints' torques and the rest of the generalised forces (contact, damping, c and g), joint 3's
+        torque is the one for which theta'' = q1'' + q2'' + q3'' is the loop's command a_theta, in the
+        mode's own dynamics (on the hard point, the constrained ones). ddq is affine in tau3,
+        ddq = R (tau_0 + rest + e3 tau3) + r (R = M^-1, or M^-1 projected off A on the hard point; r the
+        constraint's drift term), so tau3 = (a_theta - b (R (tau_0 + rest) + r)) / (b R e3), b = (1, 1, 1).
+        It replaces joint 3's share of the other loops' torques (their task torques keep the angle only
+        approximately). A joint-space law (M33 a_theta + g3) leaves the arm's motion and the joint
+        damping to swing the light wrist (15 deg on s8)."""
+        arm, w, geo = self.arm, self.w, self.geometry
+        A, Adot, dq = geo["A"], geo["Adot"], arm.dq
+        n = arm.n
+        b = sp.ones(1, n)
+        e3 = sp.Matrix([0] * (n - 1) + [1])
+        if extra["flags"].hard:
+            Minv_At = self.solve_M(A.T)
+            s_A = (A * Minv_At)[0]
+
+            def response(v: sp.Matrix) -> sp.Matrix:
+                m = self.solve_M(v)
+                return m - Minv_At * ((A * m)[0] / s_A)
+
+            drift = -Minv_At * ((Adot * dq)[0] / s_A)
+        else:
+            response, drift = self.solve_M, sp.zeros(n, 1)
+        tau0 = sp.Matrix([*tau[: n - 1], 0])
+        gain = (b * response(e3))[0]
+        theta_dd0 = (b * (response(tau0 + rest) + drift))[0]
+        terms = extra["terms"]
+        terms["ang_gain"] = gain  # theta'' per N m of joint 3: the anti-windup's undelivered share
+        tau3 = (terms["u_ang"] - theta_dd0) / gain
+        return sp.Matrix([0] * (n - 1) + [w["ang_on"] * (tau3 - tau[n - 1])])
 
     def extra_terms(self, pid: Callable, f: ModeFlags) -> dict:
         s, w = self.s, self.w
@@ -103,16 +123,16 @@ class TiltedPaintingModel(PaintingModel):
         # a PID whose derivative acts on the measured rate (no kick when the setpoint moves), on in every
         # mode: the brush is held at its angle from the start, through the approach
         u_raw = w["ang_kp"] * e_ang + w["ang_ki"] * s["I_ang"] - w["ang_kd"] * dtheta
-        u_ang = w["ang_on"] * self.clip(u_raw, -w["ang_umax"], w["ang_umax"])
-        return {"terms": dict(theta_d=theta_d, e_ang=e_ang, dI_ang=w["ang_on"] * e_ang, u_ang=u_ang,
-                              u_ang_raw=w["ang_on"] * u_raw)}
+        u_ang = w["ang_on"] * clip(u_raw, -w["ang_umax"], w["ang_umax"])
+        return {"flags": f, "terms": dict(theta_d=theta_d, e_ang=e_ang, dI_ang=w["ang_on"] * e_ang, u_ang=u_ang,
+                                          u_ang_raw=w["ang_on"] * u_raw)}
 
     def extra_flow(self, t: dict, f: ModeFlags) -> list:
         w = self.w
         # back-calculation: the loop's own saturation and the angular acceleration the wrist's torque
         # limit did not deliver (not the other joints' limits: they are not this loop's to unwind)
         return [t["dI_ang"] + w["ang_kaw"] * (t["u_ang"] - t["u_ang_raw"]
-                                               + w["ang_on"] * t["dtau"][2] / self.arm.M[2, 2])]
+                                               + w["ang_on"] * t["dtau"][2] * t["ang_gain"])]
 
     def extra_observables(self, t: dict) -> dict:
         g = self.geometry

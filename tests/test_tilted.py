@@ -163,6 +163,29 @@ def test_the_impact_leaves_the_velocity_tangent_to_the_hard_point(setup):
         assert np.array_equal(out[:3], q)
 
 
+@pytest.mark.parametrize("mode, band", [("approach", (-0.05, -0.01)), ("spring", (0.001, 0.02)),
+                                        ("snubber", (0.026, 0.038)), ("hard", (0.039, 0.0399))])
+def test_the_wrist_linearises_the_brush_angle(setup, mode, band):
+    """Exact feedback linearisation through joint 3: in every mode (on the hard point with its
+    constraint) theta'' = q1'' + q2'' + q3'' of the flow is the brush-angle PID's command written out
+    here, kp (theta_d - theta) + ki I_ang - kd theta', wherever neither the command nor tau3 saturates
+    (the states are drawn so; the count is asserted)."""
+    L, P0 = setup
+    checked = 0
+    for y, P in states(L, P0, band, seed=11, count=6):
+        p = dict(zip(L.parameter_names, P))
+        q, dq = y[:3], y[3:6]
+        theta_d = p["theta_b"] + p["theta_rate"] * y[L.state("s_len")]
+        u = p["ang_kp"] * (theta_d - q.sum()) + p["ang_ki"] * y[L.state("I_ang")] - p["ang_kd"] * dq.sum()
+        tau3 = kernel(L, "observe", mode, y, P, len(L.observables))[L.observable("tau3")]
+        if abs(u) >= p["ang_umax"] or abs(tau3) >= p["tau_max3"]:
+            continue
+        ddq = kernel(L, "flow", mode, y, P, len(L.states))[3:6]
+        assert ddq.sum() == pytest.approx(u, rel=1e-9, abs=1e-9 * np.abs(ddq).max()), (mode, ddq, u)
+        checked += 1
+    assert checked >= 3, f"only {checked} unsaturated states in {mode}"
+
+
 # --- runs ----------------------------------------------------------------------------------------
 @pytest.fixture(scope="module")
 def s8_run():
@@ -178,6 +201,31 @@ def test_s8_paints_to_a_dry_brush_at_its_angle(s8_run):
     # the brush starts at its angle; the quality loop holds phi (S6's setpoint 0.5 mL/cm)
     assert np.degrees(s["theta"][0]) == pytest.approx(30.0, abs=1e-9)
     assert r.outputs["paint_quality_mL_per_cm"] == pytest.approx(0.5, rel=0.01)
+    # the wrist holds the brush at its angle over the whole stroke: within 0.1 deg (measured 0.024 deg, at
+    # the hard point's impact, which jumps the rates; with a joint-space wrist servo instead of the exact
+    # linearisation it swung between 10 and 45 deg)
+    assert np.abs(np.degrees(s["theta"]) - 30.0).max() < 0.1
+
+
+def test_a_rigidly_held_perpendicular_brush_is_the_thesis_arm():
+    """The limit case (issue 15.1): at angle 0, with a short light wrist (1 cm, 1 g) held by the angle loop
+    and the canvas moved out by the wrist's length, the 3-link model paints s6's stroke: the same event
+    sequence, the angle within 0.1 deg (measured 0.03), every output within 0.5 % of the 2-link model's
+    (measured at most 0.19 %, the first contact's time: the wrist's gram is the difference) and the
+    quality's spread, a statistic of phi's 1 % ripple, within 2 % (measured 0.8 %)."""
+    two = simulate(Scenario.preset("s6-quality-control"))
+    sc = s8()
+    L3, m3 = 0.01, 1e-3
+    three = simulate(sc.with_overrides({
+        "brush.angle": 0.0, "robot.q3": -(sc.get("robot.q1") + sc.get("robot.q2")),
+        "arm.L3": L3, "arm.m3": m3, "arm.I3": m3 * L3**2 / 12, "canvas.x": sc.get("canvas.x") + L3}))
+    assert three.status == two.status == "dry"
+    assert [e.phase for e in three.events] == [e.phase for e in two.events]
+    assert np.abs(np.degrees(three.series["theta"])).max() < 0.1
+    compared = [k for k, v in two.outputs.items() if isinstance(v, float)]
+    assert len(compared) >= 10
+    for k in compared:
+        assert three.outputs[k] == pytest.approx(two.outputs[k], rel=2e-2 if k == "paint_quality_cv" else 5e-3), k
 
 
 # --- bad input ------------------------------------------------------------------------------------

@@ -16,8 +16,9 @@ holder (the tip of link 3) and e_b = (cos theta, sin theta) the brush axis:
 - the stroke width follows the axial deformation as in (3.28)-(3.29);
 - the task is (x_H, y_H, theta): the painting-speed loop's torque M J^-1 (0, a_y, 0) moves neither x_H
   nor the brush angle; the brush-angle loop (a PID on theta_d - theta, its derivative on the measured
-  rate, theta_d = theta_b + theta_rate s_len) commands theta's acceleration a_theta, which the wrist
-  servo (joint 3) applies through the wrist's own inertia, its weight carried: tau3 = M33 a_theta + g3.
+  rate, theta_d = theta_b + theta_rate s_len) commands theta's acceleration a_theta, and joint 3's
+  torque delivers it exactly (the exact feedback linearisation of theta through the wrist, in each
+  mode's own dynamics).
 """
 
 from __future__ import annotations
@@ -28,6 +29,7 @@ from functools import cache, cached_property
 import sympy as sp
 
 from .painting import ModeFlags, PaintingModel
+from .cse_group import cse_group
 from .saturation import clip
 
 
@@ -51,11 +53,24 @@ class TiltedPaintingModel(PaintingModel):
 
     KIND = "planar3"
 
+    @cached_property
+    def M_inv(self) -> sp.Matrix:
+        """M^-1, each entry a CSE boundary (``cse_group``): every solve with M in the flow (the dynamics,
+        the hard point's constraint, the wrist's linearisation, the anti-windup) multiplies these nine
+        numbers, computed once per evaluation, instead of repeating an LU solve's expressions."""
+        inv = solve(self.arm.M, sp.eye(self.arm.n))
+        return inv.applyfunc(cse_group)
+
     def solve_M(self, rhs: sp.Matrix) -> sp.Matrix:
-        return solve(self.arm.M, rhs)
+        return self.M_inv * rhs
+
+    @cached_property
+    def J_inv(self) -> sp.Matrix:
+        """J^-1 of the task (x_H, y_H, theta), each entry a CSE boundary as :attr:`M_inv`'s."""
+        return solve(self.arm.J, sp.eye(self.arm.n)).applyfunc(cse_group)
 
     def solve_JT(self, rhs: sp.Matrix) -> sp.Matrix:
-        return solve(self.arm.J.T, rhs)
+        return self.J_inv.T * rhs
 
     @cached_property
     def geometry(self) -> dict[str, sp.Expr]:
@@ -79,7 +94,7 @@ class TiltedPaintingModel(PaintingModel):
 
     def task_torque(self, u_spd: sp.Expr) -> sp.Matrix:
         """M J^-1 (0, a_y, 0): the painting speed, neither x_H nor the brush angle moved."""
-        return self.arm.M * solve(self.arm.J, sp.Matrix([0, u_spd, 0]))
+        return self.arm.M * (self.J_inv * sp.Matrix([0, u_spd, 0]))
 
     def extra_torque(self, tau: sp.Matrix, rest: sp.Matrix, extra: dict) -> sp.Matrix:
         """The wrist servo by exact feedback linearisation of the brush angle through joint 3: given the
@@ -107,7 +122,8 @@ class TiltedPaintingModel(PaintingModel):
             drift = -Minv_At * ((Adot * dq)[0] / s_A)
         else:
             response, drift = self.solve_M, sp.zeros(n, 1)
-        tau0 = sp.Matrix([*tau[: n - 1], 0])
+        # the other joints' torques as delivered (within their limits)
+        tau0 = sp.Matrix([*(clip(tau[i], -w[f"tau_max{i + 1}"], w[f"tau_max{i + 1}"]) for i in range(n - 1)), 0])
         gain = (b * response(e3))[0]
         theta_dd0 = (b * (response(tau0 + rest) + drift))[0]
         terms = extra["terms"]

@@ -111,9 +111,9 @@ _P = {
     "s3-eta-0.3": dict(S1, eta=3e-4), "s3-eta-0.4": dict(S1, eta=4e-4),
     "s4-deformation-control": S4, "s5-speed-control": S5, "s6-quality-control": S6,
     "s7-approach": S7, "s7-approach-far": dict(S7, ap_T=2.0),
-    # S8 (planar3): S6 on a 5 cm, 0.1 kg wrist (I3 = m3 L3^2 / 12), joint 3 limited to 2 N m, the brush at
+    # S8 (planar3, no approach controller: it is planar2's): S6 on a 5 cm, 0.1 kg wrist (I3 = m3 L3^2 / 12), joint 3 limited to 2 N m, the brush at
     # 30 deg, the angle PID's defaults (kp 2500, ki 2e4, kd 100, umax 2e4, kaw 1/kp)
-    "s8-tilted-brush": dict(S6, L3=0.05, m3=0.1, I3=2.1e-5, tau3=0.0, tau_max3=2.0, theta_b=math.radians(30.0),
+    "s8-tilted-brush": dict({k: v for k, v in S6.items() if not k.startswith("ap_")}, L3=0.05, m3=0.1, I3=2.1e-5, tau3=0.0, tau_max3=2.0, theta_b=math.radians(30.0),
                             theta_rate=0.0, ang_on=1.0, ang_kp=2500.0, ang_ki=20000.0, ang_kd=100.0,
                             ang_umax=20000.0, ang_kaw=0.0004),
 }

@@ -228,6 +228,19 @@ def test_a_rigidly_held_perpendicular_brush_is_the_thesis_arm():
         assert three.outputs[k] == pytest.approx(two.outputs[k], rel=2e-2 if k == "paint_quality_cv" else 5e-3), k
 
 
+def test_the_tilt_study_widens_the_stroke(capsys):
+    """studies/tilt.py, docs/MODEL.md's angle sweep: the wrist holds each angle (within 0.1 deg), and with
+    the quality loop off a tilted brush paints a wider stroke (the axial compression p / cos(theta))."""
+    from vangogh_codegen.studies import tilt
+
+    assert tilt.main(["--angles", "0,45"]) == 0
+    rows = [r.split("|")[1:-1] for r in capsys.readouterr().out.strip().splitlines()[2:]]
+    assert [r[0].strip() for r in rows] == ["0", "0 (quality off)", "45", "45 (quality off)"]
+    assert all(r[1].strip() == "dry" and float(r[-1]) < 0.1 for r in rows)
+    width = {r[0].strip(): float(r[5]) for r in rows}
+    assert width["45 (quality off)"] > width["0 (quality off)"] * 1.005
+
+
 # --- bad input ------------------------------------------------------------------------------------
 def test_an_angle_out_of_its_range_names_the_key():
     with pytest.raises(ScenarioError) as exc:

@@ -740,7 +740,7 @@ void com3_painting_flow_spring(const double *y, const double *p, double *out) {
     const double t8 = t4 + t7;
     const double t9 = t3 + t8;
     const double t10 = -t9;
-    const double t11 = pow(c_q1_q2_q3, -2);
+    const double t11 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t12 = t10*t11;
     const double t13 = s_q1_q2_q3*t12;
     const double t14 = -t1*t2 - t13;
@@ -1003,7 +1003,7 @@ void com3_painting_flow_guards_spring(const double *y, const double *p, double *
     const double t8 = t4 + t7;
     const double t9 = t3 + t8;
     const double t10 = -t9;
-    const double t11 = pow(c_q1_q2_q3, -2);
+    const double t11 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t12 = t10*t11;
     const double t13 = s_q1_q2_q3*t12;
     const double t14 = -t1*t2 - t13;
@@ -1237,7 +1237,7 @@ void com3_painting_observe_spring(const double *y, const double *p, double *out)
     const double t10 = -p[18];
     const double t11 = t10 + t4;
     const double t12 = -t11;
-    const double t13 = pow(c_q1_q2_q3, -2);
+    const double t13 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t14 = pow(s_q1_q2_q3, 2);
     const double t15 = t13*t14;
     const double t16 = t12*t15;
@@ -1481,7 +1481,7 @@ void com3_painting_observe_spring_batch(int n, const double *restrict ys, int y_
             const double t10 = -p[18];
             const double t11 = t10 + t4;
             const double t12 = -t11;
-            const double t13 = pow(c_q1_q2_q3, -2);
+            const double t13 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
             const double t14 = pow(s_q1_q2_q3, 2);
             const double t15 = t13*t14;
             const double t16 = t12*t15;
@@ -1707,7 +1707,7 @@ void com3_painting_flow_snubber(const double *y, const double *p, double *out) {
     const double t8 = t4 + t7;
     const double t9 = t3 + t8;
     const double t10 = -t9;
-    const double t11 = pow(c_q1_q2_q3, -2);
+    const double t11 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t12 = t10*t11;
     const double t13 = s_q1_q2_q3*t12;
     const double t14 = -t1*t2 - t13;
@@ -1974,7 +1974,7 @@ void com3_painting_flow_guards_snubber(const double *y, const double *p, double 
     const double t8 = t4 + t7;
     const double t9 = t3 + t8;
     const double t10 = -t9;
-    const double t11 = pow(c_q1_q2_q3, -2);
+    const double t11 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t12 = t10*t11;
     const double t13 = s_q1_q2_q3*t12;
     const double t14 = -t1*t2 - t13;
@@ -2214,7 +2214,7 @@ void com3_painting_observe_snubber(const double *y, const double *p, double *out
     const double t11 = -p[18];
     const double t12 = t11 + t4;
     const double t13 = -t12;
-    const double t14 = pow(c_q1_q2_q3, -2);
+    const double t14 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t15 = t13*t14;
     const double t16 = t10*t15;
     const double t17 = 1.0/c_q1_q2_q3;
@@ -2464,7 +2464,7 @@ void com3_painting_observe_snubber_batch(int n, const double *restrict ys, int y
             const double t11 = -p[18];
             const double t12 = t11 + t4;
             const double t13 = -t12;
-            const double t14 = pow(c_q1_q2_q3, -2);
+            const double t14 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
             const double t15 = t13*t14;
             const double t16 = t10*t15;
             const double t17 = 1.0/c_q1_q2_q3;
@@ -2696,7 +2696,7 @@ void com3_painting_flow_hard(const double *y, const double *p, double *out) {
     const double t9 = t5 + t8;
     const double t10 = t4 + t9;
     const double t11 = -t10;
-    const double t12 = pow(c_q1_q2_q3, -2);
+    const double t12 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t13 = t11*t12;
     const double t14 = s_q1_q2_q3*t13;
     const double t15 = -t14 - t3;
@@ -2718,7 +2718,7 @@ void com3_painting_flow_hard(const double *y, const double *p, double *out) {
     const double t31 = p[2]*t30;
     const double t32 = t12*t31;
     const double t33 = t0*t11;
-    const double t34 = t33 + 2*t11*t30/pow(c_q1_q2_q3, 3);
+    const double t34 = t33 + 2*t11*t30/(c_q1_q2_q3*c_q1_q2_q3*c_q1_q2_q3);
     const double t35 = p[2] + t34;
     const double t36 = s_q1_q2_q3*t12;
     const double t37 = t2*t36;
@@ -2950,7 +2950,7 @@ void com3_painting_guards_hard(const double *y, const double *p, double *out) {
     const double t8 = t4 + t7;
     const double t9 = t3 + t8;
     const double t10 = -t9;
-    const double t11 = pow(c_q1_q2_q3, -2);
+    const double t11 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t12 = s_q1_q2_q3*t11;
     const double t13 = t10*t12;
     const double t14 = -t1*t2 - t13;
@@ -2970,7 +2970,7 @@ void com3_painting_guards_hard(const double *y, const double *p, double *out) {
     const double t28 = t11*t27;
     const double t29 = p[2]*t28;
     const double t30 = t1*t10;
-    const double t31 = t30 + 2*t10*t27/pow(c_q1_q2_q3, 3);
+    const double t31 = t30 + 2*t10*t27/(c_q1_q2_q3*c_q1_q2_q3*c_q1_q2_q3);
     const double t32 = p[2] + t31;
     const double t33 = t12*t15;
     const double t34 = t29 + t32;
@@ -3160,7 +3160,7 @@ void com3_painting_flow_guards_hard(const double *y, const double *p, double *ou
     const double t9 = t5 + t8;
     const double t10 = t4 + t9;
     const double t11 = -t10;
-    const double t12 = pow(c_q1_q2_q3, -2);
+    const double t12 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t13 = t11*t12;
     const double t14 = s_q1_q2_q3*t13;
     const double t15 = -t14 - t3;
@@ -3182,7 +3182,7 @@ void com3_painting_flow_guards_hard(const double *y, const double *p, double *ou
     const double t31 = p[2]*t30;
     const double t32 = t12*t31;
     const double t33 = t0*t11;
-    const double t34 = t33 + 2*t11*t30/pow(c_q1_q2_q3, 3);
+    const double t34 = t33 + 2*t11*t30/(c_q1_q2_q3*c_q1_q2_q3*c_q1_q2_q3);
     const double t35 = p[2] + t34;
     const double t36 = s_q1_q2_q3*t12;
     const double t37 = t2*t36;
@@ -3429,7 +3429,7 @@ void com3_painting_observe_hard(const double *y, const double *p, double *out) {
     const double t11 = -p[18];
     const double t12 = t11 + t4;
     const double t13 = -t12;
-    const double t14 = pow(c_q1_q2_q3, -2);
+    const double t14 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t15 = t13*t14;
     const double t16 = t10*t15;
     const double t17 = 1.0/c_q1_q2_q3;
@@ -3469,7 +3469,7 @@ void com3_painting_observe_hard(const double *y, const double *p, double *out) {
     const double t51 = t50*(t37*tg1 + t46);
     const double t52 = y[0] + y[1] + y[2];
     const double t53 = t14*t25;
-    const double t54 = t29 + 2*t10*t13/pow(c_q1_q2_q3, 3);
+    const double t54 = t29 + 2*t10*t13/(c_q1_q2_q3*c_q1_q2_q3*c_q1_q2_q3);
     const double t55 = p[2] + t54;
     const double t56 = s_q1_q2_q3*t14;
     const double t57 = t56*t8;
@@ -3713,7 +3713,7 @@ void com3_painting_observe_hard_batch(int n, const double *restrict ys, int y_st
             const double t11 = -p[18];
             const double t12 = t11 + t4;
             const double t13 = -t12;
-            const double t14 = pow(c_q1_q2_q3, -2);
+            const double t14 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
             const double t15 = t13*t14;
             const double t16 = t10*t15;
             const double t17 = 1.0/c_q1_q2_q3;
@@ -3753,7 +3753,7 @@ void com3_painting_observe_hard_batch(int n, const double *restrict ys, int y_st
             const double t51 = t50*(t37*tg1 + t46);
             const double t52 = y[0] + y[1] + y[2];
             const double t53 = t14*t25;
-            const double t54 = t29 + 2*t10*t13/pow(c_q1_q2_q3, 3);
+            const double t54 = t29 + 2*t10*t13/(c_q1_q2_q3*c_q1_q2_q3*c_q1_q2_q3);
             const double t55 = p[2] + t54;
             const double t56 = s_q1_q2_q3*t14;
             const double t57 = t56*t8;
@@ -4153,7 +4153,7 @@ void com3_painting_reset_contact(const double *y, const double *p, double *out) 
     const double t5 = t2 + t4;
     const double t6 = p[2]*c_q1_q2_q3 + t5;
     const double t7 = -t6;
-    const double t8 = pow(c_q1_q2_q3, -2);
+    const double t8 = (1.0/(c_q1_q2_q3*c_q1_q2_q3));
     const double t9 = t7*t8;
     const double t10 = s_q1_q2_q3*t9;
     const double t11 = p[1]*s_q1_q2 + t1;

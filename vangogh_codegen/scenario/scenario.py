@@ -349,6 +349,10 @@ class Scenario:
 def _check_kind_keys(values: Mapping[str, Any]) -> None:
     """Every key the arm kind's layout reads is set (a third joint's keys have no default)."""
     kind = values["arm.kind"]
+    models = ARM_KINDS[kind].models
+    if models and values["arm.model"] not in models:
+        raise ScenarioError(f"arm.model = \"{values['arm.model']}\" is not available with arm.kind = \"{kind}\": "
+                            f"its painting model is derived for arm.model = {', '.join(models)}")
     for name in kind_keys()[kind]:
         if is_unset(values[name]):
             k = KEY_INDEX[name]

@@ -68,6 +68,7 @@ from bench_report import (  # noqa: E402,F401 - re-exported: `bench.<name>` as b
     verdict, build_report,
 )
 from bench_optimal import run_optimal_section, optimal_markdown  # noqa: E402
+from bench_tilted import run_tilted_safely, tilted_markdown, tilted_target  # noqa: E402
 from bench_models import models_report, run_models  # noqa: E402
 
 
@@ -125,19 +126,24 @@ def main(argv=None) -> int:
     except OSError:
         meta["machine"]["loadavg_end"] = [float("nan")] * 3
     meta["total_s"] = pc() - t_start
+    tilted = run_tilted_safely(cfg)
     md, targets = build_report(meta, kern, strokes, refcmp, sweep, ref_note)
     lines, controller_target = controller_report(controller)
     head, sep, tail = md.partition("## Targets")
     md = head + "\n".join(lines) + "\n" + sep + tail
     optimal_md, optimal_target = optimal_markdown(optimal)
+    md += "\n" + optimal_md
+    targets += [controller_target, optimal_target]
+    md += "\n" + "\n".join(tilted_markdown(tilted)) + "\n"
+    targets.append(tilted_target(tilted))
     models_md, model_targets = models_report(models)
-    md += "\n" + optimal_md + "\n" + models_md
-    targets += [controller_target, optimal_target, *model_targets]
+    md += "\n" + models_md
+    targets += model_targets
     print(md)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.md").write_text(md)
     doc = dict(meta=meta, kernels=kern, strokes=strokes, models=models, reference_comparison=refcmp, sweep=sweep,
-               optimal=optimal, controller=controller,
+               optimal=optimal, controller=controller, tilted=tilted,
                targets=targets, tolerances=dict(ref_rel=REF_REL_TOL, ref_event_s=REF_EVENT_TOL))
     (args.out / "latest.json").write_text(json.dumps(doc, indent=1, default=_json_default) + "\n")
     print(f"written: {os.path.relpath(args.out / 'latest.md')}, {os.path.relpath(args.out / 'latest.json')}")

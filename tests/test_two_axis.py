@@ -1,4 +1,4 @@
-"""The two-axis painting model (arm.kind = "spatial3", docs/MODEL.md 4): the path planner, the stroke.path
+"""The two-axis painting model (arm.kind = "spatial3", docs/MODEL.md 6): the path planner, the stroke.path
 key, the path follower's equations on the generated kernels, and the preset s9-two-axis-curve against
 every invariant of the 2-link model (energy balance, the hard point's constraint, V monotone, events on
 their guards) and its stroke: a genuinely two-dimensional path followed within 2 mm."""
@@ -106,7 +106,7 @@ def run():
 
 def distance_to_path(r) -> np.ndarray:
     """The tip's distance to the planned path in the canvas plane, at every sample: the chain, and past
-    its end the straight line along its end tangent (docs/MODEL.md 4)."""
+    its end the straight line along its end tangent (docs/MODEL.md 6)."""
     P = r.params
     values = [P[f"path_y{i}"] for i in range(PATH_POINTS)] + [P[f"path_z{i}"] for i in range(PATH_POINTS)]
     dense = bezier_chain_eval(values, np.linspace(0, PATH_SEGMENTS, 20001))
@@ -238,5 +238,5 @@ def test_layout_doc_gives_the_two_axis_layout_its_own_tables():
     head, sep, tail = text.partition("# Arm kind `spatial3`")
     assert sep and f"## Parameters P ({len(planar.parameters)} entries, SI)" in head
     assert "vg_pms3_painting" not in head and "vg_pm2_painting" in head
-    assert f"### Parameters P ({len(spatial.parameters)} entries, SI)" in tail and "vg_pms3_painting" in tail
-    assert f"### State y ({len(spatial.states)} entries)" in tail and "| `path_z24` |" in tail
+    assert f"## Parameters P ({len(spatial.parameters)} entries, SI)" in tail and "vg_pms3_painting" in tail
+    assert f"## State y ({len(spatial.states)} entries)" in tail and "| `path_z24` |" in tail

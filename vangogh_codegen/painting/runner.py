@@ -30,7 +30,7 @@ the canvas, the line where the arm's plane meets it. A stroke is realised as:
 The tip's distance from the planned path (``deviation_max``, ``deviation_mean``) says how far this is
 from the drawn stroke: zero for a straight path, about the path's sagitta for a curved one.
 
-:class:`SpatialStrokeRunner`, on the two-axis model (``arm.kind = "spatial3"``, docs/MODEL.md 4): the
+:class:`SpatialStrokeRunner`, on the two-axis model (``arm.kind = "spatial3"``, docs/MODEL.md 6): the
 spatial arm's base turns about the vertical, so its tip follows each stroke's smoothed path as the curve
 it is. The planned path, resampled at ``PATH_SEGMENTS + 1`` points equally spaced along it, becomes the
 stroke's ``stroke.path`` knots (the model's C2 Bezier chain through them); the run starts with a full

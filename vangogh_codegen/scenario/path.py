@@ -1,4 +1,4 @@
-"""The stroke's path planner: a polyline on the canvas -> the two-axis model's Bezier chain (docs/MODEL.md 4).
+"""The stroke's path planner: a polyline on the canvas -> the two-axis model's Bezier chain (docs/MODEL.md 6).
 
 A path is given as points ``[y, z]`` in canvas coordinates (y the height in the arm's frame, z along
 the canvas). The planner draws a natural cubic spline through them, one segment per interval, with a

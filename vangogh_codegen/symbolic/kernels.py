@@ -19,6 +19,7 @@ from ..model.naming import MODELS, SPATIAL, Arm
 from .arm import PlanarArm
 from .manipulator import Manipulator
 from .painting import PaintingModel
+from .painting_tilted import TiltedPaintingModel
 from .two_axis import TwoAxisPainting
 
 
@@ -90,9 +91,10 @@ SPATIAL_DOCS = {"forward_kinematics": "tip position (x, y, z)", "jacobian": "J =
 ARMS: tuple[tuple[str, Arm], ...] = (*((m, n) for n in (2, 3) for m in MODELS), *((m, SPATIAL) for m in MODELS))
 #: THE painting model class of every arm kind (``model/naming.py`` ARM_KINDS); a kind is emitted when
 #: it has one here
-PAINTING_CLASSES: dict[str, type] = {cls.KIND: cls for cls in (PaintingModel, TwoAxisPainting)}
+PAINTING_CLASSES: dict[str, type] = {cls.KIND: cls for cls in (PaintingModel, TiltedPaintingModel, TwoAxisPainting)}
 #: the painting automata the pipeline emits: (link model, arm kind), each link model on each kind
-PAINTING_MODELS: tuple[tuple[str, str], ...] = tuple((m, k) for k in PAINTING_CLASSES for m in MODELS)
+PAINTING_MODELS: tuple[tuple[str, str], ...] = tuple(
+    (m, k) for k in PAINTING_CLASSES for m in MODELS if m in (naming.ARM_KINDS[k].models or MODELS))
 
 _ARG_DOCS = {
     "q": "joint angles (rad)",

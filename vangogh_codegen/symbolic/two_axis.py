@@ -1,5 +1,5 @@
 """The two-axis painting model: the thesis's brush, friction and paint on the spatial arm, painting a
-curve on the canvas x = x_c, and the path follower that draws it (docs/MODEL.md 4).
+curve on the canvas x = x_c, and the path follower that draws it (docs/MODEL.md 6).
 
 The same automaton as ``painting.py`` (its modes, guards, resets, terminals and controllers' PIDs),
 with these differences, each written in docs/MODEL.md:

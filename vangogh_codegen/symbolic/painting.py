@@ -215,7 +215,8 @@ class PaintingModel:
         T, Pg = arm.energies
         E_spring = c * w["k1"] * delta**2 / 2 + sn * w["k2"] * (delta - w["a"]) ** 2 / 2
         return dict(
-            **extra.get("terms", {}), **({"da": da, "dtau": dtau} if extra else {}), A=A, dy=geo["dy"], dx_tip=geo["dx"],
+            **extra.get("terms", {}), **({"da": da, "dtau": dtau} if extra else {}),
+            A=A, dy=geo["dy"], dx_tip=geo["dx"],
             x=x, y=y, dx=dx, vy=vy, delta=delta, F_spring=F_spring, F_snub=F_snub, F_brush=F_brush,
             F_friction=c * sigma * sp.Abs(vy), F_fric_y=F_fric_y, sigma=sigma, z=z, s_w=s_w, beta=beta,
             Vdot=Vdot, phi=phi, vy_d=vy_d, rate_d=rate_d, tau=tau, lam=lam, ddq=ddq,
@@ -244,8 +245,9 @@ class PaintingModel:
             ]
         )  # fmt: skip
 
-    def extra_torque(self, tau: sp.Matrix, Q_contact: sp.Matrix, extra: dict) -> sp.Matrix:
-        """A kind's own torque, from the loops' and inputs' torques ``tau`` and the contact's forces."""
+    def extra_torque(self, tau: sp.Matrix, rest: sp.Matrix, extra: dict) -> sp.Matrix:
+        """A kind's own torque, added to the loops' and inputs' torques ``tau`` (before their limits), given
+        the rest of the generalised forces (contact, damping, -c - g)."""
         return sp.zeros(self.layout.links, 1)
 
     def extra_flow(self, t: dict, f: ModeFlags) -> list:

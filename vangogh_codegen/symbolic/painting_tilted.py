@@ -105,7 +105,7 @@ class TiltedPaintingModel(PaintingModel):
         constraint's drift term), so tau3 = (a_theta - b (R (tau_0 + rest) + r)) / (b R e3), b = (1, 1, 1).
         It replaces joint 3's share of the other loops' torques (their task torques keep the angle only
         approximately). A joint-space law (M33 a_theta + g3) leaves the arm's motion and the joint
-        damping to swing the light wrist (15 deg on s8)."""
+        damping to swing the light wrist (between 10 and 45 deg on s8)."""
         arm, w, geo = self.arm, self.w, self.geometry
         A, Adot, dq = geo["A"], geo["Adot"], arm.dq
         n = arm.n

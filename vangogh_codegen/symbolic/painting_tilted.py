@@ -61,6 +61,12 @@ class TiltedPaintingModel(PaintingModel):
         inv = solve(self.arm.M, sp.eye(self.arm.n))
         return inv.applyfunc(cse_group)
 
+    @cached_property
+    def M_grouped(self) -> sp.Matrix:
+        """M, each entry a CSE boundary: computed in the same pass as :attr:`M_inv` (which reads them), so
+        the flow's other products with M (the painting-speed torque) do not compute them again."""
+        return self.arm.M.applyfunc(cse_group)
+
     def solve_M(self, rhs: sp.Matrix) -> sp.Matrix:
         return self.M_inv * rhs
 
@@ -94,7 +100,7 @@ class TiltedPaintingModel(PaintingModel):
 
     def task_torque(self, u_spd: sp.Expr) -> sp.Matrix:
         """M J^-1 (0, a_y, 0): the painting speed, neither x_H nor the brush angle moved."""
-        return self.arm.M * (self.J_inv * sp.Matrix([0, u_spd, 0]))
+        return self.M_grouped * (self.J_inv * sp.Matrix([0, u_spd, 0]))
 
     def extra_torque(self, tau: sp.Matrix, rest: sp.Matrix, extra: dict) -> sp.Matrix:
         """The wrist servo by exact feedback linearisation of the brush angle through joint 3: given the

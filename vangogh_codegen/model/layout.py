@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Mapping
 from dataclasses import dataclass
 from functools import cache
+from types import MappingProxyType
 from typing import Any
 
 from . import naming
@@ -453,11 +454,13 @@ def painting_layout(model: str = "centre_of_mass", kind: str = naming.DEFAULT_KI
     )
 
 
-def kind_keys() -> dict[str, tuple[str, ...]]:
-    """Arm kind -> the scenario keys its layout reads (parameters and initial states), in layout order."""
+@cache
+def kind_keys() -> Mapping[str, tuple[str, ...]]:
+    """Arm kind -> the scenario keys its layout reads (parameters and initial states), in layout order
+    (computed once: every scenario's validation reads it)."""
     out = {}
     for kind in naming.ARM_KINDS:
         L = painting_layout(naming.MODELS[0], kind)
         out[kind] = tuple(dict.fromkeys([*(p.key for p in L.parameters if p.key),
                                          *(q.initial for q in L.states if q.initial)]))
-    return out
+    return MappingProxyType(out)

@@ -61,6 +61,12 @@ class TiltedPaintingModel(PaintingModel):
         inv = solve(self.arm.M, sp.eye(self.arm.n))
         return inv.applyfunc(cse_group)
 
+    @cached_property
+    def M_grouped(self) -> sp.Matrix:
+        """M, each entry a CSE boundary: computed in the same pass as :attr:`M_inv` (which reads them), so
+        the flow's other products with M (the painting-speed torque) do not compute them again."""
+        return self.arm.M.applyfunc(cse_group)
+
     def solve_M(self, rhs: sp.Matrix) -> sp.Matrix:
         return self.M_inv * rhs
 
@@ -94,7 +100,7 @@ class TiltedPaintingModel(PaintingModel):
 
     def task_torque(self, u_spd: sp.Expr) -> sp.Matrix:
         """M J^-1 (0, a_y, 0): the painting speed, neither x_H nor the brush angle moved."""
-        return self.arm.M * (self.J_inv * sp.Matrix([0, u_spd, 0]))
+        return self.M_grouped * (self.J_inv * sp.Matrix([0, u_spd, 0]))
 
     def extra_torque(self, tau: sp.Matrix, rest: sp.Matrix, extra: dict) -> sp.Matrix:
         """The wrist servo by exact feedback linearisation of the brush angle through joint 3: given the
@@ -105,7 +111,7 @@ class TiltedPaintingModel(PaintingModel):
         constraint's drift term), so tau3 = (a_theta - b (R (tau_0 + rest) + r)) / (b R e3), b = (1, 1, 1).
         It replaces joint 3's share of the other loops' torques (their task torques keep the angle only
         approximately). A joint-space law (M33 a_theta + g3) leaves the arm's motion and the joint
-        damping to swing the light wrist (15 deg on s8)."""
+        damping to swing the light wrist (between 10 and 45 deg on s8)."""
         arm, w, geo = self.arm, self.w, self.geometry
         A, Adot, dq = geo["A"], geo["Adot"], arm.dq
         n = arm.n

@@ -20,7 +20,9 @@ inflates every case alike; every figure is a median over rounds, with min and IQ
    same RK4 over SymPy's own C printer output of the reference's textbook derivation (not judged);
 5. sweep throughput with 1 and 2 workers (``vangogh_codegen.sweep.run_sweep``, if importable);
 6. the optimal stroke (benchmarks/bench_optimal.py): the s6 plan's IPOPT solve time and its replay;
-7. the C controller library's step time (benchmarks/bench_controller.py).
+7. the C controller library's step time (benchmarks/bench_controller.py);
+8. the new models' strokes (s9-two-axis-curve) side by side with RK4 over their own generated forward
+   dynamics (benchmarks/bench_models.py).
 
 Targets are printed as PASS/MISS next to the measurements; nothing here asserts on a time.
 The report is printed and written to benchmarks/results/latest.md and latest.json.
@@ -67,6 +69,7 @@ from bench_report import (  # noqa: E402,F401 - re-exported: `bench.<name>` as b
 )
 from bench_optimal import run_optimal_section, optimal_markdown  # noqa: E402
 from bench_tilted import run_tilted_safely, tilted_markdown, tilted_target  # noqa: E402
+from bench_models import models_report, run_models  # noqa: E402
 
 
 def main(argv=None) -> int:
@@ -105,6 +108,7 @@ def main(argv=None) -> int:
             refcmp[name] = dict(ok=False, rows=[], error=ref_note)
         else:
             refcmp[name] = compare_reference(name, d)
+    models = run_models(cfg, bench_library()[0])
     progress("sweep")
     try:
         sweep = run_sweep_section(cfg)
@@ -132,11 +136,14 @@ def main(argv=None) -> int:
     targets += [controller_target, optimal_target]
     md += "\n" + "\n".join(tilted_markdown(tilted)) + "\n"
     targets.append(tilted_target(tilted))
+    models_md, model_targets = models_report(models)
+    md += "\n" + models_md
+    targets += model_targets
     print(md)
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "latest.md").write_text(md)
-    doc = dict(meta=meta, kernels=kern, strokes=strokes, reference_comparison=refcmp, sweep=sweep, optimal=optimal,
-               controller=controller, tilted=tilted,
+    doc = dict(meta=meta, kernels=kern, strokes=strokes, models=models, reference_comparison=refcmp, sweep=sweep,
+               optimal=optimal, controller=controller, tilted=tilted,
                targets=targets, tolerances=dict(ref_rel=REF_REL_TOL, ref_event_s=REF_EVENT_TOL))
     (args.out / "latest.json").write_text(json.dumps(doc, indent=1, default=_json_default) + "\n")
     print(f"written: {os.path.relpath(args.out / 'latest.md')}, {os.path.relpath(args.out / 'latest.json')}")

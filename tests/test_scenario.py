@@ -27,6 +27,8 @@ PRESETS = [
     "s4-deformation-control", "s5-speed-control", "s6-quality-control", "s7-approach", "s7-approach-far",
     "s8-tilted-brush",
 ]  # fmt: skip
+#: the presets of the models beyond the thesis's arm (issue 15): listed, loaded and round-tripped too
+MODEL_PRESETS = ["s9-two-axis-curve"]
 
 
 def P(scenario: Scenario, name: str) -> float:
@@ -74,13 +76,13 @@ def test_unit_factors_are_consistent():
 
 
 def test_preset_list():
-    assert preset_names() == sorted(PRESETS)
+    assert preset_names() == sorted(PRESETS + MODEL_PRESETS)
     listed = Scenario.presets()
-    assert list(listed) == sorted(PRESETS)
+    assert list(listed) == sorted(PRESETS + MODEL_PRESETS)
     assert all(desc and "\n" not in desc for desc in listed.values())
 
 
-@pytest.mark.parametrize("name", PRESETS)
+@pytest.mark.parametrize("name", PRESETS + MODEL_PRESETS)
 def test_preset_loads_without_warnings_and_round_trips(name, tmp_path):
     with warnings.catch_warnings():
         warnings.simplefilter("error")

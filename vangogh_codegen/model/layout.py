@@ -57,12 +57,16 @@ class Parameter(Quantity):
     default: float = 0.0
     choices: tuple[str, ...] = ()
     """For a key of kind "choice": its choices; the entry is the chosen one's index (0, 1, ...)."""
+    component: int = -1
+    """For a key whose SI value is a vector (a stroke's path): the entry's index in it."""
 
     def pack(self, values_si: Mapping[str, Any]) -> float:
         """This entry's SI value from a scenario's SI values (flags as 0/1, choices as indices)."""
         if not self.key:
             return self.default
         v = values_si[self.key]
+        if self.component >= 0:
+            return float(v[self.component])
         return float(self.choices.index(v)) if self.choices else float(v)
 
 
@@ -85,8 +89,11 @@ class Terminal:
     code: int
     doc: str = ""
 
-def arm_states(links: int) -> tuple[State, ...]:
-    """The arm's states: ``q1..qn`` then ``dq1..dqn``, starting at ``robot.q<i>``, ``robot.dq<i>``."""
+def arm_states(links: naming.Arm) -> tuple[State, ...]:
+    """The arm's states: ``q1..qn`` then ``dq1..dqn``, starting at ``robot.q<i>``, ``robot.dq<i>``
+    (the spatial arm's: ``spatial_arm_states``)."""
+    if links == naming.SPATIAL:
+        return spatial_arm_states()
     return (*(State(f"q{i}", "rad", f"angle of joint {i}", f"robot.q{i}") for i in range(1, links + 1)),
             *(State(f"dq{i}", "rad/s", f"rate of joint {i}", f"robot.dq{i}") for i in range(1, links + 1)))
 
@@ -111,14 +118,41 @@ WORLD_STATES: tuple[State, ...] = (
 )
 
 
-def arm_parameters(links: int) -> tuple[Parameter, ...]:
-    """The arm's parameters ``p = (L1..Ln, m1..mn, I1..In, g0)`` (docs/MODEL.md section 1)."""
+def arm_parameters(links: naming.Arm) -> tuple[Parameter, ...]:
+    """The arm's parameters ``p = (L1..Ln, m1..mn, I1..In, g0)`` (docs/MODEL.md section 1; the spatial
+    arm's: ``spatial_arm_parameters``)."""
+    if links == naming.SPATIAL:
+        return spatial_arm_parameters()
     r = range(1, links + 1)
     return (
         *(Parameter(f"L{i}", "m", f"length of link {i}", f"arm.L{i}") for i in r),
         *(Parameter(f"m{i}", "kg", f"mass of link {i}", f"arm.m{i}") for i in r),
         *(Parameter(f"I{i}", "kg m^2", f"inertia of link {i} about its centre of mass", f"arm.I{i}") for i in r),
         Parameter("g0", "m/s^2", "gravity, along -y", "arm.g0"),
+    )
+
+
+def spatial_arm_states() -> tuple[State, ...]:
+    """The spatial arm's states: ``q0`` (the base, about the vertical), ``q1``, ``q2`` (the planar joints),
+    then their rates, starting at ``robot.q<i>``, ``robot.dq<i>``."""
+    return (*(State(f"q{i}", "rad", f"angle of joint {i}", f"robot.q{i}") for i in range(3)),
+            *(State(f"dq{i}", "rad/s", f"rate of joint {i}", f"robot.dq{i}") for i in range(3)))
+
+
+def spatial_arm_parameters() -> tuple[Parameter, ...]:
+    """The spatial arm's parameters ``p = (L1, L2, m1, m2, I1, I2, Ix1, Ix2, Iy1, Iy2, I0, g0)``: the
+    2-link arm's, then each link's two other principal inertias and the base's (docs/MODEL.md, the
+    spatial arm); with the base held they reduce to the 2-link arm's."""
+    planar = arm_parameters(2)
+    r = (1, 2)
+    return (
+        *planar[:-1],
+        *(Parameter(f"Ix{i}", "kg m^2", f"inertia of link {i} about its own axis (centre of mass)", f"arm.Ix{i}")
+          for i in r),
+        *(Parameter(f"Iy{i}", "kg m^2", f"inertia of link {i} about its third principal axis, in the arm's plane "
+                    "(centre of mass)", f"arm.Iy{i}") for i in r),
+        Parameter("I0", "kg m^2", "inertia of the base (turntable) about the vertical axis", "arm.I0"),
+        planar[-1],
     )
 
 
@@ -316,10 +350,55 @@ TILTED = KindLayout(
     ),
 )
 
+
+#: the number of cubic Bezier segments of a two-axis stroke's path (``spatial3``; a constant of the model:
+#: P holds 3N + 1 control points per coordinate, segment k over u in [k, k + 1] with points 3k .. 3k + 3)
+PATH_SEGMENTS = 8
+#: the control points of the path, per coordinate
+PATH_POINTS = 3 * PATH_SEGMENTS + 1
+#: the scenario key of the path (its SI value: y of every control point, then z of every control point)
+PATH_KEY = "stroke.path"
+_P = "control.path"
+
+
+def two_axis_layout() -> KindLayout:
+    """The two-axis model's entries (``spatial3``, docs/MODEL.md 6): the base joint's torque and limit, the
+    path parameter ``u``, the path follower's gains and the path; the third axis and the path observed."""
+    base = extra_joints(0, 0)
+    return KindLayout(
+        states=(State("u", "", "path parameter: segment index + the segment's own parameter (0 at the start)"),),
+        parameters=(
+            *base.parameters,
+            Parameter("path_on", "", "path follower on (0/1): in-plane computed torque, cross-track and along-track "
+                      "loops, gravity and Coriolis compensation", f"{_P}.enabled"),
+            Parameter("path_kp", "1/s^2", "path follower, cross-track (and approach hold) proportional gain", f"{_P}.kp"),
+            Parameter("path_kd", "1/s", "path follower, cross-track (and approach hold) derivative gain", f"{_P}.kd"),
+            Parameter("path_ku", "1/s", "path parameter's pull towards the tip's closest point of the path", f"{_P}.ku"),
+            *(Parameter(f"path_y{i}", "m", f"path control point {i}, height y", PATH_KEY, component=i)
+              for i in range(PATH_POINTS)),
+            *(Parameter(f"path_z{i}", "m", f"path control point {i}, position z along the canvas", PATH_KEY,
+                        component=PATH_POINTS + i) for i in range(PATH_POINTS)),
+        ),
+        observables=(
+            *base.observables,
+            Quantity("z_tip", "m", "arm tip z, along the canvas (z is the width ratio of (3.28))"),
+            Quantity("dz_tip", "m/s", "tip z velocity"),
+            Quantity("speed", "m/s", "painting speed: the tip's speed in the canvas plane sqrt(dy^2 + dz_tip^2)"),
+            Quantity("F_tip_z", "N", "tip force (3.19), z"),
+            Quantity("path_y", "m", "the path's reference point p(u), y"),
+            Quantity("path_z", "m", "the path's reference point p(u), z"),
+            Quantity("e_t", "m", "along-track error (tip - p(u)) . t, t the path's unit tangent"),
+            Quantity("e_n", "m", "cross-track error (tip - p(u)) . n, n the path's normal in the canvas plane"),
+            Quantity("kappa", "1/m", "the path's signed curvature at u"),
+        ),
+    )
+
+
 #: THE per-kind entries after the shared ones (``planar2``: the thesis's layout and its approach controller)
 KIND_LAYOUTS: dict[str, KindLayout] = {
     "planar2": KindLayout(parameters=APPROACH_PARAMETERS),
     "planar3": TILTED,
+    "spatial3": two_axis_layout(),
 }
 
 
@@ -359,7 +438,7 @@ class PaintingLayout:
 
     @property
     def n_arm_parameters(self) -> int:
-        return 3 * self.links + 1
+        return len(arm_parameters(naming.kind_arm(self.kind)))
 
     @property
     def arm_parameters(self) -> tuple[Parameter, ...]:
@@ -441,17 +520,22 @@ def _index(names: tuple[str, ...], name: str, what: str) -> int:
 def painting_layout(model: str = "centre_of_mass", kind: str = naming.DEFAULT_KIND) -> PaintingLayout:
     """The layout of the painting model of arm kind ``kind`` (``naming.ARM_KINDS``) and link model ``model``."""
     naming.check_model(model)
-    links = naming.check_kind(kind).links
+    arm = naming.kind_arm(kind)
     extra = KIND_LAYOUTS[kind]
     return PaintingLayout(
         model=model,
         kind=kind,
-        states=(*arm_states(links), *WORLD_STATES, *extra.states),
-        parameters=(*arm_parameters(links), *WORLD_PARAMETERS, *extra.parameters),
+        states=(*arm_states(arm), *WORLD_STATES, *extra.states),
+        parameters=(*arm_parameters(arm), *WORLD_PARAMETERS, *extra.parameters),
         observables=(*OBSERVABLES, *extra.observables),
         modes=MODES,
         terminals=TERMINALS,
     )
+
+
+def link_lengths(kind: str) -> tuple[str, ...]:
+    """The scenario keys of an arm kind's link lengths (``arm.L1`` ...), from its layout."""
+    return tuple(p.key for p in painting_layout(naming.MODELS[0], kind).arm_parameters if p.name.startswith("L"))
 
 
 @cache

@@ -2,12 +2,13 @@
 
 Kernel names follow one scheme, ``<model><links>_<quantity>`` with model ``pm`` (point masses) or
 ``com`` (centre of mass): ``com2_mass_matrix`` is the 2-link centre-of-mass mass matrix,
-``com2_painting_flow_hard`` the painting model's flow in the hard mode, ``vangogh_com2_painting`` the C
+``com2_painting_flow_hard`` the painting model's flow in the hard mode, ``coms3_mass_matrix`` the spatial
+arm's (``s3``: a base joint about the vertical, then the two planar links), ``vangogh_com2_painting`` the C
 translation unit that holds it and ``vg_com2_painting`` the hybrid system (its ``_run`` entry point).
 
 A painting model is named by its link model and its arm kind (:data:`ARM_KINDS`): the kind's tag
 replaces the number of links, ``com2_painting`` (``planar2``, the thesis's arm), ``com3_painting``
-(``planar3``, the tilted brush on a third joint).
+(``planar3``, the tilted brush on a third joint), ``coms3_painting`` (``spatial3``, strokes in two axes).
 """
 
 from __future__ import annotations
@@ -18,8 +19,6 @@ from dataclasses import dataclass
 MODEL_PREFIX: dict[str, str] = {"point_mass": "pm", "centre_of_mass": "com"}
 #: the link models (docs/MODEL.md section 1)
 MODELS: tuple[str, ...] = tuple(MODEL_PREFIX)
-
-
 
 
 @dataclass(frozen=True)
@@ -42,6 +41,7 @@ ARM_KINDS: dict[str, ArmKind] = {k.name: k for k in (
     # the centre-of-mass links only: the thesis's own comparison model, and half the generation time
     ArmKind("planar3", 3, "3", "a 3-link planar arm whose last link holds the brush at an angle",
             ("centre_of_mass",)),
+    ArmKind("spatial3", 3, "s3", "the 2-link arm on a base turning about the vertical: strokes in two axes"),
 )}
 #: the default arm kind (today's model)
 DEFAULT_KIND: str = next(iter(ARM_KINDS))
@@ -60,17 +60,44 @@ def check_model(model: str) -> str:
     return model
 
 
-def arm_prefix(model: str, links: int) -> str:
-    """``com2``: the prefix of an arm's kernels."""
-    return f"{MODEL_PREFIX[check_model(model)]}{links}"
+#: the spatial arm (docs/MODEL.md, the spatial arm): where a planar arm is named by its number of links
+#: (2, 3), this arm is named by this token, and its names carry ``s3`` (``coms3_mass_matrix``)
+SPATIAL = "spatial3"
+#: every arm the engine derives: the planar arms by their number of links, the spatial one by its token
+Arm = int | str
 
 
-def arm_kernel(model: str, links: int, quantity: str) -> str:
+def kind_arm(kind: str) -> Arm:
+    """The arm of a kind, as the arm kernels name it: its number of links (planar) or SPATIAL."""
+    return SPATIAL if check_kind(kind).name == SPATIAL else ARM_KINDS[kind].links
+
+
+def arm_tag(links: Arm) -> str:
+    """``2`` -> ``2``, ``"spatial3"`` -> ``s3``: the arm's part of a generated name."""
+    if links == SPATIAL:
+        return "s3"
+    if isinstance(links, int) and not isinstance(links, bool):
+        return str(links)
+    raise ValueError(f"arm {links!r} is not known: a number of links (planar) or {SPATIAL!r}")
+
+
+def arm_joints(links: Arm) -> int:
+    """The number of joints of an arm (the spatial arm's base and its two planar joints: 3)."""
+    arm_tag(links)
+    return 3 if links == SPATIAL else int(links)
+
+
+def arm_prefix(model: str, links: Arm) -> str:
+    """``com2``, ``coms3``: the prefix of an arm's kernels."""
+    return f"{MODEL_PREFIX[check_model(model)]}{arm_tag(links)}"
+
+
+def arm_kernel(model: str, links: Arm, quantity: str) -> str:
     """``com2_mass_matrix``."""
     return f"{arm_prefix(model, links)}_{quantity}"
 
 
-def arm_unit(model: str, links: int) -> str:
+def arm_unit(model: str, links: Arm) -> str:
     """``vangogh_com2``: the C translation unit of an arm's kernels."""
     return f"vangogh_{arm_prefix(model, links)}"
 

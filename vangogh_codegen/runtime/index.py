@@ -28,9 +28,10 @@ def _entry(section: str, model: str, which: str, what: str) -> dict:
                          "run `make generate`") from None
 
 
-def arm_entry(model: str, links: int) -> dict:
-    """``{"unit": <C unit>, "kernels": {name: {"inputs", "shape", "doc", "unit"}}}`` of one arm."""
-    return _entry("arms", model, str(links), f"{links}-link")
+def arm_entry(model: str, links: int | str) -> dict:
+    """``{"unit": <C unit>, "kernels": {name: {"inputs", "shape", "doc", "unit"}}}`` of one arm (a planar
+    arm by its number of links, the spatial arm by ``naming.SPATIAL``)."""
+    return _entry("arms", model, str(links), f"{links}-link" if isinstance(links, int) else str(links))
 
 
 def painting_entry(model: str, kind: str = DEFAULT_KIND) -> dict:

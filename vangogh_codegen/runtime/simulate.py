@@ -258,9 +258,9 @@ def _status(raw, events: list[Event], scenario, layout) -> tuple[str, str]:
                 f"|sin q2| < sim.sing_eps) at t = {t_end:.4f} s; the stroke is cut there"
             )
         if raw.final_mode == layout.terminal("collision").code:
-            joints = range(1, layout.links + 1)
-            q = ", ".join(f"q{i} = {from_si(raw.y_end[layout.state(f'q{i}')], 'deg'):.2f} deg" for i in joints)
-            keys = ", ".join(f"robot.q{i}" for i in joints)
+            joints = layout.state_names[: layout.links]  # q1, q2 ... (the spatial arm's q0, q1, q2)
+            q = ", ".join(f"{n} = {from_si(raw.y_end[layout.state(n)], 'deg'):.2f} deg" for n in joints)
+            keys = ", ".join(f"robot.{n}" for n in joints)
             return "collision", (
                 f"a joint of the arm reached the canvas plane (canvas.x) at t = {t_end:.4f} s "
                 f"({q}): the arm would pass through the canvas; the "

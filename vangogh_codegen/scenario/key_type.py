@@ -68,7 +68,8 @@ class Key:
     name: str
     """``section.key`` as in the TOML file, e.g. ``"brush.k1"``."""
     kind: str
-    """``"float"``, ``"bool"`` or ``"choice"``."""
+    """``"float"``, ``"bool"``, ``"choice"`` or ``"path"`` (a stroke's [y, z] points, planned into the
+    Bezier chain of ``scenario/path.py``)."""
     target: str | None
     """``group.field`` of the SI dataclass it fills (see :data:`GROUPS`), e.g. ``"brush_type.k1"``;
     ``None`` if it fills none (it then needs an explicit default)."""
@@ -100,6 +101,10 @@ class Key:
         return UNITS[self.unit].si_symbol
 
     def to_si(self, value: Any) -> Any:
+        if self.kind == "path" and value is not UNSET:  # the planner: a polyline -> the Bezier chain
+            from .path import path_parameters
+
+            return path_parameters(np.array(value, dtype=float) * to_si(1.0, self.unit))
         return to_si(float(value), self.unit) if self.kind == "float" and value is not UNSET else value
 
     def from_si(self, value: Any) -> Any:
@@ -112,6 +117,8 @@ class Key:
         return ScenarioError(f"{self.name} = {with_unit(show(value), unit)} is not allowed: {must}")
 
     def allowed_text(self, values: Mapping[str, Any] | None = None) -> str:
+        if self.kind == "path":
+            return f"a list of at least 2 distinct [y, z] points ({self.unit})"
         if self.kind == "bool":
             return "true or false"
         if self.kind == "choice":
@@ -135,6 +142,8 @@ class Key:
                 hint = f" (did you mean {json.dumps(aliases.get(match, match))}?)" if match else ""
                 raise self._bad(value, f"it must be {self.allowed_text()}{hint}")
             return text
+        if self.kind == "path":
+            return self._path(value, from_text)
         if self.kind == "bool":
             if isinstance(value, bool) or isinstance(value, np.bool_):  # NumPy's bool too
                 return bool(value)
@@ -166,6 +175,11 @@ class Key:
         if not math.isfinite(v):
             raise self._bad(v, must.replace("a number", "a finite number"))
         return v
+
+    def _path(self, value: Any, from_text: bool) -> tuple[tuple[float, float], ...]:
+        from .path import parse_points
+
+        return parse_points(value, from_text, lambda must: self._bad(value, f"it must be {self.allowed_text()}{must}"))
 
     def _number_text(self, value: str, must: str) -> float:
         """A number as written on a command line: ``0.3``, ``-2``, ``1e-5``; a decimal comma and digit

@@ -17,7 +17,6 @@ a target fills none and reaches the model only by its name, through :meth:`Scena
 from __future__ import annotations
 
 import json
-import math
 from dataclasses import dataclass, field, fields
 from typing import Any, Callable, Iterable, Mapping
 
@@ -25,7 +24,7 @@ from vangogh_codegen.model.controller import (OBSERVER_APPROACH_DEFAULT_HZ, OBSE
                                               RATE_MIN_HZ)
 from vangogh_codegen.model.layout import BRUSH_ANGLE_MAX_DEG, HARD_POINT_KINDS, WIDTH_READINGS, kind_keys
 from vangogh_codegen.model.naming import ARM_KINDS, DEFAULT_KIND
-from vangogh_codegen.units import UNITS, from_si, to_si
+from vangogh_codegen.units import UNITS, from_si
 
 from .params import (
     ARMS,
@@ -36,30 +35,10 @@ from .params import (
     LINK_MODELS,
 )
 from .key_type import _FIELD_DEFAULT, GROUPS, UNSET, Key, is_unset  # noqa: F401 (re-exported)
-from .ranges import Bound, Interval
+from .ranges import Interval
+from .reach import CANVAS_OFF_START as _CANVAS_OFF_START
 from .text import ScenarioError, num_text, show, suggest
 
-
-def _arm_x_max(values: Mapping[str, Any]) -> float:
-    """The largest x of the arm and brush at the initial joint angles (m): the base (x = 0), every
-    joint (the elbow ...) and the tip + brush length (each link is a segment between them, so no point
-    of it is farther), over the links of the arm kind (``arm.kind``)."""
-    x, angle, joints = 0.0, 0.0, [0.0]
-    for i in range(1, ARM_KINDS[values.get("arm.kind", DEFAULT_KIND)].links + 1):
-        angle += to_si(float(values[f"robot.q{i}"]), "deg")
-        x += float(values[f"arm.L{i}"]) * math.cos(angle)
-        joints.append(x)
-    return max(*joints[:-1], x + to_si(float(values["brush.length"]), "mm"))
-
-
-_CANVAS_OFF_START = Interval(
-    Bound(label="largest x of the arm at (robot.q1, robot.q2) with arm.L1, arm.L2: base, elbow, tip + brush.length",
-          fn=_arm_x_max),
-    Bound(const=math.inf),
-    True,
-    True,
-    "the whole arm and the brush must start off the canvas, on their side of it",
-)
 
 # ----------------------------------------------------------------------------------------------
 # The key table
@@ -103,14 +82,43 @@ def _required(kinds: str) -> dict[str, Any]:
     return dict(default=UNSET, default_doc=f"unset; required by arm.kind = {kinds}")
 
 
+def _required_by(name: str) -> dict[str, Any]:
+    """Unset by default, required by the arm kinds whose layout reads ``name``."""
+    return _required(" or ".join(json.dumps(k) for k, names in kind_keys().items() if name in names))
+
+
+def _spatial_keys(section: str) -> tuple[Key, ...]:
+    """The keys only the spatial arm (``spatial3``) reads: its links' other principal inertias and its
+    base's, its base joint, the path follower and the stroke's path (docs/MODEL.md 1.1, 6)."""
+    if section == "robot":
+        return _joint_keys("robot", range(0, 1))
+    docs = {"arm.Ix1": "inertia of link 1 about its own axis", "arm.Ix2": "inertia of link 2 about its own axis",
+            "arm.Iy1": "inertia of link 1 about its third principal axis (I1 for a rod)",
+            "arm.Iy2": "inertia of link 2 about its third principal axis (I2 for a rod)",
+            "arm.I0": "inertia of the base (turntable) about the vertical axis"}
+    if section == "arm":
+        return tuple(_num(n, "kg m^2", None, _NONNEG, doc + " (spatial arm)", **_required_by(n)) for n, doc in docs.items())
+    P = "control.path"
+    gains = {f"{P}.kp": ("1/s^2", "cross-track (and approach hold) proportional gain"),
+             f"{P}.kd": ("1/s", "cross-track (and approach hold) derivative gain"),
+             f"{P}.ku": ("1/s", "the path parameter's pull towards the tip's closest point")}
+    return (
+        _flag(f"{P}.enabled", None, "path follower on: in-plane computed torque, cross-track and along-track "
+              "loops (docs/MODEL.md 6)", **_required_by(f"{P}.enabled")),
+        *(_num(n, unit, None, _NONNEG, doc, **_required_by(n)) for n, (unit, doc) in gains.items()),
+        Key(name="stroke.path", kind="path", target=None, unit="cm", **_required_by("stroke.path"),
+            doc="the stroke's path on the canvas: [y, z] points (y the height, z along the canvas), a C2 "
+                "spline through them (docs/MODEL.md 6)"),
+    )
+
+
 def _joint_keys(section: str, links: range) -> tuple[Key, ...]:
     """The keys of the joints and links in ``links`` beyond the thesis's two, in section ``section``:
     those the arm kinds with more joints read (their layouts, ``model.layout.kind_keys``), each with
     the doc of its link-1 twin."""
     out: list[Key] = []
     for i in links:
-        kinds = " or ".join(json.dumps(k) for k, v in ARM_KINDS.items() if v.links >= i)
-        req = _required(kinds)
+        req = _required_by(f"robot.q{i}" if section == "robot" else f"arm.L{i}")
         if section == "arm":
             out += [_num(f"arm.L{i}", "m", None, _POS, f"length of link {i}", **req),
                     _num(f"arm.m{i}", "kg", None, _POS, f"mass of link {i}", **req),
@@ -168,6 +176,7 @@ KEYS: tuple[Key, ...] = (
     _arm("I1", "kg m^2", _NONNEG, "inertia of link 1 about its centre of mass (centre_of_mass only)"),
     _arm("I2", "kg m^2", _NONNEG, "inertia of link 2 about its centre of mass (centre_of_mass only)"),
     *_joint_keys("arm", _MORE_JOINTS),
+    *_spatial_keys("arm"),
     _num("arm.g0", "m/s^2", "arm.g0", _NONNEG, "gravity, along -y"),
     # [brush] (Tables 4.1, 4.2; 3.27-3.31)
     _choice("brush.size", "brush_size.name", tuple(BRUSH_SIZES),
@@ -239,6 +248,7 @@ KEYS: tuple[Key, ...] = (
     _num("robot.dq1", "deg/s", "robot.dq1", _ANY, "initial rate of joint 1"),
     _num("robot.dq2", "deg/s", "robot.dq2", _ANY, "initial rate of joint 2"),
     *_joint_keys("robot", _MORE_JOINTS),
+    *_spatial_keys("robot"),
     # [control] (thesis 5.1.4, 5.2, 5.3; MODEL.md P 27-53)
     _num("robot.encoder_counts", "", None, _NONNEG,
          "encoder resolution of both joints, counts per revolution (vangogh sil quantises the measured "
@@ -320,6 +330,7 @@ KEYS: tuple[Key, ...] = (
     _num(f"{_G}.kd", "1/s", None, _NONNEG, "derivative gain (on the measured rate)", default=100.0),
     _num(f"{_G}.umax", "rad/s^2", None, _POS, "saturation of the angular-acceleration command", default=20000.0),
     _num(f"{_G}.kaw", "s^2", None, _NONNEG, "back-calculation anti-windup gain", default=0.0004),
+    *_spatial_keys("control"),
     # [sim]
     _num("sim.t_max", "s", "sim.t_max", _POS, "end time (the run ends earlier when the brush is dry)"),
     _num("sim.rtol", "", "sim.rtol",

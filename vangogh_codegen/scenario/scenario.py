@@ -21,7 +21,7 @@ from typing import Any, Iterable, Iterator, Mapping
 
 import numpy as np
 
-from vangogh_codegen.model.layout import PaintingLayout, kind_keys, painting_layout
+from vangogh_codegen.model.layout import PaintingLayout, kind_keys, link_lengths, painting_layout
 from vangogh_codegen.model.naming import ARM_KINDS
 from vangogh_codegen.units import to_si
 
@@ -147,7 +147,7 @@ class Scenario:
                                                       for k in ("enabled", "ki"))):
                 warnings.warn(msg, ScenarioWarning, stacklevel=4)
         kind = values["arm.kind"]
-        links = [f"arm.L{i}" for i in range(1, ARM_KINDS[kind].links + 1)]
+        links = list(link_lengths(kind))
         reach = sum(values[n] for n in links) + to_si(values["brush.length"], "mm")
         if values["canvas.x"] >= reach and changed("canvas.x", *links, "brush.length"):
             warnings.warn(f"canvas.x = {num_text(values['canvas.x'])} m is beyond the reach of the "

@@ -229,8 +229,10 @@ class TwoAxisPainting:
         impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus
         ts = self.terms["spring"]
         contact = sp.Matrix(self.y)
-        for st, e in (("f_def", "e_def"), ("f_spd", "e_spd"), ("f_q", "e_q")):
-            contact[self.layout.state(st)] = ts[e]
+        # the filters start at the errors just after the reset, with f_q = e_q (painting.py's contact reset)
+        after = {k: ts[k].xreplace({self.s["f_q"]: ts["e_q"]}) for k in ("e_def", "e_spd")}
+        for st, e in (("f_def", after["e_def"]), ("f_spd", after["e_spd"]), ("f_q", ts["e_q"])):
+            contact[self.layout.state(st)] = e
         dry = sp.Matrix(self.y)
         dry[self.layout.state("V")] = 0
         return {"impact": impact, "contact": contact, "dry": dry}

@@ -12,7 +12,7 @@ import numpy as np
 from bench_common import RK4_H, err_text, fmt_t, fmt_x, progress, stats, table, timed
 
 #: preset -> the arm kernels' token of its arm (naming.kind_arm of its kind): the new models' strokes
-MODEL_PRESETS = ("s9-two-axis-curve",)
+MODEL_PRESETS = ("s8-tilted-brush", "s9-two-axis-curve")
 #: the target: a stroke per simulated second at most this many times its RK4 lower bound
 T_MODEL_VS_LB = 3.0
 
@@ -48,6 +48,14 @@ def run_models(cfg: dict, lib) -> dict:
             steps = int(round(t_sim / RK4_H))
             args = (fd, n, y0.ctypes.data_as(dp), p.ctypes.data_as(dp), tau.ctypes.data_as(dp), float(P["d"]),
                     RK4_H, steps, y_end.ctypes.data_as(dp))
+            lib.vgb_rk4_free_arm_n(*args)
+            damped = bool(np.all(np.isfinite(y_end)))
+            if not damped:  # a stiff damped joint (the light wrist): RK4 at 1 ms ends in NaN; the undamped
+                # arm's evaluations cost the same (the damping is n products in tau)
+                args = (*args[:5], 0.0, *args[6:])
+                lib.vgb_rk4_free_arm_n(*args)
+                if not np.all(np.isfinite(y_end)):
+                    raise RuntimeError(f"the RK4 loop over {fd_name} does not stay finite even undamped")
             stroke, bound = [], []
             for _ in range(cfg["stroke_rounds"]):
                 r = simulate(sc, series=False, check=False)
@@ -55,7 +63,7 @@ def run_models(cfg: dict, lib) -> dict:
                 for _ in range(cfg["lb_reps"]):
                     bound.append(timed(lib.vgb_rk4_free_arm_n, *args)[0] / (steps * RK4_H))
             s, b = stats(stroke), stats(bound)
-            out[name] = dict(kind=sc.kind, forward_dynamics=fd_name, sim_time_s=t_sim, status=first.status,
+            out[name] = dict(kind=sc.kind, forward_dynamics=fd_name, sim_time_s=t_sim, status=first.status, damped=damped,
                              stroke_per_sim_s=s, rk4_per_sim_s=b, ratio=s["median"] / b["median"])
         except Exception as exc:  # a model that cannot be measured is a row with its reason
             out[name] = dict(error=err_text(exc))
@@ -70,7 +78,8 @@ def models_report(models: dict) -> tuple[str, list[dict]]:
             rows.append([name, "-", "-", "-", "-", m["error"]])
             continue
         rows.append([name, m["kind"], fmt_t(m["stroke_per_sim_s"]["median"]), fmt_t(m["rk4_per_sim_s"]["median"]),
-                     fmt_x(m["ratio"]), f"{m['status']}, {m['sim_time_s']:.2f} s simulated"])
+                     fmt_x(m["ratio"]), f"{m['status']}, {m['sim_time_s']:.2f} s simulated"
+                     + ("" if m["damped"] else "; RK4 undamped (unstable at 1 ms with the damping)")])
         targets.append(dict(name=f"issue 15: {name} stroke per sim. s vs RK4 over {m['forward_dynamics']}",
                             measured=fmt_x(m["ratio"]), target=f"<= {T_MODEL_VS_LB:g}x",
                             ok=bool(m["ratio"] <= T_MODEL_VS_LB)))

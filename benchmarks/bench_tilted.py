@@ -51,9 +51,23 @@ def run_tilted(rounds: int = 10, lb_reps: int = 5) -> dict:
     tau0 = np.ascontiguousarray([P[L.parameter(f"tau{i}")] for i in (1, 2, 3)])
     y_end = np.zeros(6)
     n_steps = int(round(t_sim / RK4_H))
-    args = (y6.ctypes.data_as(dp), p_arm.ctypes.data_as(dp), tau0.ctypes.data_as(dp), float(P[L.parameter("d")]),
-            RK4_H, n_steps, y_end.ctypes.data_as(dp))
+    d = float(P[L.parameter("d")])
+
+    def rk4_args(d):
+        return (y6.ctypes.data_as(dp), p_arm.ctypes.data_as(dp), tau0.ctypes.data_as(dp), d, RK4_H, n_steps,
+                y_end.ctypes.data_as(dp))
+
+    args = rk4_args(d)
     lib.vgb_rk4_free_arm3(*args)
+    # the joint damping on the 0.1 kg wrist is a pole near -1e4 1/s: fixed-step RK4 at 1 ms is unstable
+    # there (the loop ends in NaN, and then times NaN arithmetic); the bound is then taken on the undamped
+    # arm, whose evaluations cost the same (the damping is three products in tau)
+    damped = bool(np.all(np.isfinite(y_end)))
+    if not damped:
+        args = rk4_args(0.0)
+        lib.vgb_rk4_free_arm3(*args)
+        if not np.all(np.isfinite(y_end)):
+            raise RuntimeError("the RK4 loop over com3_forward_dynamics does not stay finite even undamped")
     kept, lean, lb = [], [], []
     for _ in range(rounds):
         kept.append(timed(lambda: simulate(sc, check=False))[0])
@@ -62,7 +76,7 @@ def run_tilted(rounds: int = 10, lb_reps: int = 5) -> dict:
             lb.append(timed(lib.vgb_rk4_free_arm3, *args)[0])
     per = {k: stats([t / t_sim for t in v]) for k, v in (("kept", kept), ("lean", lean), ("rk4", lb))}
     ratio = {k: per[k]["median"] / per["rk4"]["median"] for k in ("kept", "lean")}
-    return dict(preset=PRESET, status=res.status, t_sim=t_sim, steps=res.stats["steps"], rk4_steps=n_steps,
+    return dict(preset=PRESET, status=res.status, t_sim=t_sim, steps=res.stats["steps"], rk4_steps=n_steps, damped=damped,
                 per_sim_s=per, ratio=ratio, target=T_S8_VS_LB, flow_evals=res.stats["flow_evals"])
 
 
@@ -80,7 +94,9 @@ def tilted_markdown(r: dict) -> list[str]:
         "## Tilted brush (issue 15.1): s8 against RK4 over its own forward dynamics", "",
         f"`{r['preset']}` ({r['status']}, {r['t_sim']:.3f} s simulated, {r['steps']} adaptive steps, "
         f"{r['flow_evals']} flow evaluations) and fixed-step RK4 at {RK4_H * 1e3:g} ms over "
-        f"`com3_forward_dynamics` ({r['rk4_steps']} steps, the free arm, no contact model), per simulated second:",
+        f"`com3_forward_dynamics` ({r['rk4_steps']} steps, the free arm, no contact model"
+        + ("" if r.get("damped", True) else "; undamped: with the joint damping on the light wrist, 1 ms RK4 is "
+           "unstable and ends in NaN") + "), per simulated second:",
         "",
         "| run | median | min | vs RK4 |", "|---|---|---|---|",
         f"| simulate() (series kept) | {ms(per['kept']['median'])} | {ms(per['kept']['min'])} | {ratio['kept']:.2f}x |",

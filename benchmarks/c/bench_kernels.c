@@ -88,26 +88,48 @@ long vgb_rk4_free_arm_with(vgb_fd fd, const double *y0, const double *p, double 
     return 4 * nsteps;
 }
 
+/* One arm of n joints: y = (q, dq), tau_i = tau[i] - d dq_i, nsteps RK4 steps of h; inlined with n a
+ * constant below, so that its loops are unrolled as in a hand-written loop for that arm (with n a
+ * variable the loop cost 2x the 3-joint arm's hand-written one, benchmarks/bench_tilted.py). */
+static inline long rk4_free_arm_fixed(vgb_fd fd, const int n, const double *y0, const double *p,
+                                      const double *tau_in, double d, double h, long nsteps, double *y_end)
+{
+    double y[16], k1[16], k2[16], k3[16], k4[16], tmp[16], tau[8];
+    long s;
+    int j;
+    for (j = 0; j < 2 * n; ++j) y[j] = y0[j];
+    for (s = 0; s < nsteps; ++s) {
+        for (j = 0; j < n; ++j) tau[j] = tau_in[j] - d * y[n + j];
+        fd(y, y + n, tau, p, k1 + n);
+        for (j = 0; j < n; ++j) k1[j] = y[n + j];
+        for (j = 0; j < 2 * n; ++j) tmp[j] = y[j] + 0.5 * h * k1[j];
+        for (j = 0; j < n; ++j) tau[j] = tau_in[j] - d * tmp[n + j];
+        fd(tmp, tmp + n, tau, p, k2 + n);
+        for (j = 0; j < n; ++j) k2[j] = tmp[n + j];
+        for (j = 0; j < 2 * n; ++j) tmp[j] = y[j] + 0.5 * h * k2[j];
+        for (j = 0; j < n; ++j) tau[j] = tau_in[j] - d * tmp[n + j];
+        fd(tmp, tmp + n, tau, p, k3 + n);
+        for (j = 0; j < n; ++j) k3[j] = tmp[n + j];
+        for (j = 0; j < 2 * n; ++j) tmp[j] = y[j] + h * k3[j];
+        for (j = 0; j < n; ++j) tau[j] = tau_in[j] - d * tmp[n + j];
+        fd(tmp, tmp + n, tau, p, k4 + n);
+        for (j = 0; j < n; ++j) k4[j] = tmp[n + j];
+        for (j = 0; j < 2 * n; ++j) y[j] += h / 6.0 * (k1[j] + 2.0 * k2[j] + 2.0 * k3[j] + k4[j]);
+    }
+    for (j = 0; j < 2 * n; ++j) y_end[j] = y[j];
+    return 4 * nsteps;
+}
+
 /* vgb_rk4_free_arm_with for an arm of n <= 8 joints (the 3-joint arms: coms3, com3): y = (q, dq),
  * tau_i = tau[i] - d dq_i, nsteps RK4 steps of h; returns the number of evaluations (4 per step). */
 long vgb_rk4_free_arm_n(vgb_fd fd, int n, const double *y0, const double *p, const double *tau_in, double d,
                         double h, long nsteps, double *y_end)
 {
-    double y[16], k[4][16], tmp[16], tau[8];
-    const double c[4] = {0.0, 0.5, 0.5, 1.0};
-    long s;
-    int j, st;
-    if (n < 1 || n > 8) return -1;
-    for (j = 0; j < 2 * n; ++j) y[j] = y0[j];
-    for (s = 0; s < nsteps; ++s) {
-        for (st = 0; st < 4; ++st) {
-            for (j = 0; j < 2 * n; ++j) tmp[j] = st ? y[j] + c[st] * h * k[st - 1][j] : y[j];
-            for (j = 0; j < n; ++j) tau[j] = tau_in[j] - d * tmp[n + j];
-            fd(tmp, tmp + n, tau, p, k[st] + n);
-            for (j = 0; j < n; ++j) k[st][j] = tmp[n + j];
-        }
-        for (j = 0; j < 2 * n; ++j) y[j] += h / 6.0 * (k[0][j] + 2.0 * k[1][j] + 2.0 * k[2][j] + k[3][j]);
+    switch (n) {
+    case 2: return rk4_free_arm_fixed(fd, 2, y0, p, tau_in, d, h, nsteps, y_end);
+    case 3: return rk4_free_arm_fixed(fd, 3, y0, p, tau_in, d, h, nsteps, y_end);
+    default:
+        if (n < 1 || n > 8) return -1;
+        return rk4_free_arm_fixed(fd, n, y0, p, tau_in, d, h, nsteps, y_end);
     }
-    for (j = 0; j < 2 * n; ++j) y_end[j] = y[j];
-    return 4 * nsteps;
 }

@@ -41,15 +41,21 @@ class KernelPrinter(C99CodePrinter):
     def _print_Max(self, expr: sp.Max) -> str:
         return self._nested("vg_max", expr.args)
 
-    # small integer powers other than 2 as products: libm's pow is a real call (pow(x, 2) the compiler
-    # turns into x*x itself, with the same result, so it is printed as it was)
+    # small integer powers other than 2 as products, and half-integer ones through sqrt: libm's pow is a
+    # real call (pow(x, 2) the compiler turns into x*x itself, with the same result, so it is printed as
+    # it was; sympy prints x^(1/2) as sqrt already)
     def _print_Pow(self, expr: sp.Pow) -> str:
         n = expr.exp
-        if n.is_Integer and (3 <= abs(int(n)) <= 5 or int(n) == -2):
+        whole = n.is_Integer and (3 <= abs(int(n)) <= 5 or int(n) == -2)
+        half = n.is_Rational and n.q == 2 and abs(n.p) in (1, 3) and n != sp.Rational(1, 2)
+        if whole or half:
             b = self._print(expr.base)
             if not expr.base.is_Atom:
                 b = f"({b})"
-            prod = "*".join([b] * abs(int(n)))
+            if whole:
+                prod = "*".join([b] * abs(int(n)))
+            else:  # x^(+-1/2), x^(+-3/2) through sqrt (an instruction, not a libm pow)
+                prod = f"sqrt({b})" if abs(n.p) == 1 else f"{b}*sqrt({b})"
             return f"({prod})" if n > 0 else f"(1.0/({prod}))"
         return super()._print_Pow(expr)
 

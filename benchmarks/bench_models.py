@@ -17,54 +17,65 @@ MODEL_PRESETS = ("s8-tilted-brush", "s9-two-axis-curve")
 T_MODEL_VS_LB = 3.0
 
 
-def run_models(cfg: dict, lib) -> dict:
-    """For each preset of MODEL_PRESETS: the stroke's C run per simulated second (simulate with outputs
-    only, the run's own wall time) and the RK4 bound over its arm's forward dynamics, interleaved."""
-    from vangogh_codegen import Scenario, simulate
+def rk4_bound(sc, lib, t_sim: float) -> dict:
+    """The RK4 lower bound of ``sc``'s stroke: ``run()`` is ``t_sim`` of 1 ms RK4 steps in C
+    (``vgb_rk4_free_arm_n`` of ``lib``, benchmarks/bench_kernels.c) over its arm's generated forward
+    dynamics under the constant torques minus the joint damping; undamped (``damped`` False) where the
+    damping makes 1 ms RK4 end in NaN (the light wrist), whose evaluations cost the same (n products)."""
     from vangogh_codegen.model import naming
     from vangogh_codegen.runtime.library import c_library
 
     dp = ctypes.POINTER(ctypes.c_double)
-    lib.vgb_rk4_free_arm_n.argtypes = [ctypes.c_void_p, ctypes.c_int, dp, dp, dp, ctypes.c_double,
-                                       ctypes.c_double, ctypes.c_long, dp]
-    lib.vgb_rk4_free_arm_n.restype = ctypes.c_long
+    fn = lib.vgb_rk4_free_arm_n
+    fn.argtypes = [ctypes.c_void_p, ctypes.c_int, dp, dp, dp, ctypes.c_double, ctypes.c_double, ctypes.c_long, dp]
+    fn.restype = ctypes.c_long
+    fd_name = naming.arm_kernel(sc.model, naming.kind_arm(sc.kind), "forward_dynamics")
+    fd = ctypes.cast(getattr(c_library(), fd_name), ctypes.c_void_p).value
+    n = sc.layout.links
+    y0 = np.ascontiguousarray(sc.initial_state()[: 2 * n])
+    p = np.ascontiguousarray(sc.arm_parameters())
+    P = sc.hybrid_parameter_dict()
+    tau = np.ascontiguousarray([P[f"tau{i}"] for i in (range(3) if sc.kind == naming.SPATIAL
+                                                        else range(1, n + 1))], dtype=float)
+    y_end = np.empty(2 * n)
+    steps = int(round(t_sim / RK4_H))
+
+    def args(d: float) -> tuple:
+        return (fd, n, y0.ctypes.data_as(dp), p.ctypes.data_as(dp), tau.ctypes.data_as(dp), d, RK4_H, steps,
+                y_end.ctypes.data_as(dp))
+
+    for d in (float(P["d"]), 0.0):
+        fn(*args(d))
+        if np.all(np.isfinite(y_end)):
+            a = args(d)
+            return dict(run=lambda: fn(*a), steps=steps, damped=d == P["d"], forward_dynamics=fd_name,
+                        keep=(y0, p, tau, y_end))
+    raise RuntimeError(f"the RK4 loop over {fd_name} does not stay finite even undamped")
+
+
+def run_models(cfg: dict, lib) -> dict:
+    """For each preset of MODEL_PRESETS: the stroke's C run per simulated second (simulate with outputs
+    only, the run's own wall time) and the RK4 bound over its arm's forward dynamics, interleaved."""
+    from vangogh_codegen import Scenario, simulate
+
     out = {}
     for name in MODEL_PRESETS:
         progress(f"model stroke {name}")
         try:
             sc = Scenario.preset(name)
-            L = sc.layout
             first = simulate(sc, check=False)
             t_sim = float(first.series["t"][-1])
-            fd_name = naming.arm_kernel(sc.model, naming.kind_arm(sc.kind), "forward_dynamics")
-            fd = ctypes.cast(getattr(c_library(), fd_name), ctypes.c_void_p).value
-            n = L.links
-            y0 = np.ascontiguousarray(sc.initial_state()[: 2 * n])
-            p = np.ascontiguousarray(sc.arm_parameters())
-            P = sc.hybrid_parameter_dict()
-            tau = np.ascontiguousarray([P[f"tau{i}"] for i in (range(3) if sc.kind == naming.SPATIAL
-                                                                else range(1, n + 1))], dtype=float)
-            y_end = np.empty(2 * n)
-            steps = int(round(t_sim / RK4_H))
-            args = (fd, n, y0.ctypes.data_as(dp), p.ctypes.data_as(dp), tau.ctypes.data_as(dp), float(P["d"]),
-                    RK4_H, steps, y_end.ctypes.data_as(dp))
-            lib.vgb_rk4_free_arm_n(*args)
-            damped = bool(np.all(np.isfinite(y_end)))
-            if not damped:  # a stiff damped joint (the light wrist): RK4 at 1 ms ends in NaN; the undamped
-                # arm's evaluations cost the same (the damping is n products in tau)
-                args = (*args[:5], 0.0, *args[6:])
-                lib.vgb_rk4_free_arm_n(*args)
-                if not np.all(np.isfinite(y_end)):
-                    raise RuntimeError(f"the RK4 loop over {fd_name} does not stay finite even undamped")
+            lb = rk4_bound(sc, lib, t_sim)
+            fd_name, damped, steps = lb["forward_dynamics"], lb["damped"], lb["steps"]
             stroke, bound = [], []
             for _ in range(cfg["stroke_rounds"]):
                 r = simulate(sc, series=False, check=False)
                 stroke.append(r.stats["wall_time_s"] / t_sim)
                 for _ in range(cfg["lb_reps"]):
-                    bound.append(timed(lib.vgb_rk4_free_arm_n, *args)[0] / (steps * RK4_H))
+                    bound.append(timed(lb["run"])[0] / (steps * RK4_H))
             s, b = stats(stroke), stats(bound)
-            out[name] = dict(kind=sc.kind, forward_dynamics=fd_name, sim_time_s=t_sim, status=first.status, damped=damped,
-                             stroke_per_sim_s=s, rk4_per_sim_s=b, ratio=s["median"] / b["median"])
+            out[name] = dict(kind=sc.kind, forward_dynamics=fd_name, sim_time_s=t_sim, status=first.status,
+                             damped=damped, stroke_per_sim_s=s, rk4_per_sim_s=b, ratio=s["median"] / b["median"])
         except Exception as exc:  # a model that cannot be measured is a row with its reason
             out[name] = dict(error=err_text(exc))
     return out
@@ -90,4 +101,4 @@ def models_report(models: dict) -> tuple[str, list[dict]]:
     return "\n".join(md), targets
 
 
-__all__ = ["MODEL_PRESETS", "T_MODEL_VS_LB", "models_report", "run_models"]
+__all__ = ["MODEL_PRESETS", "T_MODEL_VS_LB", "models_report", "rk4_bound", "run_models"]

@@ -8,29 +8,15 @@ Also runs alone: ``python benchmarks/bench_tilted.py [--rounds N]``.
 
 from __future__ import annotations
 
-import ctypes
 import sys
 
-import numpy as np
-
-from bench_common import HERE, RK4_H, pc, progress, stats, timed
+from bench_common import RK4_H, pc, progress, stats, timed
+from bench_kernels import bench_library
+from bench_models import rk4_bound
 
 PRESET = "s8-tilted-brush"
-BENCH_TILTED_C = HERE / "c" / "bench_tilted.c"
 #: the stroke per simulated second at most this many times the RK4 loop over com3_forward_dynamics
 T_S8_VS_LB = 3.0
-
-
-def tilted_library():
-    from vangogh_codegen.paths import generated_dir
-    from vangogh_codegen.runtime.build import build_shared_library
-
-    path = build_shared_library("vangogh_bench_tilted", [BENCH_TILTED_C, generated_dir() / "c" / "vangogh_com3.c"])
-    lib = ctypes.CDLL(str(path))
-    dp = ctypes.POINTER(ctypes.c_double)
-    lib.vgb_rk4_free_arm3.argtypes = [dp, dp, dp, ctypes.c_double, ctypes.c_double, ctypes.c_long, dp]
-    lib.vgb_rk4_free_arm3.restype = ctypes.c_long
-    return lib
 
 
 def run_tilted(rounds: int = 10, lb_reps: int = 5) -> dict:
@@ -42,42 +28,17 @@ def run_tilted(rounds: int = 10, lb_reps: int = 5) -> dict:
     sc = Scenario.preset(PRESET)
     res = simulate(sc, check=False)  # warm-up (compiles once)
     t_sim = float(res.series["t"][-1])
-    L, P = sc.layout, sc.hybrid_parameters()
-    y0 = sc.initial_state()
-    dp = ctypes.POINTER(ctypes.c_double)
-    lib = tilted_library()
-    p_arm = np.ascontiguousarray(P[: L.n_arm_parameters])
-    y6 = np.ascontiguousarray(y0[:6])
-    tau0 = np.ascontiguousarray([P[L.parameter(f"tau{i}")] for i in (1, 2, 3)])
-    y_end = np.zeros(6)
-    n_steps = int(round(t_sim / RK4_H))
-    d = float(P[L.parameter("d")])
-
-    def rk4_args(d):
-        return (y6.ctypes.data_as(dp), p_arm.ctypes.data_as(dp), tau0.ctypes.data_as(dp), d, RK4_H, n_steps,
-                y_end.ctypes.data_as(dp))
-
-    args = rk4_args(d)
-    lib.vgb_rk4_free_arm3(*args)
-    # the joint damping on the 0.1 kg wrist is a pole near -1e4 1/s: fixed-step RK4 at 1 ms is unstable
-    # there (the loop ends in NaN, and then times NaN arithmetic); the bound is then taken on the undamped
-    # arm, whose evaluations cost the same (the damping is three products in tau)
-    damped = bool(np.all(np.isfinite(y_end)))
-    if not damped:
-        args = rk4_args(0.0)
-        lib.vgb_rk4_free_arm3(*args)
-        if not np.all(np.isfinite(y_end)):
-            raise RuntimeError("the RK4 loop over com3_forward_dynamics does not stay finite even undamped")
+    bound = rk4_bound(sc, bench_library()[0], t_sim)
     kept, lean, lb = [], [], []
     for _ in range(rounds):
         kept.append(timed(lambda: simulate(sc, check=False))[0])
         lean.append(timed(lambda: simulate(sc, check=False, series=False))[0])
         for _ in range(lb_reps):
-            lb.append(timed(lib.vgb_rk4_free_arm3, *args)[0])
+            lb.append(timed(bound["run"])[0])
     per = {k: stats([t / t_sim for t in v]) for k, v in (("kept", kept), ("lean", lean), ("rk4", lb))}
     ratio = {k: per[k]["median"] / per["rk4"]["median"] for k in ("kept", "lean")}
-    return dict(preset=PRESET, status=res.status, t_sim=t_sim, steps=res.stats["steps"], rk4_steps=n_steps, damped=damped,
-                per_sim_s=per, ratio=ratio, target=T_S8_VS_LB, flow_evals=res.stats["flow_evals"])
+    return dict(preset=PRESET, status=res.status, t_sim=t_sim, steps=res.stats["steps"], rk4_steps=bound["steps"],
+                damped=bound["damped"], per_sim_s=per, ratio=ratio, target=T_S8_VS_LB, flow_evals=res.stats["flow_evals"])
 
 
 def tilted_markdown(r: dict) -> list[str]:

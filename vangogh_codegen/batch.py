@@ -122,21 +122,30 @@ def _packed(b: _Base, flat: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     return P, y0
 
 
-def run_outputs(base: Scenario, overrides: Mapping[str, Any] | None = None) -> RunOutcome:
-    """One outputs-only run of ``base`` with ``overrides``: what ``run_one(base, overrides,
-    keep_result=False)`` gives (see the module docstring for when it is that call)."""
+def _fast(base: Scenario, overrides: Mapping[str, Any] | None):
+    """(``base``'s cached fast path, the overrides by key name) when every override is one the fast path
+    packs, else None (the run goes through ``run_one``)."""
     try:
         flat = {key(k).name: v for k, v in flatten_overrides(overrides or {}).items()}
         b = _cached_base(base)
     except ScenarioError:
-        flat = b = None
+        return None
     if b is None or any(v is None or name not in b.fast for name, v in flat.items()):
+        return None
+    return b, flat
+
+
+def run_outputs(base: Scenario, overrides: Mapping[str, Any] | None = None) -> RunOutcome:
+    """One outputs-only run of ``base`` with ``overrides``: what ``run_one(base, overrides,
+    keep_result=False)`` gives (see the module docstring for when it is that call)."""
+    fast = _fast(base, overrides)
+    if fast is None:
         return run_one(base, overrides, keep_result=False)
     with warnings.catch_warnings(record=True) as caught:  # as run_one collects them
         warnings.simplefilter("always")
-        outcome = _run_fast(b, flat)
+        outcome = _run_fast(*fast)
     if caught:
-        outcome.warnings = list(dict.fromkeys((w.category.__name__, one_line(w.message)) for w in caught))
+        outcome.warnings = _texts(caught)
     return outcome
 
 
@@ -146,18 +155,14 @@ def run_outputs_many(base: Scenario, many: Sequence[Mapping[str, Any] | None]) -
     outcomes: list[RunOutcome | None] = [None] * len(many)
     packed: list[tuple[int, np.ndarray, np.ndarray, list]] = []
     for i, overrides in enumerate(many):
-        try:
-            flat = {key(k).name: v for k, v in flatten_overrides(overrides or {}).items()}
-            b = _cached_base(base)
-        except ScenarioError:
-            flat = b = None
-        if b is None or any(v is None or name not in b.fast for name, v in flat.items()):
+        fast = _fast(base, overrides)
+        if fast is None:
             outcomes[i] = run_one(base, overrides, keep_result=False)
             continue
         with warnings.catch_warnings(record=True) as caught:
             warnings.simplefilter("always")
             try:
-                P, y0 = _packed(b, flat)
+                P, y0 = _packed(*fast)
             except ScenarioError as exc:
                 outcomes[i] = RunOutcome(INVALID, one_line(exc))
         if outcomes[i] is None:

@@ -15,6 +15,7 @@ import ctypes
 import math
 
 from .model.naming import DEFAULT_KIND
+from .results.series import phi_share_within
 from .runtime import controller as rc
 from .runtime.errors import SimulationError
 from .runtime.inputs import CHook
@@ -137,13 +138,4 @@ def deviations(result, reference) -> dict[str, float]:
 
 def phi_in_band(result, band: float = 0.05) -> float:
     """The share of the stroke's length over which phi is within ``band`` of its setpoint (q_phi)."""
-    import numpy as np
-
-    s = result.series
-    c = np.flatnonzero(s["phase"] > 0)
-    if len(c) < 2:
-        return 0.0
-    ds = np.diff(s["s_len"])[c[:-1]]
-    phi = s["phi"][c[:-1]]
-    inside = np.abs(phi / result.params["q_phi"] - 1) < band
-    return float(ds[inside].sum() / ds.sum()) if ds.sum() > 0 else 0.0
+    return phi_share_within(result.series, result.params["q_phi"], band)

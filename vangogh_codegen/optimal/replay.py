@@ -20,6 +20,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from ..results.series import phi_share_within
 from ..runtime.inputs import InputTable
 from ..runtime.simulate import simulate
 from .problem import PLAN_STATES, OptimalError, Problem, Solution
@@ -133,15 +134,7 @@ def replay(problem: Problem, solution: Solution, options: ReplayOptions | None =
 def share_within(result, band: float, phi_d: float | None = None) -> float:
     """The share of the stroke's length (the contact samples' s_len steps) with ``|phi / phi_d - 1| < band``;
     phi_d defaults to the run's quality setpoint (``control.quality.phi_ml_cm``)."""
-    s = result.series
-    c = np.flatnonzero(s["phase"] > 0)
-    if len(c) < 2:
-        return 0.0
-    ds = np.diff(s["s_len"])[c[:-1]]
-    phi = s["phi"][c[:-1]]
-    ref = result.params["q_phi"] if phi_d is None else phi_d
-    total = ds.sum()
-    return float(ds[np.abs(phi / ref - 1) < band].sum() / total) if total > 0 else 0.0
+    return phi_share_within(result.series, result.params["q_phi"] if phi_d is None else phi_d, band)
 
 
 def plan_check(problem: Problem, solution: Solution) -> dict:

@@ -100,6 +100,18 @@ SERIES_UNITS: dict[str, str | None] = dict(SERIES_COLUMNS)
 SERIES_DTYPE = np.dtype([(name, np.float64) for name in SERIES_FIELDS])
 
 
+def phi_share_within(series: np.ndarray, phi_d: float, band: float) -> float:
+    """The share of the stroke's length (the contact samples' s_len steps) over which
+    ``|phi / phi_d - 1| < band``; 0 without a stroke."""
+    c = np.flatnonzero(series["phase"] > 0)
+    if len(c) < 2:
+        return 0.0
+    ds = np.diff(series["s_len"])[c[:-1]]
+    phi = series["phi"][c[:-1]]
+    total = ds.sum()
+    return float(ds[np.abs(phi / phi_d - 1) < band].sum() / total) if total > 0 else 0.0
+
+
 @cache
 def series_columns(kind: str = DEFAULT_KIND) -> tuple[tuple[str, str | None], ...]:
     """:data:`SERIES_COLUMNS` of the painting model of arm kind ``kind`` (its layout's)."""

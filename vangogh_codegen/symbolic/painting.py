@@ -68,6 +68,41 @@ def pid_terms(w: dict, e, I, filt, pre: str, active, feedforward=0) -> tuple[sp.
     return active * u, active * (e + w[pre + "_kaw"] * (u - u_raw)), active * d_on * (e - filt) / w["t_f"]
 
 
+def quality_setpoints(w: dict, pid, contact, phi: sp.Expr, I_q: sp.Symbol, f_q: sp.Symbol, delta: sp.Expr,
+                      delta_hard: sp.Expr, hard: int) -> tuple[sp.Expr, ...]:
+    """The stroke-quality loop (5.3) and the setpoints it moves, shared by the painting models: on the
+    quality error e_q = q_phi - phi its PID's output u_q (``pid``, on in contact with ``q_on``) lowers the
+    painting speed's setpoint and raises the deformation rate's, each clipped to its range; the rate's
+    setpoint then lands softly, falling linearly to def_land within def_ramp of the hard point, and is
+    def_land on it. Returns (e_q, u_q, dI_q, df_q, speed setpoint, rate setpoint)."""
+    qa = contact * w["q_on"]
+    e_q = w["q_phi"] - phi
+    u_q, dI_q, df_q = pid(e_q, I_q, f_q, "q", qa)
+    v_d = w["spd_vy"] + qa * (clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
+    rate_d = w["def_rate"] + qa * (
+        clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
+    )
+    if hard:
+        rate_d = w["def_land"]
+    else:
+        to_go = (delta_hard - delta) / w["def_ramp"]
+        rate_d = Min(rate_d, Max(w["def_land"], rate_d * to_go))
+    return e_q, u_q, dI_q, df_q, v_d, rate_d
+
+
+def after_quality_reset(ts: dict, f_q: sp.Symbol, names: tuple[str, ...]) -> dict[str, sp.Expr]:
+    """The terms ``names`` of ``ts`` just after the contact reset, which sets the quality loop's filter
+    f_q = e_q: its derivative part, and with it the other loops' setpoints, change (with q_kd > 0)."""
+    return {k: ts[k].xreplace({f_q: ts["e_q"]}) for k in names}
+
+
+def contact_filters(ts: dict, f_q: sp.Symbol) -> dict[str, sp.Expr]:
+    """The derivative filters at first touch (no derivative kick): each at its loop's error just after
+    the reset."""
+    after = after_quality_reset(ts, f_q, ("e_def", "e_spd"))
+    return {"f_def": after["e_def"], "f_spd": after["e_spd"], "f_q": ts["e_q"]}
+
+
 class PaintingModel:
     """The 2-link painting robot (thesis chapter 3) with its brush, friction, paint and controllers.
 
@@ -158,25 +193,14 @@ class PaintingModel:
         def pid_at_reset(e, I, pre, feedforward=0):  # u_raw just after a reset that set filt = e
             return feedforward + w[pre + "_kp"] * e + w[pre + "_ki"] * I
 
-        # quality loop -> setpoints of the two speed loops
-        qa = c * w["q_on"]
-        e_q = w["q_phi"] - phi
-        u_q, dI_q, df_q = pid(e_q, s["I_q"], s["f_q"], "q", qa)
-        vy_d = w["spd_vy"] + qa * (clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
-        rate_d = w["def_rate"] + qa * (
-            clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
-        )
+        # quality loop -> setpoints of the two speed loops (the rate's landing softly on the hard point)
+        e_q, u_q, dI_q, df_q, vy_d, rate_d = quality_setpoints(w, pid, c, phi, s["I_q"], s["f_q"], delta,
+                                                               self.delta_hard, hd)
         # deformation-rate PID: a force along x mapped through J^T, in every contact mode until the hard
-        # point. It lands softly: within def_ramp of the hard point the setpoint falls linearly to
-        # def_land. On a held hard point (the thesis's) the loop is off, its work done ("until the hard
+        # point. On a held hard point (the thesis's) the loop is off, its work done ("until the hard
         # point", 5.1.4); on a one-sided one it stays on with setpoint def_land, where dx = 0: it keeps
         # pressing instead of letting go, which would make the hard point chatter (docs/MODEL.md).
         held = w["hard_held"]
-        if hd:
-            rate_d = w["def_land"]
-        else:
-            to_go = (self.delta_hard - delta) / w["def_ramp"]
-            rate_d = Min(rate_d, Max(w["def_land"], rate_d * to_go))
         e_def = rate_d - dx
         # feedforward of the brush's own resistance at the desired rate (the model's spring, snubber and
         # damper), so the PID only corrects the arm's dynamics and can stay gentle (not stiff)
@@ -306,12 +330,11 @@ class PaintingModel:
         # f_def, the approach's clock, enters none of the errors (only its own PID's derivative term)
         ts = self.terms["spring"]
         contact = sp.Matrix(y)
-        # the errors just after the reset: f_q is then e_q, which changes the quality loop's derivative
-        # part and so the setpoints of the other two (with q_kd > 0); f_def, f_spd enter none of them
+        # the filters at the errors just after the reset (f_q = e_q); f_def, f_spd enter none of them
         f_q = self.s["f_q"]
-        after = {k: ts[k].xreplace({f_q: ts["e_q"]}) for k in ("e_def", "e_spd", "u_def_reset", "u_spd_reset")}
-        for st, e in (("f_def", after["e_def"]), ("f_spd", after["e_spd"]), ("f_q", ts["e_q"])):
+        for st, e in contact_filters(ts, f_q).items():
             contact[self.layout.state(st)] = e
+        after = after_quality_reset(ts, f_q, ("u_def_reset", "u_spd_reset"))
         for st, step in (self._handover(after) if self.approach else {}).items():
             contact[self.layout.state(st)] = self.s[st] + cse_group(ungroup(step))
         # dry brush: the event is located just past V = 0; the brush is dry, so V is exactly 0

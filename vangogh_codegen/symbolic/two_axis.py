@@ -24,8 +24,8 @@ from functools import cached_property, partial
 import sympy as sp
 
 from ..model.layout import PATH_SEGMENTS, PaintingLayout, painting_layout
-from .painting import VY_FLOOR, Guard, Mode, ModeFlags, pid_terms
-from .saturation import Max, Min, clip
+from .painting import VY_FLOOR, Guard, Mode, ModeFlags, contact_filters, pid_terms, quality_setpoints
+from .saturation import Max, clip
 from .spatial import SpatialArm
 
 
@@ -107,19 +107,9 @@ class TwoAxisPainting:
         pid = partial(pid_terms, w)
 
         # the quality loop -> the setpoints of the speed (now along the path) and deformation loops
-        qa = c * w["q_on"]
-        e_q = w["q_phi"] - phi
-        u_q, dI_q, df_q = pid(e_q, s["I_q"], s["f_q"], "q", qa)
-        vt_d = w["spd_vy"] + qa * (clip(w["spd_vy"] - u_q, w["vy_min"], w["vy_max"]) - w["spd_vy"])
-        rate_d = w["def_rate"] + qa * (
-            clip(w["def_rate"] + w["q_def_gain"] * u_q, w["def_rate_min"], w["def_rate_max"]) - w["def_rate"]
-        )
+        e_q, u_q, dI_q, df_q, vt_d, rate_d = quality_setpoints(w, pid, c, phi, s["I_q"], s["f_q"], delta,
+                                                               self.delta_hard, hd)
         held = w["hard_held"]
-        if hd:
-            rate_d = w["def_land"]
-        else:
-            to_go = (self.delta_hard - delta) / w["def_ramp"]
-            rate_d = Min(rate_d, Max(w["def_land"], rate_d * to_go))
         # the deformation-rate loop, a force along x through A^T as in the 2-link model; it also brings
         # the brush to the canvas (approach at rate_d), the path follower holding the tip at the start
         e_def = rate_d - dx
@@ -229,9 +219,7 @@ class TwoAxisPainting:
         impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus
         ts = self.terms["spring"]
         contact = sp.Matrix(self.y)
-        # the filters start at the errors just after the reset, with f_q = e_q (painting.py's contact reset)
-        after = {k: ts[k].xreplace({self.s["f_q"]: ts["e_q"]}) for k in ("e_def", "e_spd")}
-        for st, e in (("f_def", after["e_def"]), ("f_spd", after["e_spd"]), ("f_q", ts["e_q"])):
+        for st, e in contact_filters(ts, self.s["f_q"]).items():
             contact[self.layout.state(st)] = e
         dry = sp.Matrix(self.y)
         dry[self.layout.state("V")] = 0

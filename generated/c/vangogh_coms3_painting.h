@@ -13,7 +13,7 @@ extern "C" {
 /* coms3_painting_flow_approach: dy/dt in mode approach
  * out: 21 x 1, row-major (21 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_flow_approach(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -22,7 +22,7 @@ int coms3_painting_flow_approach_checked(const double *y, const double *p, doubl
 /* coms3_painting_guards_approach: [0] first touch: delta = 0; [1] joint 2 reaches the canvas: x = x_c
  * out: 2 x 1, row-major (2 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_guards_approach(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -31,7 +31,7 @@ int coms3_painting_guards_approach_checked(const double *y, const double *p, dou
 /* coms3_painting_flow_guards_approach: (dy/dt, guards) in mode approach: flow_approach then guards_approach
  * out: 23 x 1, row-major (23 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_flow_guards_approach(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -40,7 +40,7 @@ int coms3_painting_flow_guards_approach_checked(const double *y, const double *p
 /* coms3_painting_observe_approach: observables in mode approach
  * out: 35 x 1, row-major (35 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_observe_approach(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -52,7 +52,7 @@ void coms3_painting_observe_approach_batch(int n, const double *ys, int y_stride
 /* coms3_painting_flow_spring: dy/dt in mode spring
  * out: 21 x 1, row-major (21 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_flow_spring(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -61,7 +61,7 @@ int coms3_painting_flow_spring_checked(const double *y, const double *p, double 
 /* coms3_painting_guards_spring: [0] contact lost: delta = 0; [1] snubber engages: delta = a; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * out: 5 x 1, row-major (5 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_guards_spring(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -70,7 +70,7 @@ int coms3_painting_guards_spring_checked(const double *y, const double *p, doubl
 /* coms3_painting_flow_guards_spring: (dy/dt, guards) in mode spring: flow_spring then guards_spring
  * out: 26 x 1, row-major (26 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_flow_guards_spring(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -79,7 +79,7 @@ int coms3_painting_flow_guards_spring_checked(const double *y, const double *p, 
 /* coms3_painting_observe_spring: observables in mode spring
  * out: 35 x 1, row-major (35 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_observe_spring(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -91,7 +91,7 @@ void coms3_painting_observe_spring_batch(int n, const double *ys, int y_stride, 
 /* coms3_painting_flow_snubber: dy/dt in mode snubber
  * out: 21 x 1, row-major (21 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_flow_snubber(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -100,7 +100,7 @@ int coms3_painting_flow_snubber_checked(const double *y, const double *p, double
 /* coms3_painting_guards_snubber: [0] snubber released: delta = a; [1] hard point: delta = L_b - h; [2] paint volume reaches 0; [3] |sin q2| < sing_eps; [4] joint 2 reaches the canvas: x = x_c
  * out: 5 x 1, row-major (5 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_guards_snubber(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -109,7 +109,7 @@ int coms3_painting_guards_snubber_checked(const double *y, const double *p, doub
 /* coms3_painting_flow_guards_snubber: (dy/dt, guards) in mode snubber: flow_snubber then guards_snubber
  * out: 26 x 1, row-major (26 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_flow_guards_snubber(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -118,7 +118,7 @@ int coms3_painting_flow_guards_snubber_checked(const double *y, const double *p,
 /* coms3_painting_observe_snubber: observables in mode snubber
  * out: 35 x 1, row-major (35 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_observe_snubber(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -130,7 +130,7 @@ void coms3_painting_observe_snubber_batch(int n, const double *ys, int y_stride,
 /* coms3_painting_flow_hard: dy/dt in mode hard
  * out: 21 x 1, row-major (21 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_flow_hard(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -139,7 +139,7 @@ int coms3_painting_flow_hard_checked(const double *y, const double *p, double *o
 /* coms3_painting_guards_hard: [0] lambda < 0 on a one-sided hard point: the canvas would have to pull; [1] paint volume reaches 0; [2] |sin q2| < sing_eps; [3] joint 2 reaches the canvas: x = x_c
  * out: 4 x 1, row-major (4 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_guards_hard(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -148,7 +148,7 @@ int coms3_painting_guards_hard_checked(const double *y, const double *p, double 
 /* coms3_painting_flow_guards_hard: (dy/dt, guards) in mode hard: flow_hard then guards_hard
  * out: 25 x 1, row-major (25 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_flow_guards_hard(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -157,7 +157,7 @@ int coms3_painting_flow_guards_hard_checked(const double *y, const double *p, do
 /* coms3_painting_observe_hard: observables in mode hard
  * out: 35 x 1, row-major (35 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_observe_hard(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -169,7 +169,7 @@ void coms3_painting_observe_hard_batch(int n, const double *ys, int y_stride, co
 /* coms3_painting_project_hard: projection onto mode hard
  * out: 21 x 1, row-major (21 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_project_hard(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -178,7 +178,7 @@ int coms3_painting_project_hard_checked(const double *y, const double *p, double
 /* coms3_painting_reset_impact: reset 'impact' at a transition
  * out: 21 x 1, row-major (21 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_reset_impact(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -187,7 +187,7 @@ int coms3_painting_reset_impact_checked(const double *y, const double *p, double
 /* coms3_painting_reset_contact: reset 'contact' at a transition
  * out: 21 x 1, row-major (21 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_reset_contact(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -196,7 +196,7 @@ int coms3_painting_reset_contact_checked(const double *y, const double *p, doubl
 /* coms3_painting_reset_dry: reset 'dry' at a transition
  * out: 21 x 1, row-major (21 doubles)
  * y[21]: hybrid state (docs/MODEL.md)
- * p[121]: painting parameters P (docs/MODEL.md)
+ * p[132]: painting parameters P (docs/MODEL.md)
  */
 void coms3_painting_reset_dry(const double *y, const double *p, double *out);
 /* Same, after checking every input is finite: returns 0, or 1 + the index of the first bad argument. */
@@ -205,7 +205,7 @@ int coms3_painting_reset_dry_checked(const double *y, const double *p, double *o
 #include "vg_hybrid.h"
 
 /* The painting automaton: 4 modes (approach, spring, snubber, hard),
- * state of 21 doubles, 35 observables, parameters P of 121 doubles. */
+ * state of 21 doubles, 35 observables, parameters P of 132 doubles. */
 extern const vg_system vg_coms3_painting_system;
 int vg_coms3_painting_run(double t0, const double *y0, int mode0, const double *p, const vg_options *opt,
                           vg_output *out);

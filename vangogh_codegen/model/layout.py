@@ -237,22 +237,29 @@ WORLD_PARAMETERS: tuple[Parameter, ...] = (
               "brush.width_reading", choices=WIDTH_READINGS),
 )
 
-#: the task-space approach controller's parameters (docs/MODEL.md, Approach controller), the 2-link arm's
-#: (``KIND_LAYOUTS["planar2"]``), after the rest of P; its start is the scenario's start configuration
-#: (``robot.q1``, ... read a second time, as constants)
-APPROACH_PARAMETERS: tuple[Parameter, ...] = (
-    Parameter("ap_on", "", "task-space approach controller on (0/1)", f"{_A}.enabled"),
-    Parameter("ap_y", "m", "approach target: the arm tip's (stroke's start) height y at first contact",
-              f"{_A}.y_cm"),
-    Parameter("ap_v", "m/s", "approach target: the tip's normal (x) speed at first contact", f"{_A}.speed_cm_s"),
-    Parameter("ap_T", "s", "approach time: first contact at t = ap_T", f"{_A}.time_s"),
-    Parameter("ap_kp", "1/s^2", "approach controller, task-space position gain", f"{_A}.kp"),
-    Parameter("ap_kd", "1/s", "approach controller, task-space velocity gain", f"{_A}.kd"),
-    Parameter("ap_q1", "rad", "approach path's start: joint 1 angle (the initial robot.q1)", "robot.q1"),
-    Parameter("ap_q2", "rad", "approach path's start: joint 2 angle (the initial robot.q2)", "robot.q2"),
-    Parameter("ap_dq1", "rad/s", "approach path's start: joint 1 rate (the initial robot.dq1)", "robot.dq1"),
-    Parameter("ap_dq2", "rad/s", "approach path's start: joint 2 rate (the initial robot.dq2)", "robot.dq2"),
-)
+def approach_parameters(joints: range, target_height: bool) -> tuple[Parameter, ...]:
+    """The task-space approach controller's parameters (docs/MODEL.md, Approach controller) of an arm with
+    ``joints``, after the rest of P: its switch, target and gains, then its start, the scenario's start
+    configuration (``robot.q<i>``, ``robot.dq<i>`` read a second time, as constants). ``target_height``:
+    the target's height is its own key (the 2-link arm's ``y_cm``); else the model's (the two-axis
+    model's: the path's start)."""
+    return (
+        Parameter("ap_on", "", "task-space approach controller on (0/1)", f"{_A}.enabled"),
+        *((Parameter("ap_y", "m", "approach target: the arm tip's (stroke's start) height y at first contact",
+                     f"{_A}.y_cm"),) if target_height else ()),
+        Parameter("ap_v", "m/s", "approach target: the tip's normal (x) speed at first contact", f"{_A}.speed_cm_s"),
+        Parameter("ap_T", "s", "approach time: first contact at t = ap_T", f"{_A}.time_s"),
+        Parameter("ap_kp", "1/s^2", "approach controller, task-space position gain", f"{_A}.kp"),
+        Parameter("ap_kd", "1/s", "approach controller, task-space velocity gain", f"{_A}.kd"),
+        *(Parameter(f"ap_q{i}", "rad", f"approach path's start: joint {i} angle (the initial robot.q{i})",
+                    f"robot.q{i}") for i in joints),
+        *(Parameter(f"ap_dq{i}", "rad/s", f"approach path's start: joint {i} rate (the initial robot.dq{i})",
+                    f"robot.dq{i}") for i in joints),
+    )
+
+
+#: the 2-link arm's approach controller (``KIND_LAYOUTS["planar2"]``): its target height a key of its own
+APPROACH_PARAMETERS: tuple[Parameter, ...] = approach_parameters(range(1, 3), target_height=True)
 
 #: THE on/off parameters of the model's feedback loops (the deformation-rate, painting-speed and quality
 #: PIDs, the approach controller): switched off together where something else drives the joints (the C
@@ -378,6 +385,8 @@ def two_axis_layout() -> KindLayout:
               for i in range(PATH_POINTS)),
             *(Parameter(f"path_z{i}", "m", f"path control point {i}, position z along the canvas", PATH_KEY,
                         component=PATH_POINTS + i) for i in range(PATH_POINTS)),
+            # the approach controller, to the path's start (docs/MODEL.md 6, the approach)
+            *approach_parameters(range(3), target_height=False),
         ),
         observables=(
             *base.observables,

@@ -93,13 +93,15 @@ def distance_to_path(points: np.ndarray, path: np.ndarray) -> np.ndarray:
 @dataclass(frozen=True)
 class PlannedStroke:
     """A stroke as the runner receives it: the drawn stroke, its smooth path sampled by arc length
-    (``path``: (n, 2), (y, z) in m), its ``length`` (m) and the travel from the previous stroke's end (m;
-    0 for the first)."""
+    (``path``: (n, 2), (y, z) in m), its ``length`` (m), the travel from the previous stroke's end (m;
+    0 for the first) and that end (``previous_end``, (y, z) in m: where the brush lifted off; None for
+    the first stroke, which starts from the drawing's start pose)."""
 
     stroke: DrawingStroke
     path: np.ndarray
     length: float
     travel: float
+    previous_end: np.ndarray | None = None
 
     @property
     def index(self) -> int:
@@ -117,7 +119,7 @@ def plan(drawing: Drawing, spacing: float = SPACING) -> list[PlannedStroke]:
     for stroke in drawing.strokes:
         path = resample(smooth_path(stroke.points), spacing)
         travel = 0.0 if end is None else float(np.hypot(*(path[0] - end)))
-        out.append(PlannedStroke(stroke, path, path_length(path), travel))
+        out.append(PlannedStroke(stroke, path, path_length(path), travel, end))
         end = path[-1]
     return out
 

@@ -54,6 +54,7 @@ from ..model.naming import SPATIAL
 from ..results import OUTPUT_KEYS, compute_outputs, is_contact
 from ..runs import ERROR, run_one
 from ..scenario import Scenario
+from ..scenario.approach import start_state
 from ..scenario.path import resample, start_angles
 from ..units import M_PER_CM, from_si
 from .errors import DrawingError
@@ -275,16 +276,24 @@ def _spatial_reach(scenario: Scenario) -> tuple[float, float]:
 @dataclass(frozen=True)
 class SpatialStrokeRunner:
     """The runner on the two-axis model (see the module docstring): each stroke's path followed as a curve.
-    ``standoff``: how far in front of the canvas the brush tip starts (m); ``frames``: the arm poses kept
-    for the animation."""
+    ``approach``: the approach controller brings the brush from where the previous stroke lifted off (the
+    drawing's start pose for the first stroke) to the stroke's start, touching at
+    ``control.approach.speed_cm_s`` (False: each stroke starts at rest ``standoff`` in front of its start
+    and the deformation loop brings the brush to the canvas); ``standoff``: how far in front of the canvas
+    the brush tip is when it has lifted off (m); ``travel_speed``: the approach's mean speed on a long
+    travel (m/s; its time is at least ``control.approach.time_s``); ``frames``: the arm poses kept for the
+    animation."""
 
+    approach: bool = True
     standoff: float = 0.02
+    travel_speed: float = 0.1
     frames: int = 24
     kinds: tuple[str, ...] = (SPATIAL,)
 
     @property
     def name(self) -> str:
-        return f"{SPATIAL} (two-axis: the path followed as a curve, base turned about the vertical)"
+        how = "the approach controller between strokes" if self.approach else "each stroke from rest in front of it"
+        return f"{SPATIAL} (two-axis: the path followed as a curve, base turned about the vertical; {how})"
 
     def check(self, stroke: Any, points: np.ndarray | None = None) -> None:
         """A DrawingError naming the stroke and the first point (``path[i]``) the arm cannot paint: its tip,
@@ -305,14 +314,34 @@ class SpatialStrokeRunner:
                 f"shoulder, outside the {from_si(lo, 'cm'):.1f} to {from_si(hi, 'cm'):.1f} cm its links reach "
                 f"(arm.L1, arm.L2, the elbow off its singular guard sim.sing_eps)")
 
-    def __call__(self, scenario: Scenario, planned: PlannedStroke) -> StrokeResult:
+    def start(self, scenario: Scenario, planned: PlannedStroke) -> dict[str, Any]:
+        """The stroke's start, as scenario overrides (thesis units): the stroke's knots, and the pose the
+        brush starts from, at rest ``standoff`` in front of the canvas at the previous stroke's end (with
+        the approach controller; the drawing's start pose for the first stroke) or at the stroke's start;
+        with the approach controller its time, at least ``control.approach.time_s`` and the travel over
+        ``travel_speed``, and sim.t_max lengthened by it. A start out of the arm's reach: ValueError."""
         knots = resample(planned.path, PATH_SEGMENTS + 1)
-        x0 = float(scenario.get_si("canvas.x")) - float(scenario.get_si("brush.length")) - self.standoff
-        q = start_angles(x0, float(knots[0, 0]), float(knots[0, 1]),
-                         float(scenario.get_si("arm.L1")), float(scenario.get_si("arm.L2")))
-        over = {PATH_KEY: [[float(from_si(y, "cm")), float(from_si(z, "cm"))] for y, z in knots],
-                **{f"robot.q{i}": float(from_si(v, "deg")) for i, v in enumerate(q)},
-                **{f"robot.dq{i}": 0.0 for i in range(3)}}
+        over: dict[str, Any] = {PATH_KEY: [[float(from_si(y, "cm")), float(from_si(z, "cm"))] for y, z in knots]}
+        frm = planned.previous_end if self.approach else knots[0]
+        if frm is not None:
+            x0 = float(scenario.get_si("canvas.x")) - float(scenario.get_si("brush.length")) - self.standoff
+            q = start_angles(x0, float(frm[0]), float(frm[1]),
+                             float(scenario.get_si("arm.L1")), float(scenario.get_si("arm.L2")))
+            over |= {**{f"robot.q{i}": float(from_si(v, "deg")) for i, v in enumerate(q)},
+                     **{f"robot.dq{i}": 0.0 for i in range(3)}}
+        if self.approach:
+            tip = frm if frm is not None else np.array(start_state(scenario.values_si())[0][1:])  # (y, z)
+            T = max(float(scenario.get("control.approach.time_s")),
+                    float(np.hypot(*(knots[0] - tip))) / self.travel_speed)
+            over |= {"control.approach.enabled": True, "control.approach.time_s": T,
+                     "sim.t_max": float(scenario.get("sim.t_max")) + T}
+        return over
+
+    def __call__(self, scenario: Scenario, planned: PlannedStroke) -> StrokeResult:
+        try:
+            over = self.start(scenario, planned)
+        except ValueError as exc:
+            return failed(planned, ERROR, f"the stroke's start: {exc}")
         outcome = run_one(scenario.with_overrides(over))
         if outcome.result is None:
             return failed_outcome(planned, outcome)

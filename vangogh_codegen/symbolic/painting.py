@@ -96,6 +96,19 @@ def after_quality_reset(ts: dict, f_q: sp.Symbol, names: tuple[str, ...]) -> dic
     return {k: ts[k].xreplace({f_q: ts["e_q"]}) for k in names}
 
 
+def approach_path(w: dict, s: dict, p0: sp.Matrix, v0: sp.Matrix, pT: sp.Matrix,
+                  vT: sp.Matrix) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+    """The approach controller's reference (position, velocity, acceleration), shared by the painting
+    models: per task axis the minimum-jerk path (``model/approach.py``) from (p0, v0) to (pT, vT) in
+    ap_T, on its clock t_a (the state f_def, idle in the approach mode with the controller on); held at
+    the target after ap_T, and on any approach after the first contact (s_len > 0)."""
+    T = w["ap_T"]
+    touched = s["s_len"] * 1e12  # >= 1 once a contact has painted
+    tn = Min(1, Max(s["f_def"] / T, touched))  # normalised time t_a / T, clamped to [0, 1]
+    axes = [min_jerk(p0[i], v0[i], pT[i], vT[i], T, tn) for i in range(len(p0))]
+    return tuple(sp.Matrix([axis[k] for axis in axes]) for k in range(3))  # type: ignore[return-value]
+
+
 def contact_filters(ts: dict, f_q: sp.Symbol) -> dict[str, sp.Expr]:
     """The derivative filters at first touch (no derivative kick): each at its loop's error just after
     the reset."""
@@ -352,13 +365,9 @@ class PaintingModel:
         start = {**dict(zip(arm.q, (w["ap_q1"], w["ap_q2"]))), **dict(zip(arm.dq, (w["ap_dq1"], w["ap_dq2"])))}
         p0 = arm.fk[:2, 0].xreplace(start)
         v0 = (arm.J * arm.dq).xreplace(start)
-        T = w["ap_T"]
-        touched = s["s_len"] * 1e12  # >= 1 once a contact has painted
-        tn = Min(1, Max(s["f_def"] / T, touched))  # normalised time t_a / T, clamped to [0, 1]
         pT = sp.Matrix([w["x_c"] - w["L_b"], w["ap_y"]])
         vT = sp.Matrix([w["ap_v"], 0])
-        axes = [min_jerk(p0[i], v0[i], pT[i], vT[i], T, tn) for i in range(2)]
-        return tuple(sp.Matrix([axis[k] for axis in axes]) for k in range(3))  # type: ignore[return-value]
+        return approach_path(w, s, p0, v0, pT, vT)
 
     def _approach_torque(self) -> sp.Matrix:
         """Computed torque in task space: tau = M J^-1 (a_d - Jdot dq) + c + g + d dq with the PD command

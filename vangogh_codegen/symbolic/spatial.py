@@ -151,18 +151,18 @@ class SpatialArm(Manipulator):
         return self.fk.jacobian(self.q)
 
     @cached_property
-    def _J_adjugate(self) -> tuple[sp.Matrix, sp.Expr]:
+    def J_adjugate(self) -> tuple[sp.Matrix, sp.Expr]:
         """(adj J, det J): J's first pivot, -r sin(q0), is 0 at q0 = 0, so J is solved by its adjugate
         (no pivot; det J = 0 only where J is singular)."""
         adj = self.J.adjugate()
         return adj, sum(self.J[0, j] * adj[j, 0] for j in range(3))
 
     def solve_J(self, rhs: sp.Matrix) -> sp.Matrix:
-        adj, det = self._J_adjugate
+        adj, det = self.J_adjugate
         return adj * rhs / det
 
     def solve_JT(self, rhs: sp.Matrix) -> sp.Matrix:
-        adj, det = self._J_adjugate
+        adj, det = self.J_adjugate
         return adj.T * rhs / det
 
     # --- dynamics --------------------------------------------------------------------------------

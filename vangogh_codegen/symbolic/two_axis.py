@@ -24,8 +24,10 @@ from functools import cached_property, partial
 import sympy as sp
 
 from ..model.layout import PATH_SEGMENTS, PaintingLayout, painting_layout
-from .painting import VY_FLOOR, Guard, Mode, ModeFlags, contact_filters, pid_terms, quality_setpoints
-from .saturation import Max, clip
+from .cse_group import cse_group, ungroup
+from .painting import (VY_FLOOR, Guard, Mode, ModeFlags, after_quality_reset, approach_path, contact_filters,
+                       pid_terms, quality_setpoints)
+from .saturation import Max, Min, clip
 from .spatial import SpatialArm
 
 
@@ -110,11 +112,13 @@ class TwoAxisPainting:
         e_q, u_q, dI_q, df_q, vt_d, rate_d = quality_setpoints(w, pid, c, phi, s["I_q"], s["f_q"], delta,
                                                                self.delta_hard, hd)
         held = w["hard_held"]
-        # the deformation-rate loop, a force along x through A^T as in the 2-link model; it also brings
-        # the brush to the canvas (approach at rate_d), the path follower holding the tip at the start
+        ap = w["ap_on"]
+        # the deformation-rate loop, a force along x through A^T as in the 2-link model; without the
+        # approach controller it also brings the brush to the canvas (approach at rate_d), the path
+        # follower holding the tip at the start; with it, it is idle until the first touch
         e_def = rate_d - dx
         F_ff = F_spring + snubber(rate_d)
-        def_active = w["def_on"] * ((1 - held) if hd else 1)
+        def_active = w["def_on"] * ((1 - held) if hd else 1) * (1 if c else 1 - ap)
         u_def, dI_def, df_def = pid(e_def, s["I_def"], s["f_def"], "def", def_active, F_ff)
 
         # the path: its reference point p(u), unit tangent t and normal n (t turned +90 deg in (y, z))
@@ -148,6 +152,9 @@ class TwoAxisPainting:
         b = arm.J * arm.solve_M(rhs_rest) + arm.Jdot * dq
         tau_path = on * arm.M * arm.solve_J(sp.Matrix([0, a_plane[0] - b[1], a_plane[1] - b[2]]))
         tau_raw = tau_rest + tau_path
+        if not c:  # the approach mode: with the approach controller on, its torque replaces the others
+            tau_ap = self._approach_torque()
+            tau_raw = sp.Matrix([tau_raw[i] + ap * cse_group(tau_ap[i] - tau_raw[i]) for i in range(3)])
         tau = sp.Matrix([clip(tau_raw[i], -w[f"tau_max{i}"], w[f"tau_max{i}"]) for i in range(3)])
         rhs = tau - w["d"] * dq + arm.J.T * F_ext - arm.h
         if hd:
@@ -163,7 +170,10 @@ class TwoAxisPainting:
             F_brush=F_brush, F_friction=c * sigma * speed, sigma=sigma, zr=zr, s_w=s_w, beta=beta, Vdot=Vdot,
             phi=phi, vt_d=vt_d, rate_d=rate_d, tau=tau, lam=lam, ddq=ddq, du=du, e_def=e_def, e_spd=e_spd,
             e_q=e_q, dI_def=dI_def, dI_spd=dI_spd, dI_q=dI_q, df_def=df_def, df_spd=df_spd, df_q=df_q,
-            E_kin=T, E_pot=Pg, E_spring=E_spring, p=p, e_t=e_t, e_n=e_n, kappa=kappa,
+            E_kin=T, E_pot=Pg, E_spring=E_spring, p=p, e_t=e_t, e_n=e_n, kappa=kappa, tangent=t,
+            tau_base=tau_in + on * arm.h,
+            u_def_reset=F_ff + w["def_kp"] * e_def + w["def_ki"] * s["I_def"],  # the PIDs' outputs just after
+            u_spd_reset=w["spd_kp"] * e_spd + w["spd_ki"] * s["I_spd"],          # a reset that sets filt = e
         )  # fmt: skip
 
     def _flow(self, t: dict, f: ModeFlags) -> sp.Matrix:
@@ -172,7 +182,8 @@ class TwoAxisPainting:
         return sp.Matrix(
             [
                 *dq, *t["ddq"], -t["Vdot"],
-                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"], t["df_spd"], t["df_q"],
+                # f_def is idle in the approach mode with the approach controller on: its clock t_a
+                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"] + (1 - c) * w["ap_on"], t["df_spd"], t["df_q"],
                 (t["tau"].T * dq)[0],
                 w["d"] * (dq.T * dq)[0],
                 f.snubber * w["b2"] * t["dx"] ** 2,
@@ -201,6 +212,53 @@ class TwoAxisPainting:
     def terms(self) -> dict[str, dict[str, sp.Expr]]:
         return {name: self._terms(f) for name, f in self.flags.items()}
 
+    # --- the task-space approach controller (docs/MODEL.md 6, the approach) ----------------------------
+    def approach_reference(self) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
+        """The arm tip's reference (position, velocity, acceleration): the minimum-jerk path from the start
+        (fk and J dq at the scenario's start configuration) to the path's start, the brush touching the
+        canvas (x_c - L_b, p(0)), reached at t_a = ap_T with velocity (ap_v, 0, 0)."""
+        arm, w = self.arm, self.w
+        start = {**{q: w[f"ap_q{i}"] for i, q in enumerate(arm.q)}, **{dq: w[f"ap_dq{i}"] for i, dq in enumerate(arm.dq)}}
+        p0 = arm.fk.xreplace(start)
+        v0 = (arm.J * arm.dq).xreplace(start)
+        pT = sp.Matrix([w["x_c"] - w["L_b"], w["path_y0"], w["path_z0"]])
+        vT = sp.Matrix([w["ap_v"], 0, 0])
+        return approach_path(w, self.s, p0, v0, pT, vT)
+
+    def _approach_torque(self) -> sp.Matrix:
+        """Computed torque in task space, as the 2-link arm's: tau = M J^-1 (a_d - Jdot dq) + c + g + d dq,
+        a_d = a_ref + kd (v_ref - v) + kp (p_ref - p); J^-1 = adj J det J / max(det J^2, floor^2) with
+        floor = L1 L2 (L1 + L2) sing_eps^2 (|det J| = L1 L2 |sin q2| r, r the tip's horizontal reach):
+        exact wherever |sin q2| and r / (L1 + L2) are at least sing_eps (the scenario checks the path),
+        finite everywhere."""
+        arm, w = self.arm, self.w
+        p_ref, v_ref, a_ref = self.approach_reference()
+        a_d = a_ref + w["ap_kd"] * (v_ref - arm.J * arm.dq) + w["ap_kp"] * (p_ref - arm.fk)
+        adj, det = arm.J_adjugate
+        floor = arm.L[0] * arm.L[1] * (arm.L[0] + arm.L[1]) * w["sing_eps"] ** 2
+        a_q = adj * (a_d - arm.Jdot * arm.dq) * (det / Max(det**2, floor**2))
+        return arm.M * a_q + arm.h + w["d"] * arm.dq
+
+    def _handover(self, ts: dict[str, sp.Expr]) -> dict[str, sp.Expr]:  # state -> its step at the reset
+        """At first touch with the approach controller on, the loops take its torque over: the deformation
+        loop's integrator so that the tip's x acceleration does not jump (with dtau = tau_approach -
+        (tau_in + c + g), b = J M^-1 dtau: u_def = b_x / (J M^-1 J^T)_xx; the in-plane computed torque
+        does not change x), the painting-speed loop's so that its command is the approach's acceleration
+        along the path's tangent (the path follower's in-plane command is exact). A loop that is off or
+        has no integral gain takes no share."""
+        arm, w = self.arm, self.w
+        ta, tc = self.terms["approach"], self.terms["spring"]
+        b = arm.J * arm.solve_M(ta["tau"] - ta["tau_base"])
+        G_xx = (arm.A * arm.solve_M(arm.A.T))[0]
+        a_ap = arm.J * ta["ddq"] + arm.Jdot * arm.dq
+        targets = {"def": b[0] / G_xx, "spd": a_ap[1] * tc["tangent"][0] + a_ap[2] * tc["tangent"][1]}
+        out = {}
+        for pre, state in (("def", "I_def"), ("spd", "I_spd")):
+            ki = w[pre + "_ki"]
+            share = w["ap_on"] * w[pre + "_on"] * Min(1, ki * 1e12)
+            out[state] = share * (targets[pre] - ts[f"u_{pre}_reset"]) / Max(ki, 1e-12)
+        return out
+
     # --- resets and projection ---------------------------------------------------------------------
     def _with_rates(self, dq_new: sp.Matrix) -> sp.Matrix:
         out = sp.Matrix(self.y)
@@ -221,6 +279,9 @@ class TwoAxisPainting:
         contact = sp.Matrix(self.y)
         for st, e in contact_filters(ts, self.s["f_q"]).items():
             contact[self.layout.state(st)] = e
+        after = after_quality_reset(ts, self.s["f_q"], ("u_def_reset", "u_spd_reset"))
+        for st, step in self._handover(after).items():
+            contact[self.layout.state(st)] = self.s[st] + cse_group(ungroup(step))
         dry = sp.Matrix(self.y)
         dry[self.layout.state("V")] = 0
         return {"impact": impact, "contact": contact, "dry": dry}

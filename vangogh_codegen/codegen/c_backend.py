@@ -17,7 +17,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ..symbolic.kernels import HybridSpec, Kernel
-from .cse import atoms_of, cse_kernel
+from .cse import atoms_of, cse_kernel, substitute
 from .templates import environment
 
 
@@ -107,33 +107,6 @@ class CKernelView:
         return self.out_shape[1]
 
 
-def _substitute(expr: sp.Expr, subs: dict) -> sp.Expr:
-    """``expr.xreplace(subs)``, except that Min and Max are rebuilt unevaluated: only atoms change, and
-    re-evaluating a Min/Max tries to simplify its arguments against each other (minutes on the
-    controllers' nested saturations). Everything else is rebuilt normally (canonical, so CSE sees the
-    same products as before)."""
-    done: dict = {}
-
-    def go(e):
-        if e in subs:
-            return subs[e]
-        if not e.args:
-            return e
-        if e in done:
-            return done[e]
-        args = tuple(go(a) for a in e.args)
-        if args == e.args:
-            new = e
-        elif isinstance(e, (sp.Min, sp.Max)):
-            new = e.func(*args, evaluate=False)
-        else:
-            new = e.func(*args)
-        done[e] = new
-        return new
-
-    return go(expr)
-
-
 def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.Symbol, sp.Expr]]]:
     """Name every sin and cos of a symbol or of a sum of symbols (the absolute link angles
     q1 + q2 + ...): those atoms become symbols ``s_q1``, ``c_q1_q2``..., defined by a prelude that calls
@@ -162,15 +135,12 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
                 prelude[sym] = sa * cb + ca * sb if kind == "s" else ca * cb - sa * sb
         return sym
 
-    def rename(expr: sp.Expr) -> sp.Expr:
-        subs = {}
-        for f in sorted(atoms_of(expr, sp.sin, sp.cos), key=sp.default_sort_key):
-            qs = angles(f.args[0])
-            if qs is not None:
-                subs[f] = name("s" if isinstance(f, sp.sin) else "c", qs)
-        return _substitute(expr, subs)
-
-    renamed = [rename(e) for e in outputs]
+    subs = {}
+    for f in sorted(set().union(*(atoms_of(e, sp.sin, sp.cos) for e in outputs)), key=sp.default_sort_key):
+        qs = angles(f.args[0])
+        if qs is not None:
+            subs[f] = name("s" if isinstance(f, sp.sin) else "c", qs)
+    renamed = substitute(outputs, subs, evaluate_min_max=False)
     # dependency order, canonical: single angles, then sums of two, three... angles (counted, not read
     # from the name: a parameter's name may hold an underscore, as the approach's start angle ap_q1)
     order = sorted(prelude, key=lambda sym: (n_angles[sym], str(sym)))

@@ -57,6 +57,33 @@ def _memoised_order() -> Iterator[None]:
         cse_main.ordered = plain
 
 
+def substitute(exprs: list[sp.Expr], subs: dict, *, evaluate_min_max: bool = True) -> list[sp.Expr]:
+    """``[e.xreplace(subs) for e in exprs]`` over the expressions' DAG, each distinct subexpression
+    rebuilt once (``xreplace`` walks the tree: millions of visits on a flow with nested solves).
+    ``evaluate_min_max=False`` rebuilds Min and Max unevaluated (re-evaluating one compares its
+    arguments against each other, which a renaming of atoms cannot change)."""
+    done: dict = {}
+
+    def go(e):
+        if e in subs:
+            return subs[e]
+        if not e.args:
+            return e
+        new = done.get(e)
+        if new is None:
+            args = tuple(go(a) for a in e.args)
+            if all(a is b for a, b in zip(args, e.args)):
+                new = e
+            elif not evaluate_min_max and isinstance(e, (sp.Min, sp.Max)):
+                new = e.func(*args, evaluate=False)
+            else:
+                new = e.func(*args)
+            done[e] = new
+        return new
+
+    return [go(e) for e in exprs]
+
+
 def _cse(exprs: list, prefix: str) -> tuple[list, list]:
     with _memoised_order():
         return sp.cse(exprs, symbols=sp.numbered_symbols(prefix, real=True), order="canonical")
@@ -83,6 +110,6 @@ def cse_kernel(kernel: Kernel) -> CseKernel:
         g_temps, g_reduced = _cse(inner, "tb")
         names = [sp.Symbol(f"tg{k}", real=True) for k in range(len(groups))]
         pre = [*g_temps, *zip(names, g_reduced)]
-        flat = [e.xreplace(dict(zip(groups, names))) for e in flat]
+        flat = substitute(flat, dict(zip(groups, names)))
     temps, reduced = _cse(flat, "t")
     return CseKernel(kernel, (*pre, *temps), tuple(reduced))

@@ -32,8 +32,25 @@ class cse_group(sp.Function):  # noqa: N801 (a SymPy function's name, as sp.sin)
 
 
 def ungroup(expr: sp.Expr) -> sp.Expr:
-    """``expr`` without its boundaries (for evaluation by other routes)."""
-    return expr.replace(lambda e: isinstance(e, cse_group), lambda e: e.args[0])
+    """``expr`` without its boundaries (for evaluation by other routes), rebuilt bottom-up once per
+    distinct subexpression (a walk of the expression's DAG: ``Expr.replace`` walks its tree, which
+    repeats every shared part)."""
+    memo: dict[sp.Basic, sp.Basic] = {}
+
+    def go(e: sp.Basic) -> sp.Basic:
+        out = memo.get(e)
+        if out is None:
+            if isinstance(e, cse_group):
+                out = go(e.args[0])
+            elif not e.args:
+                out = e
+            else:
+                args = [go(a) for a in e.args]
+                out = e.func(*args) if any(a is not b for a, b in zip(args, e.args)) else e
+            memo[e] = out
+        return out
+
+    return go(expr)
 
 
 __all__ = ["cse_group", "ungroup"]

@@ -11,6 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 import pytest
 
+from vangogh_codegen import Scenario
 from vangogh_codegen.cli import main
 from vangogh_codegen.painting import (PAINTED, SHORT, PlanarStrokeRunner, StrokeResult, drawing_from_toml_text,
                                       paint, plan)
@@ -518,3 +519,20 @@ def test_a_point_out_of_the_spatial_arms_reach_is_one_line(tmp_path, capsys):
     assert code == 2 and err.count("\n") == 1 and err.startswith("vangogh: error: "), err
     assert f"{d}: stroke 3: path[1] = [-50, 0] cm is out of the spatial arm's reach" in err
     assert "arm.L1" in err and "sim.sing_eps" in err and not (tmp_path / "out").exists()
+
+
+def test_a_drawing_paints_on_the_two_axis_model_unless_it_names_another():
+    """Without ``extends`` or ``[arm] kind`` a drawing extends DEFAULT_BASE (the two-axis model: the
+    curves followed, the approach controller between strokes); ``[arm] kind = "planar2"`` keeps the
+    thesis's defaults and the interim runner."""
+    from vangogh_codegen.painting import SpatialStrokeRunner, default_runner
+    from vangogh_codegen.painting.drawing import DEFAULT_BASE
+
+    strokes = '[[stroke]]\npath = [[-36.0, -2.0], [-30.0, 1.0]]\ncolour = "#102030"\n'
+    plain = drawing_from_toml_text(strokes, source="plain.toml")
+    assert plain.base.kind == "spatial3" and plain.name == "plain"
+    assert plain.base.get("canvas.x") == Scenario.preset(DEFAULT_BASE).get("canvas.x")
+    assert isinstance(default_runner(plain), SpatialStrokeRunner)
+    planar = drawing_from_toml_text('[arm]\nkind = "planar2"\n' + strokes, source="planar.toml")
+    assert planar.base.kind == "planar2" and planar.base.get("canvas.x") == Scenario().get("canvas.x")
+    assert isinstance(default_runner(planar), PlanarStrokeRunner)

@@ -4,7 +4,8 @@ A drawing is a TOML file::
 
     name = "sunflower"
     description = "one line"
-    extends = "s6-quality-control"    # optional, as in a scenario file (a preset name or a path)
+    extends = "s9-two-axis-curve"     # optional, as in a scenario file (a preset name or a path); the
+                                      # default, unless [arm] kind says otherwise (DEFAULT_BASE)
 
     [canvas]                          # optional [arm], [brush], [canvas], [robot], [control], [sim]
     eta = 0.3                         # sections: exactly a scenario file's keys (scenario/keys.py)
@@ -42,6 +43,10 @@ from ..scenario.text import show, suggest
 from ..units import M_PER_CM
 from .errors import DrawingError
 
+#: the scenario a drawing paints on when it names neither ``extends`` nor ``[arm] kind``: the two-axis
+#: model, whose tip follows each path as the curve it is, the approach controller bringing the brush
+#: from one stroke to the next (docs/PAINTING.md)
+DEFAULT_BASE = "s9-two-axis-curve"
 #: top-level entries of a drawing besides a scenario's meta keys and sections
 DRAWING_KEYS: tuple[str, ...] = ("stroke", "svg")
 #: the fields of a ``[[stroke]]`` besides scenario keys
@@ -191,6 +196,9 @@ def drawing_from_dict(data: Mapping[str, Any], *, source: str = "", base_dir: Pa
             raise DrawingError(f"{where}unknown key {show(k)}{suggest(k, tops)}; a drawing has "
                                f"{', '.join(META_KEYS)}, the scenario sections, [[stroke]] entries and svg")
     scenario_part = {k: v for k, v in data.items() if k not in DRAWING_KEYS}
+    arm = scenario_part.get("arm")
+    if "extends" not in scenario_part and not (isinstance(arm, Mapping) and "kind" in arm):
+        scenario_part = {"extends": DEFAULT_BASE, **scenario_part}
     try:
         base = Scenario.from_dict(scenario_part, base_dir=base_dir, _source=source)
     except DrawingError:
@@ -240,6 +248,6 @@ def drawing_from_toml_text(text: str, *, source: str = "<string>", base_dir: Pat
     return drawing_from_dict(data, source=source, base_dir=base_dir)
 
 
-__all__ = ["COLOUR_RE", "DRAWING_KEYS", "Drawing", "DrawingError", "DrawingStroke", "META_KEYS", "STROKE_FIELDS",
+__all__ = ["COLOUR_RE", "DEFAULT_BASE", "DRAWING_KEYS", "Drawing", "DrawingError", "DrawingStroke", "META_KEYS", "STROKE_FIELDS",
            "check_reach", "colour_rgb", "drawing_from_dict", "drawing_from_toml_text", "load_drawing", "parse_colour",
            "parse_path", "reach"]

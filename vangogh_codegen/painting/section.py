@@ -23,6 +23,13 @@ BEGIN = "<!-- vangogh paint: begin -->"
 END = "<!-- vangogh paint: end -->"
 
 
+#: what the deviation means, by the runner's model
+INTERIM_NOTE = ("The interim 2-link runner paints each stroke straight along its chord, so a curved stroke leaves "
+                "its path by about its sagitta; the two-axis model follows the curve.")
+TWO_AXIS_NOTE = ("The two-axis model's path follower holds the tip on each curve; between strokes the approach "
+                 "controller brings the brush from where the last stroke lifted off to the next start.")
+
+
 def _rel(path: Path, base: Path) -> str:
     return Path(os.path.relpath(path, base)).as_posix()
 
@@ -51,9 +58,8 @@ def section(painting: Painting, files: Mapping[str, Path], report_dir: Path) -> 
                   f"every stroke's outputs: [{files['strokes.csv'].name}]({_rel(files['strokes.csv'], report_dir)}).", ""]
     if dev.size:
         lines += [f"How far the tip left the drawn path (strokes on the canvas): median {np.median(dev):.1f} mm, "
-                  f"largest {dev.max():.1f} mm (stroke {ok[int(np.argmax(dev))]['stroke']}). The interim 2-link "
-                  "runner paints each stroke straight along its chord, so a curved stroke leaves its path by "
-                  "about its sagitta; the two-axis model follows the curve.", ""]
+                  f"largest {dev.max():.1f} mm (stroke {ok[int(np.argmax(dev))]['stroke']}). "
+                  + (INTERIM_NOTE if painting.runner.startswith("planar2") else TWO_AXIS_NOTE), ""]
     bad = [r for r in rows if r["status"] != PAINTED]
     if bad:
         lines += ["| stroke | status | note |", "|---:|---|---|"]

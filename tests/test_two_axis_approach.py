@@ -17,6 +17,7 @@ from vangogh_codegen.model.layout import painting_layout
 from vangogh_codegen.scenario import approach as sa
 from vangogh_codegen.scenario.path import start_angles
 from conftest import needs_cc
+from test_simulation import check_energy_balance, check_events, check_invariants
 
 PRESET = "s9-two-axis-curve"
 A = "control.approach"
@@ -93,6 +94,10 @@ def test_the_approach_lands_on_the_paths_start_and_hands_over_without_a_jump(tip
     for j in range(3):  # the samples on either side of the touch, 1 ms apart: the torque continuous
         assert abs(s[f"tau{j}"][i] - s[f"tau{j}"][i - 1]) < 0.05, (j, s[f"tau{j}"][i - 1: i + 1])
     assert np.abs(s["e_n"][i:]).max() < 2e-3
+    # the 2-link model's invariants hold through the approach controller too
+    assert check_invariants(r).any()
+    check_energy_balance(s, sc.get_si("sim.rtol"))
+    assert check_events(r) == len(r.events) - 1
 
 
 def test_with_the_approach_off_the_run_is_s9s():

@@ -80,16 +80,19 @@ typedef struct {
     double r1[VG_MAX_NY], r2[VG_MAX_NY], r3[VG_MAX_NY], r4[VG_MAX_NY], r5[VG_MAX_NY];
 } vg_dense;
 
-/* All of v finite? Branch-free on the bits (exponent all ones = Inf or NaN): this runs on every stage. */
+/* All of v finite? v - v is a zero (+0, or -0 when rounding downwards) for a finite v and NaN for Inf
+ * or NaN: the OR of their bits without the sign bit is 0 exactly when every entry is finite.
+ * Branch-free, and it vectorises on plain SSE2 (a test of the exponent bits needs a 64-bit compare
+ * it lacks): this runs on every stage. */
 static int finite_vec(const double *v, int n)
 {
-    const uint64_t exp_mask = UINT64_C(0x7ff0000000000000);
     uint64_t bad = 0;
     int i;
     for (i = 0; i < n; ++i) {
+        const double z = v[i] - v[i];
         uint64_t bits;
-        memcpy(&bits, &v[i], sizeof bits);
-        bad |= ((bits & exp_mask) == exp_mask);
+        memcpy(&bits, &z, sizeof bits);
+        bad |= bits << 1;
     }
     return !bad;
 }

@@ -277,6 +277,59 @@ def test_fused_flow_guards_same_run_as_separate_kernels(lib):
     np.testing.assert_array_equal(a.obs, b.obs)  # ball_fused observes in batches
 
 
+def _discard_run(lib, name, y0, p, states, use_states=True, **options):
+    """A run keeping no sample, its samples recorded by an on_sample callback (t, mode, replace and the
+    entries ``states``); with ``use_states`` the run is given ``states`` as its sample_states."""
+    fn = hc.bind(lib, f"toy_{name}_run")
+    seen = []
+
+    def on_sample(_user, t, y, mode, replace):
+        seen.append((t, mode, replace, *(y[i] for i in states)))
+
+    buf = hc.allocate_output(len(y0), 1, 1, 1000, discard=True)
+    cb = hc.SAMPLE_FN(on_sample)
+    sel = (ctypes.c_int * len(states))(*states)
+
+    def call(*args):  # (run() clears on_sample and sample_states: set them here, just before the run)
+        buf.out.on_sample = cb
+        buf.out.n_sample_states, buf.out.sample_states = (len(states), sel) if use_states else (0, None)
+        return fn(*args)
+
+    call.argtypes = fn.argtypes
+    r = hc.run(call, 0.0, y0, 0, p, options, len(y0), 1, 1, 1000, buffers=buf)
+    return r, seen
+
+
+@pytest.mark.parametrize("toy, y0, p, t_max", [("ball", [1.0, 0.0], [9.81, 0.8], 3.0),
+                                               ("ball_fused", [1.0, 0.0], [9.81, 0.8], 3.0),
+                                               ("circle", [math.cos(-0.5), math.sin(-0.5)], [2.0, 0.3], 10.0)])
+@pytest.mark.parametrize("states", [[0], [1], [1, 0]])
+def test_sample_states_compute_only_what_on_sample_reads(lib, toy, y0, p, t_max, states):
+    # a discard run told which state entries its on_sample reads takes the same steps, events and end,
+    # and those entries of every sample bit for bit (the dense output's other entries made only when
+    # an event, a guard check or a projected sample needs them); the circle projects every step
+    kw = dict(t_max=t_max, dt_out=0.01, rtol=1e-10, atol=1e-12, event_tol=1e-12)
+    full, seen_full = _discard_run(lib, toy, y0, p, states, use_states=False, **kw)
+    lean, seen_lean = _discard_run(lib, toy, y0, p, states, **kw)
+    assert full.status == lean.status == hc.OK_TMAX and full.n_events >= 3
+    assert len(seen_full) == full.n_samples > 300
+    assert seen_lean == seen_full
+    assert (lean.n_steps, lean.n_rejected, lean.n_flow_evals) == (full.n_steps, full.n_rejected, full.n_flow_evals)
+    np.testing.assert_array_equal(lean.ev_t, full.ev_t)
+    np.testing.assert_array_equal(lean.y_end, full.y_end)
+    # and a full run keeping its samples has the same ones
+    kept = _run(lib, toy, y0, p, **kw)
+    assert [(t, m, *(y[i] for i in states)) for t, m, y in zip(kept.t, kept.mode, kept.y)] == \
+        [(t, m, *v) for t, m, _r, *v in seen_full if not _r]
+
+
+@pytest.mark.parametrize("states", [[2], [-1], [0, 1, 0]])
+def test_bad_sample_states(lib, states):
+    # an entry outside [0, ny), or more entries than ny: refused (VG_ERR_ARGS), nothing run
+    r, seen = _discard_run(lib, "osc", [1.0, 0.0], [1.0], states, t_max=1.0, dt_out=0.1)
+    assert r.status == hc.ERR_ARGS and r.n_samples == 0 and seen == []
+
+
 def test_zero_time_transition_chain(lib):
     r = _run(lib, "chain", [0.0, 0.0], [], t_max=1.0, dt_out=0.25)
     assert r.status == hc.OK_TMAX and r.final_mode == 3

@@ -36,6 +36,11 @@ def _check(scenario: Scenario) -> str:
     assert len(lean.series) == 0 and lean.stats["samples"] == len(full.series)
     assert (lean.status, lean.message) == (full.status, full.message)
     assert [(e.phase, e.t) for e in lean.events] == [(e.phase, e.t) for e in full.events]
+    # the run that keeps nothing computes only what its outputs read of each sample: the same run and
+    # the same outputs as the full one, bit for bit
+    assert {k: repr(v) for k, v in lean.outputs.items()} == {k: repr(v) for k, v in full.outputs.items()}
+    counters = ("steps", "rejected", "flow_evals", "samples", "run_status")
+    assert [lean.stats[k] for k in counters] == [full.stats[k] for k in counters]
     return full.status
 
 

@@ -139,6 +139,8 @@ VgOutput._fields_ = [
     ("hook", HOOK_FN),
     ("hook_user", ctypes.c_void_p),
     ("n_hook_calls", ctypes.c_long),
+    ("n_sample_states", ctypes.c_int),
+    ("sample_states", _ip),
 ]
 
 
@@ -183,6 +185,7 @@ class VgStroke(ctypes.Structure):
         ("pending", ctypes.c_double * 4),
         ("prev", ctypes.c_double * 4),
         *((name, ctypes.c_double) for name in ("b_len", "b_vol", "delta")),
+        ("states", ctypes.c_int * 3),
     ]
 
 
@@ -337,15 +340,14 @@ class StrokeBuffer:
         st.edge_vol = _ptr(self.edge_vol, _dp)
         self._ref = ctypes.byref(st)
         self._addr = ctypes.addressof(st)
-        self._reset, self._finish = lib.vg_stroke_reset, lib.vg_stroke_finish
-        for fn in (self._reset, self._finish):
-            fn.argtypes, fn.restype = [ctypes.c_void_p], None
-        self.sample_fn = ctypes.cast(lib.vg_stroke_sample, SAMPLE_FN)
+        self._attach, self._finish = lib.vg_stroke_attach, lib.vg_stroke_finish
+        self._attach.argtypes, self._attach.restype = [ctypes.c_void_p, ctypes.c_void_p], None
+        self._finish.argtypes, self._finish.restype = [ctypes.c_void_p], None
 
     def attach(self, out: VgOutput) -> None:
-        self._reset(self._addr)
-        out.on_sample = self.sample_fn
-        out.sample_user = self._addr
+        """Reset, and attach to the run of ``out`` (vg_stroke_attach: its on_sample, sample_user and
+        sample_states)."""
+        self._attach(self._addr, ctypes.addressof(out))
 
     def finish(self):
         self._finish(self._addr)
@@ -577,6 +579,7 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
     opt = options if isinstance(options, VgOptions) else make_options(dict(options))
     buf = buffers or allocate_output(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full, discard)
     buf.out.on_sample, buf.out.hook = SAMPLE_FN(), HOOK_FN()  # (none unless set below)
+    buf.out.n_sample_states = 0
     if stroke is not None:
         stroke.attach(buf.out)
     if hook is not None:

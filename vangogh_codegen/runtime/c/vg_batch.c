@@ -32,9 +32,7 @@ int vg_batch_run(vg_run_fn run, int n_runs, int ny, int n_p, double t0, const do
         *st = *stroke_cfg;
         st->cap_edges = cap_edges;
         st->edge_vol = edge_vol + edges_used;
-        vg_stroke_reset(st);
-        out.on_sample = vg_stroke_sample;
-        out.sample_user = st;
+        vg_stroke_attach(st, &out);
         r->status = run(t0, Y0 + (size_t)i * (size_t)ny, mode0, P + (size_t)i * (size_t)n_p, opt, &out);
         vg_stroke_finish(st);
         r->final_mode = out.final_mode;

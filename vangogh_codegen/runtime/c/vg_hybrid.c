@@ -73,6 +73,10 @@ typedef struct {
     int cur_sampled;  /* the last sample written is exactly the current (t, y, mode) */
     int obs_done;     /* samples [0, obs_done) have their observables */
     double ev_tol;    /* effective event time tolerance */
+    int lazy;         /* discard_samples with sample_states: the samples need only sel[0..n_sel) and the
+                         dense output is completed on demand (ensure_dense) */
+    int n_sel;
+    const int *sel;
 } vg_ctx;
 
 typedef struct {
@@ -167,6 +171,17 @@ static void dense_eval(const vg_dense *d, int ny, double tau, double *y)
     int i;
     for (i = 0; i < ny; ++i)
         y[i] = d->r1[i] + th * (d->r2[i] + th1 * (d->r3[i] + th * (d->r4[i] + th1 * d->r5[i])));
+}
+
+/* dense_eval of the entries sel[0..n) only (the same value each) */
+static void dense_eval_sel(const vg_dense *d, const int *sel, int n, double tau, double *y)
+{
+    const double th = (tau - d->t) / d->h, th1 = 1.0 - th;
+    int j;
+    for (j = 0; j < n; ++j) {
+        const int i = sel[j];
+        y[i] = d->r1[i] + th * (d->r2[i] + th1 * (d->r3[i] + th * (d->r4[i] + th1 * d->r5[i])));
+    }
 }
 
 /* The observables of samples [obs_done, n_samples), by runs of one mode through its batch kernel. */
@@ -539,8 +554,12 @@ static int emit_grid(vg_ctx *c, const vg_mode *m, int mode, const vg_dense *d, d
         } else { /* the dense output straight into the sample's slot */
             double *ys = sample_slot(c, tk, mode);
             if (!ys) return c->full_status;
-            dense_eval(d, c->ny, tk, ys);
-            if (project && !call_project(c, m, ys, ys)) return VG_ERR_NONFINITE;
+            if (c->lazy && !project) { /* (a projected sample needs all: ensure_dense made them) */
+                dense_eval_sel(d, c->sel, c->n_sel, tk, ys);
+            } else {
+                dense_eval(d, c->ny, tk, ys);
+                if (project && !call_project(c, m, ys, ys)) return VG_ERR_NONFINITE;
+            }
             commit_sample(c);
         }
         c->grid_k++;
@@ -576,6 +595,10 @@ static int check_args(const vg_system *sys, double t0, const double *y0, int mod
         return 0;
     if (out->cap_events > 0 && (!out->ev_t || !out->ev_from || !out->ev_to || !out->ev_guard)) return 0;
     if (out->hook && !(out->hook_period > 0.0 && isfinite(out->hook_period))) return 0;
+    if (out->n_sample_states < 0 || out->n_sample_states > sys->ny || (out->n_sample_states > 0 && !out->sample_states))
+        return 0;
+    for (i = 0; i < out->n_sample_states; ++i)
+        if (out->sample_states[i] < 0 || out->sample_states[i] >= sys->ny) return 0;
     return 1;
 }
 
@@ -634,6 +657,7 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
 typedef struct {
     /* y and ynew, f and k7 (FSAL) trade their buffers at every accepted step */
     double ya[VG_MAX_NY], yb[VG_MAX_NY], yt[VG_MAX_NY], *y, *ynew;
+    double yu[VG_MAX_NY];  /* in a mode with a projection, the accepted step's end before it */
     /* stages: the flow, then (with a flow_guards kernel) the guards at the stage's state */
     double fa[VG_MAX_NY + VG_MAX_GUARDS], k2[VG_MAX_NY + VG_MAX_GUARDS], k3[VG_MAX_NY + VG_MAX_GUARDS],
         k4[VG_MAX_NY + VG_MAX_GUARDS], k5[VG_MAX_NY + VG_MAX_GUARDS], k6[VG_MAX_NY + VG_MAX_GUARDS],
@@ -642,7 +666,9 @@ typedef struct {
     double tj[N_INTERIOR + 2];                 /* ... and their times */
     double thr[VG_MAX_GUARDS];                 /* firing thresholds (see entry_guards) */
     int cj[VG_MAX_GUARDS];                     /* per guard, the sub-interval of its crossing (0: none) */
-    vg_dense d;                                /* the accepted step's dense output */
+    vg_dense d;                                /* the accepted step's dense output ... */
+    int dense_full;                            /* ... for every entry (else only the lazy sel[]) */
+    const double *y1;                          /* ... its end (ynew, or yu when projected) */
     double t, h, t_entry;                      /* time, next step size, time of the last mode entry */
     int mode, entering, initial, rejected_last, nf_rejects, n_zero;
     /* the current step */
@@ -677,6 +703,9 @@ static void start(vg_ctx *c, vg_run *s, const vg_system *sys, double t0, const d
     c->cur_sampled = 0;
     c->obs_done = 0;
     c->ev_tol = fmax(opt->event_tol, EVENT_TOL_FLOOR);
+    c->lazy = out->discard_samples && out->n_sample_states > 0;
+    c->n_sel = out->n_sample_states;
+    c->sel = out->sample_states;
     s->y = s->ya;
     s->ynew = s->yb;
     s->f = s->fa;
@@ -826,24 +855,49 @@ static int accept_or_reject(vg_ctx *c, vg_run *s, int finite)
     return STEP_ON;
 }
 
-/* The accepted step's dense output, then in a mode with a projection the projected end state. */
+/* Entries [i0, i1) of the accepted step's dense output, from its start y, its end y1 (before a
+ * projection) and its stages (one loop for every entry: it vectorises). */
+static inline void dense_coefficients(vg_run *s, int i0, int i1)
+{
+    const double hh = s->hh, *y = s->y, *y1 = s->y1, *f = s->f, *k3 = s->k3, *k4 = s->k4, *k5 = s->k5,
+                 *k6 = s->k6, *k7 = s->k7;
+    vg_dense *d = &s->d;
+    int i;
+    for (i = i0; i < i1; ++i) {
+        d->r1[i] = y[i];
+        d->r2[i] = y1[i] - y[i];
+        d->r3[i] = hh * f[i] - d->r2[i];
+        d->r4[i] = d->r2[i] - hh * k7[i] - d->r3[i];
+        d->r5[i] = hh * (C_D1 * f[i] + C_D3 * k3[i] + C_D4 * k4[i] + C_D5 * k5[i] + C_D6 * k6[i] + C_D7 * k7[i]);
+    }
+}
+
+/* Every entry of the accepted step's dense output (a lazy run made only the samples' ones): before
+ * any use of it beyond the samples, while the step's stages are still there. */
+static void ensure_dense(const vg_ctx *c, vg_run *s)
+{
+    if (s->dense_full) return;
+    dense_coefficients(s, 0, c->ny);
+    s->dense_full = 1;
+}
+
+/* The accepted step's dense output (in a lazy run, the samples' entries), then in a mode with a
+ * projection the projected end state. */
 static int accepted_end(vg_ctx *c, vg_run *s, const vg_mode *m)
 {
     const vg_options *opt = c->opt;
     const int ny = c->ny;
-    const double hh = s->hh, *y = s->y, *f = s->f, *k3 = s->k3, *k4 = s->k4, *k5 = s->k5, *k6 = s->k6,
-                 *k7 = s->k7;
-    double *ynew = s->ynew, *yt = s->yt;
-    vg_dense *d = &s->d;
+    double *ynew = s->ynew, *yu = s->yu;
     int i;
-    d->t = s->t;
-    d->h = hh;
-    for (i = 0; i < ny; ++i) {
-        d->r1[i] = y[i];
-        d->r2[i] = ynew[i] - y[i];
-        d->r3[i] = hh * f[i] - d->r2[i];
-        d->r4[i] = d->r2[i] - hh * k7[i] - d->r3[i];
-        d->r5[i] = hh * (C_D1 * f[i] + C_D3 * k3[i] + C_D4 * k4[i] + C_D5 * k5[i] + C_D6 * k6[i] + C_D7 * k7[i]);
+    s->d.t = s->t;
+    s->d.h = s->hh;
+    s->y1 = ynew;
+    if (c->lazy) { /* the samples' entries now, the rest if an event or a guard check needs them */
+        for (i = 0; i < c->n_sel; ++i) dense_coefficients(s, c->sel[i], c->sel[i] + 1);
+        s->dense_full = 0;
+    } else {
+        dense_coefficients(s, 0, ny);
+        s->dense_full = 1;
     }
     s->project_samples = m->project != NULL;
     if (m->project) {
@@ -852,10 +906,12 @@ static int accepted_end(vg_ctx *c, vg_run *s, const vg_mode *m)
          * the state on the manifold (the usual case, a constrained flow), k7 is as good as a new
          * evaluation and the dense output stays within the integration error of the manifold */
         int moved = 0;
-        memcpy(yt, ynew, (size_t)ny * sizeof(double));
+        memcpy(yu, ynew, (size_t)ny * sizeof(double));
+        s->y1 = yu;  /* (the dense output is of the step as integrated) */
         if (!call_project(c, m, ynew, ynew)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
         for (i = 0; i < ny; ++i)
-            moved |= fabs(ynew[i] - yt[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i]));
+            moved |= fabs(ynew[i] - yu[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i]));
+        if (moved) ensure_dense(c, s);  /* before k7 changes; projected samples need every entry */
         if (moved && !call_stage(c, m, ynew, s->k7)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
         s->project_samples = moved;
     }
@@ -902,6 +958,7 @@ static int guard_values(vg_ctx *c, vg_run *s, const vg_mode *m, int *check)
             near |= hi + FAR_MARGIN * (hi - lo) >= 0.0;
         }
         if (!*check && near) {
+            ensure_dense(c, s);
             dense_eval(&s->d, ny, s->tj[SCREEN_DENSE], s->yt);
             if (!call_guards(c, m, s->yt, gs[SCREEN_DENSE])) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
             have_mid = 1;
@@ -909,6 +966,7 @@ static int guard_values(vg_ctx *c, vg_run *s, const vg_mode *m, int *check)
         }
     }
     if (*check) {
+        ensure_dense(c, s);
         for (j = 1; j <= N_INTERIOR; ++j) {
             if (have_mid && j == SCREEN_DENSE) continue;
             dense_eval(&s->d, ny, s->tj[j], s->yt);
@@ -945,6 +1003,7 @@ static int earliest_crossing(vg_ctx *c, vg_run *s, const vg_mode *m, int check)
     if (!check) /* every value was < 0: no crossing, and every threshold drops to 0 */
         for (i = 0; i < ng; ++i) thr[i] = 0.0;
     if (best_j <= N_INTERIOR + 1) {
+        ensure_dense(c, s);
         for (i = 0; i < ng; ++i) {
             const int jj = best_j;
             double ti;
@@ -988,6 +1047,7 @@ static int take_event(vg_ctx *c, vg_run *s, const vg_mode *m)
     if (te >= s->tnew) {
         memcpy(ye, s->ynew, (size_t)c->ny * sizeof(double));
     } else {
+        ensure_dense(c, s);
         dense_eval(&s->d, c->ny, te, ye);
         if (!call_project(c, m, ye, ye)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
     }
@@ -1123,7 +1183,8 @@ const vg_abi_entry *vg_abi(void)
         ABI_FIELD(vg_output, n_decimations), ABI_FIELD(vg_output, on_sample),
         ABI_FIELD(vg_output, sample_user), ABI_FIELD(vg_output, discard_samples),
         ABI_FIELD(vg_output, hook_period), ABI_FIELD(vg_output, hook), ABI_FIELD(vg_output, hook_user),
-        ABI_FIELD(vg_output, n_hook_calls),
+        ABI_FIELD(vg_output, n_hook_calls), ABI_FIELD(vg_output, n_sample_states),
+        ABI_FIELD(vg_output, sample_states),
         ABI_CONST(VG_MAX_NY), ABI_CONST(VG_MAX_GUARDS),
         ABI_CONST(VG_TERMINAL_DRY), ABI_CONST(VG_TERMINAL_SINGULAR), ABI_CONST(VG_TERMINAL_USER),
         ABI_CONST(VG_OK_TERMINAL), ABI_CONST(VG_OK_TMAX), ABI_CONST(VG_ERR_CAPACITY), ABI_CONST(VG_ERR_STEP),

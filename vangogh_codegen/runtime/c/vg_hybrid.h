@@ -192,6 +192,12 @@ struct vg_output {
     vg_hook_fn hook;
     void *hook_user;
     long n_hook_calls;   /* filled by the run: calls of hook */
+    /* optional, with discard_samples: the only state entries on_sample reads (n_sample_states of
+       them, each in [0, ny)); the other entries of the states it is given are not computed (nor the
+       dense output's coefficients they need, unless an event or a guard check needs them). 0: all
+       entries (and nothing else changes: the values computed are those of a run without it) */
+    int n_sample_states;
+    const int *sample_states;
 };
 
 /* The ABI, for bindings to check theirs against (runtime/hybrid_ctypes.py does at load): one entry per

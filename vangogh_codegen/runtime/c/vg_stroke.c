@@ -21,6 +21,18 @@ void vg_stroke_reset(vg_stroke *s)
     s->b_len = s->b_vol = s->delta = 0.0;
 }
 
+void vg_stroke_attach(vg_stroke *s, vg_output *out)
+{
+    vg_stroke_reset(s);
+    s->states[0] = s->i_len;
+    s->states[1] = s->i_area;
+    s->states[2] = s->i_vol;
+    out->on_sample = vg_stroke_sample;
+    out->sample_user = s;
+    out->n_sample_states = 3;
+    out->sample_states = s->states;
+}
+
 static int contact(const vg_stroke *s, int mode)
 {
     return mode >= 0 && mode < 32 && ((s->contact_mask >> mode) & 1u);
@@ -157,6 +169,7 @@ const vg_abi_entry *vg_stroke_abi(void)
         ABI_FIELD(b_len),
         ABI_FIELD(b_vol),
         ABI_FIELD(delta),
+        ABI_FIELD(states),
         {NULL, 0L, 0L},
     };
     return table;

@@ -40,6 +40,7 @@ typedef struct {
     int have_pending, pending_mode, have_prev, prev_mode, prev_bound;
     double pending[4], prev[4];     /* t, len, area, vol */
     double b_len, b_vol, delta;     /* the last bound point, the edge step */
+    int states[3];                  /* i_len, i_area, i_vol: the run's sample_states (vg_stroke_attach) */
 } vg_stroke;
 
 /* The ABI of vg_stroke (as vg_abi of vg_hybrid.h: the struct, then its fields; a NULL name ends it). */
@@ -47,6 +48,9 @@ const vg_abi_entry *vg_stroke_abi(void);
 
 /* Reset the results and the state (the configuration stays). */
 void vg_stroke_reset(vg_stroke *s);
+/* vg_stroke_reset, then s is the accumulator of the run of `out`: its on_sample and sample_user, and
+ * its sample_states the three state entries it reads (used by a run with discard_samples). */
+void vg_stroke_attach(vg_stroke *s, vg_output *out);
 /* on_sample of vg_output: one sample (replace: it replaces the last one seen). */
 void vg_stroke_sample(void *user, double t, const double *y, int mode, int replace);
 /* After the run: the last sample taken into account. */

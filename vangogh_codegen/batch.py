@@ -95,6 +95,10 @@ def _base(scenario: Scenario) -> _Base:
                  {k: tuple(v) for k, v in checkers.items()}, fast)
 
 
+#: key name -> its place in KEYS (the order of Scenario's checks)
+_KEY_ORDER = {k.name: i for i, k in enumerate(KEYS)}
+
+
 @lru_cache(maxsize=8)
 def _cached_base(scenario: Scenario) -> _Base:
     return _base(scenario)
@@ -106,11 +110,10 @@ def _packed(b: _Base, flat: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     values = dict(b.values)
     for name, value in flat.items():
         values[name] = KEY_INDEX[name].coerce(value, from_text=isinstance(value, str))
-    to_check = {c for name in flat for c in b.checkers[name]}
+    to_check = [KEY_INDEX[n] for n in sorted({c for name in flat for c in b.checkers[name]}, key=_KEY_ORDER.__getitem__)]
     for constant in (True, False):  # Scenario's order: every constant range, then the relative ones
-        for k in KEYS:
-            if k.name in to_check:
-                k.check(values[k.name], values, constant=constant)
+        for k in to_check:  # (in KEYS order)
+            k.check(values[k.name], values, constant=constant)
     Scenario._warn(values, b.values, flat)
     P, y0 = b.P.copy(), b.y0.copy()
     for name in flat:

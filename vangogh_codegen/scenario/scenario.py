@@ -13,6 +13,7 @@ loop's in the thesis's (cm/s)/(mL/cm), so its Kp = 100 is written as 100).
 from __future__ import annotations
 
 import contextlib
+import functools
 import json
 import types
 import warnings
@@ -133,7 +134,8 @@ class Scenario:
             return baseline is None or any(baseline.get(n) != values[n] for n in names)
 
         some = None if baseline is None or changed_keys is None else set(changed_keys)
-        for k in KEYS if some is None else (k for k in KEYS if k.name in some):
+        for k in KEYS if some is None else (KEY_INDEX[n] for n in sorted(some & _KEY_ORDER.keys(),
+                                                                          key=_KEY_ORDER.__getitem__)):
             msg = k.studied_warning(values[k.name])
             if msg and changed(k.name):
                 warnings.warn(msg, ScenarioWarning, stacklevel=4)
@@ -142,20 +144,26 @@ class Scenario:
             warnings.warn(f"{q} = true has no effect: it acts through the setpoints of the "
                           f"deformation-rate and painting-speed loops, and both are off "
                           f"({d} = false, {s} = false)", ScenarioWarning, stacklevel=4)
-        for msg in approach.handover_warnings(values):
-            if changed("control.approach.enabled", *(f"control.{c}.{k}" for c in ("deformation", "speed")
-                                                      for k in ("enabled", "ki"))):
+        # (each test below asks changed() first: with a baseline and few changed keys, that is what
+        # spares the rest)
+        if changed("control.approach.enabled", *(f"control.{c}.{k}" for c in ("deformation", "speed")
+                                                  for k in ("enabled", "ki"))):
+            for msg in approach.handover_warnings(values):
                 warnings.warn(msg, ScenarioWarning, stacklevel=4)
         kind = values["arm.kind"]
-        links = list(link_lengths(kind))
-        reach = sum(values[n] for n in links) + to_si(values["brush.length"], "mm")
-        if values["canvas.x"] >= reach and changed("canvas.x", *links, "brush.length"):
-            warnings.warn(f"canvas.x = {num_text(values['canvas.x'])} m is beyond the reach of the "
-                          f"arm and brush ({' + '.join(links)} + brush.length = {num_text(reach)} m): "
-                          "the brush can never touch the canvas", ScenarioWarning, stacklevel=4)
+        links = list(_link_keys(kind))
+        if changed("canvas.x", *links, "brush.length"):
+            reach = sum(values[n] for n in links) + to_si(values["brush.length"], "mm")
+            if values["canvas.x"] >= reach:
+                warnings.warn(f"canvas.x = {num_text(values['canvas.x'])} m is beyond the reach of the "
+                              f"arm and brush ({' + '.join(links)} + brush.length = {num_text(reach)} m): "
+                              "the brush can never touch the canvas", ScenarioWarning, stacklevel=4)
         read = set(kind_keys()[kind])
-        for name in (n for names in kind_keys().values() for n in names if n not in read):
-            if values[name] != KEY_INDEX[name].default_value(values) and changed(name, "arm.kind"):
+        others = (n for names in kind_keys().values() for n in names if n not in read)
+        if some is not None and not changed("arm.kind"):
+            others = (n for n in others if n in some)  # (only a changed key can warn anew)
+        for name in others:
+            if changed(name, "arm.kind") and values[name] != KEY_INDEX[name].default_value(values):
                 what = "an arm without that joint" if name.startswith(("arm.", "robot.")) else "not on this arm"
                 warnings.warn(f"{name} has no effect with arm.kind = \"{kind}\" ({what})",
                               ScenarioWarning, stacklevel=4)
@@ -344,6 +352,16 @@ class Scenario:
 
     def __reduce__(self) -> tuple[Any, ...]:
         return (_restore, (dict(self._spec), self.name, self.description))
+
+
+#: key name -> its place in KEYS (the order of the warnings)
+_KEY_ORDER = {k.name: i for i, k in enumerate(KEYS)}
+
+
+@functools.cache
+def _link_keys(kind: str) -> tuple[str, ...]:
+    """``link_lengths(kind)``, once per kind (every scenario's warnings read it)."""
+    return link_lengths(kind)
 
 
 def _check_kind_keys(values: Mapping[str, Any]) -> None:

@@ -84,3 +84,26 @@ def test_result_with_c_outputs_pickles():
     r = simulate(Scenario.preset("s2"))
     back = pickle.loads(pickle.dumps(r))
     assert back.outputs == r.outputs and back.output_notes == r.output_notes
+
+
+def test_quality_cv_is_numpys_mean_and_std_bit_for_bit():
+    # results.outputs._cv computes the stretches' mean and standard deviation without ndarray.mean /
+    # .std's Python layers: the same numbers to the last bit, short strokes and long ones (NumPy's
+    # pairwise sum past 8 and 128 terms), non-monotonic volumes, NaN
+    from vangogh_codegen.results.outputs import _cv
+
+    rng = np.random.default_rng(17)
+    for _ in range(3000):
+        n = int(rng.integers(3, 600))
+        edges = np.cumsum(rng.uniform(1e-3, 2e-2, n))
+        V = np.sort(rng.uniform(0.0, 1e-5, n))[::-1] * rng.choice([1.0, 1e3, 1e-6])
+        V += rng.normal(0.0, 1e-9, n) * rng.choice([0.0, 1.0])
+        if rng.random() < 0.02:
+            V[rng.integers(n)] = np.nan
+        quality = -np.diff(V) / np.diff(edges)
+        mean = float(quality.mean())
+        got, note = _cv(edges, V)
+        if mean > 0:
+            assert repr(got) == repr(float(quality.std()) / mean) and note == ""
+        else:
+            assert got is None and "no paint deposited" in note

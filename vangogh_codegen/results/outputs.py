@@ -164,11 +164,17 @@ def stretch_edges(s0: float, s_end: float, bin_length: float = QUALITY_BIN) -> n
 
 def _cv(edges: np.ndarray, V_at_edges: np.ndarray) -> tuple[float | None, str]:
     # paint left on the brush where each stretch begins: deposited paint per stretch over its length
-    quality = -np.diff(V_at_edges) / np.diff(edges)
-    mean = float(quality.mean())
+    # (np.diff's differences). Its mean and standard deviation as ndarray.mean() and .std() compute
+    # them (NumPy's pairwise sum, then the division by n; the sum of squared deviations from that
+    # mean over n, its square root), bit for bit, without their Python layers: a stroke's ~25
+    # stretches took 13 us through them, most of a sweep row's outputs
+    quality = -(V_at_edges[1:] - V_at_edges[:-1]) / (edges[1:] - edges[:-1])
+    n = quality.size
+    mean = float(np.add.reduce(quality)) / n
     if not mean > 0:
         return None, "paint quality CV undefined: no paint deposited along the stroke"
-    return float(quality.std()) / mean, ""
+    dev = quality - mean
+    return math.sqrt(float(np.add.reduce(dev * dev)) / n) / mean, ""
 
 
 def quality_cv_from_stroke(st: Any, bin_length: float = QUALITY_BIN) -> tuple[float | None, str]:

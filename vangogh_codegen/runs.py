@@ -111,6 +111,8 @@ class RunOutcome:
 
 def _clean(value: Any) -> Any:
     """Python builtins only, and no NaN/inf (they become None)."""
+    if type(value) is float:  # (the common case, first)
+        return value if math.isfinite(value) else None
     if value is None or isinstance(value, (bool, str, int)):
         return value
     try:

@@ -94,7 +94,12 @@ def _entered_phases(events: Sequence[Any]) -> list[tuple[str, float]]:
 
 def event_time(events: Sequence[Any], phases: Sequence[str]) -> float | None:
     """First time an event entered one of ``phases`` (None if never)."""
-    for phase, t in _entered_phases(events):
+    return _first_time(_entered_phases(events), phases)
+
+
+def _first_time(entered: Sequence[tuple[str, float]], phases: Sequence[str]) -> float | None:
+    """:func:`event_time` from the events' ``_entered_phases``."""
+    for phase, t in entered:
         if phase in phases:
             return _finite(t)
     return None
@@ -229,11 +234,12 @@ def outputs_with_notes(ends: StrokeEnds, cv: Any, events: Sequence[Any], V_max: 
     notes: list[str] = []
     out: dict[str, Any] = {k: None for k in OUTPUT_KEYS}
 
-    t_contact = event_time(events, CONTACT_NAMES)
-    t_hard = event_time(events, ("hard",))
+    entered = _entered_phases(events)
+    t_contact = _first_time(entered, CONTACT_NAMES)
+    t_hard = _first_time(entered, ("hard",))
     out["t_contact_s"] = t_contact
     out["t_hard_point_s"] = t_hard
-    out["t_dry_s"] = event_time(events, ("dry",))
+    out["t_dry_s"] = _first_time(entered, ("dry",))
     n = ends.n
     out["reached_hard_point"] = bool(t_hard is not None or (n and ends.in_hard))
     if n == 0:

@@ -345,8 +345,7 @@ class StrokeBuffer:
         self._finish.argtypes, self._finish.restype = [ctypes.c_void_p], None
 
     def attach(self, out: VgOutput) -> None:
-        """Reset, and attach to the run of ``out`` (vg_stroke_attach: its on_sample, sample_user and
-        sample_states)."""
+        """Reset, and be the run's accumulator (vg_stroke_attach: on_sample, sample_user, sample_states)."""
         self._attach(self._addr, ctypes.addressof(out))
 
     def finish(self):
@@ -578,8 +577,7 @@ def run(fn, t0, y0, mode0, p, options: dict, ny: int, n_obs: int, cap_samples: i
         p_arr = np.zeros(1)
     opt = options if isinstance(options, VgOptions) else make_options(dict(options))
     buf = buffers or allocate_output(ny, n_obs, cap_samples, cap_events, rows, max_samples, on_full, discard)
-    buf.out.on_sample, buf.out.hook = SAMPLE_FN(), HOOK_FN()  # (none unless set below)
-    buf.out.n_sample_states = 0
+    buf.out.on_sample, buf.out.hook, buf.out.n_sample_states = SAMPLE_FN(), HOOK_FN(), 0  # (none unless set below)
     if stroke is not None:
         stroke.attach(buf.out)
     if hook is not None:

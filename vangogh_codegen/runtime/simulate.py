@@ -11,7 +11,7 @@ import math
 import threading
 import time
 import warnings
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache, lru_cache
 from typing import Any
 
@@ -44,6 +44,8 @@ class PaintingSystem:
     kernels: dict[str, dict]
     run: Any  # the C entry point <system>_run
     parameter_names: tuple[str, ...] = ()  # the layout's (read by every result)
+    mode_names: tuple[str, ...] = ()  # ... and its modes'
+    terminal_names: dict[int, str] = field(default_factory=dict)  # ... and its terminals' (code -> name)
 
 
 @cache
@@ -59,7 +61,7 @@ def painting_system(model: str, kind: str = DEFAULT_KIND) -> PaintingSystem:
     if series_fields(kind) != ("t", "phase", *layout.state_names, *layout.observable_names):  # rows = the series
         raise BuildError("the series layout (results.SERIES_COLUMNS) is not the painting layout's")
     return PaintingSystem(layout, meta["kernels"], hc.bind(c_library(), f"{layout.system}_run"),
-                          layout.parameter_names)
+                          layout.parameter_names, layout.mode_names, {t.code: t.name for t in layout.terminals})
 
 
 _strokes = threading.local()
@@ -217,8 +219,7 @@ def run_raw_options(scenario, dt_out: float | None = None) -> dict:
 
 def _result(scenario, sysm: PaintingSystem, P: np.ndarray, raw, wall: float) -> SimulationResult:
     layout = sysm.layout
-    modes = layout.mode_names
-    terminals = {t.code: t.name for t in layout.terminals}
+    modes, terminals = sysm.mode_names, sysm.terminal_names
     # the C run wrote its samples as rows in the series layout (checked in painting_system): view them,
     # no copy, no per-field work
     series = series_from_block(raw.rows, layout.kind)

@@ -77,6 +77,7 @@ typedef struct {
                          dense output is completed on demand (ensure_dense) */
     int n_sel;
     const int *sel;
+    double *ys_scratch; /* ... and where their samples' states are written (the buffer's one row) */
 } vg_ctx;
 
 typedef struct {
@@ -551,15 +552,23 @@ static int emit_grid(vg_ctx *c, const vg_mode *m, int mode, const vg_dense *d, d
             int rc = record_sample(c, tk, yend, mode);
             if (rc != 0) return rc;
             *at_end = 1;
+        } else if (c->lazy && !project) {
+            /* nothing kept: the samples' entries of the dense output straight to on_sample (what
+             * sample_slot and commit_sample do for a kept sample, less its buffer's row; a
+             * projected sample needs every entry: ensure_dense made them) */
+            vg_output *o = c->out;
+            dense_eval_sel(d, c->sel, c->n_sel, tk, c->ys_scratch);
+            if (o->on_sample) {
+                o->on_sample(o->sample_user, tk, c->ys_scratch, mode, c->replacing);
+                c->replacing = 0;
+            }
+            o->n_samples++;
+            c->obs_done = o->n_samples;  /* (nothing to observe) */
         } else { /* the dense output straight into the sample's slot */
             double *ys = sample_slot(c, tk, mode);
             if (!ys) return c->full_status;
-            if (c->lazy && !project) { /* (a projected sample needs all: ensure_dense made them) */
-                dense_eval_sel(d, c->sel, c->n_sel, tk, ys);
-            } else {
-                dense_eval(d, c->ny, tk, ys);
-                if (project && !call_project(c, m, ys, ys)) return VG_ERR_NONFINITE;
-            }
+            dense_eval(d, c->ny, tk, ys);
+            if (project && !call_project(c, m, ys, ys)) return VG_ERR_NONFINITE;
             commit_sample(c);
         }
         c->grid_k++;
@@ -706,6 +715,7 @@ static void start(vg_ctx *c, vg_run *s, const vg_system *sys, double t0, const d
     c->lazy = out->discard_samples && out->n_sample_states > 0;
     c->n_sel = out->n_sample_states;
     c->sel = out->sample_states;
+    c->ys_scratch = out->rows ? out->rows + 2 : out->y;
     s->y = s->ya;
     s->ynew = s->yb;
     s->f = s->fa;
@@ -764,9 +774,10 @@ static int trial_step(vg_ctx *c, vg_run *s, const vg_mode *m)
 {
     const vg_options *opt = c->opt;
     const int ny = c->ny, ng = m->n_guards;
-    const double *y = s->y, *f = s->f;
-    double *yt = s->yt, *ynew = s->ynew, *k2 = s->k2, *k3 = s->k3, *k4 = s->k4, *k5 = s->k5, *k6 = s->k6,
-           *k7 = s->k7;
+    /* (distinct arrays: restrict spares the stage loops their overlap checks) */
+    const double *restrict y = s->y, *restrict f = s->f;
+    double *restrict yt = s->yt, *restrict ynew = s->ynew, *restrict k2 = s->k2, *restrict k3 = s->k3,
+           *restrict k4 = s->k4, *restrict k5 = s->k5, *restrict k6 = s->k6, *restrict k7 = s->k7;
     double hh = s->h, err;
     int i, ok;
     s->last = 0;
@@ -905,15 +916,15 @@ static int accepted_end(vg_ctx *c, vg_run *s, const vg_mode *m)
          * moved the end by less than PROJECT_REEVAL of the error tolerance: the flow then keeps
          * the state on the manifold (the usual case, a constrained flow), k7 is as good as a new
          * evaluation and the dense output stays within the integration error of the manifold */
-        int moved = 0;
+        uint64_t moved = 0;  /* (a 64-bit mask per entry: the loop vectorises) */
         memcpy(yu, ynew, (size_t)ny * sizeof(double));
         s->y1 = yu;  /* (the dense output is of the step as integrated) */
         if (!call_project(c, m, ynew, ynew)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
         for (i = 0; i < ny; ++i)
-            moved |= fabs(ynew[i] - yu[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i]));
+            moved |= (uint64_t)(fabs(ynew[i] - yu[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i])));
         if (moved) ensure_dense(c, s);  /* before k7 changes; projected samples need every entry */
         if (moved && !call_stage(c, m, ynew, s->k7)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
-        s->project_samples = moved;
+        s->project_samples = moved != 0;
     }
     return STEP_ON;
 }

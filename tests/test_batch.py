@@ -164,3 +164,29 @@ def test_outputs_only_runs_reuse_their_buffers_without_sharing_results():
     assert second.outputs != outputs
     for sc, res in ((a, first), (b, second)):  # each as a run with its samples gives it
         assert res.outputs == simulate(sc, check=False).outputs
+
+
+def test_warnings_of_the_changed_keys_are_every_warning_they_add():
+    # Scenario._warn with changed_keys (the fast path's shortcut) gives exactly the warnings, in order,
+    # of the full check against the same baseline: keys of another arm kind, the reach, the quality loop
+    import warnings
+
+    from vangogh_codegen.scenario import ScenarioWarning
+    from vangogh_codegen.scenario.keys import KEY_INDEX
+
+    base = Scenario.preset("s6-quality-control")
+    baseline = base.values()
+    cases = [{"arm.L3": 0.3}, {"arm.L3": 0.3, "robot.tau3": 1.0, "canvas.eta": 0.2}, {"canvas.x": 5.0},
+             {"arm.L1": 2.0, "canvas.x": 3.0}, {"control.deformation.enabled": False, "control.speed.enabled": False},
+             {"control.angle.kp": 3.0, "arm.m3": 2.0}, {"canvas.eta": 0.3}]
+    for case in cases:
+        values = dict(baseline)
+        values.update({k: KEY_INDEX[k].coerce(v, from_text=False) for k, v in case.items()})
+        got = []
+        for changed in (list(case), None):
+            with warnings.catch_warnings(record=True) as caught:
+                warnings.simplefilter("always")
+                Scenario._warn(values, baseline, changed)
+            got.append([str(w.message) for w in caught if issubclass(w.category, ScenarioWarning)])
+        assert got[0] == got[1], case
+        assert got[0] or case == {"canvas.eta": 0.3}, case

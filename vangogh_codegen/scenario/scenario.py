@@ -159,9 +159,11 @@ class Scenario:
                               f"arm and brush ({' + '.join(links)} + brush.length = {num_text(reach)} m): "
                               "the brush can never touch the canvas", ScenarioWarning, stacklevel=4)
         read = set(kind_keys()[kind])
-        others = (n for names in kind_keys().values() for n in names if n not in read)
-        if some is not None and not changed("arm.kind"):
-            others = (n for n in others if n in some)  # (only a changed key can warn anew)
+        if some is not None and not changed("arm.kind"):  # only a changed key can warn anew
+            order = _kind_key_order()
+            others = (n for n in sorted(some & order.keys(), key=order.__getitem__) if n not in read)
+        else:
+            others = (n for names in kind_keys().values() for n in names if n not in read)
         for name in others:
             if changed(name, "arm.kind") and values[name] != KEY_INDEX[name].default_value(values):
                 what = "an arm without that joint" if name.startswith(("arm.", "robot.")) else "not on this arm"
@@ -356,6 +358,12 @@ class Scenario:
 
 #: key name -> its place in KEYS (the order of the warnings)
 _KEY_ORDER = {k.name: i for i, k in enumerate(KEYS)}
+
+
+@functools.cache
+def _kind_key_order() -> dict[str, int]:
+    """Every arm kind's keys (kind_keys), each at the place it is first met there (the warnings' order)."""
+    return {n: i for i, n in enumerate(dict.fromkeys(n for names in kind_keys().values() for n in names))}
 
 
 @functools.cache

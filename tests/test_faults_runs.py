@@ -372,6 +372,24 @@ def test_an_exception_of_the_function_propagates_and_stops_the_workers():
     assert set(multiprocessing.active_children()) <= before
 
 
+def _blas_threads(item: int) -> str | None:
+    return os.environ.get("OPENBLAS_NUM_THREADS")
+
+
+@pytest.mark.parametrize("parent", [None, "3"])
+def test_workers_start_with_one_blas_thread_unless_the_environment_says(monkeypatch, parent):
+    # a worker runs one stroke at a time: NumPy's OpenBLAS gets one thread (pool.WORKER_ENV), not one
+    # spinning per core in every worker; a value the user set is passed on, and this process's
+    # environment is left as it was
+    if parent is None:
+        monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    else:
+        monkeypatch.setenv("OPENBLAS_NUM_THREADS", parent)
+    mapped = map_runs(_blas_threads, [0, 1, 2, 3], workers=2, chunksize=1, progress=False)
+    assert mapped.values == [parent or "1"] * 4
+    assert os.environ.get("OPENBLAS_NUM_THREADS") == parent
+
+
 # ----------------------------------------------------------------------------------------------
 # Sweeps on the command line: a killed worker, a lost run, signals, resources
 # ----------------------------------------------------------------------------------------------

@@ -49,6 +49,25 @@ MAX_START_FAILURES = 3
 STOP_GRACE_S = 2.0
 #: How many times an item may kill its worker: the second death makes it lost.
 MAX_DEATHS = 2
+#: The environment a worker starts with, unless this process's already sets it: one BLAS thread (a
+#: worker runs one stroke at a time and the pool is the parallelism; NumPy's OpenBLAS otherwise
+#: starts a thread per core in every worker, spinning for ~0.1 s of CPU at import, taken from the
+#: other workers: 2 % of a 10,000-stroke sweep's CPU on 2 cores)
+WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1"}
+_env_lock = threading.Lock()
+
+
+@contextlib.contextmanager
+def _worker_env() -> Iterator[None]:
+    """:data:`WORKER_ENV` in ``os.environ`` while a worker starts (a spawned one copies it), then as before."""
+    with _env_lock:
+        added = [k for k in WORKER_ENV if k not in os.environ]
+        os.environ.update({k: WORKER_ENV[k] for k in added})
+        try:
+            yield
+        finally:
+            for k in added:
+                os.environ.pop(k, None)
 
 
 class Interrupted(KeyboardInterrupt):
@@ -253,7 +272,8 @@ def run_chunks(fn: Callable[[Any], Any], chunks: Sequence[list[tuple[int, Any]]]
         here, there = ctx.Pipe(duplex=True)
         proc = ctx.Process(target=_worker_main, args=(there, fn, initializer, parent), daemon=True,
                            name="vangogh-worker")
-        proc.start()
+        with _worker_env():
+            proc.start()
         there.close()
         pool.append(_Worker(proc, here))
 

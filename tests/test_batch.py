@@ -134,6 +134,13 @@ def test_batched_task_functions():
     broken = Batched(lambda x: x, lambda xs: xs[:1])
     with pytest.raises(RuntimeError, match="gave 1 values for 2 items"):
         list(run_items(broken, [(0, 1), (1, 2)]))
+    # automatic chunks: at least four per slot, at most MAX_AUTO_CHUNK items, MAX_AUTO_BATCH for a batch
+    from vangogh_codegen.runs import MAX_AUTO_BATCH, MAX_AUTO_CHUNK, _auto_chunksize
+
+    assert MAX_AUTO_BATCH > MAX_AUTO_CHUNK
+    assert [_auto_chunksize(n, 2) for n in (1, 8, 100, 10_000)] == [1, 1, 13, MAX_AUTO_CHUNK]
+    assert [_auto_chunksize(n, 2, fn) for n in (1, 8, 100, 10_000)] == [1, 1, 13, MAX_AUTO_BATCH]
+    assert _auto_chunksize(10_000, 2, lambda x: x) == MAX_AUTO_CHUNK
 
 
 def test_packed_vectors_once_per_scenario_and_read_only():

@@ -110,7 +110,8 @@ def _packed(b: _Base, flat: Mapping[str, Any]) -> tuple[np.ndarray, np.ndarray]:
     values = dict(b.values)
     for name, value in flat.items():
         values[name] = KEY_INDEX[name].coerce(value, from_text=isinstance(value, str))
-    to_check = [KEY_INDEX[n] for n in sorted({c for name in flat for c in b.checkers[name]}, key=_KEY_ORDER.__getitem__)]
+    names = {c for name in flat for c in b.checkers[name]}
+    to_check = [KEY_INDEX[n] for n in sorted(names, key=_KEY_ORDER.__getitem__)]
     for constant in (True, False):  # Scenario's order: every constant range, then the relative ones
         for k in to_check:  # (in KEYS order)
             k.check(values[k.name], values, constant=constant)

@@ -23,8 +23,8 @@ Many calls (:func:`map_runs`)
     process (``workers=1``), in a local process pool (``pool.run_chunks``: workers that die are replaced,
     ``spawn`` by default; the parent builds or finds the compiled kernels first, so the workers only
     load them) or on a Dask cluster (``scheduler``). Items travel in chunks (``chunksize``, default
-    ``ceil(n / (4 slots))`` capped at :data:`MAX_AUTO_CHUNK`) so the per-task cost stays small next to a
-    few-ms stroke. ``fn`` and the items must pickle (a module-level function, or a
+    ``ceil(n / (4 slots))`` capped at :data:`MAX_AUTO_CHUNK`, at :data:`MAX_AUTO_BATCH` for a
+    ``Batched`` ``fn``) so the per-task cost stays small next to a few-ms stroke. ``fn`` and the items must pickle (a module-level function, or a
     ``functools.partial`` of one, with plain data); for Dask, the function is referenced by name, so
     vangogh-codegen must be installed on every worker. Warnings raised by ``fn`` in a worker are
     re-emitted here (the first :data:`MAX_WARNINGS` distinct ones). An exception raised by ``fn``
@@ -55,8 +55,8 @@ from .results import OUTPUT_KEYS
 from .runtime.errors import BuildError, SimulationError, VangoghError
 from .scenario import Scenario, ScenarioError
 
-__all__ = ["Batched", "INVALID", "OS_ERROR", "ERROR", "LOST", "MAX_AUTO_CHUNK", "MAX_WARNINGS", "OVERSUBSCRIBE",
-           "Interrupted", "RunOutcome", "RunsError", "SchedulerAddressError", "map_runs", "one_line",
+__all__ = ["Batched", "INVALID", "OS_ERROR", "ERROR", "LOST", "MAX_AUTO_BATCH", "MAX_AUTO_CHUNK", "MAX_WARNINGS",
+           "OVERSUBSCRIBE", "Interrupted", "RunOutcome", "RunsError", "SchedulerAddressError", "map_runs", "one_line",
            "reemit_warnings", "run_one"]
 
 #: Status of a run whose scenario the scenario layer rejected (a user error).
@@ -69,6 +69,11 @@ ERROR = "error"
 LOST = "lost"
 #: Largest automatic chunk (items per task).
 MAX_AUTO_CHUNK = 16
+#: ... for a ``Batched`` function (a chunk is one call: a sweep's batch into C). Larger chunks spare the
+#: per-task round trip through the parent: a 10,000-stroke s6 sweep on 2 workers took 2.3 % less wall
+#: time (the parent 0.25 -> 0.17 s of CPU) in chunks of 64 than of 16; the ceil(n / (4 slots)) rule
+#: still gives every worker at least four chunks
+MAX_AUTO_BATCH = 64
 #: How many distinct warnings of the runs are re-emitted (the rest are counted in one more warning).
 MAX_WARNINGS = 10
 #: Most worker processes per usable core. A stroke is CPU-bound: a process beyond the cores only adds its
@@ -254,8 +259,9 @@ def reemit_warnings(texts: Sequence[tuple[str, str]], stacklevel: int = 3) -> No
                       "(SweepResult.warnings lists them all)", stacklevel=stacklevel)
 
 
-def _auto_chunksize(n: int, slots: int) -> int:
-    return max(1, min(MAX_AUTO_CHUNK, math.ceil(n / (4 * max(1, slots)))))
+def _auto_chunksize(n: int, slots: int, fn: Any = None) -> int:
+    cap = MAX_AUTO_BATCH if isinstance(fn, Batched) else MAX_AUTO_CHUNK
+    return max(1, min(cap, math.ceil(n / (4 * max(1, slots)))))
 
 
 def _chunks(items: list[tuple[int, Any]], size: int) -> list[list[tuple[int, Any]]]:
@@ -385,7 +391,7 @@ def _run_local(fn: Callable[[Any], Any], items: list[tuple[int, Any]], workers: 
 
     c_library_path()  # build (or find) the kernels once, here: the workers only load them
     n = len(items)
-    size = chunksize or _auto_chunksize(n, workers)
+    size = chunksize or _auto_chunksize(n, workers, fn)
     chunks = _chunks(items, size)
     workers = max(1, min(workers, len(chunks)))
     if start_method not in multiprocessing.get_all_start_methods():
@@ -454,7 +460,7 @@ def _run_dask(fn: Callable[[Any], Any], scheduler: Any, items: list[tuple[int, A
     try:
         slots = sum(client.nthreads().values()) or 1
         n = len(items)
-        size = chunksize or _auto_chunksize(n, slots)
+        size = chunksize or _auto_chunksize(n, slots, fn)
         chunks = _chunks(items, size)
         done: list[Any] = [None] * len(chunks)
         futures = client.map(_run_chunk, [fn] * len(chunks), chunks, pure=False)

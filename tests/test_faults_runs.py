@@ -436,7 +436,7 @@ def _start_sweep(out: Path, runs: int, env: dict | None = None) -> tuple[subproc
 @needs_cc
 def test_cli_sweep_survives_a_killed_worker(tmp_path):
     """kill -KILL one worker in the middle of a sweep: every run is still computed, exactly as in one process."""
-    runs = 3000
+    runs = 9000  # (3,000 could end within the 1.5 s: about 2,000 s2 strokes a second on 2 idle cores)
     proc, workers = _start_sweep(tmp_path / "sweep", runs)
     time.sleep(1.5)
     assert proc.poll() is None, "the sweep ended before the kill: make it longer"
@@ -478,7 +478,7 @@ def test_cli_sweep_stopped_by_a_signal_leaves_no_worker_and_no_table(tmp_path, s
     out.mkdir()
     (out / "sweep.csv").write_text("run,status\n0,dry\n")  # an older sweep's table
     before = snapshot(out)
-    proc, workers = _start_sweep(out, 4000)
+    proc, workers = _start_sweep(out, 9000)  # (long enough to be running after the 1 s, as above)
     time.sleep(1.0)
     children = _children(proc.pid)
     proc.send_signal(sig)

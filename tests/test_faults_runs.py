@@ -372,6 +372,24 @@ def test_an_exception_of_the_function_propagates_and_stops_the_workers():
     assert set(multiprocessing.active_children()) <= before
 
 
+def _blas_threads(item: int) -> str | None:
+    return os.environ.get("OPENBLAS_NUM_THREADS")
+
+
+@pytest.mark.parametrize("parent", [None, "3"])
+def test_workers_start_with_one_blas_thread_unless_the_environment_says(monkeypatch, parent):
+    # a worker runs one stroke at a time: NumPy's OpenBLAS gets one thread (pool.WORKER_ENV), not one
+    # spinning per core in every worker; a value the user set is passed on, and this process's
+    # environment is left as it was
+    if parent is None:
+        monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    else:
+        monkeypatch.setenv("OPENBLAS_NUM_THREADS", parent)
+    mapped = map_runs(_blas_threads, [0, 1, 2, 3], workers=2, chunksize=1, progress=False)
+    assert mapped.values == [parent or "1"] * 4
+    assert os.environ.get("OPENBLAS_NUM_THREADS") == parent
+
+
 # ----------------------------------------------------------------------------------------------
 # Sweeps on the command line: a killed worker, a lost run, signals, resources
 # ----------------------------------------------------------------------------------------------
@@ -418,7 +436,7 @@ def _start_sweep(out: Path, runs: int, env: dict | None = None) -> tuple[subproc
 @needs_cc
 def test_cli_sweep_survives_a_killed_worker(tmp_path):
     """kill -KILL one worker in the middle of a sweep: every run is still computed, exactly as in one process."""
-    runs = 3000
+    runs = 9000  # (3,000 could end within the 1.5 s: about 2,000 s2 strokes a second on 2 idle cores)
     proc, workers = _start_sweep(tmp_path / "sweep", runs)
     time.sleep(1.5)
     assert proc.poll() is None, "the sweep ended before the kill: make it longer"
@@ -460,7 +478,7 @@ def test_cli_sweep_stopped_by_a_signal_leaves_no_worker_and_no_table(tmp_path, s
     out.mkdir()
     (out / "sweep.csv").write_text("run,status\n0,dry\n")  # an older sweep's table
     before = snapshot(out)
-    proc, workers = _start_sweep(out, 4000)
+    proc, workers = _start_sweep(out, 9000)  # (long enough to be running after the 1 s, as above)
     time.sleep(1.0)
     children = _children(proc.pid)
     proc.send_signal(sig)

@@ -73,6 +73,11 @@ typedef struct {
     int cur_sampled;  /* the last sample written is exactly the current (t, y, mode) */
     int obs_done;     /* samples [0, obs_done) have their observables */
     double ev_tol;    /* effective event time tolerance */
+    int lazy;         /* discard_samples with sample_states: the samples need only sel[0..n_sel) and the
+                         dense output is completed on demand (ensure_dense) */
+    int n_sel;
+    const int *sel;
+    double *ys_scratch; /* ... and where their samples' states are written (the buffer's one row) */
 } vg_ctx;
 
 typedef struct {
@@ -80,16 +85,19 @@ typedef struct {
     double r1[VG_MAX_NY], r2[VG_MAX_NY], r3[VG_MAX_NY], r4[VG_MAX_NY], r5[VG_MAX_NY];
 } vg_dense;
 
-/* All of v finite? Branch-free on the bits (exponent all ones = Inf or NaN): this runs on every stage. */
+/* All of v finite? v - v is a zero (+0, or -0 when rounding downwards) for a finite v and NaN for Inf
+ * or NaN: the OR of their bits without the sign bit is 0 exactly when every entry is finite.
+ * Branch-free, and it vectorises on plain SSE2 (a test of the exponent bits needs a 64-bit compare
+ * it lacks): this runs on every stage. */
 static int finite_vec(const double *v, int n)
 {
-    const uint64_t exp_mask = UINT64_C(0x7ff0000000000000);
     uint64_t bad = 0;
     int i;
     for (i = 0; i < n; ++i) {
+        const double z = v[i] - v[i];
         uint64_t bits;
-        memcpy(&bits, &v[i], sizeof bits);
-        bad |= ((bits & exp_mask) == exp_mask);
+        memcpy(&bits, &z, sizeof bits);
+        bad |= bits << 1;
     }
     return !bad;
 }
@@ -164,6 +172,17 @@ static void dense_eval(const vg_dense *d, int ny, double tau, double *y)
     int i;
     for (i = 0; i < ny; ++i)
         y[i] = d->r1[i] + th * (d->r2[i] + th1 * (d->r3[i] + th * (d->r4[i] + th1 * d->r5[i])));
+}
+
+/* dense_eval of the entries sel[0..n) only (the same value each) */
+static void dense_eval_sel(const vg_dense *d, const int *sel, int n, double tau, double *y)
+{
+    const double th = (tau - d->t) / d->h, th1 = 1.0 - th;
+    int j;
+    for (j = 0; j < n; ++j) {
+        const int i = sel[j];
+        y[i] = d->r1[i] + th * (d->r2[i] + th1 * (d->r3[i] + th * (d->r4[i] + th1 * d->r5[i])));
+    }
 }
 
 /* The observables of samples [obs_done, n_samples), by runs of one mode through its batch kernel. */
@@ -533,6 +552,18 @@ static int emit_grid(vg_ctx *c, const vg_mode *m, int mode, const vg_dense *d, d
             int rc = record_sample(c, tk, yend, mode);
             if (rc != 0) return rc;
             *at_end = 1;
+        } else if (c->lazy && !project) {
+            /* nothing kept: the samples' entries of the dense output straight to on_sample (what
+             * sample_slot and commit_sample do for a kept sample, less its buffer's row; a
+             * projected sample needs every entry: ensure_dense made them) */
+            vg_output *o = c->out;
+            dense_eval_sel(d, c->sel, c->n_sel, tk, c->ys_scratch);
+            if (o->on_sample) {
+                o->on_sample(o->sample_user, tk, c->ys_scratch, mode, c->replacing);
+                c->replacing = 0;
+            }
+            o->n_samples++;
+            c->obs_done = o->n_samples;  /* (nothing to observe) */
         } else { /* the dense output straight into the sample's slot */
             double *ys = sample_slot(c, tk, mode);
             if (!ys) return c->full_status;
@@ -573,6 +604,10 @@ static int check_args(const vg_system *sys, double t0, const double *y0, int mod
         return 0;
     if (out->cap_events > 0 && (!out->ev_t || !out->ev_from || !out->ev_to || !out->ev_guard)) return 0;
     if (out->hook && !(out->hook_period > 0.0 && isfinite(out->hook_period))) return 0;
+    if (out->n_sample_states < 0 || out->n_sample_states > sys->ny || (out->n_sample_states > 0 && !out->sample_states))
+        return 0;
+    for (i = 0; i < out->n_sample_states; ++i)
+        if (out->sample_states[i] < 0 || out->sample_states[i] >= sys->ny) return 0;
     return 1;
 }
 
@@ -631,6 +666,7 @@ static int transition(vg_ctx *c, double te, double *y, int *mode, int gi, double
 typedef struct {
     /* y and ynew, f and k7 (FSAL) trade their buffers at every accepted step */
     double ya[VG_MAX_NY], yb[VG_MAX_NY], yt[VG_MAX_NY], *y, *ynew;
+    double yu[VG_MAX_NY];  /* in a mode with a projection, the accepted step's end before it */
     /* stages: the flow, then (with a flow_guards kernel) the guards at the stage's state */
     double fa[VG_MAX_NY + VG_MAX_GUARDS], k2[VG_MAX_NY + VG_MAX_GUARDS], k3[VG_MAX_NY + VG_MAX_GUARDS],
         k4[VG_MAX_NY + VG_MAX_GUARDS], k5[VG_MAX_NY + VG_MAX_GUARDS], k6[VG_MAX_NY + VG_MAX_GUARDS],
@@ -639,7 +675,9 @@ typedef struct {
     double tj[N_INTERIOR + 2];                 /* ... and their times */
     double thr[VG_MAX_GUARDS];                 /* firing thresholds (see entry_guards) */
     int cj[VG_MAX_GUARDS];                     /* per guard, the sub-interval of its crossing (0: none) */
-    vg_dense d;                                /* the accepted step's dense output */
+    vg_dense d;                                /* the accepted step's dense output ... */
+    int dense_full;                            /* ... for every entry (else only the lazy sel[]) */
+    const double *y1;                          /* ... its end (ynew, or yu when projected) */
     double t, h, t_entry;                      /* time, next step size, time of the last mode entry */
     int mode, entering, initial, rejected_last, nf_rejects, n_zero;
     /* the current step */
@@ -674,6 +712,10 @@ static void start(vg_ctx *c, vg_run *s, const vg_system *sys, double t0, const d
     c->cur_sampled = 0;
     c->obs_done = 0;
     c->ev_tol = fmax(opt->event_tol, EVENT_TOL_FLOOR);
+    c->lazy = out->discard_samples && out->n_sample_states > 0;
+    c->n_sel = out->n_sample_states;
+    c->sel = out->sample_states;
+    c->ys_scratch = out->rows ? out->rows + 2 : out->y;
     s->y = s->ya;
     s->ynew = s->yb;
     s->f = s->fa;
@@ -732,9 +774,10 @@ static int trial_step(vg_ctx *c, vg_run *s, const vg_mode *m)
 {
     const vg_options *opt = c->opt;
     const int ny = c->ny, ng = m->n_guards;
-    const double *y = s->y, *f = s->f;
-    double *yt = s->yt, *ynew = s->ynew, *k2 = s->k2, *k3 = s->k3, *k4 = s->k4, *k5 = s->k5, *k6 = s->k6,
-           *k7 = s->k7;
+    /* (distinct arrays: restrict spares the stage loops their overlap checks) */
+    const double *restrict y = s->y, *restrict f = s->f;
+    double *restrict yt = s->yt, *restrict ynew = s->ynew, *restrict k2 = s->k2, *restrict k3 = s->k3,
+           *restrict k4 = s->k4, *restrict k5 = s->k5, *restrict k6 = s->k6, *restrict k7 = s->k7;
     double hh = s->h, err;
     int i, ok;
     s->last = 0;
@@ -823,24 +866,49 @@ static int accept_or_reject(vg_ctx *c, vg_run *s, int finite)
     return STEP_ON;
 }
 
-/* The accepted step's dense output, then in a mode with a projection the projected end state. */
+/* Entries [i0, i1) of the accepted step's dense output, from its start y, its end y1 (before a
+ * projection) and its stages (one loop for every entry: it vectorises). */
+static inline void dense_coefficients(vg_run *s, int i0, int i1)
+{
+    const double hh = s->hh, *y = s->y, *y1 = s->y1, *f = s->f, *k3 = s->k3, *k4 = s->k4, *k5 = s->k5,
+                 *k6 = s->k6, *k7 = s->k7;
+    vg_dense *d = &s->d;
+    int i;
+    for (i = i0; i < i1; ++i) {
+        d->r1[i] = y[i];
+        d->r2[i] = y1[i] - y[i];
+        d->r3[i] = hh * f[i] - d->r2[i];
+        d->r4[i] = d->r2[i] - hh * k7[i] - d->r3[i];
+        d->r5[i] = hh * (C_D1 * f[i] + C_D3 * k3[i] + C_D4 * k4[i] + C_D5 * k5[i] + C_D6 * k6[i] + C_D7 * k7[i]);
+    }
+}
+
+/* Every entry of the accepted step's dense output (a lazy run made only the samples' ones): before
+ * any use of it beyond the samples, while the step's stages are still there. */
+static void ensure_dense(const vg_ctx *c, vg_run *s)
+{
+    if (s->dense_full) return;
+    dense_coefficients(s, 0, c->ny);
+    s->dense_full = 1;
+}
+
+/* The accepted step's dense output (in a lazy run, the samples' entries), then in a mode with a
+ * projection the projected end state. */
 static int accepted_end(vg_ctx *c, vg_run *s, const vg_mode *m)
 {
     const vg_options *opt = c->opt;
     const int ny = c->ny;
-    const double hh = s->hh, *y = s->y, *f = s->f, *k3 = s->k3, *k4 = s->k4, *k5 = s->k5, *k6 = s->k6,
-                 *k7 = s->k7;
-    double *ynew = s->ynew, *yt = s->yt;
-    vg_dense *d = &s->d;
+    double *ynew = s->ynew, *yu = s->yu;
     int i;
-    d->t = s->t;
-    d->h = hh;
-    for (i = 0; i < ny; ++i) {
-        d->r1[i] = y[i];
-        d->r2[i] = ynew[i] - y[i];
-        d->r3[i] = hh * f[i] - d->r2[i];
-        d->r4[i] = d->r2[i] - hh * k7[i] - d->r3[i];
-        d->r5[i] = hh * (C_D1 * f[i] + C_D3 * k3[i] + C_D4 * k4[i] + C_D5 * k5[i] + C_D6 * k6[i] + C_D7 * k7[i]);
+    s->d.t = s->t;
+    s->d.h = s->hh;
+    s->y1 = ynew;
+    if (c->lazy) { /* the samples' entries now, the rest if an event or a guard check needs them */
+        for (i = 0; i < c->n_sel; ++i) dense_coefficients(s, c->sel[i], c->sel[i] + 1);
+        s->dense_full = 0;
+    } else {
+        dense_coefficients(s, 0, ny);
+        s->dense_full = 1;
     }
     s->project_samples = m->project != NULL;
     if (m->project) {
@@ -848,13 +916,15 @@ static int accepted_end(vg_ctx *c, vg_run *s, const vg_mode *m)
          * moved the end by less than PROJECT_REEVAL of the error tolerance: the flow then keeps
          * the state on the manifold (the usual case, a constrained flow), k7 is as good as a new
          * evaluation and the dense output stays within the integration error of the manifold */
-        int moved = 0;
-        memcpy(yt, ynew, (size_t)ny * sizeof(double));
+        uint64_t moved = 0;  /* (a 64-bit mask per entry: the loop vectorises) */
+        memcpy(yu, ynew, (size_t)ny * sizeof(double));
+        s->y1 = yu;  /* (the dense output is of the step as integrated) */
         if (!call_project(c, m, ynew, ynew)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
         for (i = 0; i < ny; ++i)
-            moved |= fabs(ynew[i] - yt[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i]));
+            moved |= (uint64_t)(fabs(ynew[i] - yu[i]) > PROJECT_REEVAL * (opt->atol + opt->rtol * fabs(ynew[i])));
+        if (moved) ensure_dense(c, s);  /* before k7 changes; projected samples need every entry */
         if (moved && !call_stage(c, m, ynew, s->k7)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
-        s->project_samples = moved;
+        s->project_samples = moved != 0;
     }
     return STEP_ON;
 }
@@ -899,6 +969,7 @@ static int guard_values(vg_ctx *c, vg_run *s, const vg_mode *m, int *check)
             near |= hi + FAR_MARGIN * (hi - lo) >= 0.0;
         }
         if (!*check && near) {
+            ensure_dense(c, s);
             dense_eval(&s->d, ny, s->tj[SCREEN_DENSE], s->yt);
             if (!call_guards(c, m, s->yt, gs[SCREEN_DENSE])) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
             have_mid = 1;
@@ -906,6 +977,7 @@ static int guard_values(vg_ctx *c, vg_run *s, const vg_mode *m, int *check)
         }
     }
     if (*check) {
+        ensure_dense(c, s);
         for (j = 1; j <= N_INTERIOR; ++j) {
             if (have_mid && j == SCREEN_DENSE) continue;
             dense_eval(&s->d, ny, s->tj[j], s->yt);
@@ -942,6 +1014,7 @@ static int earliest_crossing(vg_ctx *c, vg_run *s, const vg_mode *m, int check)
     if (!check) /* every value was < 0: no crossing, and every threshold drops to 0 */
         for (i = 0; i < ng; ++i) thr[i] = 0.0;
     if (best_j <= N_INTERIOR + 1) {
+        ensure_dense(c, s);
         for (i = 0; i < ng; ++i) {
             const int jj = best_j;
             double ti;
@@ -985,6 +1058,7 @@ static int take_event(vg_ctx *c, vg_run *s, const vg_mode *m)
     if (te >= s->tnew) {
         memcpy(ye, s->ynew, (size_t)c->ny * sizeof(double));
     } else {
+        ensure_dense(c, s);
         dense_eval(&s->d, c->ny, te, ye);
         if (!call_project(c, m, ye, ye)) return finish(c, VG_ERR_NONFINITE, s->t, s->y, s->mode);
     }
@@ -1120,7 +1194,8 @@ const vg_abi_entry *vg_abi(void)
         ABI_FIELD(vg_output, n_decimations), ABI_FIELD(vg_output, on_sample),
         ABI_FIELD(vg_output, sample_user), ABI_FIELD(vg_output, discard_samples),
         ABI_FIELD(vg_output, hook_period), ABI_FIELD(vg_output, hook), ABI_FIELD(vg_output, hook_user),
-        ABI_FIELD(vg_output, n_hook_calls),
+        ABI_FIELD(vg_output, n_hook_calls), ABI_FIELD(vg_output, n_sample_states),
+        ABI_FIELD(vg_output, sample_states),
         ABI_CONST(VG_MAX_NY), ABI_CONST(VG_MAX_GUARDS),
         ABI_CONST(VG_TERMINAL_DRY), ABI_CONST(VG_TERMINAL_SINGULAR), ABI_CONST(VG_TERMINAL_USER),
         ABI_CONST(VG_OK_TERMINAL), ABI_CONST(VG_OK_TMAX), ABI_CONST(VG_ERR_CAPACITY), ABI_CONST(VG_ERR_STEP),

@@ -108,8 +108,8 @@ S6 = dict(S5, q_on=1.0, q_phi=5e-5, q_kp=1e4, q_ki=5e4, q_umax=0.04, q_kaw=1e-4,
 S7 = dict(S6, ap_on=1.0, ap_y=-0.4503, ap_v=0.02, ap_T=1.5)
 
 
-# S9 (the spatial arm, arm.kind = "spatial3", whose layout has no approach parameters: those are planar2's):
-# S6 with x_c 0.37 m, inputs (0, 1, 1) N m, gentler loops
+# S9 (the spatial arm, arm.kind = "spatial3"; its approach controller off, with the 2-link arm's approach
+# parameters but y_cm (the target is the path's start) and its start the three joints'): S6 with x_c 0.37 m, inputs (0, 1, 1) N m, gentler loops
 # (deformation kp 200, ki 5000, umax 5 N, kaw 5e-3; speed kp 20, ki 200, umax 2 m/s^2, kaw 0.05), the
 # links' other inertias and the base's, the path follower (2500, 100, 50), the path's control points
 # (the planner's, tests/test_two_axis.py checks them; here their packing: cm -> m, y then z)
@@ -119,8 +119,9 @@ def _s9() -> dict:
     knots = [[-0.40 + 0.025 * k, 0.0 if k % 4 == 0 else 0.05 * math.sin(2 * math.pi * k / 8)] for k in range(9)]
     values = path_parameters(knots)
     path = {f"path_{c}{i}": values[j * 25 + i] for j, c in enumerate("yz") for i in range(25)}
-    s6 = {k: v for k, v in S6.items() if not k.startswith("ap_")}
-    return dict(s6, x_c=0.37, tau0=0.0, tau1=1.0, tau2=1.0, tau_max0=5.0, def_kp=200.0, def_ki=5000.0, def_umax=5.0,
+    s6 = {k: v for k, v in S6.items() if not k.startswith(("ap_y", "ap_q", "ap_dq"))}
+    start = {f"ap_q{i}": math.radians(q) for i, q in enumerate((0.0, *EXPECTED_Q0["s9-two-axis-curve"]))}
+    return dict(s6, **start, ap_dq0=0.0, ap_dq1=0.0, ap_dq2=0.0, x_c=0.37, tau0=0.0, tau1=1.0, tau2=1.0, tau_max0=5.0, def_kp=200.0, def_ki=5000.0, def_umax=5.0,
                 def_kaw=0.005, spd_kp=20.0, spd_ki=200.0, spd_umax=2.0, spd_kaw=0.05, Ix1=0.0005, Ix2=0.0003,
                 Iy1=0.0392, Iy2=0.00808, I0=0.01, path_on=1.0, path_kp=2500.0, path_kd=100.0, path_ku=50.0, **path)
 
@@ -142,8 +143,8 @@ EXPECTED_Q0 = {name: {"s1": (-90.0, 15.0), "s7-approach": (-90.0, 15.0), "s7-app
                       "s8-tilted-brush": (-75.0, 30.0, 75.0)}.get(name, (-75.0, 30.0)) for name in _P}
 EXPECTED_P = {name: dict(d, ap_q1=math.radians(EXPECTED_Q0[name][0]), ap_q2=math.radians(EXPECTED_Q0[name][1]))
               if len(EXPECTED_Q0[name]) == 2 else d for name, d in _P.items()}  # (the approach is planar2's)
-EXPECTED_P["s9-two-axis-curve"] = _s9()
 EXPECTED_Q0["s9-two-axis-curve"] = (-83.35873434994018, 70.52612502240079)
+EXPECTED_P["s9-two-axis-curve"] = _s9()
 
 
 def preset(name):

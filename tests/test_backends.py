@@ -148,3 +148,43 @@ def test_cffi_fallback_of_the_c_backend_agrees():
         fd(q, dq, np.array([0.0, np.inf]), p)
     with pytest.raises(ValueError, match=r"argument p must have shape \(7,\)"):
         fd(q, dq, tau, p[:3])
+
+
+@needs_cc
+def test_a_switched_group_is_computed_only_where_its_switch_is_on(tmp_path):
+    """cse_group(x, s) (symbolic/cse_group.py): the C kernel computes x, its sines and cosines included,
+    in a block taken only when s != 0, and s * group is then 0 even where x is not finite (here 1/0); with
+    s on, the kernel and its batch twin give s x + the rest, as the expression says."""
+    import ctypes
+
+    import sympy as sp
+
+    from vangogh_codegen.codegen.c_backend import render_unit
+    from vangogh_codegen.runtime.build import compile_library
+    from vangogh_codegen.symbolic.cse_group import cse_group
+    from vangogh_codegen.symbolic.kernels import Arg, Kernel
+
+    y0, y1, s, a = sp.symbols("y0 y1 s a", real=True)
+    group = cse_group(sp.sin(a) / y0 + sp.cos(y1) * y0, s)
+    out = sp.Matrix([s * group + y1, sp.cos(y1) + y0])
+    kernel = Kernel("toy_switched", (Arg("y", (y0, y1), "state"), Arg("p", (s, a), "parameters")), out, "toy",
+                    batch=True)
+    c_file = next(p for p in render_unit("toy_unit", "toy", [kernel], tmp_path) if p.suffix == ".c")
+    text = c_file.read_text()
+    block = text[text.index("if (p[0] != 0.0)"):]
+    assert text.index("sin(p[1])") > text.index("if (p[0] != 0.0)")  # the parameter's sine inside the block
+    assert "sin(p[1])" in block[: block.index("}")]
+    lib_path = tmp_path / "toy.so"
+    compile_library("toy", [c_file], lib_path)
+    lib = ctypes.CDLL(str(lib_path))
+    dp = ctypes.POINTER(ctypes.c_double)
+    for s_val, y in ((0.0, (0.0, 0.7)), (2.0, (0.3, 0.7)), (-1.5, (1.1, -0.2))):
+        yv, pv, res = (np.ascontiguousarray(v, dtype=float) for v in (y, (s_val, 0.4), np.zeros(2)))
+        lib.toy_switched(yv.ctypes.data_as(dp), pv.ctypes.data_as(dp), res.ctypes.data_as(dp))
+        want = np.array([(s_val * (np.sin(0.4) / y[0] + np.cos(y[1]) * y[0]) if s_val else 0.0) + y[1],
+                         np.cos(y[1]) + y[0]])
+        np.testing.assert_allclose(res, want, rtol=1e-15, atol=0)
+        ys = np.ascontiguousarray(np.tile(yv, (3, 1)))
+        outs = np.zeros((3, 2))
+        lib.toy_switched_batch(3, ys.ctypes.data_as(dp), 2, pv.ctypes.data_as(dp), outs.ctypes.data_as(dp), 2)
+        np.testing.assert_array_equal(outs, np.tile(res, (3, 1)))  # the batch twin: the same bits

@@ -51,7 +51,7 @@ RTOL, ATOL = 1e-9, 1e-12  # SI; lambdify's NumPy against this file's NumPy: roun
 
 def lambdified(kernel):
     f = sp.lambdify([list(a.symbols) for a in kernel.inputs], kernel.output,
-                    modules=[{"cse_group": lambda v: v}, "numpy"], cse=True)  # a CSE boundary: the identity
+                    modules=[{"cse_group": lambda v, *switch: v}, "numpy"], cse=True)  # a CSE boundary: the identity
     return lambda *args: np.asarray(f(*args), float).reshape(-1)
 
 

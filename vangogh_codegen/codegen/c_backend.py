@@ -17,7 +17,7 @@ import sympy as sp
 from sympy.printing.c import C99CodePrinter
 
 from ..symbolic.kernels import HybridSpec, Kernel
-from .cse import atoms_of, cse_kernel, substitute
+from .cse import CseKernel, atoms_of, cse_kernel, substitute
 from .templates import environment
 
 
@@ -85,6 +85,16 @@ class CTemp:
 
 
 @dataclass(frozen=True)
+class CGuard:
+    """A block of a kernel's body computed only where ``cond != 0`` (a switched ``cse_group``): its own
+    temporaries, then ``results`` assigned, each declared 0 before the block."""
+
+    cond: str
+    temporaries: tuple[CTemp, ...]
+    results: tuple[CTemp, ...]
+
+
+@dataclass(frozen=True)
 class CKernelView:
     """What the templates need of one kernel."""
 
@@ -97,6 +107,18 @@ class CKernelView:
     outputs: tuple[str, ...]
     batch: bool = False  # emit the ``_batch`` twin too
     n_calls: int = 0  # the first n_calls temporaries are libm calls (the batch twin's scalar loop)
+    guards: tuple[CGuard, ...] = ()
+    n_head: int | None = None  # the temporaries before the guards (None: all of them)
+
+    @property
+    def head(self) -> tuple[CTemp, ...]:
+        """The temporaries before the guards."""
+        return self.temporaries if self.n_head is None else self.temporaries[: self.n_head]
+
+    @property
+    def tail(self) -> tuple[CTemp, ...]:
+        """The temporaries after the guards."""
+        return () if self.n_head is None else self.temporaries[self.n_head :]
 
     @property
     def rows(self) -> int:
@@ -147,23 +169,46 @@ def trig_prelude(outputs: list[sp.Expr]) -> tuple[list[sp.Expr], list[tuple[sp.S
     return renamed, [(sym, prelude[sym]) for sym in order]
 
 
+def _guarded_prelude(prelude: list[tuple[sp.Symbol, sp.Expr]], ck: CseKernel) -> tuple[list, list]:
+    """(the prelude's entries the kernel reads outside its guard, those only its guard reads): a kernel
+    with one guard computes the sines and cosines only the guard needs inside it (the approach's start)."""
+    if len(ck.guards) != 1:
+        return prelude, []
+    need = set().union(*(e.free_symbols for _, e in ck.temporaries), *(e.free_symbols for e in ck.outputs))
+    keep = set()
+    for sym, e in reversed(prelude):  # dependency order reversed: a kept entry's arguments are kept too
+        if sym in need:
+            keep.add(sym)
+            need |= e.free_symbols
+    return [t for t in prelude if t[0] in keep], [t for t in prelude if t[0] not in keep]
+
+
 def view(kernel: Kernel) -> CKernelView:
     renamed, prelude = trig_prelude(list(kernel.output))
     ck = cse_kernel(dataclasses.replace(kernel, output=sp.Matrix(*kernel.shape, renamed)))
     symbol_map = {s: f"{a.name}[{i}]" for a in kernel.inputs for i, s in enumerate(a.symbols)}
     printer = KernelPrinter(symbol_map)
-    n_calls = sum(1 for _, e in prelude if isinstance(e, (sp.sin, sp.cos)))
-    assert all(isinstance(e, (sp.sin, sp.cos)) for _, e in prelude[:n_calls]), "the prelude's calls lead"
+    head, inside = _guarded_prelude(prelude, ck)
+    n_calls = sum(1 for _, e in head if isinstance(e, (sp.sin, sp.cos)))
+    assert all(isinstance(e, (sp.sin, sp.cos)) for _, e in head[:n_calls]), "the prelude's calls lead"
+
+    def temps(pairs) -> tuple[CTemp, ...]:
+        return tuple(CTemp(str(t), printer.doprint(e)) for t, e in pairs)
+
+    guards = tuple(CGuard(printer.doprint(g.switch), temps([*(inside if k == 0 else ()), *g.temporaries]),
+                          temps(g.results)) for k, g in enumerate(ck.guards))
     return CKernelView(
         name=kernel.name,
         doc=kernel.doc,
         args=tuple(CArg(a.name, len(a.symbols), a.doc, tuple(str(s) for s in a.symbols)) for a in kernel.inputs),
         out_len=kernel.size,
         out_shape=kernel.shape,
-        temporaries=tuple(CTemp(str(t), printer.doprint(e)) for t, e in (*prelude, *ck.temporaries)),
+        temporaries=temps([*head, *ck.temporaries]),
         outputs=tuple(printer.doprint(e) for e in ck.outputs),
         batch=kernel.batch,
         n_calls=n_calls,
+        guards=guards,
+        n_head=len(head) + ck.n_pre if guards else None,
     )
 
 

@@ -84,32 +84,56 @@ def substitute(exprs: list[sp.Expr], subs: dict, *, evaluate_min_max: bool = Tru
     return [go(e) for e in exprs]
 
 
-def _cse(exprs: list, prefix: str) -> tuple[list, list]:
+def _cse(exprs: list, prefix: str, start: int = 0) -> tuple[list, list]:
     with _memoised_order():
-        return sp.cse(exprs, symbols=sp.numbered_symbols(prefix, real=True), order="canonical")
+        return sp.cse(exprs, symbols=sp.numbered_symbols(prefix, start=start, real=True), order="canonical")
+
+
+@dataclass(frozen=True)
+class CseGuard:
+    """The switched groups of one switch: computed only where ``switch != 0`` (their ``results``, each
+    group's value ``tg<k>``, are 0 otherwise), from their own ``temporaries``."""
+
+    switch: sp.Symbol
+    temporaries: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    results: tuple[tuple[sp.Symbol, sp.Expr], ...]
 
 
 @dataclass(frozen=True)
 class CseKernel:
     kernel: Kernel
-    temporaries: tuple[tuple[sp.Symbol, sp.Expr], ...]
+    temporaries: tuple[tuple[sp.Symbol, sp.Expr], ...]  # the first n_pre before the guards
     outputs: tuple[sp.Expr, ...]  # row-major
+    guards: tuple[CseGuard, ...] = ()
+    n_pre: int = 0
 
 
 def cse_kernel(kernel: Kernel) -> CseKernel:
     """One CSE pass over the kernel's outputs; the contents of its ``cse_group`` boundaries first, in a
     pass of their own (temporaries ``tb0, tb1, ...``, each group's value ``tg0, tg1, ...``), so the
-    outputs' other parts are eliminated (and rounded) as without them (``symbolic/cse_group.py``)."""
+    outputs' other parts are eliminated (and rounded) as without them (``symbolic/cse_group.py``); the
+    switched groups in a pass per switch, each a :class:`CseGuard`."""
     flat = [kernel.output[i, j] for i in range(kernel.output.rows) for j in range(kernel.output.cols)]
     groups = sorted(set().union(*(atoms_of(e, cse_group) for e in flat)), key=sp.default_sort_key)
     pre: list[tuple[sp.Symbol, sp.Expr]] = []
+    guards: list[CseGuard] = []
     if groups:
-        inner = [g.args[0] for g in groups]
-        if any(atoms_of(e, cse_group) for e in inner):
+        if any(atoms_of(g.args[0], cse_group) for g in groups):
             raise ValueError(f"{kernel.name}: a cse_group inside a cse_group")
-        g_temps, g_reduced = _cse(inner, "tb")
-        names = [sp.Symbol(f"tg{k}", real=True) for k in range(len(groups))]
-        pre = [*g_temps, *zip(names, g_reduced)]
-        flat = substitute(flat, dict(zip(groups, names)))
+        names = {g: sp.Symbol(f"tg{k}", real=True) for k, g in enumerate(groups)}
+        passes: dict = {}
+        for g in groups:  # the plain groups' pass first, then one per switch
+            passes.setdefault(g.switch, []).append(g)
+        start = 0
+        for switch in sorted(passes, key=lambda s: (s is not None, str(s))):
+            members = passes[switch]
+            g_temps, g_reduced = _cse([g.args[0] for g in members], "tb", start)
+            start += len(g_temps)
+            results = tuple(zip((names[g] for g in members), g_reduced))
+            if switch is None:
+                pre = [*g_temps, *results]
+            else:
+                guards.append(CseGuard(switch, tuple(g_temps), results))
+        flat = substitute(flat, names)
     temps, reduced = _cse(flat, "t")
-    return CseKernel(kernel, (*pre, *temps), tuple(reduced))
+    return CseKernel(kernel, (*pre, *temps), tuple(reduced), tuple(guards), len(pre))

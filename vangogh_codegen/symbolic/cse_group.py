@@ -6,6 +6,11 @@ then regroups their products and sums, and their roundings change (a run's last 
 ``cse_group`` is eliminated in its own pass, computed first, and enters the rest as one symbol, so the
 kernel's other outputs are evaluated exactly as before. The approach controller uses it: with
 ``control.approach.enabled = false`` every preset's run stays bit for bit the same.
+
+``cse_group(x, s)``, a *switched* group (``s`` a parameter's symbol), is ``x`` wherever it is used, as
+``s * cse_group(x, s)``: the C backend computes it only when ``s != 0`` and takes 0 otherwise, which
+gives the same product for a finite ``x``. A controller that is off then costs nothing (the approach
+controller's torque, its start's sines and cosines, in every evaluation of the approach mode).
 """
 
 from __future__ import annotations
@@ -14,12 +19,18 @@ import sympy as sp
 
 
 class cse_group(sp.Function):  # noqa: N801 (a SymPy function's name, as sp.sin)
-    """``cse_group(x) == x`` (a number stays a number); the emitters treat it as a CSE boundary."""
+    """``cse_group(x) == x`` (a number stays a number); the emitters treat it as a CSE boundary.
+    ``cse_group(x, s)``: the same, switched by the symbol ``s`` (used only as ``s * cse_group(x, s)``)."""
 
-    nargs = 1
+    nargs = (1, 2)
+
+    @property
+    def switch(self) -> sp.Symbol | None:
+        """The symbol that switches the group (computed only where it is not 0), or None."""
+        return self.args[1] if len(self.args) == 2 else None
 
     @classmethod
-    def eval(cls, x):
+    def eval(cls, x, switch=None):
         if x.is_Number:
             return x
         return None

@@ -237,7 +237,7 @@ class PaintingModel:
             tau_raw = tau_raw + self.extra_torque(tau_raw, rest, extra)
         if not c and self.approach:  # the approach mode: the approach controller replaces the constant torques
             tau_ap = self._approach_torque()
-            tau_raw = sp.Matrix([tau_raw[i] + w["ap_on"] * cse_group(tau_ap[i] - tau_raw[i]) for i in range(2)])
+            tau_raw = sp.Matrix([tau_raw[i] + w["ap_on"] * cse_group(tau_ap[i] - tau_raw[i], w["ap_on"]) for i in range(2)])
         tau = sp.Matrix([clip(tau_raw[i - 1], -w[f"tau_max{i}"], w[f"tau_max{i}"]) for i in joints])
         dtau = tau - tau_raw
         dF_x = self.solve_JT(dtau)[0]

@@ -154,7 +154,7 @@ class TwoAxisPainting:
         tau_raw = tau_rest + tau_path
         if not c:  # the approach mode: with the approach controller on, its torque replaces the others
             tau_ap = self._approach_torque()
-            tau_raw = sp.Matrix([tau_raw[i] + ap * cse_group(tau_ap[i] - tau_raw[i]) for i in range(3)])
+            tau_raw = sp.Matrix([tau_raw[i] + ap * cse_group(tau_ap[i] - tau_raw[i], ap) for i in range(3)])
         tau = sp.Matrix([clip(tau_raw[i], -w[f"tau_max{i}"], w[f"tau_max{i}"]) for i in range(3)])
         rhs = tau - w["d"] * dq + arm.J.T * F_ext - arm.h
         if hd:

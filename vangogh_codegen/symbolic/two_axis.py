@@ -112,7 +112,7 @@ class TwoAxisPainting:
         e_q, u_q, dI_q, df_q, vt_d, rate_d = quality_setpoints(w, pid, c, phi, s["I_q"], s["f_q"], delta,
                                                                self.delta_hard, hd)
         held = w["hard_held"]
-        ap = w["ap_on"]
+        ap = self.approach_on
         # the deformation-rate loop, a force along x through A^T as in the 2-link model; without the
         # approach controller it also brings the brush to the canvas (approach at rate_d), the path
         # follower holding the tip at the start; with it, it is idle until the first touch
@@ -183,7 +183,7 @@ class TwoAxisPainting:
             [
                 *dq, *t["ddq"], -t["Vdot"],
                 # f_def is idle in the approach mode with the approach controller on: its clock t_a
-                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"] + (1 - c) * w["ap_on"], t["df_spd"], t["df_q"],
+                t["dI_def"], t["dI_spd"], t["dI_q"], t["df_def"] + (1 - c) * self.approach_on, t["df_spd"], t["df_q"],
                 (t["tau"].T * dq)[0],
                 w["d"] * (dq.T * dq)[0],
                 f.snubber * w["b2"] * t["dx"] ** 2,
@@ -213,6 +213,13 @@ class TwoAxisPainting:
         return {name: self._terms(f) for name, f in self.flags.items()}
 
     # --- the task-space approach controller (docs/MODEL.md 6, the approach) ----------------------------
+    @cached_property
+    def approach_on(self) -> sp.Expr:
+        """The approach controller's switch: ap_on until the first contact has painted (s_len > 0). After
+        it, an approach (the brush lost the canvas mid-stroke) is the path follower's hold at the current
+        path point while the deformation loop brings the brush back, not a pull back to the start."""
+        return self.w["ap_on"] * (1 - Min(1, self.s["s_len"] * 1e12))
+
     def approach_reference(self) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
         """The arm tip's reference (position, velocity, acceleration): the minimum-jerk path from the start
         (fk and J dq at the scenario's start configuration) to the path's start, the brush touching the
@@ -255,7 +262,7 @@ class TwoAxisPainting:
         out = {}
         for pre, state in (("def", "I_def"), ("spd", "I_spd")):
             ki = w[pre + "_ki"]
-            share = w["ap_on"] * w[pre + "_on"] * Min(1, ki * 1e12)
+            share = self.approach_on * w[pre + "_on"] * Min(1, ki * 1e12)
             out[state] = share * (targets[pre] - ts[f"u_{pre}_reset"]) / Max(ki, 1e-12)
         return out
 

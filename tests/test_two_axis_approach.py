@@ -15,6 +15,7 @@ import pytest
 from vangogh_codegen import Scenario, ScenarioError, simulate
 from vangogh_codegen.model.layout import painting_layout
 from vangogh_codegen.scenario import approach as sa
+from vangogh_codegen.painting import drawing_from_toml_text
 from vangogh_codegen.scenario.path import start_angles
 from conftest import needs_cc
 from test_simulation import check_energy_balance, check_events, check_invariants
@@ -153,7 +154,6 @@ DRAWING = textwrap.dedent("""
 @pytest.fixture(scope="module")
 def painted():
     from vangogh_codegen.painting import SpatialStrokeRunner, paint
-    from vangogh_codegen.painting import drawing_from_toml_text
 
     d = drawing_from_toml_text(DRAWING, source="approach.toml")
     return {on: paint(d, runner=SpatialStrokeRunner(approach=on), workers=1) for on in (True, False)}
@@ -186,10 +186,54 @@ def test_the_approach_brings_the_brush_from_the_last_lift_off_to_the_next_start(
 @needs_cc
 def test_a_stroke_whose_approach_cannot_start_is_a_row_with_its_reason():
     from vangogh_codegen.painting import paint
-    from vangogh_codegen.painting import drawing_from_toml_text
 
     text = DRAWING.replace('extends = "s9-two-axis-curve"', 'extends = "s9-two-axis-curve"\n[robot]\nq2 = 1.0')
     painting = paint(drawing_from_toml_text(text, source="bad.toml"), workers=1)
     first, second = painting.results
     assert not first.ok and "robot.q2 = 1 deg" in first.message and "\n" not in first.message
     assert second.ok  # its start is the first stroke's end, not the drawing's pose
+
+
+@needs_cc
+def test_strokes_the_arm_cannot_paint_are_rows_with_their_reasons():
+    """A stroke above the shoulder, whose weight the joints' torque limits cannot hold, is painted but
+    ``off_path`` (its row names the joints at their limits); a stroke whose brush never reaches the canvas
+    is its run's ``t_max`` row; the painting completes and every other stroke is painted."""
+    from vangogh_codegen.painting import OFF_PATH, paint
+
+    text = textwrap.dedent("""
+        [[stroke]]
+        path = [[-42.0, 0.0], [-41.0, 2.0], [-40.0, 4.0]]
+        colour = "#22aa33"
+        [[stroke]]
+        path = [[15.0, 0.0], [16.0, 2.0], [17.0, 4.0]]
+        colour = "#22aa33"
+        [[stroke]]
+        path = [[0.0, -35.0], [1.0, -33.0], [2.0, -31.0]]
+        colour = "#22aa33"
+        [[stroke]]
+        path = [[-36.0, -2.0], [-33.0, 1.0], [-29.0, 2.0]]
+        colour = "#22aa33"
+    """)
+    painting = paint(drawing_from_toml_text(text, source="hard.toml"), workers=1)
+    first, high, never, last = painting.results
+    assert first.status == last.status == "painted" and last.deviation_max < 2e-3
+    assert high.status == OFF_PATH and high.ok and high.deviation_max > 2e-3
+    assert "could not follow the path within 2 mm" in high.message and "robot.tau_max1 = 5 N m" in high.message
+    assert never.status == "t_max" and not never.ok and "never reached the canvas" in never.message
+    rows = painting.rows()
+    assert [r["status"] for r in rows] == ["painted", OFF_PATH, "t_max", "painted"]
+
+
+@needs_cc
+def test_a_drawing_that_switches_the_approach_off_starts_each_stroke_in_front_of_it():
+    from vangogh_codegen.painting import SpatialStrokeRunner, paint
+
+    text = DRAWING.replace('extends = "s9-two-axis-curve"', 'extends = "s9-two-axis-curve"\n[control.approach]\n'
+                           'enabled = false')
+    painting = paint(drawing_from_toml_text(text, source="off.toml"), workers=1)
+    p2, r2 = painting.planned[1], painting.results[1]
+    sc = p2.stroke.scenario
+    x0 = sc.get_si("canvas.x") - sc.get_si("brush.length") - SpatialStrokeRunner().standoff
+    assert r2.ok and not SpatialStrokeRunner().uses_approach(sc)
+    np.testing.assert_allclose(r2.arm[0, 2], [x0, *p2.path[0]], atol=1e-9)

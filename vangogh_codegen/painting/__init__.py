@@ -15,9 +15,9 @@ from __future__ import annotations
 from .drawing import Drawing, DrawingError, DrawingStroke, drawing_from_dict, drawing_from_toml_text, load_drawing
 from .paint import PAINT_FILES, STROKE_COLUMNS, Painting, default_runner, paint
 from .planner import PlannedStroke, plan
-from .runner import OK_STATUSES, PAINTED, SHORT, PlanarStrokeRunner, SpatialStrokeRunner, StrokeResult, StrokeRunner
+from .runner import OFF_PATH, OK_STATUSES, PAINTED, SHORT, PlanarStrokeRunner, SpatialStrokeRunner, StrokeResult, StrokeRunner
 
-__all__ = ["Drawing", "DrawingError", "DrawingStroke", "OK_STATUSES", "PAINTED", "PAINT_FILES", "Painting",
+__all__ = ["Drawing", "DrawingError", "DrawingStroke", "OFF_PATH", "OK_STATUSES", "PAINTED", "PAINT_FILES", "Painting",
            "PlanarStrokeRunner", "PlannedStroke", "SHORT", "STROKE_COLUMNS", "SpatialStrokeRunner", "StrokeResult",
            "StrokeRunner",
            "default_runner", "drawing_from_dict", "drawing_from_toml_text", "load_drawing", "paint", "plan"]

@@ -64,8 +64,11 @@ from .planner import SPACING, PlannedStroke, distance_to_path
 PAINTED = "painted"
 #: a stroke whose brush ran dry before the end of its path (painted, shorter)
 SHORT = "short"
+#: a stroke painted, but its tip left the path by more than the runner's tolerance (the two-axis runner:
+#: the arm could not follow it, e.g. a joint's torque at its limit)
+OFF_PATH = "off_path"
 #: the statuses of a stroke that is on the canvas
-OK_STATUSES = (PAINTED, SHORT)
+OK_STATUSES = (PAINTED, SHORT, OFF_PATH)
 
 
 @dataclass
@@ -153,11 +156,15 @@ class CutRun:
         return np.interp(self.grid, self._s, np.nan_to_num(np.asarray(self._rows[name], dtype=float)))
 
 
-def cut_run(res: Any, run_length: float) -> CutRun:
-    """Cut the dry run ``res`` where its painted length (``s_len`` from the first contact) reaches
-    ``run_length``: the lift-off (the automaton has none before a dry brush)."""
+def cut_run(res: Any, run_length: float) -> CutRun | None:
+    """Cut the run ``res`` where its painted length (``s_len`` from the first contact) reaches
+    ``run_length``: the lift-off (the automaton has none before a dry brush); None when the brush never
+    touched the canvas."""
     s = res.series
-    i0 = int(np.flatnonzero(is_contact(s["phase"]))[0])
+    touched = np.flatnonzero(is_contact(s["phase"]))
+    if not touched.size:
+        return None
+    i0 = int(touched[0])
     s_rel = np.asarray(s["s_len"], dtype=float) - float(s["s_len"][i0])
     beyond = np.flatnonzero((s_rel >= run_length) & (np.arange(len(s)) >= i0))
     lifted = bool(beyond.size)
@@ -241,6 +248,8 @@ class PlanarStrokeRunner:
         if outcome.result is None or outcome.status != "dry":
             return failed_outcome(planned, outcome)
         run = cut_run(outcome.result, run_length)
+        if run is None:  # dry without a touch cannot happen; kept as a row, not an IndexError
+            return failed_outcome(planned, outcome)
         y_land = float(run.landing["y"])
         tip = start[None, :] + (run.along("y") - y_land)[:, None] * e[None, :]  # the arm's y on the canvas
         notes = ["painted from its end (the arm paints upwards in its plane)"] if reverse else []
@@ -265,6 +274,21 @@ class PlanarStrokeRunner:
         return np.concatenate([planar[..., :1], on_canvas], axis=2), t[idx]
 
 
+def _saturated(scenario: Scenario, part: np.ndarray) -> str:
+    """", joint i's torque at its limit (robot.tau_max<i> = ... N m) for ... s" for each joint whose torque
+    was at its limit during the run ``part`` (its samples), or ""."""
+    t = np.asarray(part["t"], dtype=float)
+    dt = np.diff(t, append=t[-1])
+    notes = []
+    for i in range(scenario.layout.links):
+        limit = float(scenario.get_si(f"robot.tau_max{i}"))
+        at = np.abs(np.asarray(part[f"tau{i}"], dtype=float)) >= limit * (1 - 1e-9)
+        if at.any():
+            notes.append(f"joint {i}'s torque at its limit (robot.tau_max{i} = {limit:g} N m) for "
+                         f"{float(dt[at].sum()):.2f} s")
+    return (": " + ", ".join(notes)) if notes else ""
+
+
 def _spatial_reach(scenario: Scenario) -> tuple[float, float]:
     """The distances from the shoulder (m) the spatial arm's tip reaches in contact: with the elbow bent
     at least as far as the singular guard allows (|sin q2| >= sim.sing_eps), and at most straight back."""
@@ -281,12 +305,15 @@ class SpatialStrokeRunner:
     ``control.approach.speed_cm_s`` (False: each stroke starts at rest ``standoff`` in front of its start
     and the deformation loop brings the brush to the canvas); ``standoff``: how far in front of the canvas
     the brush tip is when it has lifted off (m); ``travel_speed``: the approach's mean speed on a long
-    travel (m/s; its time is at least ``control.approach.time_s``); ``frames``: the arm poses kept for the
-    animation."""
+    travel (m/s; its time is at least ``control.approach.time_s``); ``tolerance``: how far the tip may
+    leave the path (m) before the stroke is ``off_path``; ``frames``: the arm poses kept for the
+    animation. A drawing or a stroke that sets ``control.approach.enabled = false`` starts that stroke in
+    front of its own start, as ``approach=False``."""
 
     approach: bool = True
     standoff: float = 0.02
     travel_speed: float = 0.1
+    tolerance: float = 2e-3
     frames: int = 24
     kinds: tuple[str, ...] = (SPATIAL,)
 
@@ -314,6 +341,11 @@ class SpatialStrokeRunner:
                 f"shoulder, outside the {from_si(lo, 'cm'):.1f} to {from_si(hi, 'cm'):.1f} cm its links reach "
                 f"(arm.L1, arm.L2, the elbow off its singular guard sim.sing_eps)")
 
+    def uses_approach(self, scenario: Scenario) -> bool:
+        """Whether the approach controller brings the brush to this stroke: the runner's ``approach``,
+        unless the stroke's scenario sets ``control.approach.enabled = false`` itself."""
+        return self.approach and scenario.spec.get("control.approach.enabled", True) is not False
+
     def start(self, scenario: Scenario, planned: PlannedStroke) -> dict[str, Any]:
         """The stroke's start, as scenario overrides (thesis units): the stroke's knots, and the pose the
         brush starts from, at rest ``standoff`` in front of the canvas at the previous stroke's end (with
@@ -322,14 +354,15 @@ class SpatialStrokeRunner:
         ``travel_speed``, and sim.t_max lengthened by it. A start out of the arm's reach: ValueError."""
         knots = resample(planned.path, PATH_SEGMENTS + 1)
         over: dict[str, Any] = {PATH_KEY: [[float(from_si(y, "cm")), float(from_si(z, "cm"))] for y, z in knots]}
-        frm = planned.previous_end if self.approach else knots[0]
+        approach = self.uses_approach(scenario)
+        frm = planned.previous_end if approach else knots[0]
         if frm is not None:
             x0 = float(scenario.get_si("canvas.x")) - float(scenario.get_si("brush.length")) - self.standoff
             q = start_angles(x0, float(frm[0]), float(frm[1]),
                              float(scenario.get_si("arm.L1")), float(scenario.get_si("arm.L2")))
             over |= {**{f"robot.q{i}": float(from_si(v, "deg")) for i, v in enumerate(q)},
                      **{f"robot.dq{i}": 0.0 for i in range(3)}}
-        if self.approach:
+        if approach:
             tip = frm if frm is not None else np.array(start_state(scenario.values_si())[0][1:])  # (y, z)
             T = max(float(scenario.get("control.approach.time_s")),
                     float(np.hypot(*(knots[0] - tip))) / self.travel_speed)
@@ -346,10 +379,15 @@ class SpatialStrokeRunner:
         if outcome.result is None:
             return failed_outcome(planned, outcome)
         run = cut_run(outcome.result, planned.length)
-        if not run.lifted and outcome.status != "dry":  # the run ended before the stroke did
+        if run is None or (not run.lifted and outcome.status != "dry"):  # no touch, or ended before the stroke
             return failed_outcome(planned, outcome)
         tip = np.column_stack([run.along("y"), run.along("z_tip")])
-        return traced(planned, run, tip, self._poses(scenario, run.part), [], outcome.warnings)
+        out = traced(planned, run, tip, self._poses(scenario, run.part), [], outcome.warnings)
+        if out.deviation_max is not None and out.deviation_max > self.tolerance:
+            out.status = OFF_PATH
+            out.message = "; ".join([f"the arm could not follow the path within {self.tolerance * 1e3:g} mm"
+                                     f"{_saturated(scenario, run.part)}", *filter(None, [out.message])])
+        return out
 
     def _poses(self, scenario: Scenario, part: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``frames`` poses of the arm (base, elbow, link end, brush tip; x, y, z) evenly in time."""
@@ -368,5 +406,5 @@ class SpatialStrokeRunner:
         return np.stack(pts, axis=1), t[idx]
 
 
-__all__ = ["CutRun", "OK_STATUSES", "PAINTED", "PlanarStrokeRunner", "SHORT", "SpatialStrokeRunner", "StrokeResult",
+__all__ = ["CutRun", "OFF_PATH", "OK_STATUSES", "PAINTED", "PlanarStrokeRunner", "SHORT", "SpatialStrokeRunner", "StrokeResult",
            "StrokeRunner", "cut_run", "failed", "failed_outcome", "stroke_frame", "traced"]

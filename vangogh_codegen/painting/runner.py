@@ -337,8 +337,8 @@ class SpatialStrokeRunner:
             where = f"{stroke.source}: " if stroke.source else ""
             raise DrawingError(
                 f"{where}stroke {stroke.index}: path[{i}] = [{y:g}, {z:g}] cm is out of the spatial arm's reach: "
-                f"with the brush on its hard point there the arm's tip is {from_si(d[i], 'cm'):.1f} cm from the "
-                f"shoulder, outside the {from_si(lo, 'cm'):.1f} to {from_si(hi, 'cm'):.1f} cm its links reach "
+                f"with the brush on its hard point there the arm's tip is {from_si(d[i], 'cm'):.2f} cm from the "
+                f"shoulder, outside the {from_si(lo, 'cm'):.2f} to {from_si(hi, 'cm'):.2f} cm its links reach "
                 f"(arm.L1, arm.L2, the elbow off its singular guard sim.sing_eps)")
 
     def uses_approach(self, scenario: Scenario) -> bool:

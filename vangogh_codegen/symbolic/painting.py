@@ -116,19 +116,22 @@ def contact_filters(ts: dict, f_q: sp.Symbol) -> dict[str, sp.Expr]:
     return {"f_def": after["e_def"], "f_spd": after["e_spd"], "f_q": ts["e_q"]}
 
 
-class PaintingModel:
-    """The 2-link painting robot (thesis chapter 3) with its brush, friction, paint and controllers.
+class HybridModel:
+    """What every painting model shares (the 2-link arm's, the tilted brush's, the two-axis model's): its
+    layout's symbols, the resets (the impact, the first touch with its filters and the approach
+    controller's handover, the dry brush) and the hard point's projection. A model gives its arm
+    (``_make_arm``), its terms per mode (``_terms``), the handover (``_handover``) and its modes.
 
     Its state, parameters, observables and modes are those of its layout (``model/layout.py``): the
     symbols are built from the layout's names, and the flows, guards and observables are checked to
     have the layout's lengths."""
 
     #: the arm kind this class models (``model/naming.py`` ARM_KINDS)
-    KIND = "planar2"
+    KIND: str
 
     def __init__(self, model: str):
         self.layout: PaintingLayout = painting_layout(model, self.KIND)
-        self.arm = PlanarArm(self.layout.links, model)
+        self.arm = self._make_arm(model)
         self.model = model
         L = self.layout
         world_states = sp.symbols([q.name for q in L.world_states], real=True)
@@ -136,10 +139,87 @@ class PaintingModel:
         self.y = sp.Matrix([*self.arm.q, *self.arm.dq, *world_states])
         self.P = sp.Matrix([*self.arm.p, *world_parameters])
         if tuple(map(str, self.y)) != L.state_names or tuple(map(str, self.P)) != L.parameter_names:
-            raise AssertionError("the arm's symbols disagree with the painting layout")
+            raise AssertionError(f"the arm's symbols disagree with the {self.KIND} painting layout")
         self.s = dict(zip(L.state_names, self.y))
         self.w = dict(zip(L.parameter_names[L.n_arm_parameters :], world_parameters))
         self.flags = {m.name: ModeFlags.of(m) for m in L.modes}
+
+    def _make_arm(self, model: str):
+        raise NotImplementedError
+
+    @property
+    def approach(self) -> bool:
+        """Whether this model's layout holds the approach controller (``KIND_LAYOUTS``)."""
+        return "ap_on" in self.w
+
+    @cached_property
+    def terms(self) -> dict[str, dict[str, sp.Expr]]:
+        return {name: self._terms(f) for name, f in self.flags.items()}
+
+    @property
+    def delta_hard(self) -> sp.Expr:
+        return self.w["L_b"] - self.w["h"]
+
+    # --- resets and projection ---------------------------------------------------------------------
+    @cached_property
+    def resets(self) -> dict[str, sp.Matrix]:
+        arm, y = self.arm, self.y
+        T = arm.energies[0]
+        # inelastic impact onto the hard point: M-weighted velocity projection, the lost energy booked
+        dq_plus = self.impact_projection
+        T_plus = T.subs(dict(zip(arm.dq, dq_plus)), simultaneous=True)
+        impact = sp.Matrix(y)
+        n = self.layout.links
+        for i in range(n):
+            impact[n + i] = dq_plus[i]
+        impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus
+        # first touch: derivative filters start at the current errors (no derivative kick); with the
+        # approach controller on, the integrators take over its torque (the handover, ``_handover``).
+        # f_def, the approach's clock, enters none of the errors (only its own PID's derivative term)
+        ts = self.terms["spring"]
+        contact = sp.Matrix(y)
+        # the filters at the errors just after the reset (f_q = e_q); f_def, f_spd enter none of them
+        f_q = self.s["f_q"]
+        for st, e in contact_filters(ts, f_q).items():
+            contact[self.layout.state(st)] = e
+        after = after_quality_reset(ts, f_q, ("u_def_reset", "u_spd_reset"))
+        for st, step in (self._handover(after) if self.approach else {}).items():
+            contact[self.layout.state(st)] = self.s[st] + cse_group(ungroup(step))
+        # dry brush: the event is located just past V = 0; the brush is dry, so V is exactly 0
+        dry = sp.Matrix(y)
+        dry[self.layout.state("V")] = 0
+        return {"impact": impact, "contact": contact, "dry": dry}
+
+    @property
+    def impact_projection(self) -> sp.Matrix:
+        """dq+ after the inelastic impact onto A dq = 0 (the arm's, A = J[0, :])."""
+        return self.arm.impact_projection
+
+    def hard_residual(self) -> tuple[sp.Expr, sp.Matrix]:
+        """(r, A): the hard point's residual r(q) (0 on it) and its gradient A = dr/dq."""
+        x_hard = self.w["x_c"] - self.w["L_b"] + self.delta_hard
+        return self.arm.fk[0] - x_hard, self.arm.A
+
+    @cached_property
+    def hard_projection(self) -> sp.Matrix:
+        """One Newton step of q onto the hard point r(q) = 0, then dq onto A dq = 0 (M-weighted)."""
+        arm = self.arm
+        r, A = self.hard_residual()
+        q_new = arm.q - A.T * (r / (A * A.T)[0])
+        out = sp.Matrix(self.y)
+        n = self.layout.links
+        for i in range(n):
+            out[i], out[n + i] = q_new[i], self.impact_projection[i]
+        return out
+
+
+class PaintingModel(HybridModel):
+    """The 2-link painting robot (thesis chapter 3) with its brush, friction, paint and controllers."""
+
+    KIND = "planar2"
+
+    def _make_arm(self, model: str) -> PlanarArm:
+        return PlanarArm(self.layout.links, model)
 
     # --- the contact geometry (a kind with another brush overrides these) ---------------------------
     @cached_property
@@ -312,49 +392,6 @@ class PaintingModel:
         )  # fmt: skip
         return sp.Matrix([vals[k] for k in self.layout.observable_names])
 
-    @property
-    def approach(self) -> bool:
-        """Whether this model's layout holds the approach controller (the 2-link arm's, ``KIND_LAYOUTS``)."""
-        return "ap_on" in self.w
-
-    @cached_property
-    def terms(self) -> dict[str, dict[str, sp.Expr]]:
-        return {name: self._terms(f) for name, f in self.flags.items()}
-
-    @property
-    def delta_hard(self) -> sp.Expr:
-        return self.w["L_b"] - self.w["h"]
-
-    # --- resets and projection ---------------------------------------------------------------------
-    @cached_property
-    def resets(self) -> dict[str, sp.Matrix]:
-        arm, y = self.arm, self.y
-        T = arm.energies[0]
-        # inelastic impact onto the hard point: M-weighted velocity projection, the lost energy booked
-        dq_plus = self.impact_projection
-        T_plus = T.subs(dict(zip(arm.dq, dq_plus)), simultaneous=True)
-        impact = sp.Matrix(y)
-        n = self.layout.links
-        for i in range(n):
-            impact[n + i] = dq_plus[i]
-        impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus
-        # first touch: derivative filters start at the current errors (no derivative kick); with the
-        # approach controller on, the integrators take over its torque (the handover, ``_handover``).
-        # f_def, the approach's clock, enters none of the errors (only its own PID's derivative term)
-        ts = self.terms["spring"]
-        contact = sp.Matrix(y)
-        # the filters at the errors just after the reset (f_q = e_q); f_def, f_spd enter none of them
-        f_q = self.s["f_q"]
-        for st, e in contact_filters(ts, f_q).items():
-            contact[self.layout.state(st)] = e
-        after = after_quality_reset(ts, f_q, ("u_def_reset", "u_spd_reset"))
-        for st, step in (self._handover(after) if self.approach else {}).items():
-            contact[self.layout.state(st)] = self.s[st] + cse_group(ungroup(step))
-        # dry brush: the event is located just past V = 0; the brush is dry, so V is exactly 0
-        dry = sp.Matrix(y)
-        dry[self.layout.state("V")] = 0
-        return {"impact": impact, "contact": contact, "dry": dry}
-
     # --- the task-space approach controller (docs/MODEL.md, Approach controller) ---------------------
     def approach_reference(self) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
         """The arm tip's reference (position, velocity, acceleration): per axis the quintic (minimum-jerk)
@@ -405,28 +442,6 @@ class PaintingModel:
             else:
                 target = share * (b[1] - G[1, 0] * u_def)
             out[state] = share * (target - ts[f"u_{pre}_reset"]) / Max(ki, 1e-12)
-        return out
-
-    @property
-    def impact_projection(self) -> sp.Matrix:
-        """dq+ after the inelastic impact onto A dq = 0 (the arm's, A = J[0, :])."""
-        return self.arm.impact_projection
-
-    def hard_residual(self) -> tuple[sp.Expr, sp.Matrix]:
-        """(r, A): the hard point's residual r(q) (0 on it) and its gradient A = dr/dq."""
-        x_hard = self.w["x_c"] - self.w["L_b"] + self.delta_hard
-        return self.arm.fk[0] - x_hard, self.arm.A
-
-    @cached_property
-    def hard_projection(self) -> sp.Matrix:
-        """One Newton step of q onto the hard point r(q) = 0, then dq onto A dq = 0 (M-weighted)."""
-        arm = self.arm
-        r, A = self.hard_residual()
-        q_new = arm.q - A.T * (r / (A * A.T)[0])
-        out = sp.Matrix(self.y)
-        n = self.layout.links
-        for i in range(n):
-            out[i], out[n + i] = q_new[i], self.impact_projection[i]
         return out
 
     # --- the automaton -----------------------------------------------------------------------------

@@ -23,10 +23,9 @@ from functools import cached_property, partial
 
 import sympy as sp
 
-from ..model.layout import PATH_SEGMENTS, PaintingLayout, painting_layout
-from .cse_group import cse_group, ungroup
-from .painting import (VY_FLOOR, Guard, Mode, ModeFlags, after_quality_reset, approach_path, contact_filters,
-                       pid_terms, quality_setpoints)
+from ..model.layout import PATH_SEGMENTS
+from .cse_group import cse_group
+from .painting import VY_FLOOR, Guard, HybridModel, Mode, ModeFlags, approach_path, pid_terms, quality_setpoints
 from .saturation import Max, Min, clip
 from .spatial import SpatialArm
 
@@ -48,26 +47,14 @@ def bezier_chain(B: list[sp.Expr], u: sp.Expr, segments: int) -> tuple[sp.Expr, 
     return p, dp, ddp
 
 
-class TwoAxisPainting:
+class TwoAxisPainting(HybridModel):
     """The painting robot on the spatial arm, painting the path of its parameters."""
 
     #: the arm kind this class models (``model/naming.py`` ARM_KINDS)
     KIND = "spatial3"
 
-    def __init__(self, model: str):
-        self.layout: PaintingLayout = painting_layout(model, self.KIND)
-        self.arm = SpatialArm(model)
-        self.model = model
-        L = self.layout
-        world_states = sp.symbols([q.name for q in L.world_states], real=True)
-        world_parameters = sp.symbols([p.name for p in L.world_parameters], real=True)
-        self.y = sp.Matrix([*self.arm.q, *self.arm.dq, *world_states])
-        self.P = sp.Matrix([*self.arm.p, *world_parameters])
-        if tuple(map(str, self.y)) != L.state_names or tuple(map(str, self.P)) != L.parameter_names:
-            raise AssertionError("the arm's symbols disagree with the two-axis layout")
-        self.s = dict(zip(L.state_names, self.y))
-        self.w = dict(zip(L.parameter_names[L.n_arm_parameters :], world_parameters))
-        self.flags = {m.name: ModeFlags.of(m) for m in L.modes}
+    def _make_arm(self, model: str) -> SpatialArm:
+        return SpatialArm(model)
 
     @cached_property
     def path(self) -> tuple[sp.Matrix, sp.Matrix, sp.Matrix]:
@@ -75,10 +62,6 @@ class TwoAxisPainting:
         n = 3 * PATH_SEGMENTS + 1
         cols = [bezier_chain([self.w[f"path_{c}{i}"] for i in range(n)], self.s["u"], PATH_SEGMENTS) for c in "yz"]
         return tuple(sp.Matrix([cols[0][j], cols[1][j]]) for j in range(3))
-
-    @property
-    def delta_hard(self) -> sp.Expr:
-        return self.w["L_b"] - self.w["h"]
 
     # --- the shared physics, for given mode flags -------------------------------------------------
     def _terms(self, f: ModeFlags) -> dict[str, sp.Expr]:
@@ -208,10 +191,6 @@ class TwoAxisPainting:
         )  # fmt: skip
         return sp.Matrix([vals[k] for k in self.layout.observable_names])
 
-    @cached_property
-    def terms(self) -> dict[str, dict[str, sp.Expr]]:
-        return {name: self._terms(f) for name, f in self.flags.items()}
-
     # --- the task-space approach controller (docs/MODEL.md 6, the approach) ----------------------------
     @cached_property
     def approach_on(self) -> sp.Expr:
@@ -264,45 +243,6 @@ class TwoAxisPainting:
             ki = w[pre + "_ki"]
             share = self.approach_on * w[pre + "_on"] * Min(1, ki * 1e12)
             out[state] = share * (targets[pre] - ts[f"u_{pre}_reset"]) / Max(ki, 1e-12)
-        return out
-
-    # --- resets and projection ---------------------------------------------------------------------
-    def _with_rates(self, dq_new: sp.Matrix) -> sp.Matrix:
-        out = sp.Matrix(self.y)
-        n = self.arm.n
-        for i in range(n):
-            out[n + i] = dq_new[i]
-        return out
-
-    @cached_property
-    def resets(self) -> dict[str, sp.Matrix]:
-        arm = self.arm
-        T = arm.energies[0]
-        dq_plus = arm.impact_projection
-        T_plus = T.subs(dict(zip(arm.dq, dq_plus)), simultaneous=True)
-        impact = self._with_rates(dq_plus)
-        impact[self.layout.state("E_impact")] = self.s["E_impact"] + T - T_plus
-        ts = self.terms["spring"]
-        contact = sp.Matrix(self.y)
-        for st, e in contact_filters(ts, self.s["f_q"]).items():
-            contact[self.layout.state(st)] = e
-        after = after_quality_reset(ts, self.s["f_q"], ("u_def_reset", "u_spd_reset"))
-        for st, step in self._handover(after).items():
-            contact[self.layout.state(st)] = self.s[st] + cse_group(ungroup(step))
-        dry = sp.Matrix(self.y)
-        dry[self.layout.state("V")] = 0
-        return {"impact": impact, "contact": contact, "dry": dry}
-
-    @cached_property
-    def hard_projection(self) -> sp.Matrix:
-        """One Newton step of q onto x(q) = x_hard, then dq onto A dq = 0 (M-weighted)."""
-        arm = self.arm
-        x_hard = self.w["x_c"] - self.w["L_b"] + self.delta_hard
-        r = arm.fk[0] - x_hard
-        q_new = arm.q - arm.A.T * (r / (arm.A * arm.A.T)[0])
-        out = self._with_rates(arm.impact_projection)
-        for i in range(arm.n):
-            out[i] = q_new[i]
         return out
 
     # --- the automaton -----------------------------------------------------------------------------

@@ -22,17 +22,23 @@ def close(a, b, rtol=1e-12):
     return np.abs(a - b).max() <= rtol * scale
 
 
-@pytest.mark.parametrize("model, links", ARMS)
-@pytest.mark.parametrize("other", ["casadi", pytest.param("c", marks=needs_cc)])
-def test_backends_agree_to_1e_12(model, links, other):
-    ref, dyn = load_dynamics(model, "sympy", links), load_dynamics(model, other, links)
-    for q, dq, tau, p in random_states(21, links, 6):
+def assert_backends_agree(ref, dyn, other: str, states) -> None:
+    """Every quantity of QUANTITIES of ``dyn`` (the ``other`` backend) equals SymPy's ``ref`` to 1e-12 at
+    each of ``states`` ((q, dq, tau, p) tuples)."""
+    for q, dq, tau, p in states:
         vals = {"q": q, "dq": dq, "tau": tau, "p": p}
         for name, args in QUANTITIES.items():
             a = getattr(dyn, name)(*(vals[x] for x in args))
             b = getattr(ref, name)(*(vals[x] for x in args))
             assert a.shape == b.shape, name
             assert close(a, b), f"{name}: {other} {a} vs sympy {b}"
+
+
+@pytest.mark.parametrize("model, links", ARMS)
+@pytest.mark.parametrize("other", ["casadi", pytest.param("c", marks=needs_cc)])
+def test_backends_agree_to_1e_12(model, links, other):
+    ref, dyn = load_dynamics(model, "sympy", links), load_dynamics(model, other, links)
+    assert_backends_agree(ref, dyn, other, random_states(21, links, 6))
 
 
 def pinocchio_model(model: str, p: np.ndarray, links: int):

@@ -9,7 +9,7 @@ import pytest
 
 from vangogh_codegen import load_dynamics
 from conftest import SPATIAL, arm_dynamics, needs_cc, random_states, require
-from test_backends import QUANTITIES, close
+from test_backends import assert_backends_agree, close
 
 MODELS = ("point_mass", "centre_of_mass")
 
@@ -18,13 +18,7 @@ MODELS = ("point_mass", "centre_of_mass")
 @pytest.mark.parametrize("other", ["casadi", pytest.param("c", marks=needs_cc)])
 def test_backends_agree_to_1e_12(model, other):
     ref, dyn = arm_dynamics(model, "sympy", SPATIAL), arm_dynamics(model, other, SPATIAL)
-    for q, dq, tau, p in random_states(61, SPATIAL, 6):
-        vals = {"q": q, "dq": dq, "tau": tau, "p": p}
-        for name, args in QUANTITIES.items():
-            a = getattr(dyn, name)(*(vals[x] for x in args))
-            b = getattr(ref, name)(*(vals[x] for x in args))
-            assert a.shape == b.shape, name
-            assert close(a, b), f"{name}: {other} {a} vs sympy {b}"
+    assert_backends_agree(ref, dyn, other, random_states(61, SPATIAL, 6))
 
 
 def pinocchio_spatial(model: str, p: np.ndarray):
